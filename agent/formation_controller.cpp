@@ -1,0 +1,137 @@
+#include "agent/formation_controller.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "agent/geometry.h"
+
+namespace swarm {
+namespace {
+
+void RequirePositive(double value, const char* name) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument(std::string("ControllerOptions.") + name + " = " +
+                                std::to_string(value) + ": must be finite and > 0");
+  }
+}
+
+UnicycleInput Brake(const UnicycleState& z, const ControllerOptions& o) {
+  const double u = std::clamp(-o.fallback_brake_gain * z.v, -o.fallback_accel_max,
+                              o.fallback_accel_max);
+  return {0.0, u};
+}
+
+}  // namespace
+
+std::string_view ControlModeName(ControlMode mode) {
+  switch (mode) {
+    case ControlMode::kFeedbackLinearization:
+      return "fl";
+    case ControlMode::kLowSpeedFallback:
+      return "low_speed";
+    case ControlMode::kAtLeaderFallback:
+      return "at_leader";
+    case ControlMode::kNoLeaders:
+      return "no_leaders";
+  }
+  return "unknown";
+}
+
+std::optional<ControlMode> ControlModeFromValue(std::uint8_t value) {
+  if (value > static_cast<std::uint8_t>(ControlMode::kNoLeaders)) return std::nullopt;
+  return static_cast<ControlMode>(value);
+}
+
+std::optional<ControlMode> ControlModeFromName(std::string_view name) {
+  for (std::uint8_t v = 0; v <= static_cast<std::uint8_t>(ControlMode::kNoLeaders); ++v) {
+    const auto mode = static_cast<ControlMode>(v);
+    if (ControlModeName(mode) == name) return mode;
+  }
+  return std::nullopt;
+}
+
+FormationController2D::FormationController2D(const ControllerOptions& options, const Slot& slot)
+    : options_(options) {
+  RequirePositive(options.gains.distance.lambda, "gains.distance.lambda");
+  RequirePositive(options.gains.distance.gamma, "gains.distance.gamma");
+  RequirePositive(options.gains.angle.lambda, "gains.angle.lambda");
+  RequirePositive(options.gains.angle.gamma, "gains.angle.gamma");
+  RequirePositive(options.singular_speed, "singular_speed");
+  RequirePositive(options.singular_distance, "singular_distance");
+  RequirePositive(options.fallback_omega_max, "fallback_omega_max");
+  RequirePositive(options.fallback_accel_max, "fallback_accel_max");
+  RequirePositive(options.fallback_brake_gain, "fallback_brake_gain");
+  SetSlot(slot);
+}
+
+void FormationController2D::SetSlot(const Slot& slot) {
+  RequirePositive(slot.d, "slot.d");
+  if (!std::isfinite(slot.alpha)) throw std::invalid_argument("slot.alpha: must be finite");
+  slot_ = slot;
+  has_branch_ = false;
+}
+
+ControlOutput FormationController2D::Compute(const UnicycleState& z,
+                                             const LeaderGeometry& leaders) {
+  ControlOutput out;
+  if (!leaders.valid) {
+    out.mode = ControlMode::kNoLeaders;
+    out.input = Brake(z, options_);
+    return out;
+  }
+  FormationErrors e = ComputeFormationErrors(z, leaders, slot_);
+  out.pos_err = (z.Position() - SlotPosition(leaders, slot_)).norm();
+  const double singular_rho2 = options_.singular_distance * options_.singular_distance;
+  if (e.rho2 < singular_rho2) {
+    out.mode = ControlMode::kAtLeaderFallback;
+    out.input = Brake(z, options_);
+    if (has_branch_) e.e_theta = e_theta_branch_;
+    out.errors = e;
+    return out;
+  }
+
+  // Continue the e_theta branch: the wrapped value jumps by 2 pi when angle(r) - phi_v
+  // crosses the cut, the physical error does not.
+  if (has_branch_) e.e_theta = e_theta_branch_ + WrapAngle(e.e_theta - e_theta_branch_);
+  e_theta_branch_ = e.e_theta;
+  has_branch_ = true;
+
+  const ChannelGains& gl = options_.gains.distance;
+  const ChannelGains& gt = options_.gains.angle;
+  const double F = -(gl.gamma + gl.lambda) * e.e_l_dot - gl.gamma * gl.lambda * e.e_l - e.D;
+  const double G =
+      -(gt.gamma + gt.lambda) * e.e_theta_dot - gt.gamma * gt.lambda * e.e_theta - e.DD;
+  const Eigen::Vector2d r_perp(-e.r.y(), e.r.x());
+  const Eigen::Vector2d a_star = (F / (2.0 * e.rho2)) * e.r + G * r_perp;
+  const double c = std::cos(z.theta);
+  const double s = std::sin(z.theta);
+  const double along = a_star.x() * c + a_star.y() * s;    // a*.h(theta)
+  const double across = -a_star.x() * s + a_star.y() * c;  // a*.hp(theta)
+
+  if (std::abs(z.v) < options_.singular_speed) {
+    // det = -2 v -> 0: keep the acceleration along the heading (it builds up speed) and
+    // turn as if v were at the threshold, both bounded.
+    const double v_floor = std::copysign(options_.singular_speed, z.v);
+    out.mode = ControlMode::kLowSpeedFallback;
+    out.input.u = std::clamp(along, -options_.fallback_accel_max, options_.fallback_accel_max);
+    out.input.omega =
+        std::clamp(across / v_floor, -options_.fallback_omega_max, options_.fallback_omega_max);
+  } else {
+    out.mode = ControlMode::kFeedbackLinearization;
+    out.input.u = along;
+    out.input.omega = across / z.v;
+  }
+  out.errors = e;
+  return out;
+}
+
+double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t) {
+  const double g = gains.gamma;
+  const double l = gains.lambda;
+  return ((l * e0 + e0_dot) * std::exp(-g * t) - (g * e0 + e0_dot) * std::exp(-l * t)) /
+         (l - g);
+}
+
+}  // namespace swarm

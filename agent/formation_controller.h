@@ -1,0 +1,104 @@
+#pragma once
+// The feedback-linearizing formation controller of eq. (2.9) for the 2D unicycle with
+// acceleration, in the corrected closed form of docs/math.md section 1:
+//
+//   F = -(g_l + l_l) e_l' - g_l l_l e_l - D
+//   G = -(g_t + l_t) e_th' - g_t l_t e_th - DD
+//   a* = F/(2 rho2) r + G [-r_y, r_x]        (the agent acceleration that realises both)
+//   u = a*.h(theta),   omega = a*.hp(theta) / v
+//
+// which gives e'' + (g + l) e' + g l e = 0 on each channel. det[[C,B],[CC,BB]] = -2 v, so
+// the law is singular only at v = 0 (and at rho = 0, where e_theta is undefined). Those
+// cases are detected and reported through ControlMode, with a bounded fallback, never a
+// division by zero.
+
+#include <cstdint>
+#include <optional>
+#include <string_view>
+
+#include "agent/formation_errors.h"
+#include "agent/unicycle.h"
+#include "agent/virtual_leaders.h"
+
+namespace swarm {
+
+/// Gains of one error channel: e'' + (gamma + lambda) e' + gamma lambda e = 0, so the
+/// channel's poles are -gamma and -lambda. Both must be > 0.
+struct ChannelGains {
+  double lambda = 0.5;
+  double gamma = 0.4;
+};
+
+/// Gains of both channels; the defaults are the paper's (lambda = 0.5, gamma = 0.4).
+struct FormationGains {
+  ChannelGains distance;  ///< e_l channel
+  ChannelGains angle;     ///< e_theta channel
+};
+
+struct ControllerOptions {
+  FormationGains gains;
+  /// Below this |v| (m/s) omega = a*.hp/v is ill-conditioned: low-speed fallback.
+  double singular_speed = 1e-2;
+  /// Below this distance to VL1 (m) e_theta is undefined: at-leader fallback.
+  double singular_distance = 1e-3;
+  /// Bounds of the fallback inputs.
+  double fallback_omega_max = 2.0;  ///< rad/s
+  double fallback_accel_max = 5.0;  ///< m/s^2
+  /// At-leader fallback: u = -brake_gain v, omega = 0 (brake along the heading).
+  double fallback_brake_gain = 1.0;  ///< 1/s
+};
+
+/// Which law produced the input. The numeric values cross the wire (AgentState.mode).
+enum class ControlMode : std::uint8_t {
+  kFeedbackLinearization = 0,  ///< eq. (2.9), regular
+  kLowSpeedFallback = 1,       ///< |v| < singular_speed: omega clamped
+  kAtLeaderFallback = 2,       ///< rho < singular_distance: braking, omega = 0
+  kNoLeaders = 3,              ///< VL1 and VL2 coincide or no leader data: braking
+};
+
+/// Short, stable name of a mode ("fl", "low_speed", "at_leader", "no_leaders").
+std::string_view ControlModeName(ControlMode mode);
+/// Inverse of ControlModeName; nullopt for an unknown name.
+std::optional<ControlMode> ControlModeFromName(std::string_view name);
+/// Validated conversion from the wire value; nullopt when out of range.
+std::optional<ControlMode> ControlModeFromValue(std::uint8_t value);
+
+struct ControlOutput {
+  UnicycleInput input;
+  ControlMode mode = ControlMode::kFeedbackLinearization;
+  /// Errors with e_theta on the controller's continuous branch.
+  FormationErrors errors;
+  /// |r_i - r_i*|, m.
+  double pos_err = 0.0;
+};
+
+/// Per-agent controller. Holds one piece of state: the branch of e_theta, so a wrap of
+/// angle(r) - phi_v - alpha by 2 pi never restarts the transient. The branch is chosen
+/// at the first evaluation after construction or SetSlot (wrapped to (-pi, pi]) and is
+/// continued from then on.
+class FormationController2D {
+ public:
+  /// Throws std::invalid_argument if a gain is not finite and > 0, or an option is
+  /// not finite and > 0 (the loader reports config errors; this guards the API).
+  explicit FormationController2D(const ControllerOptions& options, const Slot& slot);
+
+  /// Replaces the slot (reshaping); the e_theta branch restarts from the wrapped value.
+  void SetSlot(const Slot& slot);
+  const Slot& slot() const { return slot_; }
+  const ControllerOptions& options() const { return options_; }
+
+  /// Evaluates the law for state z against the leaders of this tick.
+  ControlOutput Compute(const UnicycleState& z, const LeaderGeometry& leaders);
+
+ private:
+  ControllerOptions options_;
+  Slot slot_;
+  bool has_branch_ = false;
+  double e_theta_branch_ = 0.0;
+};
+
+/// The analytic solution of e'' + (g + l) e' + g l e = 0 from e(0) = e0, e'(0) = e0_dot
+/// (math.md section 1); requires g != l.
+double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t);
+
+}  // namespace swarm

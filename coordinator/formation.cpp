@@ -1,0 +1,105 @@
+#include "coordinator/formation.h"
+
+#include <cmath>
+#include <sstream>
+
+#include "agent/geometry.h"
+
+namespace swarm {
+namespace {
+
+constexpr double kCoincidentSlotDistance = 1e-6;  // m
+
+std::string Num(double v) {
+  std::ostringstream os;
+  os.precision(17);
+  os << v;
+  return os.str();
+}
+
+}  // namespace
+
+Formation HexagonFormation(double d) {
+  Formation f{"hexagon", {}};
+  for (double alpha : {kPi / 6, kPi / 2, 5 * kPi / 6, -5 * kPi / 6, -kPi / 2, -kPi / 6}) {
+    f.slots.push_back({d, alpha});
+  }
+  return f;
+}
+
+Formation LineFormation() {
+  return {"line", {{3, 0}, {9, 0}, {15, 0}, {3, kPi}, {9, kPi}, {15, kPi}}};
+}
+
+Formation TriangleFormation() {
+  const double mid = 15.0 * std::sin(kPi / 6);
+  return {"triangle",
+          {{15, 0},
+           {mid, kPi / 3},
+           {15, 2 * kPi / 3},
+           {mid, kPi},
+           {15, -2 * kPi / 3},
+           {mid, -kPi / 3}}};
+}
+
+Formation RegularPolygonFormation(int n, double radius, double phase) {
+  Formation f{"polygon", {}};
+  for (int k = 0; k < n; ++k) {
+    f.slots.push_back({radius, WrapAngle(phase + kTwoPi * k / n)});
+  }
+  return f;
+}
+
+std::vector<std::string> BuiltinFormationNames() {
+  return {"hexagon", "line", "triangle", "polygon"};
+}
+
+std::optional<Formation> BuiltinFormation(const std::string& name, int agent_count) {
+  if (name == "hexagon") return HexagonFormation();
+  if (name == "line") return LineFormation();
+  if (name == "triangle") return TriangleFormation();
+  if (name == "polygon" && agent_count > 0) return RegularPolygonFormation(agent_count, 10.0);
+  return std::nullopt;
+}
+
+std::vector<std::string> ValidateFormation(const Formation& formation, int agent_count,
+                                           const std::string& where) {
+  std::vector<std::string> errors;
+  const auto& slots = formation.slots;
+  if (slots.empty()) errors.push_back(where + ".slots: must hold at least one slot");
+  std::vector<bool> usable(slots.size(), false);
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    const std::string key = where + ".slots[" + std::to_string(i) + "]";
+    const Slot& s = slots[i];
+    bool ok = true;
+    if (!std::isfinite(s.d) || s.d <= 0.0) {
+      errors.push_back(key + ".d = " + Num(s.d) + ": must be finite and > 0");
+      ok = false;
+    }
+    if (!std::isfinite(s.alpha)) {
+      errors.push_back(key + ".alpha = " + Num(s.alpha) + ": must be finite");
+      ok = false;
+    }
+    usable[i] = ok;
+  }
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    for (std::size_t j = i + 1; j < slots.size(); ++j) {
+      if (!usable[i] || !usable[j]) continue;
+      const double dist =
+          (slots[i].d * Heading(slots[i].alpha) - slots[j].d * Heading(slots[j].alpha)).norm();
+      if (dist < kCoincidentSlotDistance) {
+        errors.push_back(where + ".slots[" + std::to_string(i) + "] and slots[" +
+                         std::to_string(j) + "]: are at the same point (" + Num(dist) +
+                         " m apart); slots must be distinct");
+      }
+    }
+  }
+  if (static_cast<int>(slots.size()) != agent_count) {
+    errors.push_back(where + ".slots: has " + std::to_string(slots.size()) +
+                     " slots for " + std::to_string(agent_count) +
+                     " agents; the slot count must equal the agent count");
+  }
+  return errors;
+}
+
+}  // namespace swarm

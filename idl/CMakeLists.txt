@@ -1,0 +1,25 @@
+# idl/: the DDS topics (swarm.idl -> C via idlc) and the C++ RAII layer over the Cyclone
+# DDS C API (dds.h).
+
+# idlc_generate makes an INTERFACE library whose generated swarm.c would be compiled into
+# every target that links it; swarm_idl compiles it once. The generated code is C (it uses
+# _Alignof and compound literals) and is built without our warning flags.
+idlc_generate(TARGET swarm_idl_gen FILES swarm.idl WARNINGS no-implicit-extensibility)
+
+get_target_property(_swarm_idl_sources swarm_idl_gen INTERFACE_SOURCES)
+get_target_property(_swarm_idl_includes swarm_idl_gen INTERFACE_INCLUDE_DIRECTORIES)
+add_library(swarm_idl STATIC ${_swarm_idl_sources})
+add_dependencies(swarm_idl swarm_idl_gen_generate)
+# SYSTEM: the generated header is not ours to keep warning-free under -Wpedantic etc.
+target_include_directories(swarm_idl SYSTEM PUBLIC ${_swarm_idl_includes})
+target_link_libraries(swarm_idl PUBLIC CycloneDDS::ddsc)
+
+add_library(swarm_dds STATIC dds.cpp)
+target_include_directories(swarm_dds PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarm_dds
+  PUBLIC swarm_idl CycloneDDS::ddsc
+  PRIVATE swarm_warnings)
+# The loopback Cyclone config used when CYCLONEDDS_URI is unset (see
+# swarm::dds::ConfigureFromEnvironment).
+target_compile_definitions(swarm_dds PRIVATE
+  SWARM_CYCLONEDDS_XML="${PROJECT_SOURCE_DIR}/config/cyclonedds.xml")

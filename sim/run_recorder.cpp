@@ -1,0 +1,180 @@
+#include "sim/run_recorder.h"
+
+#include <nlohmann/json.hpp>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+
+#include <spawn.h>
+#include <sys/wait.h>
+
+extern char** environ;
+
+#ifndef SWARM_SOURCE_DIR
+#error "SWARM_SOURCE_DIR must be defined"
+#endif
+
+namespace swarm {
+namespace {
+
+std::FILE* OpenForWrite(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  return f;
+}
+
+nlohmann::json TimeOrNull(double t) {
+  return t == SettleTracker::kNever ? nlohmann::json(nullptr) : nlohmann::json(t);
+}
+
+}  // namespace
+
+RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario)
+    : dir_(dir),
+      scenario_(scenario),
+      settle_(static_cast<int>(scenario.agents.size()), scenario.tolerance),
+      last_(scenario.agents.size()) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
+  agents_ = OpenForWrite(dir + "/agents.csv");
+  leaders_ = OpenForWrite(dir + "/leaders.csv");
+  std::fputs("t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n", agents_);
+  std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
+}
+
+RunRecorder::~RunRecorder() {
+  if (agents_) std::fclose(agents_);
+  if (leaders_) std::fclose(leaders_);
+}
+
+bool RunRecorder::ShouldWrite(long tick) const {
+  return tick % scenario_.record_every == 0 || tick == scenario_.TickCount();
+}
+
+void RunRecorder::BeginFormation(double t, const Formation& formation) {
+  settle_.BeginSegment(t);
+  formations_.emplace_back(t, formation);
+}
+
+void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
+  if (!ShouldWrite(tick)) return;
+  std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+               s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(),
+               s.leaders.vl2.p.y(), s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
+}
+
+void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
+  const int index = a.id - 1;
+  settle_.Observe(index, t, a.control.pos_err);
+  last_[static_cast<std::size_t>(index)] = a;
+  if (!ShouldWrite(tick)) return;
+  const std::string mode(ControlModeName(a.control.mode));
+  std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", t,
+               a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
+               a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta,
+               a.control.pos_err, mode.c_str());
+}
+
+RunSummary RunRecorder::Finish(double wall_time_s) {
+  std::fclose(agents_);
+  std::fclose(leaders_);
+  agents_ = leaders_ = nullptr;
+
+  RunSummary summary;
+  summary.scenario = scenario_.name;
+  summary.wall_time_s = wall_time_s;
+  summary.all_settled = true;
+  nlohmann::json j;
+  j["scenario"] = scenario_.name;
+  j["dt"] = scenario_.dt;
+  j["duration"] = scenario_.duration;
+  j["tolerance"] = scenario_.tolerance;
+  j["wall_time_s"] = wall_time_s;
+  j["formation_changes"] = nlohmann::json::array();
+  j["slots"] = nlohmann::json::object();
+  for (const auto& [t, f] : formations_) {
+    j["formation_changes"].push_back({{"t", t}, {"formation", f.name}});
+    nlohmann::json slots = nlohmann::json::array();
+    for (std::size_t i = 0; i < f.slots.size(); ++i) {
+      slots.push_back({{"id", i + 1}, {"d", f.slots[i].d}, {"alpha", f.slots[i].alpha}});
+    }
+    j["slots"][f.name] = slots;
+  }
+  j["agents"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < last_.size(); ++i) {
+    AgentSummary a;
+    a.id = static_cast<int>(i) + 1;
+    a.final_e_l = last_[i].control.errors.e_l;
+    a.final_e_theta = last_[i].control.errors.e_theta;
+    a.final_pos_err = last_[i].control.pos_err;
+    a.settle_time = settle_.SettleTime(static_cast<int>(i));
+    summary.max_final_pos_err = std::max(summary.max_final_pos_err, a.final_pos_err);
+    summary.all_settled = summary.all_settled && a.settle_time != SettleTracker::kNever;
+    summary.agents.push_back(a);
+    nlohmann::json seg = nlohmann::json::array();
+    for (const auto& s : settle_.segments()) {
+      seg.push_back({{"start", s.start}, {"settle_time", TimeOrNull(s.settle_time[i])}});
+    }
+    j["agents"].push_back({{"id", a.id},
+                           {"final_e_l", a.final_e_l},
+                           {"final_e_theta", a.final_e_theta},
+                           {"final_pos_err", a.final_pos_err},
+                           {"settle_time", TimeOrNull(a.settle_time)},
+                           {"segments", seg}});
+  }
+  j["max_final_pos_err"] = summary.max_final_pos_err;
+  j["all_settled"] = summary.all_settled;
+  const std::string path = dir_ + "/summary.json";
+  std::ofstream out(path);
+  out << j.dump(2) << '\n';
+  if (!out) throw std::runtime_error(path + ": write failed");
+  return summary;
+}
+
+std::string FormatRunSummary(const RunSummary& s, double tolerance) {
+  std::ostringstream os;
+  os << "scenario " << s.scenario << ": " << s.agents.size() << " agents, wall time "
+     << s.wall_time_s << " s\n";
+  os << "  agent   final pos_err [m]   final e_l [m^2]   final e_theta [rad]   settled (<"
+     << tolerance << " m) at\n";
+  char line[160];
+  for (const auto& a : s.agents) {
+    char settled[32];
+    if (a.settle_time == SettleTracker::kNever) {
+      std::snprintf(settled, sizeof settled, "never");
+    } else {
+      std::snprintf(settled, sizeof settled, "%.2f s", a.settle_time);
+    }
+    std::snprintf(line, sizeof line, "  %5d   %17.3e   %15.3e   %19.3e   %s\n", a.id,
+                  a.final_pos_err, a.final_e_l, a.final_e_theta, settled);
+    os << line;
+  }
+  os << (s.all_settled ? "  all agents converged" : "  NOT all agents converged")
+     << ", max final pos_err " << s.max_final_pos_err << " m\n";
+  return os.str();
+}
+
+int PlotRun(const std::string& dir) {
+  // posix_spawn rather than system(): no shell, so any run folder name is safe.
+  const std::string script = std::string(SWARM_SOURCE_DIR) + "/scripts/plot_run.py";
+  std::string python = "/usr/bin/python3";
+  std::vector<char*> argv = {python.data(), const_cast<char*>(script.c_str()),
+                             const_cast<char*>(dir.c_str()), nullptr};
+  pid_t pid = 0;
+  if (posix_spawn(&pid, python.c_str(), nullptr, nullptr, argv.data(), environ) != 0) return 1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return 1;
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+}
+
+}  // namespace swarm

@@ -1,0 +1,521 @@
+#include "sim/scenario_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <regex>
+#include <set>
+#include <sstream>
+
+#include "agent/geometry.h"
+
+namespace swarm {
+namespace {
+
+std::string JoinLines(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) {
+    if (!out.empty()) out += '\n';
+    out += l;
+  }
+  return out;
+}
+
+enum class Rule { kFinite, kPositive, kNonNegative };
+
+// Collects messages for one source file.
+class Diagnostics {
+ public:
+  explicit Diagnostics(std::string source) : source_(std::move(source)) {}
+
+  void Report(const YAML::Node& near, const std::string& message) {
+    std::ostringstream os;
+    os << source_;
+    if (near.IsDefined() && near.Mark().line >= 0) {
+      os << ':' << near.Mark().line + 1 << ':' << near.Mark().column + 1;
+    }
+    os << ": " << message;
+    messages_.push_back(os.str());
+  }
+  void ReportPlain(const std::string& message) { messages_.push_back(source_ + ": " + message); }
+
+  bool ok() const { return messages_.empty(); }
+  void ThrowIfAny() const {
+    if (!messages_.empty()) throw ConfigError(messages_);
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> messages_;
+};
+
+// A YAML map at a key path. Reads typed values with their rules and reports unknown keys.
+class MapReader {
+ public:
+  MapReader(Diagnostics& diag, YAML::Node node, std::string path)
+      : diag_(diag), node_(std::move(node)), path_(std::move(path)) {
+    if (!node_.IsMap()) {
+      diag_.Report(node_, Label() + ": must be a mapping");
+      valid_ = false;
+    }
+  }
+  ~MapReader() { ReportUnknownKeys(); }
+  MapReader(const MapReader&) = delete;
+  MapReader& operator=(const MapReader&) = delete;
+
+  bool valid() const { return valid_; }
+  const YAML::Node& node() const { return node_; }
+  std::string Key(const std::string& key) const {
+    return path_.empty() ? key : path_ + "." + key;
+  }
+
+  bool Has(const std::string& key) {
+    if (!valid_) return false;
+    used_.insert(key);
+    return static_cast<bool>(node_[key]);
+  }
+
+  YAML::Node Child(const std::string& key) {
+    used_.insert(key);
+    return valid_ ? node_[key] : YAML::Node();
+  }
+
+  // A required or defaulted number.
+  double Number(const std::string& key, std::optional<double> fallback, Rule rule) {
+    const YAML::Node n = Child(key);
+    if (!n) {
+      if (!fallback) Missing(key, "a number");
+      return fallback.value_or(0.0);
+    }
+    return CheckNumber(diag_, n, Key(key), rule, false);
+  }
+
+  double Angle(const std::string& key, std::optional<double> fallback) {
+    const YAML::Node n = Child(key);
+    if (!n) {
+      if (!fallback) Missing(key, "an angle");
+      return fallback.value_or(0.0);
+    }
+    return CheckNumber(diag_, n, Key(key), Rule::kFinite, true);
+  }
+
+  int PositiveInteger(const std::string& key, int fallback) {
+    const YAML::Node n = Child(key);
+    if (!n) return fallback;
+    long value = 0;
+    if (!n.IsScalar() || !ParseLong(n.Scalar(), &value) || value < 1 || value > 1000000000) {
+      diag_.Report(n, Key(key) + " = " + Text(n) + ": must be an integer >= 1");
+      return fallback;
+    }
+    return static_cast<int>(value);
+  }
+
+  std::string String(const std::string& key, std::optional<std::string> fallback) {
+    const YAML::Node n = Child(key);
+    if (!n) {
+      if (!fallback) Missing(key, "a string");
+      return fallback.value_or("");
+    }
+    if (!n.IsScalar() || n.Scalar().empty()) {
+      diag_.Report(n, Key(key) + " = " + Text(n) + ": must be a non-empty string");
+      return fallback.value_or("");
+    }
+    return n.Scalar();
+  }
+
+  void Missing(const std::string& key, const std::string& what) {
+    diag_.Report(node_, Key(key) + ": is required (" + what + ")");
+  }
+
+  static std::string Text(const YAML::Node& n) {
+    if (n.IsScalar()) return n.Scalar();
+    if (n.IsSequence()) return "[...]";
+    if (n.IsMap()) return "{...}";
+    return "null";
+  }
+
+  static double CheckNumber(Diagnostics& diag, const YAML::Node& n, const std::string& key,
+                            Rule rule, bool angle) {
+    double value = 0.0;
+    bool parsed = false;
+    if (n.IsScalar()) {
+      parsed = angle ? ParseAngleText(n.Scalar(), &value) : ParseDouble(n.Scalar(), &value);
+    }
+    if (!parsed) {
+      diag.Report(n, key + " = " + Text(n) + ": must be " +
+                         (angle ? "an angle (a number or k*pi/m)" : "a number"));
+      return 0.0;
+    }
+    if (!std::isfinite(value)) {
+      diag.Report(n, key + " = " + Text(n) + ": must be finite");
+      return 0.0;
+    }
+    if (rule == Rule::kPositive && !(value > 0.0)) {
+      diag.Report(n, key + " = " + Text(n) + ": must be > 0");
+    } else if (rule == Rule::kNonNegative && !(value >= 0.0)) {
+      diag.Report(n, key + " = " + Text(n) + ": must be >= 0");
+    }
+    return value;
+  }
+
+  static bool ParseDouble(const std::string& text, double* value) {
+    // YAML's special floats, then strict strtod on the whole text.
+    if (text == ".nan" || text == ".NaN" || text == ".NAN" || text == "nan" || text == "NaN") {
+      *value = std::nan("");
+      return true;
+    }
+    if (text == ".inf" || text == "+.inf" || text == ".Inf" || text == "inf") {
+      *value = HUGE_VAL;
+      return true;
+    }
+    if (text == "-.inf" || text == "-.Inf" || text == "-inf") {
+      *value = -HUGE_VAL;
+      return true;
+    }
+    if (text.empty()) return false;
+    char* end = nullptr;
+    *value = std::strtod(text.c_str(), &end);
+    return end == text.c_str() + text.size();
+  }
+
+  static bool ParseLong(const std::string& text, long* value) {
+    if (text.empty()) return false;
+    char* end = nullptr;
+    *value = std::strtol(text.c_str(), &end, 10);
+    return end == text.c_str() + text.size();
+  }
+
+ private:
+  std::string Label() const { return path_.empty() ? "document" : path_; }
+
+  void ReportUnknownKeys() {
+    if (!valid_) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
+      if (used_.count(key) == 0) {
+        diag_.Report(kv.first, Key(key) + ": unknown key");
+      }
+    }
+  }
+
+  Diagnostics& diag_;
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> used_;
+  bool valid_ = true;
+};
+
+void ReportFormationErrors(Diagnostics& diag, const YAML::Node& near,
+                           const std::vector<std::string>& errors) {
+  for (const auto& e : errors) diag.Report(near, e);
+}
+
+// formation: NAME | {name, slots: [...]} | {shape: polygon, radius, phase}
+std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node,
+                                       const std::string& path, int agent_count) {
+  if (node.IsScalar()) {
+    auto f = BuiltinFormation(node.Scalar(), agent_count);
+    if (!f) {
+      std::string names;
+      for (const auto& n : BuiltinFormationNames()) names += (names.empty() ? "" : ", ") + n;
+      diag.Report(node, path + " = " + node.Scalar() + ": unknown formation (built-in: " +
+                            names + "; or a mapping with slots)");
+      return std::nullopt;
+    }
+    ReportFormationErrors(diag, node, ValidateFormation(*f, agent_count, path));
+    return f;
+  }
+  MapReader map(diag, node, path);
+  if (!map.valid()) return std::nullopt;
+  Formation f;
+  if (map.Has("shape")) {
+    const std::string shape = map.String("shape", std::nullopt);
+    if (shape != "polygon") {
+      diag.Report(map.Child("shape"), map.Key("shape") + " = " + shape +
+                                          ": unknown shape (known: polygon)");
+      return std::nullopt;
+    }
+    const double radius = map.Number("radius", 10.0, Rule::kPositive);
+    const double phase = map.Angle("phase", 0.0);
+    f = RegularPolygonFormation(agent_count, radius, phase);
+    f.name = map.String("name", std::string("polygon"));
+  } else {
+    f.name = map.String("name", std::nullopt);
+    const YAML::Node slots = map.Child("slots");
+    if (!slots) {
+      map.Missing("slots", "a list of {d, alpha}");
+      return std::nullopt;
+    }
+    if (!slots.IsSequence()) {
+      diag.Report(slots, map.Key("slots") + ": must be a list of {d, alpha}");
+      return std::nullopt;
+    }
+    const std::size_t before = 0;
+    (void)before;
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+      MapReader s(diag, slots[i], map.Key("slots") + "[" + std::to_string(i) + "]");
+      if (!s.valid()) continue;
+      Slot slot;
+      slot.d = s.Number("d", std::nullopt, Rule::kFinite);  // > 0 checked below with the rest
+      slot.alpha = s.Angle("alpha", std::nullopt);
+      f.slots.push_back(slot);
+    }
+    if (f.slots.size() != slots.size()) return std::nullopt;
+  }
+  const std::vector<std::string> errors = ValidateFormation(f, agent_count, path);
+  ReportFormationErrors(diag, node, errors);
+  if (!errors.empty()) return std::nullopt;
+  return f;
+}
+
+Sinusoid ReadSinusoid(Diagnostics& diag, MapReader& parent, const std::string& key) {
+  const YAML::Node n = parent.Child(key);
+  if (!n) return Sinusoid{};
+  if (n.IsScalar()) {
+    return Sinusoid::Constant(MapReader::CheckNumber(diag, n, parent.Key(key), Rule::kFinite, false));
+  }
+  MapReader m(diag, n, parent.Key(key));
+  Sinusoid s;
+  s.offset = m.Number("offset", 0.0, Rule::kFinite);
+  s.amplitude = m.Number("amplitude", 0.0, Rule::kFinite);
+  s.frequency = m.Number("frequency", 0.0, Rule::kFinite);
+  s.phase = m.Angle("phase", 0.0);
+  return s;
+}
+
+void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
+  const YAML::Node node = root.Child("leader");
+  if (!node) {
+    root.Missing("leader", "a mapping");
+    return;
+  }
+  MapReader m(diag, node, "leader");
+  if (!m.valid()) return;
+  const YAML::Node pos = m.Child("position");
+  if (!pos) {
+    m.Missing("position", "[x, y]");
+  } else if (!pos.IsSequence() || pos.size() != 2) {
+    diag.Report(pos, "leader.position = " + MapReader::Text(pos) + ": must be [x, y]");
+  } else {
+    sc->leader_initial.position.x() =
+        MapReader::CheckNumber(diag, pos[0], "leader.position[0]", Rule::kFinite, false);
+    sc->leader_initial.position.y() =
+        MapReader::CheckNumber(diag, pos[1], "leader.position[1]", Rule::kFinite, false);
+  }
+  sc->leader_initial.path_heading = m.Angle("path_heading", std::nullopt);
+  sc->leader_initial.speed = m.Number("speed", std::nullopt, Rule::kFinite);
+  sc->leader_initial.frame_angle = m.Angle("frame_angle", 0.0);
+  sc->leader.vl2_distance = m.Number("vl2_distance", std::nullopt, Rule::kPositive);
+  sc->leader.path_rate = ReadSinusoid(diag, m, "path_rate");
+  sc->leader.speed_rate = ReadSinusoid(diag, m, "speed_rate");
+
+  const YAML::Node frame = m.Child("frame");
+  if (!frame) {
+    m.Missing("frame", "{mode: follow_path | rate | vl2_speed}");
+    return;
+  }
+  MapReader f(diag, frame, "leader.frame");
+  if (!f.valid()) return;
+  const std::string mode = f.String("mode", std::nullopt);
+  if (mode == "follow_path") {
+    sc->leader.frame_mode = FrameMode::kFollowPath;
+  } else if (mode == "rate") {
+    sc->leader.frame_mode = FrameMode::kRate;
+    sc->leader.frame_rate = ReadSinusoid(diag, f, "rate");
+  } else if (mode == "vl2_speed") {
+    sc->leader.frame_mode = FrameMode::kVl2Speed;
+    sc->leader.vl2_speed = f.Number("vl2_speed", std::nullopt, Rule::kPositive);
+    if (sc->leader.vl2_speed <= std::abs(sc->leader_initial.speed)) {
+      diag.Report(f.Child("vl2_speed"),
+                  "leader.frame.vl2_speed = " + MapReader::Text(f.Child("vl2_speed")) +
+                      ": must exceed |leader.speed| (VL2 cannot keep distance d_v otherwise)");
+    }
+    if (sc->leader.speed_rate.offset != 0.0 || sc->leader.speed_rate.amplitude != 0.0) {
+      diag.Report(m.Child("speed_rate"),
+                  "leader.speed_rate: must be 0 with frame.mode vl2_speed (the speed ratio "
+                  "would leave eq. 2.17's feasible set)");
+    }
+  } else if (!mode.empty()) {
+    diag.Report(f.Child("mode"), "leader.frame.mode = " + mode +
+                                     ": must be one of follow_path, rate, vl2_speed");
+  }
+}
+
+void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
+  const YAML::Node node = root.Child("controller");
+  if (!node) return;  // the paper's defaults
+  MapReader m(diag, node, "controller");
+  if (!m.valid()) return;
+  if (const YAML::Node g = m.Child("gains")) {
+    MapReader gains(diag, g, "controller.gains");
+    for (const char* channel : {"distance", "angle"}) {
+      ChannelGains& cg = std::string(channel) == "distance" ? c->gains.distance : c->gains.angle;
+      if (const YAML::Node ch = gains.Child(channel)) {
+        MapReader r(diag, ch, gains.Key(channel));
+        cg.lambda = r.Number("lambda", cg.lambda, Rule::kPositive);
+        cg.gamma = r.Number("gamma", cg.gamma, Rule::kPositive);
+        if (cg.lambda == cg.gamma) {
+          diag.Report(ch, gains.Key(channel) +
+                              ": lambda == gamma: must differ (the closed-loop poles -lambda, "
+                              "-gamma are distinct in eq. 2.9's analysis)");
+        }
+      }
+    }
+  }
+  c->singular_speed = m.Number("singular_speed", c->singular_speed, Rule::kPositive);
+  c->singular_distance = m.Number("singular_distance", c->singular_distance, Rule::kPositive);
+  c->fallback_omega_max = m.Number("fallback_omega_max", c->fallback_omega_max, Rule::kPositive);
+  c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
+  c->fallback_brake_gain =
+      m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+}
+
+void ReadAgents(Diagnostics& diag, MapReader& root, Scenario* sc) {
+  const YAML::Node agents = root.Child("agents");
+  if (!agents) {
+    root.Missing("agents", "a list of {x, y, theta, v}");
+    return;
+  }
+  if (!agents.IsSequence() || agents.size() == 0) {
+    diag.Report(agents, "agents: must be a non-empty list of {x, y, theta, v}");
+    return;
+  }
+  for (std::size_t i = 0; i < agents.size(); ++i) {
+    MapReader a(diag, agents[i], "agents[" + std::to_string(i) + "]");
+    if (!a.valid()) continue;
+    UnicycleState z;
+    z.x = a.Number("x", std::nullopt, Rule::kFinite);
+    z.y = a.Number("y", std::nullopt, Rule::kFinite);
+    z.theta = a.Angle("theta", std::nullopt);
+    z.v = a.Number("v", std::nullopt, Rule::kFinite);
+    sc->agents.push_back(z);
+  }
+}
+
+Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc) {
+  Scenario sc;
+  MapReader root(diag, doc, "");
+  if (!root.valid()) diag.ThrowIfAny();
+  sc.name = root.String("name", std::nullopt);
+  sc.dt = root.Number("dt", 0.01, Rule::kPositive);
+  sc.duration = root.Number("duration", std::nullopt, Rule::kPositive);
+  sc.record_every = root.PositiveInteger("record_every", 1);
+  sc.tolerance = root.Number("tolerance", 1e-3, Rule::kPositive);
+  if (sc.dt > 0.0 && sc.duration > 0.0 && sc.duration / sc.dt > 1e9) {
+    diag.Report(root.Child("duration"), "duration / dt = " + std::to_string(sc.duration / sc.dt) +
+                                            ": must be at most 1e9 ticks");
+  }
+  ReadController(diag, root, &sc.controller);
+  ReadLeader(diag, root, &sc);
+  ReadAgents(diag, root, &sc);
+  const int n = static_cast<int>(sc.agents.size());
+
+  const YAML::Node formation = root.Child("formation");
+  if (!formation) {
+    root.Missing("formation", "a formation name or {name, slots}");
+  } else if (n > 0) {
+    if (auto f = ReadFormation(diag, formation, "formation", n)) sc.formation = *f;
+  }
+
+  if (const YAML::Node reshapes = root.Child("reshapes")) {
+    if (!reshapes.IsSequence()) {
+      diag.Report(reshapes, "reshapes: must be a list of {t, formation}");
+    } else {
+      double previous = 0.0;
+      for (std::size_t i = 0; i < reshapes.size(); ++i) {
+        const std::string key = "reshapes[" + std::to_string(i) + "]";
+        MapReader r(diag, reshapes[i], key);
+        if (!r.valid()) continue;
+        FormationChange change;
+        change.t = r.Number("t", std::nullopt, Rule::kPositive);
+        if (change.t <= previous || change.t >= sc.duration) {
+          diag.Report(r.Child("t"), key + ".t = " + MapReader::Text(r.Child("t")) +
+                                        ": must increase and lie in (0, duration)");
+        }
+        previous = std::max(previous, change.t);
+        const YAML::Node f = r.Child("formation");
+        if (!f) {
+          r.Missing("formation", "a formation name or {name, slots}");
+        } else if (n > 0) {
+          if (auto parsed = ReadFormation(diag, f, key + ".formation", n)) {
+            change.formation = *parsed;
+            sc.reshapes.push_back(change);
+          }
+        }
+      }
+    }
+  }
+  return sc;
+}
+
+YAML::Node LoadYaml(Diagnostics& diag, const std::string& text) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << diag.source() << ':' << e.mark.line + 1 << ':' << e.mark.column + 1
+       << ": YAML syntax error: " << e.msg;
+    throw ConfigError({os.str()});
+  }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError({path + ": cannot open file"});
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::vector<std::string> messages)
+    : std::runtime_error(JoinLines(messages)), messages_(std::move(messages)) {}
+
+bool ParseAngleText(const std::string& text, double* value) {
+  if (MapReader::ParseDouble(text, value)) return true;
+  // [sign][coefficient][*]pi[/divisor]
+  static const std::regex kPiForm(
+      R"(^\s*([+-]?)\s*((?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)?\s*\*?\s*pi\s*(?:/\s*((?:\d+\.?\d*|\.\d+)))?\s*$)");
+  std::smatch m;
+  if (!std::regex_match(text, m, kPiForm)) return false;
+  double v = kPi;
+  if (m[2].matched) v *= std::strtod(m[2].str().c_str(), nullptr);
+  if (m[3].matched) {
+    const double divisor = std::strtod(m[3].str().c_str(), nullptr);
+    if (divisor == 0.0) return false;
+    v /= divisor;
+  }
+  if (m[1].str() == "-") v = -v;
+  *value = v;
+  return true;
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+  Diagnostics diag(source);
+  const YAML::Node doc = LoadYaml(diag, yaml_text);
+  Scenario sc = ReadScenario(diag, doc);
+  diag.ThrowIfAny();
+  return sc;
+}
+
+Scenario LoadScenarioFile(const std::string& path) { return ParseScenario(ReadFile(path), path); }
+
+Formation ParseFormation(const std::string& yaml_text, const std::string& source,
+                         int agent_count) {
+  Diagnostics diag(source);
+  const YAML::Node doc = LoadYaml(diag, yaml_text);
+  std::optional<Formation> f = ReadFormation(diag, doc, "formation", agent_count);
+  diag.ThrowIfAny();
+  if (!f) throw ConfigError({source + ": no formation"});
+  return *f;
+}
+
+Formation LoadFormationFile(const std::string& path, int agent_count) {
+  return ParseFormation(ReadFile(path), path, agent_count);
+}
+
+}  // namespace swarm

@@ -1,0 +1,40 @@
+#pragma once
+// The one place that touches yaml-cpp. Every rule violation becomes one message naming
+// the file, line and column, the key path, the value and the rule, e.g.
+//   config/x.yaml:12:7: agents[3].v = nan: must be finite
+// All violations of a file are collected and thrown together as a ConfigError.
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+#include "coordinator/formation.h"
+#include "sim/scenario.h"
+
+namespace swarm {
+
+class ConfigError : public std::runtime_error {
+ public:
+  explicit ConfigError(std::vector<std::string> messages);
+  const std::vector<std::string>& messages() const { return messages_; }
+
+ private:
+  std::vector<std::string> messages_;
+};
+
+/// Loads and validates a scenario file. Throws ConfigError.
+Scenario LoadScenarioFile(const std::string& path);
+/// Same from YAML text; `source` names it in messages.
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
+
+/// Loads a formation file ({name: ..., slots: [{d: ..., alpha: ...}, ...]}) or a
+/// built-in name, validated for `agent_count` agents. Throws ConfigError.
+Formation LoadFormationFile(const std::string& path, int agent_count);
+Formation ParseFormation(const std::string& yaml_text, const std::string& source,
+                         int agent_count);
+
+/// Parses an angle: a number, or "pi", "pi/2", "-5pi/6", "5*pi/6", "0.25pi".
+/// Returns false when the text is none of those.
+bool ParseAngleText(const std::string& text, double* value);
+
+}  // namespace swarm

@@ -1,0 +1,76 @@
+#include "sim/simulation.h"
+
+#include <stdexcept>
+
+namespace swarm {
+
+SettleTracker::SettleTracker(int agent_count, double tolerance)
+    : tolerance_(tolerance), overall_(static_cast<std::size_t>(agent_count), kNever) {}
+
+void SettleTracker::BeginSegment(double t) {
+  segments_.push_back({t, std::vector<double>(overall_.size(), kNever)});
+}
+
+void SettleTracker::Observe(int index, double t, double pos_err) {
+  const auto i = static_cast<std::size_t>(index);
+  const bool inside = pos_err < tolerance_;
+  auto update = [&](double& candidate) {
+    if (!inside) {
+      candidate = kNever;
+    } else if (candidate == kNever) {
+      candidate = t;
+    }
+  };
+  update(overall_[i]);
+  if (!segments_.empty()) update(segments_.back().settle_time[i]);
+}
+
+double SettleTracker::SettleTime(int index) const {
+  return overall_[static_cast<std::size_t>(index)];
+}
+
+Simulation::Simulation(const Scenario& scenario)
+    : scenario_(scenario),
+      vs_(scenario.leader, scenario.leader_initial),
+      states_(scenario.agents) {
+  if (scenario.formation.slots.size() != scenario.agents.size()) {
+    throw std::invalid_argument("Simulation: slot count != agent count");
+  }
+  controllers_.reserve(states_.size());
+  for (const Slot& slot : scenario.formation.slots) {
+    controllers_.emplace_back(scenario.controller, slot);
+  }
+}
+
+const Formation& Simulation::formation() const {
+  return formation_index_ < 0
+             ? scenario_.formation
+             : scenario_.reshapes[static_cast<std::size_t>(formation_index_)].formation;
+}
+
+void Simulation::ApplyFormation(const Formation& formation) {
+  for (std::size_t i = 0; i < controllers_.size(); ++i) controllers_[i].SetSlot(formation.slots[i]);
+}
+
+void Simulation::Tick(const TickObserver& observer) {
+  const auto next = static_cast<std::size_t>(formation_index_ + 1);
+  if (next < scenario_.reshapes.size() &&
+      scenario_.TickOf(scenario_.reshapes[next].t) == tick_) {
+    ++formation_index_;
+    ApplyFormation(scenario_.reshapes[next].formation);
+    if (observer.on_formation) observer.on_formation(scenario_.reshapes[next].formation);
+  }
+  const LeaderSnapshot snap = vs_.Snapshot();
+  if (observer.on_leaders) observer.on_leaders(snap);
+  const LeaderGeometry geometry = ComputeLeaderGeometry(snap.leaders);
+  const bool last = tick_ == scenario_.TickCount();
+  for (std::size_t i = 0; i < states_.size(); ++i) {
+    const ControlOutput out = controllers_[i].Compute(states_[i], geometry);
+    if (observer.on_agent) observer.on_agent(AgentSample{static_cast<int>(i) + 1, states_[i], out});
+    if (!last) states_[i] = StepUnicycleRk4(states_[i], out.input, scenario_.dt);
+  }
+  if (!last) vs_.Step(scenario_.dt);
+  ++tick_;
+}
+
+}  // namespace swarm

@@ -1,0 +1,89 @@
+#pragma once
+// The in-process runner: every agent of a scenario, the virtual structure and the
+// formation schedule, in lockstep. One tick k (t_k = k dt):
+//   1. apply the formation change scheduled at tick k, if any;
+//   2. snapshot the leaders at t_k;
+//   3. every agent evaluates its law on (z_k, leaders_k) and records it;
+//   4. every agent steps its plant by dt (RK4, input held), the VS steps by dt.
+// The agent processes of the distributed run perform the same arithmetic per tick.
+
+#include <functional>
+#include <vector>
+
+#include "agent/formation_controller.h"
+#include "agent/unicycle.h"
+#include "leader/virtual_structure.h"
+#include "sim/scenario.h"
+
+namespace swarm {
+
+/// One agent's row at one tick (state before the step, input applied over the step).
+struct AgentSample {
+  int id = 0;  ///< 1-based
+  UnicycleState state;
+  ControlOutput control;
+};
+
+/// Settle times: per agent, the first time after which pos_err stayed below the
+/// tolerance up to the latest observation, overall and per formation segment.
+class SettleTracker {
+ public:
+  static constexpr double kNever = -1.0;
+
+  SettleTracker(int agent_count, double tolerance);
+  /// A formation segment starts at t (the initial formation at 0, then each reshape).
+  void BeginSegment(double t);
+  /// A NaN pos_err counts as outside the tolerance.
+  void Observe(int index, double t, double pos_err);
+  /// Overall settle time, or kNever if the latest observation was outside tolerance.
+  double SettleTime(int index) const;
+
+  struct Segment {
+    double start = 0.0;
+    std::vector<double> settle_time;  ///< per agent, absolute time, or kNever
+  };
+  const std::vector<Segment>& segments() const { return segments_; }
+
+ private:
+  double tolerance_;
+  std::vector<double> overall_;  ///< candidate settle time per agent, or kNever
+  std::vector<Segment> segments_;
+};
+
+class Simulation {
+ public:
+  explicit Simulation(const Scenario& scenario);
+
+  const Scenario& scenario() const { return scenario_; }
+  long tick() const { return tick_; }
+  double time() const { return static_cast<double>(tick_) * scenario_.dt; }
+  bool done() const { return tick_ > scenario_.TickCount(); }
+  /// Index into scenario().reshapes of the formation in force (-1: the initial one).
+  int formation_index() const { return formation_index_; }
+  const Formation& formation() const;
+
+  /// Observers of one tick, each optional, called in this order.
+  struct TickObserver {
+    /// A formation change takes effect at this tick (before its samples).
+    std::function<void(const Formation&)> on_formation;
+    std::function<void(const LeaderSnapshot&)> on_leaders;
+    std::function<void(const AgentSample&)> on_agent;
+  };
+
+  /// Runs one tick. The last tick (k = TickCount) evaluates and reports but does not step.
+  void Tick(const TickObserver& observer = {});
+
+  const std::vector<UnicycleState>& states() const { return states_; }
+
+ private:
+  void ApplyFormation(const Formation& formation);
+
+  Scenario scenario_;
+  VirtualStructure vs_;
+  std::vector<UnicycleState> states_;
+  std::vector<FormationController2D> controllers_;
+  long tick_ = 0;
+  int formation_index_ = -1;
+};
+
+}  // namespace swarm

@@ -1,0 +1,18 @@
+# Tests of the DDS layer (idl/dds.h). Included from tests/CMakeLists.txt, where GTest is
+# found and enable_testing() is called.
+#
+# Each test runs in its own process (gtest_discover_tests) on domain 100 + pid % 100 and on
+# topic names suffixed with the pid, so concurrent ctest -j runs do not see each other's
+# samples even if two pids share a domain. Domains 100..199 are therefore taken by this
+# suite when it runs.
+include(GoogleTest)
+
+add_executable(dds_test ${CMAKE_CURRENT_LIST_DIR}/dds_test.cpp)
+target_link_libraries(dds_test PRIVATE swarm_dds GTest::gtest_main swarm_warnings)
+
+gtest_discover_tests(dds_test
+  DISCOVERY_TIMEOUT 30
+  PROPERTIES
+    LABELS dds
+    TIMEOUT 60
+    ENVIRONMENT "CYCLONEDDS_URI=file://${PROJECT_SOURCE_DIR}/config/cyclonedds.xml")
