@@ -311,12 +311,16 @@ Qos CommandQos() {
 
 namespace detail {
 
+// Readers and writers are created directly on the topic's participant (implicit
+// subscriber/publisher).
 dds_entity_t CreateWriter(dds_entity_t topic, const Qos& qos) {
-  return dds_create_writer(topic, qos.Get(), nullptr);
+  const dds_entity_t participant = Check(dds_get_participant(topic), "dds_get_participant");
+  return dds_create_writer(participant, topic, qos.Get(), nullptr);
 }
 
 dds_entity_t CreateReader(dds_entity_t topic, const Qos& qos) {
-  return dds_create_reader(topic, qos.Get(), nullptr);
+  const dds_entity_t participant = Check(dds_get_participant(topic), "dds_get_participant");
+  return dds_create_reader(participant, topic, qos.Get(), nullptr);
 }
 
 dds_entity_t CreateDataCondition(dds_entity_t reader) {
@@ -328,6 +332,13 @@ uint32_t PublicationMatchedCount(dds_entity_t writer) {
   Check(dds_get_publication_matched_status(writer, &status),
         "dds_get_publication_matched_status");
   return status.current_count;
+}
+
+bool WaitForAcks(dds_entity_t writer, dds_duration_t timeout) {
+  const dds_return_t rc = dds_wait_for_acks(writer, timeout);
+  if (rc == DDS_RETCODE_TIMEOUT) return false;
+  Check(rc, "dds_wait_for_acks");
+  return true;
 }
 
 uint32_t SubscriptionMatchedCount(dds_entity_t reader) {

@@ -307,6 +307,7 @@ dds_entity_t CreateWriter(dds_entity_t topic, const Qos& qos);
 dds_entity_t CreateReader(dds_entity_t topic, const Qos& qos);
 dds_entity_t CreateDataCondition(dds_entity_t reader);
 uint32_t PublicationMatchedCount(dds_entity_t writer);
+bool WaitForAcks(dds_entity_t writer, dds_duration_t timeout);
 uint32_t SubscriptionMatchedCount(dds_entity_t reader);
 /// Polls `count_fn` until it returns >= count or `timeout` passes.
 bool WaitForCount(uint32_t (*count_fn)(dds_entity_t), dds_entity_t entity, uint32_t count,
@@ -330,6 +331,10 @@ class Writer : public Entity {
     static_assert(TopicTraits<T>::kKeyed, "Dispose needs a keyed type");
     Check(dds_dispose(Handle(), &sample), "dds_dispose");
   }
+
+  /// Waits until every matched reliable reader has acknowledged all writes (e.g. before a
+  /// short-lived CLI exits); false on timeout.
+  bool WaitForAcks(dds_duration_t timeout) { return detail::WaitForAcks(Handle(), timeout); }
 
   /// Number of readers currently matched.
   uint32_t PublicationMatchedCount() const { return detail::PublicationMatchedCount(Handle()); }

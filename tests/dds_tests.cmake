@@ -10,7 +10,9 @@ include(GoogleTest)
 add_executable(dds_test ${CMAKE_CURRENT_LIST_DIR}/dds_test.cpp)
 target_link_libraries(dds_test PRIVATE swarm_dds GTest::gtest_main swarm_warnings)
 
+# ChildProcess.* is the child half of a cross-process test, run only by that test.
 gtest_discover_tests(dds_test
+  TEST_FILTER "-ChildProcess.*"
   DISCOVERY_TIMEOUT 30
   PROPERTIES
     LABELS dds

@@ -1,0 +1,782 @@
+// Tests of the DDS layer, idl/dds.h.
+//
+// Isolation: each test uses domain 100 + pid % 100 and topic names suffixed with the pid
+// (see TestDomain/TopicName), so parallel ctest runs never exchange samples even when two
+// pids share a domain. One test starts a child process (this binary, filtered to a
+// disabled publisher test) to cross the loopback network; it is bounded in time and the
+// child is killed by pid on every exit path.
+#include "idl/dds.h"
+
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <cstdlib>
+#include <cstring>
+#include <string>
+#include <vector>
+
+extern char** environ;
+
+namespace swarm::dds {
+namespace {
+
+uint32_t TestDomain() {
+  UseDefaultCycloneConfigIfUnset();  // ctest sets CYCLONEDDS_URI; a bare run may not
+  if (const char* forced = std::getenv("SWARM_DDS_TEST_DOMAIN")) {
+    return ParseDomainId(forced, "SWARM_DDS_TEST_DOMAIN");
+  }
+  return 100 + static_cast<uint32_t>(::getpid()) % 100;
+}
+
+std::string TopicName(const std::string& base) {
+  if (const char* forced = std::getenv("SWARM_DDS_TEST_TOPIC_SUFFIX")) return base + forced;
+  return base + "_" + std::to_string(::getpid());
+}
+
+constexpr dds_duration_t kTimeout = DDS_SECS(10);
+
+// Waits for and takes exactly `count` valid samples (or fails the test).
+template <class T>
+std::vector<T> TakeN(Reader<T>& reader, const Participant& participant, std::size_t count) {
+  WaitSet waitset(participant);
+  waitset.Attach(reader);
+  std::vector<T> all;
+  std::vector<T> batch;
+  const dds_time_t deadline = dds_time() + kTimeout;
+  while (all.size() < count && dds_time() < deadline) {
+    waitset.Wait(DDS_MSECS(100));
+    reader.Take(batch, 1000);
+    all.insert(all.end(), batch.begin(), batch.end());
+  }
+  EXPECT_EQ(all.size(), count);
+  return all;
+}
+
+template <std::size_t N>
+void Fill(double (&v)[N], double base) {
+  for (std::size_t i = 0; i < N; ++i) v[i] = base + static_cast<double>(i);
+}
+
+template <std::size_t N>
+void ExpectArrayEq(const double (&a)[N], const double (&b)[N]) {
+  for (std::size_t i = 0; i < N; ++i) EXPECT_EQ(a[i], b[i]) << "index " << i;
+}
+
+// ---------------------------------------------------------------------------------------
+// Errors and validation
+
+TEST(DdsError, MessageNamesCallAndRetcode) {
+  const DdsError error("dds_create_reader", DDS_RETCODE_BAD_PARAMETER);
+  EXPECT_STREQ(error.what(), "dds_create_reader: Bad Parameter (DDS_RETCODE_BAD_PARAMETER)");
+  EXPECT_EQ(error.code(), DDS_RETCODE_BAD_PARAMETER);
+  EXPECT_THROW(Check(DDS_RETCODE_TIMEOUT, "dds_write"), DdsError);
+  EXPECT_EQ(Check(7, "dds_take"), 7);
+}
+
+TEST(DdsError, RealFailedCallIsReported) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_LeaderState> topic(participant, TopicName("err"));
+  // A negative max blocking time passes the builder but not dds_create_writer.
+  try {
+    const Writer<swarm_LeaderState> writer(topic, Qos().Reliable(-1));
+    FAIL() << "expected DdsError";
+  } catch (const DdsError& e) {
+    EXPECT_EQ(std::string(e.what()).rfind("dds_create_writer: ", 0), 0u) << e.what();
+    EXPECT_NE(std::string(e.what()).find("(DDS_RETCODE_"), std::string::npos) << e.what();
+  }
+  // A moved-from topic holds handle 0: the first call on it fails.
+  Topic<swarm_LeaderState> from(participant, TopicName("err2"));
+  const Topic<swarm_LeaderState> to(std::move(from));
+  EXPECT_EQ(from.Handle(), 0);
+  EXPECT_THROW(Reader<swarm_LeaderState>(from, StreamQos(Delivery::kReliable)), DdsError);
+}
+
+TEST(DdsError, RetcodeNameIgnoresSign) {
+  EXPECT_EQ(RetcodeName(DDS_RETCODE_TIMEOUT), "DDS_RETCODE_TIMEOUT");
+  EXPECT_EQ(RetcodeName(-DDS_RETCODE_TIMEOUT), "DDS_RETCODE_TIMEOUT");
+  EXPECT_EQ(RetcodeName(-12345), "unknown return code");
+}
+
+TEST(DomainId, ParsesValidValues) {
+  EXPECT_EQ(ParseDomainId("0"), 0u);
+  EXPECT_EQ(ParseDomainId("232"), 232u);
+  EXPECT_EQ(ParseDomainId("17"), 17u);
+}
+
+TEST(DomainId, RejectsBadValuesWithMessage) {
+  for (const char* bad : {"", "233", "-1", "+3", " 3", "3 ", "abc", "1e2", "99999999999"}) {
+    try {
+      ParseDomainId(bad, "SWARM_DOMAIN");
+      ADD_FAILURE() << "accepted '" << bad << "'";
+    } catch (const std::invalid_argument& e) {
+      EXPECT_EQ(std::string(e.what()),
+                std::string("SWARM_DOMAIN = '") + bad + "': must be an integer in [0, 232]");
+    }
+  }
+  EXPECT_THROW(Participant(233), std::invalid_argument);
+}
+
+TEST(DomainId, ReadsEnvironment) {
+  ASSERT_EQ(::setenv("SWARM_DOMAIN", "42", 1), 0);
+  EXPECT_EQ(DomainIdFromEnvironment(), 42u);
+  ASSERT_EQ(::setenv("SWARM_DOMAIN", "x", 1), 0);
+  EXPECT_THROW(DomainIdFromEnvironment(), std::invalid_argument);
+  ASSERT_EQ(::unsetenv("SWARM_DOMAIN"), 0);
+  EXPECT_EQ(DomainIdFromEnvironment(5), 5u);
+}
+
+TEST(CycloneConfig, DefaultIsUsedOnlyWhenUnset) {
+  const char* const before = std::getenv("CYCLONEDDS_URI");
+  const std::string saved = before != nullptr ? before : "";
+  ASSERT_EQ(::unsetenv("CYCLONEDDS_URI"), 0);
+  UseDefaultCycloneConfigIfUnset();
+  EXPECT_EQ(std::string(std::getenv("CYCLONEDDS_URI")),
+            std::string("file://") + DefaultCycloneConfigPath());
+  ASSERT_EQ(::setenv("CYCLONEDDS_URI", "file:///elsewhere.xml", 1), 0);
+  UseDefaultCycloneConfigIfUnset();
+  EXPECT_STREQ(std::getenv("CYCLONEDDS_URI"), "file:///elsewhere.xml");
+  if (before != nullptr) {
+    ::setenv("CYCLONEDDS_URI", saved.c_str(), 1);
+  } else {
+    ::unsetenv("CYCLONEDDS_URI");
+  }
+}
+
+TEST(BoundedString, CopiesUpToTheBound) {
+  swarm_FormationSlot slot{};
+  const std::string longest(32, 'x');
+  CopyBounded(slot.formation, longest, "FormationSlot.formation");
+  EXPECT_EQ(BoundedView(slot.formation), longest);
+  CopyBounded(slot.formation, "hexagon", "FormationSlot.formation");
+  EXPECT_EQ(BoundedView(slot.formation), "hexagon");
+}
+
+TEST(BoundedString, RejectsOverflowInsteadOfTruncating) {
+  swarm_FormationSlot slot{};
+  CopyBounded(slot.formation, "line", "FormationSlot.formation");
+  const std::string too_long(33, 'y');
+  try {
+    CopyBounded(slot.formation, too_long, "FormationSlot.formation");
+    FAIL() << "accepted 33 characters";
+  } catch (const std::length_error& e) {
+    EXPECT_EQ(std::string(e.what()), "FormationSlot.formation = '" + too_long +
+                                         "' (33 characters): must be at most 32 characters");
+  }
+  EXPECT_EQ(BoundedView(slot.formation), "line");  // untouched
+  EXPECT_THROW(CopyBounded(slot.formation, std::string("a\0b", 3), "FormationSlot.formation"),
+               std::invalid_argument);
+}
+
+TEST(Qos, RejectsBadValues) {
+  EXPECT_THROW(Qos().KeepLast(0), std::invalid_argument);
+  EXPECT_THROW(Qos().LivelinessAutomatic(0), std::invalid_argument);
+  EXPECT_EQ(RunClockFromWire(0), RunClock::kLockstep);
+  EXPECT_EQ(RunClockFromWire(1), RunClock::kRealtime);
+  EXPECT_THROW(RunClockFromWire(2), std::invalid_argument);
+}
+
+TEST(Qos, ProfilesSetWhatTheyPromise) {
+  const Qos slot = SlotQos();
+  dds_reliability_kind_t reliability{};
+  dds_duration_t blocking = 0;
+  ASSERT_TRUE(dds_qget_reliability(slot.Get(), &reliability, &blocking));
+  EXPECT_EQ(reliability, DDS_RELIABILITY_RELIABLE);
+  dds_durability_kind_t durability{};
+  ASSERT_TRUE(dds_qget_durability(slot.Get(), &durability));
+  EXPECT_EQ(durability, DDS_DURABILITY_TRANSIENT_LOCAL);
+  dds_history_kind_t history{};
+  int32_t depth = 0;
+  ASSERT_TRUE(dds_qget_history(slot.Get(), &history, &depth));
+  EXPECT_EQ(history, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, 1);
+
+  const Qos command = CommandQos();
+  ASSERT_TRUE(dds_qget_history(command.Get(), &history, &depth));
+  EXPECT_EQ(depth, kCommandDepth);
+  ASSERT_TRUE(dds_qget_durability(command.Get(), &durability));
+  EXPECT_EQ(durability, DDS_DURABILITY_VOLATILE);
+
+  const Qos realtime = LeaderStateQos(RunClock::kRealtime);
+  ASSERT_TRUE(dds_qget_reliability(realtime.Get(), &reliability, &blocking));
+  EXPECT_EQ(reliability, DDS_RELIABILITY_BEST_EFFORT);
+  const Qos lockstep = LeaderStateQos(RunClock::kLockstep);
+  ASSERT_TRUE(dds_qget_reliability(lockstep.Get(), &reliability, &blocking));
+  EXPECT_EQ(reliability, DDS_RELIABILITY_RELIABLE);
+  ASSERT_TRUE(dds_qget_history(lockstep.Get(), &history, &depth));
+  EXPECT_EQ(depth, kReliableStreamDepth);
+
+  for (const Qos* qos : {&slot, &command, &realtime, &lockstep}) {
+    dds_liveliness_kind_t kind{};
+    dds_duration_t lease = 0;
+    ASSERT_TRUE(dds_qget_liveliness(qos->Get(), &kind, &lease));
+    EXPECT_EQ(kind, DDS_LIVELINESS_AUTOMATIC);
+    EXPECT_EQ(lease, kLivelinessLease);
+    bool autodispose = true;
+    ASSERT_TRUE(dds_qget_writer_data_lifecycle(qos->Get(), &autodispose));
+    EXPECT_FALSE(autodispose);
+  }
+  const Qos copy = slot;  // deep copy
+  ASSERT_TRUE(dds_qget_durability(copy.Get(), &durability));
+  EXPECT_EQ(durability, DDS_DURABILITY_TRANSIENT_LOCAL);
+}
+
+// TopicTraits<T>::kHasHeapMembers decides whether Take may copy samples out of the loan.
+// Guard it against IDL edits: walk the generated serializer ops of each flat type and
+// reject any member kind that is a pointer in C (unbounded string, sequence, external).
+template <class T>
+void ExpectFlat() {
+  const dds_topic_descriptor_t& desc = TopicTraits<T>::Descriptor();
+  EXPECT_EQ(desc.m_size, sizeof(T));
+  const uint32_t* op = desc.m_ops;
+  while (DDS_OP(*op) != DDS_OP_RTS) {
+    ASSERT_EQ(DDS_OP(*op), DDS_OP_ADR) << desc.m_typename << ": unexpected op shape";
+    ASSERT_EQ(*op & DDS_OP_FLAG_EXT, 0u) << desc.m_typename;
+    const uint32_t type = DDS_OP_TYPE(*op);
+    switch (type) {
+      case DDS_OP_VAL_1BY: case DDS_OP_VAL_2BY: case DDS_OP_VAL_4BY: case DDS_OP_VAL_8BY:
+      case DDS_OP_VAL_BLN:
+        op += 2;
+        break;
+      case DDS_OP_VAL_BST:
+        op += 3;
+        break;
+      case DDS_OP_VAL_ARR: {
+        const uint32_t subtype = DDS_OP_SUBTYPE(*op);
+        ASSERT_TRUE(subtype == DDS_OP_VAL_1BY || subtype == DDS_OP_VAL_2BY ||
+                    subtype == DDS_OP_VAL_4BY || subtype == DDS_OP_VAL_8BY ||
+                    subtype == DDS_OP_VAL_BLN)
+            << desc.m_typename << ": array of non-primitive";
+        op += 3;
+        break;
+      }
+      default:
+        FAIL() << desc.m_typename << " has a member of op type " << type
+               << " (pointer in C?): update TopicTraits::kHasHeapMembers";
+    }
+  }
+}
+
+TEST(TopicTraits, FlatTypesHaveNoPointers) {
+  ExpectFlat<swarm_LeaderState>();
+  ExpectFlat<swarm_FormationSlot>();
+  ExpectFlat<swarm_AgentState>();
+  ExpectFlat<swarm_TargetState>();
+  EXPECT_TRUE(TopicTraits<swarm_Command>::kHasHeapMembers);
+  EXPECT_TRUE(TopicTraits<swarm_CommandAck>::kHasHeapMembers);
+}
+
+// ---------------------------------------------------------------------------------------
+// Round trips, one per topic type, within one participant
+
+TEST(RoundTrip, LeaderState) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_LeaderState> topic(participant, TopicName("leader"));
+  const Qos qos = LeaderStateQos(RunClock::kLockstep);
+  Writer<swarm_LeaderState> writer(topic, qos);
+  Reader<swarm_LeaderState> reader(topic, qos);
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  EXPECT_EQ(reader.SubscriptionMatchedCount(), 1u);
+
+  swarm_LeaderState in{};
+  in.tick = 12345678901ull;
+  in.t = 1.25;
+  in.epoch = 7;
+  in.run_clock = swarm_RUN_CLOCK_LOCKSTEP;
+  Fill(in.vl1_p, 1.0);
+  Fill(in.vl1_v, 4.0);
+  Fill(in.vl1_a, 7.0);
+  Fill(in.vl2_p, 10.0);
+  Fill(in.vl2_v, 13.0);
+  Fill(in.vl2_a, 16.0);
+  in.frame_angle = 0.5;
+  in.frame_rate = -0.25;
+  in.frame_accel = 0.125;
+  in.path_heading = 3.0;
+  in.speed = 2.5;
+  in.stop = true;
+  writer.Write(in);
+
+  const std::vector<swarm_LeaderState> out = TakeN(reader, participant, 1);
+  ASSERT_EQ(out.size(), 1u);
+  const swarm_LeaderState& o = out[0];
+  EXPECT_EQ(o.tick, in.tick);
+  EXPECT_EQ(o.t, in.t);
+  EXPECT_EQ(o.epoch, in.epoch);
+  EXPECT_EQ(o.run_clock, in.run_clock);
+  ExpectArrayEq(o.vl1_p, in.vl1_p);
+  ExpectArrayEq(o.vl1_v, in.vl1_v);
+  ExpectArrayEq(o.vl1_a, in.vl1_a);
+  ExpectArrayEq(o.vl2_p, in.vl2_p);
+  ExpectArrayEq(o.vl2_v, in.vl2_v);
+  ExpectArrayEq(o.vl2_a, in.vl2_a);
+  EXPECT_EQ(o.frame_angle, in.frame_angle);
+  EXPECT_EQ(o.frame_rate, in.frame_rate);
+  EXPECT_EQ(o.frame_accel, in.frame_accel);
+  EXPECT_EQ(o.path_heading, in.path_heading);
+  EXPECT_EQ(o.speed, in.speed);
+  EXPECT_EQ(o.stop, in.stop);
+}
+
+TEST(RoundTrip, FormationSlot) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_FormationSlot> topic(participant, TopicName("slot"));
+  Writer<swarm_FormationSlot> writer(topic, SlotQos());
+  Reader<swarm_FormationSlot> reader(topic, SlotQos());
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+
+  swarm_FormationSlot in{};
+  in.agent_id = 4;
+  in.epoch = 2;
+  CopyBounded(in.formation, "hexagon", "FormationSlot.formation");
+  in.d = 3.5;
+  in.alpha = -1.0471975511965976;
+  Fill(in.slot_b, 0.5);
+  Fill(in.gains, 2.0);
+  in.effective_tick = 900;
+  writer.Write(in);
+
+  const std::vector<swarm_FormationSlot> out = TakeN(reader, participant, 1);
+  ASSERT_EQ(out.size(), 1u);
+  const swarm_FormationSlot& o = out[0];
+  EXPECT_EQ(o.agent_id, in.agent_id);
+  EXPECT_EQ(o.epoch, in.epoch);
+  EXPECT_EQ(BoundedView(o.formation), "hexagon");
+  EXPECT_EQ(o.d, in.d);
+  EXPECT_EQ(o.alpha, in.alpha);
+  ExpectArrayEq(o.slot_b, in.slot_b);
+  ExpectArrayEq(o.gains, in.gains);
+  EXPECT_EQ(o.effective_tick, in.effective_tick);
+}
+
+TEST(RoundTrip, AgentState) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_AgentState> topic(participant, TopicName("agent"));
+  Writer<swarm_AgentState> writer(topic, AgentStateQos());
+  Reader<swarm_AgentState> reader(topic, AgentStateQos());
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+
+  swarm_AgentState in{};
+  in.agent_id = 99;
+  in.tick = 77;
+  in.t = 7.7;
+  in.epoch = 3;
+  Fill(in.p, -5.0);
+  in.theta = 0.1;
+  in.phi = 0.2;
+  in.v = 0.3;
+  in.omega = 0.4;
+  in.u = 0.5;
+  in.e_l = 0.6;
+  in.e_theta = 0.7;
+  in.pos_err = 0.8;
+  in.mode = 2;
+  in.detected = true;
+  writer.Write(in);
+
+  const std::vector<swarm_AgentState> out = TakeN(reader, participant, 1);
+  ASSERT_EQ(out.size(), 1u);
+  const swarm_AgentState& o = out[0];
+  EXPECT_EQ(o.agent_id, in.agent_id);
+  EXPECT_EQ(o.tick, in.tick);
+  EXPECT_EQ(o.t, in.t);
+  EXPECT_EQ(o.epoch, in.epoch);
+  ExpectArrayEq(o.p, in.p);
+  EXPECT_EQ(o.theta, in.theta);
+  EXPECT_EQ(o.phi, in.phi);
+  EXPECT_EQ(o.v, in.v);
+  EXPECT_EQ(o.omega, in.omega);
+  EXPECT_EQ(o.u, in.u);
+  EXPECT_EQ(o.e_l, in.e_l);
+  EXPECT_EQ(o.e_theta, in.e_theta);
+  EXPECT_EQ(o.pos_err, in.pos_err);
+  EXPECT_EQ(o.mode, in.mode);
+  EXPECT_EQ(o.detected, in.detected);
+}
+
+TEST(RoundTrip, TargetState) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_TargetState> topic(participant, TopicName("target"));
+  const Qos qos = TargetStateQos(RunClock::kRealtime);
+  Writer<swarm_TargetState> writer(topic, qos);
+  Reader<swarm_TargetState> reader(topic, qos);
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+
+  swarm_TargetState in{};
+  in.tick = 5;
+  in.t = 0.05;
+  Fill(in.p, 100.0);
+  in.heading = -2.0;
+  in.speed = 1.5;
+  in.omega = 0.01;
+  writer.Write(in);
+
+  const std::vector<swarm_TargetState> out = TakeN(reader, participant, 1);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].tick, in.tick);
+  EXPECT_EQ(out[0].t, in.t);
+  ExpectArrayEq(out[0].p, in.p);
+  EXPECT_EQ(out[0].heading, in.heading);
+  EXPECT_EQ(out[0].speed, in.speed);
+  EXPECT_EQ(out[0].omega, in.omega);
+}
+
+TEST(RoundTrip, CommandWithLargeText) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_Command> topic(participant, TopicName("command"));
+  Writer<swarm_Command> writer(topic, CommandQos());
+  Reader<swarm_Command> reader(topic, CommandQos());
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+
+  // Larger than one UDP datagram's payload, to exercise fragmentation.
+  std::string yaml = "formation:\n  slots:\n";
+  while (yaml.size() < 100000) yaml += "    - {d: 1.5, alpha: 0.25}\n";
+  swarm_Command in{};
+  in.request_id = 1ull << 40;
+  in.client_id = 0xdeadbeef;
+  CopyBounded(in.verb, "reshape", "Command.verb");
+  in.text = yaml.data();
+  Fill(in.values, -1.0);
+  writer.Write(in);
+
+  WaitSet waitset(participant);
+  waitset.Attach(reader);
+  ASSERT_GT(waitset.Wait(kTimeout), 0);
+  std::string text;
+  std::string verb;
+  uint64_t request_id = 0;
+  double value3 = 0;
+  const uint32_t n = reader.TakeEach([&](const swarm_Command& c, const dds_sample_info_t&) {
+    text = c.text;  // copy out of the loan
+    verb = std::string(BoundedView(c.verb));
+    request_id = c.request_id;
+    value3 = c.values[3];
+  });
+  EXPECT_EQ(n, 1u);
+  EXPECT_EQ(text, yaml);
+  EXPECT_EQ(verb, "reshape");
+  EXPECT_EQ(request_id, in.request_id);
+  EXPECT_EQ(value3, 2.0);
+}
+
+TEST(RoundTrip, CommandAck) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_CommandAck> topic(participant, TopicName("ack"));
+  Writer<swarm_CommandAck> writer(topic, CommandQos());
+  Reader<swarm_CommandAck> reader(topic, CommandQos());
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+
+  std::string reason = "";
+  std::string payload = R"({"agents":[{"id":1,"alive":true}]})";
+  swarm_CommandAck in{};
+  in.request_id = 9;
+  in.client_id = 3;
+  in.accepted = true;
+  in.reason = reason.data();
+  in.payload = payload.data();
+  writer.Write(in);
+  ASSERT_TRUE(writer.WaitForAcks(kTimeout));
+
+  WaitSet waitset(participant);
+  waitset.Attach(reader);
+  ASSERT_GT(waitset.Wait(kTimeout), 0);
+  std::vector<std::string> got;
+  reader.TakeEach([&](const swarm_CommandAck& a, const dds_sample_info_t&) {
+    EXPECT_EQ(a.request_id, 9u);
+    EXPECT_EQ(a.client_id, 3u);
+    EXPECT_TRUE(a.accepted);
+    got.push_back(a.reason);
+    got.push_back(a.payload);
+  });
+  ASSERT_EQ(got.size(), 2u);
+  EXPECT_EQ(got[0], "");
+  EXPECT_EQ(got[1], payload);
+}
+
+TEST(RoundTrip, LoanIsReturnedWhenCallbackThrows) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_CommandAck> topic(participant, TopicName("ackthrow"));
+  Writer<swarm_CommandAck> writer(topic, CommandQos());
+  Reader<swarm_CommandAck> reader(topic, CommandQos());
+  std::string empty;
+  swarm_CommandAck in{};
+  in.reason = empty.data();
+  in.payload = empty.data();
+  for (int round = 0; round < 3; ++round) {
+    in.request_id = static_cast<uint64_t>(round);
+    writer.Write(in);
+    EXPECT_THROW(reader.TakeEach([](const swarm_CommandAck&, const dds_sample_info_t&) {
+      throw std::runtime_error("boom");
+    }),
+                 std::runtime_error);
+  }
+  // A loan not returned would make the next take fail or leak (ASan).
+  writer.Write(in);
+  EXPECT_EQ(reader.TakeEach([](const swarm_CommandAck&, const dds_sample_info_t&) {}), 1u);
+}
+
+// Lockstep needs every tick, in order: the reliable stream profile delivers a burst of
+// ticks to a reader that only takes afterwards.
+TEST(RoundTrip, ReliableStreamKeepsEveryTickInOrder) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_LeaderState> topic(participant, TopicName("burst"));
+  const Qos qos = LeaderStateQos(RunClock::kLockstep);
+  Writer<swarm_LeaderState> writer(topic, qos);
+  Reader<swarm_LeaderState> reader(topic, qos);
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  const uint64_t count = static_cast<uint64_t>(kReliableStreamDepth);
+  for (uint64_t k = 1; k <= count; ++k) {
+    swarm_LeaderState s{};
+    s.tick = k;
+    writer.Write(s);
+  }
+  const std::vector<swarm_LeaderState> out = TakeN(reader, participant, count);
+  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].tick, i + 1);
+}
+
+// ---------------------------------------------------------------------------------------
+// Keys, filters, durability
+
+swarm_FormationSlot Slot(uint32_t agent_id, uint32_t epoch) {
+  swarm_FormationSlot slot{};
+  slot.agent_id = agent_id;
+  slot.epoch = epoch;
+  CopyBounded(slot.formation, "line", "FormationSlot.formation");
+  slot.d = static_cast<double>(agent_id);
+  return slot;
+}
+
+TEST(KeyFilter, ReaderGetsOnlyItsOwnAgent) {
+  const Participant participant(TestDomain());
+  const std::string name = TopicName("filter");
+  const Topic<swarm_FormationSlot> all(participant, name);
+  const Topic<swarm_FormationSlot> mine(participant, AgentIdFilter{2}, name);
+  EXPECT_FALSE(all.Filtered());
+  EXPECT_TRUE(mine.Filtered());
+  Writer<swarm_FormationSlot> writer(all, SlotQos());
+  Reader<swarm_FormationSlot> own_reader(mine, SlotQos());
+  Reader<swarm_FormationSlot> all_reader(all, SlotQos());
+  ASSERT_TRUE(writer.WaitForReaders(2, kTimeout));
+
+  for (uint32_t id = 1; id <= 3; ++id) writer.Write(Slot(id, 1));
+  const std::vector<swarm_FormationSlot> every = TakeN(all_reader, participant, 3);
+  EXPECT_EQ(every.size(), 3u);
+
+  const std::vector<swarm_FormationSlot> own = TakeN(own_reader, participant, 1);
+  ASSERT_EQ(own.size(), 1u);
+  EXPECT_EQ(own[0].agent_id, 2u);
+  std::vector<swarm_FormationSlot> rest;
+  EXPECT_EQ(own_reader.Take(rest), 0u);
+}
+
+TEST(KeyFilter, WriterOnFilteredTopicIsRefused) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_FormationSlot> mine(participant, AgentIdFilter{2}, TopicName("fw"));
+  EXPECT_THROW(Writer<swarm_FormationSlot>(mine, SlotQos()), std::logic_error);
+}
+
+TEST(KeyFilter, SurvivesMovingTheTopic) {
+  const Participant participant(TestDomain());
+  const std::string name = TopicName("filtermove");
+  const Topic<swarm_AgentState> all(participant, name);
+  Topic<swarm_AgentState> filtered(participant, AgentIdFilter{5}, name);
+  Topic<swarm_AgentState> moved(std::move(filtered));
+  Reader<swarm_AgentState> reader(moved, AgentStateQos());
+  Writer<swarm_AgentState> writer(all, AgentStateQos());
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  for (uint32_t id = 4; id <= 6; ++id) {
+    swarm_AgentState s{};
+    s.agent_id = id;
+    writer.Write(s);
+  }
+  const std::vector<swarm_AgentState> out = TakeN(reader, participant, 1);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].agent_id, 5u);
+}
+
+TEST(TransientLocal, LateReaderGetsLatestSlotOfItsOwnKey) {
+  const Participant participant(TestDomain());
+  const std::string name = TopicName("late");
+  const Topic<swarm_FormationSlot> all(participant, name);
+  Writer<swarm_FormationSlot> writer(all, SlotQos());
+  writer.Write(Slot(1, 1));
+  writer.Write(Slot(2, 1));
+  writer.Write(Slot(1, 2));  // supersedes epoch 1 for agent 1 (keep-last 1 per key)
+
+  // Created after the writes, as a restarted agent would be.
+  const Topic<swarm_FormationSlot> mine(participant, AgentIdFilter{1}, name);
+  Reader<swarm_FormationSlot> late(mine, SlotQos());
+  const std::vector<swarm_FormationSlot> out = TakeN(late, participant, 1);
+  ASSERT_EQ(out.size(), 1u);
+  EXPECT_EQ(out[0].agent_id, 1u);
+  EXPECT_EQ(out[0].epoch, 2u);
+
+  Reader<swarm_FormationSlot> late_all(all, SlotQos());
+  EXPECT_EQ(TakeN(late_all, participant, 2).size(), 2u);
+}
+
+// ---------------------------------------------------------------------------------------
+// Waiting
+
+TEST(WaitSet, TimesOutAndWakesOnGuard) {
+  const Participant participant(TestDomain());
+  GuardCondition guard(participant);
+  WaitSet waitset(participant);
+  waitset.Attach(guard);
+  EXPECT_EQ(waitset.Wait(DDS_MSECS(20)), 0);
+  EXPECT_FALSE(guard.Triggered());
+  guard.Trigger();
+  std::vector<dds_attach_t> triggered;
+  EXPECT_EQ(waitset.Wait(kTimeout, triggered), 1);
+  ASSERT_EQ(triggered.size(), 1u);
+  EXPECT_EQ(triggered[0], guard.Handle());
+  EXPECT_TRUE(guard.Triggered());
+  guard.Reset();
+  EXPECT_EQ(waitset.Wait(DDS_MSECS(20)), 0);
+}
+
+TEST(WaitSet, ReportsTheReaderWithData) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_TargetState> topic(participant, TopicName("wsreader"));
+  const Qos qos = TargetStateQos(RunClock::kLockstep);
+  Writer<swarm_TargetState> writer(topic, qos);
+  Reader<swarm_TargetState> reader(topic, qos);
+  GuardCondition guard(participant);
+  WaitSet waitset(participant);
+  waitset.Attach(reader);
+  waitset.Attach(guard, 42);
+  EXPECT_EQ(waitset.Wait(DDS_MSECS(20)), 0);
+  writer.Write(swarm_TargetState{});
+  std::vector<dds_attach_t> triggered;
+  EXPECT_EQ(waitset.Wait(kTimeout, triggered), 1);
+  ASSERT_EQ(triggered.size(), 1u);
+  EXPECT_EQ(triggered[0], reader.Handle());
+  std::vector<swarm_TargetState> out;
+  EXPECT_EQ(reader.Take(out), 1u);
+  EXPECT_EQ(waitset.Wait(DDS_MSECS(20)), 0);  // condition cleared by the take
+}
+
+TEST(SignalWatcher, SignalTriggersGuardAndStopFlag) {
+  SignalWatcher signals;
+  EXPECT_THROW(SignalWatcher(), std::logic_error);
+  const Participant participant(TestDomain());
+  GuardCondition stop(participant);
+  WaitSet waitset(participant);
+  waitset.Attach(stop);
+  signals.WakeOnSignal(stop);
+  EXPECT_FALSE(signals.StopRequested());
+  ASSERT_EQ(::kill(::getpid(), SIGTERM), 0);
+  EXPECT_EQ(waitset.Wait(kTimeout), 1);
+  EXPECT_TRUE(signals.StopRequested());
+  EXPECT_EQ(signals.Signal(), SIGTERM);
+  EXPECT_TRUE(stop.Triggered());
+}
+
+TEST(SignalWatcher, GuardRegisteredAfterSignalIsTriggeredAtOnce) {
+  SignalWatcher signals;
+  ASSERT_EQ(::kill(::getpid(), SIGINT), 0);
+  const dds_time_t deadline = dds_time() + kTimeout;
+  while (!signals.StopRequested() && dds_time() < deadline) dds_sleepfor(DDS_MSECS(1));
+  ASSERT_TRUE(signals.StopRequested());
+  const Participant participant(TestDomain());
+  GuardCondition stop(participant);
+  signals.WakeOnSignal(stop);
+  EXPECT_TRUE(stop.Triggered());
+}
+
+// ---------------------------------------------------------------------------------------
+// Across processes, over the loopback config
+
+// Not run directly: the child half of CrossProcess.ReliableStreamAndLiveliness.
+TEST(ChildProcess, DISABLED_PublishLeaderStates) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_LeaderState> topic(participant, TopicName("xproc"));
+  Writer<swarm_LeaderState> writer(topic, LeaderStateQos(RunClock::kLockstep));
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  for (uint64_t k = 1; k <= 100; ++k) {
+    swarm_LeaderState s{};
+    s.tick = k;
+    s.t = 0.01 * static_cast<double>(k);
+    writer.Write(s);
+  }
+  ASSERT_TRUE(writer.WaitForAcks(kTimeout));
+  // Stay alive until the parent kills us: it measures how soon liveliness notices.
+  dds_sleepfor(DDS_SECS(30));
+}
+
+class ChildProcess {
+ public:
+  ChildProcess(const std::string& filter, uint32_t domain, const std::string& topic_suffix) {
+    const std::string self = "/proc/self/exe";
+    std::vector<std::string> args = {self, "--gtest_filter=" + filter,
+                                     "--gtest_also_run_disabled_tests"};
+    std::vector<std::string> env_strings;
+    for (char** e = environ; *e != nullptr; ++e) {
+      const std::string entry = *e;
+      if (entry.rfind("SWARM_DDS_TEST_", 0) != 0) env_strings.push_back(entry);
+    }
+    env_strings.push_back("SWARM_DDS_TEST_DOMAIN=" + std::to_string(domain));
+    env_strings.push_back("SWARM_DDS_TEST_TOPIC_SUFFIX=" + topic_suffix);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    std::vector<char*> envp;
+    for (std::string& e : env_strings) envp.push_back(e.data());
+    envp.push_back(nullptr);
+    const int rc = ::posix_spawn(&pid_, self.c_str(), nullptr, nullptr, argv.data(), envp.data());
+    if (rc != 0) pid_ = -1;
+  }
+  ~ChildProcess() { Kill(); }
+  ChildProcess(const ChildProcess&) = delete;
+  ChildProcess& operator=(const ChildProcess&) = delete;
+
+  pid_t pid() const { return pid_; }
+  void Kill() {
+    if (pid_ <= 0) return;
+    ::kill(pid_, SIGKILL);
+    int status = 0;
+    ::waitpid(pid_, &status, 0);
+    pid_ = -1;
+  }
+
+ private:
+  pid_t pid_ = -1;
+};
+
+TEST(CrossProcess, ReliableStreamAndLiveliness) {
+  const uint32_t domain = TestDomain();
+  const std::string suffix = "_" + std::to_string(::getpid());
+  const Participant participant(domain);
+  const Topic<swarm_LeaderState> topic(participant, TopicName("xproc"));
+  Reader<swarm_LeaderState> reader(topic, LeaderStateQos(RunClock::kLockstep));
+
+  ChildProcess child("ChildProcess.DISABLED_PublishLeaderStates", domain, suffix);
+  ASSERT_GT(child.pid(), 0) << "posix_spawn failed";
+  ASSERT_TRUE(reader.WaitForWriters(1, kTimeout));
+  const std::vector<swarm_LeaderState> out = TakeN(reader, participant, 100);
+  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].tick, i + 1);
+  dds_liveliness_changed_status_t alive = reader.LivelinessChanged();
+  EXPECT_EQ(alive.alive_count, 1u);
+
+  // SIGKILL: no goodbye message; only the 1 s liveliness lease can tell.
+  const dds_time_t killed_at = dds_time();
+  ::kill(child.pid(), SIGKILL);
+  dds_time_t noticed_at = 0;
+  while (dds_time() - killed_at < DDS_SECS(5)) {
+    alive = reader.LivelinessChanged();
+    if (alive.alive_count == 0) {
+      noticed_at = dds_time();
+      break;
+    }
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  child.Kill();
+  ASSERT_NE(noticed_at, 0) << "liveliness loss not noticed within 5 s";
+  const double seconds = static_cast<double>(noticed_at - killed_at) / 1e9;
+  EXPECT_LT(seconds, 2.0) << "liveliness lease is 1 s";
+}
+
+}  // namespace
+}  // namespace swarm::dds

@@ -1,0 +1,194 @@
+#include "agent/formation_controller.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "agent/geometry.h"
+#include "leader/virtual_structure.h"
+
+namespace swarm {
+namespace {
+
+// The chapter II leaders: VL1 a unicycle with omega = -0.2 sin(t/10), VL2 at speed 2.
+VirtualStructure ChapterTwoLeaders() {
+  VirtualStructureParams p;
+  p.vl2_distance = 10;
+  p.path_rate = {0.0, -0.2, 0.1, 0.0};
+  p.frame_mode = FrameMode::kVl2Speed;
+  p.vl2_speed = 2;
+  VirtualStructureState s;
+  s.position = {-10, -20};
+  s.path_heading = kPi / 2;
+  s.speed = 1;
+  return VirtualStructure(p, s);
+}
+
+struct ChannelTrace {
+  double e_l0 = 0, e_l_dot0 = 0, e_t0 = 0, e_t_dot0 = 0;
+  double max_dev_l = 0, max_dev_t = 0, max_e_t = 0, min_e_t = 0;
+  bool regular = true;
+};
+
+// Runs one agent against the leaders and compares each channel to the analytic solution
+// of e'' + (g + l) e' + g l e = 0. With `continuous_feedback` the law is evaluated at
+// every RK4 stage (leaders at the stage time), which integrates the continuous-time closed
+// loop to O(dt^4) and so checks the law itself; without it the input is held over each
+// step, as in the simulator, whose O(dt) deviation is checked separately.
+ChannelTrace Trace(const UnicycleState& z0, const Slot& slot, const ControllerOptions& options,
+                   double dt, double duration, bool continuous_feedback) {
+  VirtualStructure vs = ChapterTwoLeaders();
+  FormationController2D controller(options, slot);
+  UnicycleState z = z0;
+  ChannelTrace tr;
+  auto law = [&](const UnicycleState& s, const VirtualStructure& at) {
+    const ControlOutput out = controller.Compute(s, ComputeLeaderGeometry(at.Snapshot().leaders));
+    if (out.mode != ControlMode::kFeedbackLinearization) tr.regular = false;
+    return out;
+  };
+  auto add = [](const UnicycleState& a, const UnicycleState& k, double h) {
+    return UnicycleState{a.x + h * k.x, a.y + h * k.y, a.theta + h * k.theta, a.v + h * k.v};
+  };
+  const long steps = std::lround(duration / dt);
+  for (long k = 0; k <= steps; ++k) {
+    const double t = static_cast<double>(k) * dt;
+    const ControlOutput out = law(z, vs);
+    if (k == 0) {
+      tr.e_l0 = out.errors.e_l;
+      tr.e_l_dot0 = out.errors.e_l_dot;
+      tr.e_t0 = out.errors.e_theta;
+      tr.e_t_dot0 = out.errors.e_theta_dot;
+    }
+    const double ref_l = ClosedLoopError(options.gains.distance, tr.e_l0, tr.e_l_dot0, t);
+    const double ref_t = ClosedLoopError(options.gains.angle, tr.e_t0, tr.e_t_dot0, t);
+    tr.max_dev_l = std::max(tr.max_dev_l, std::abs(out.errors.e_l - ref_l));
+    tr.max_dev_t = std::max(tr.max_dev_t, std::abs(out.errors.e_theta - ref_t));
+    tr.max_e_t = std::max(tr.max_e_t, out.errors.e_theta);
+    tr.min_e_t = std::min(tr.min_e_t, out.errors.e_theta);
+    if (continuous_feedback) {
+      VirtualStructure mid = vs;
+      mid.Step(dt / 2);
+      VirtualStructure end = vs;
+      end.Step(dt);
+      const UnicycleState k1 = UnicycleDerivative(z, out.input);
+      const UnicycleState z2 = add(z, k1, dt / 2);
+      const UnicycleState k2 = UnicycleDerivative(z2, law(z2, mid).input);
+      const UnicycleState z3 = add(z, k2, dt / 2);
+      const UnicycleState k3 = UnicycleDerivative(z3, law(z3, mid).input);
+      const UnicycleState z4 = add(z, k3, dt);
+      const UnicycleState k4 = UnicycleDerivative(z4, law(z4, end).input);
+      z = UnicycleState{z.x + dt / 6 * (k1.x + 2 * k2.x + 2 * k3.x + k4.x),
+                        z.y + dt / 6 * (k1.y + 2 * k2.y + 2 * k3.y + k4.y),
+                        z.theta + dt / 6 * (k1.theta + 2 * k2.theta + 2 * k3.theta + k4.theta),
+                        z.v + dt / 6 * (k1.v + 2 * k2.v + 2 * k3.v + k4.v)};
+    } else {
+      z = StepUnicycleRk4(z, out.input, dt);
+    }
+    vs.Step(dt);
+  }
+  return tr;
+}
+
+TEST(FormationControllerTest, EachChannelFollowsTheDesignedLinearDynamics) {
+  ControllerOptions options;  // lambda 0.5, gamma 0.4 on both channels (Table I run)
+  // Table I agent 1 in its Table II slot: v stays well away from 0.
+  const ChannelTrace tr = Trace({23, -32, 1.2, 10}, {10, kPi / 6}, options, 1e-3, 30.0, true);
+  ASSERT_TRUE(tr.regular);
+  EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
+  EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
+}
+
+TEST(FormationControllerTest, DistinctGainsPerChannelAreHonoured) {
+  ControllerOptions options;
+  options.gains.distance = {0.9, 0.3};
+  options.gains.angle = {0.6, 1.1};
+  const ChannelTrace tr = Trace({5, -40, 0.3, 6}, {8, -kPi / 2}, options, 1e-3, 20.0, true);
+  ASSERT_TRUE(tr.regular);
+  EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
+  EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
+}
+
+// An agent whose angular error passes through +-pi: on a continuous branch the error
+// keeps following the analytic solution; a wrapped error would restart the transient.
+TEST(FormationControllerTest, ThetaBranchIsContinuousThroughPi) {
+  ControllerOptions options;
+  // Slot at alpha = 0 (VL2 is east of VL1 at t = 0, so phi_v = 0): the agent starts at
+  // angle -3 rad about VL1, moving clockwise at 8 m/s, so e_theta(0) = -3 and e_theta'(0)
+  // < 0 drive the error past -pi before it decays.
+  const Eigen::Vector2d p0 = Eigen::Vector2d(-10, -20) + 10.0 * Heading(-3.0);
+  const UnicycleState z0{p0.x(), p0.y(), -3.0 - kPi / 2, 8};
+  const ChannelTrace tr = Trace(z0, {10, 0.0}, options, 1e-3, 30.0, true);
+  ASSERT_TRUE(tr.regular);
+  ASSERT_LT(tr.min_e_t, -kPi) << "premise: the error must cross -pi";
+  EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
+}
+
+// With the input held over each step (the simulator), the deviation from the designed
+// dynamics is a discretisation effect: first order in dt, so it halves with dt.
+TEST(FormationControllerTest, HeldInputDeviationIsFirstOrderInDt) {
+  ControllerOptions options;
+  const UnicycleState z0{23, -32, 1.2, 10};
+  const ChannelTrace coarse = Trace(z0, {10, kPi / 6}, options, 2e-3, 20.0, false);
+  const ChannelTrace fine = Trace(z0, {10, kPi / 6}, options, 1e-3, 20.0, false);
+  ASSERT_TRUE(coarse.regular && fine.regular);
+  const double ratio = coarse.max_dev_l / fine.max_dev_l;
+  EXPECT_GT(ratio, 1.8);
+  EXPECT_LT(ratio, 2.2);
+  EXPECT_LT(fine.max_dev_l, 1e-4 * std::abs(fine.e_l0));
+}
+
+TEST(FormationControllerTest, ZeroSpeedIsReportedAndBounded) {
+  ControllerOptions options;
+  FormationController2D controller(options, {10, kPi / 6});
+  VirtualLeaders l;
+  l.vl1.p = {0, 0};
+  l.vl2.p = {10, 0};
+  const ControlOutput out = controller.Compute({30, 40, 0.5, 0.0}, ComputeLeaderGeometry(l));
+  EXPECT_EQ(out.mode, ControlMode::kLowSpeedFallback);
+  EXPECT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.u));
+  EXPECT_LE(std::abs(out.input.omega), options.fallback_omega_max);
+  EXPECT_LE(std::abs(out.input.u), options.fallback_accel_max);
+}
+
+TEST(FormationControllerTest, AgentOnVl1IsReportedAndBrakes) {
+  ControllerOptions options;
+  FormationController2D controller(options, {10, kPi / 6});
+  VirtualLeaders l;
+  l.vl1.p = {1, 1};
+  l.vl2.p = {11, 1};
+  const ControlOutput out = controller.Compute({1, 1, 0.0, 2.0}, ComputeLeaderGeometry(l));
+  EXPECT_EQ(out.mode, ControlMode::kAtLeaderFallback);
+  EXPECT_EQ(out.input.omega, 0.0);
+  EXPECT_LT(out.input.u, 0.0);
+  EXPECT_TRUE(std::isfinite(out.errors.e_theta));
+}
+
+TEST(FormationControllerTest, CoincidentLeadersAreReported) {
+  FormationController2D controller(ControllerOptions{}, {10, 0});
+  const ControlOutput out =
+      controller.Compute({5, 5, 0.0, 1.0}, ComputeLeaderGeometry(VirtualLeaders{}));
+  EXPECT_EQ(out.mode, ControlMode::kNoLeaders);
+  EXPECT_TRUE(std::isfinite(out.input.u));
+}
+
+TEST(FormationControllerTest, RejectsInvalidOptions) {
+  ControllerOptions bad;
+  bad.gains.angle.lambda = -1;
+  EXPECT_THROW(FormationController2D(bad, {10, 0}), std::invalid_argument);
+  EXPECT_THROW(FormationController2D(ControllerOptions{}, {0.0, 0}), std::invalid_argument);
+  EXPECT_THROW(FormationController2D(ControllerOptions{}, {1.0, std::nan("")}),
+               std::invalid_argument);
+}
+
+TEST(FormationControllerTest, ModeNamesRoundTrip) {
+  for (std::uint8_t v = 0; v < 4; ++v) {
+    const auto mode = ControlModeFromValue(v);
+    ASSERT_TRUE(mode.has_value());
+    EXPECT_EQ(ControlModeFromName(ControlModeName(*mode)), mode);
+  }
+  EXPECT_FALSE(ControlModeFromValue(200).has_value());
+  EXPECT_FALSE(ControlModeFromName("bogus").has_value());
+}
+
+}  // namespace
+}  // namespace swarm

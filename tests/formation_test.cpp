@@ -1,0 +1,275 @@
+#include "coordinator/formation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "agent/geometry.h"
+
+namespace swarm {
+namespace {
+
+constexpr double kTol = 1e-12;
+
+// Slot position in frame B (Theta_B = 0, VL1 at the origin): d h(alpha).
+Eigen::Vector2d PointOf(const Slot& s) { return s.d * Heading(s.alpha); }
+
+void ExpectSlots(const Formation& f, const std::vector<double>& d,
+                 const std::vector<double>& alpha) {
+  ASSERT_EQ(f.slots.size(), d.size());
+  ASSERT_EQ(f.slots.size(), alpha.size());
+  for (std::size_t i = 0; i < d.size(); ++i) {
+    SCOPED_TRACE("slot " + std::to_string(i));
+    EXPECT_NEAR(f.slots[i].d, d[i], kTol);
+    EXPECT_NEAR(f.slots[i].alpha, alpha[i], kTol);
+  }
+}
+
+// ---------------------------------------------------------------- built-in shapes
+
+TEST(FormationShapes, HexagonIsTableII) {
+  const Formation f = HexagonFormation();
+  EXPECT_EQ(f.name, "hexagon");
+  ExpectSlots(f, {10, 10, 10, 10, 10, 10},
+              {kPi / 6, kPi / 2, 5 * kPi / 6, -5 * kPi / 6, -kPi / 2, -kPi / 6});
+}
+
+TEST(FormationShapes, HexagonIsRegularWithSideEqualToRadius) {
+  for (double d : {10.0, 2.5}) {
+    const Formation f = HexagonFormation(d);
+    ASSERT_EQ(f.slots.size(), 6u);
+    for (std::size_t i = 0; i < 6; ++i) {
+      EXPECT_DOUBLE_EQ(f.slots[i].d, d);
+      const double side = (PointOf(f.slots[i]) - PointOf(f.slots[(i + 1) % 6])).norm();
+      EXPECT_NEAR(side, d, 1e-12 * d) << "side " << i;
+    }
+  }
+}
+
+TEST(FormationShapes, LineIsTableIV) {
+  const Formation f = LineFormation();
+  EXPECT_EQ(f.name, "line");
+  ExpectSlots(f, {3, 9, 15, 3, 9, 15}, {0, 0, 0, kPi, kPi, kPi});
+  // All six points lie on the x axis of frame B, three on each side of VL1.
+  for (const Slot& s : f.slots) EXPECT_NEAR(PointOf(s).y(), 0.0, 1e-12);
+}
+
+TEST(FormationShapes, TriangleIsTableIV) {
+  const Formation f = TriangleFormation();
+  EXPECT_EQ(f.name, "triangle");
+  ExpectSlots(f, {15, 7.5, 15, 7.5, 15, 7.5},
+              {0, kPi / 3, 2 * kPi / 3, kPi, -2 * kPi / 3, -kPi / 3});
+}
+
+TEST(FormationShapes, TriangleVerticesAreEquilateralWithMidpointsOnEdges) {
+  const Formation f = TriangleFormation();
+  ASSERT_EQ(f.slots.size(), 6u);
+  // Vertices are slots 0, 2, 4; slot 2k+1 lies between vertex 2k and vertex 2k+2.
+  const Eigen::Vector2d v[3] = {PointOf(f.slots[0]), PointOf(f.slots[2]), PointOf(f.slots[4])};
+  const double side = 15.0 * std::sqrt(3.0);
+  for (int k = 0; k < 3; ++k) {
+    const Eigen::Vector2d& a = v[k];
+    const Eigen::Vector2d& b = v[(k + 1) % 3];
+    EXPECT_NEAR((a - b).norm(), side, 1e-12) << "edge " << k;
+    const Eigen::Vector2d m = PointOf(f.slots[static_cast<std::size_t>(2 * k + 1)]);
+    EXPECT_NEAR((m - 0.5 * (a + b)).norm(), 0.0, 1e-12) << "midpoint of edge " << k;
+    // On the edge: collinear with a, b and between them.
+    EXPECT_NEAR(Cross(b - a, m - a), 0.0, 1e-10);
+    EXPECT_NEAR((m - a).norm() + (b - m).norm(), (b - a).norm(), 1e-12);
+  }
+}
+
+TEST(FormationShapes, RegularPolygonSpacing) {
+  for (int n : {1, 3, 5, 8}) {
+    SCOPED_TRACE("n = " + std::to_string(n));
+    const double radius = 7.0;
+    const double phase = 0.3;
+    const Formation f = RegularPolygonFormation(n, radius, phase);
+    EXPECT_EQ(f.name, "polygon");
+    ASSERT_EQ(f.slots.size(), static_cast<std::size_t>(n));
+    for (int k = 0; k < n; ++k) {
+      const Slot& s = f.slots[static_cast<std::size_t>(k)];
+      EXPECT_DOUBLE_EQ(s.d, radius);
+      EXPECT_NEAR(s.alpha, WrapAngle(phase + kTwoPi * k / n), kTol);
+      EXPECT_GT(s.alpha, -kPi);
+      EXPECT_LE(s.alpha, kPi);
+      if (n > 1) {
+        const Slot& next = f.slots[static_cast<std::size_t>((k + 1) % n)];
+        const double chord = (PointOf(s) - PointOf(next)).norm();
+        EXPECT_NEAR(chord, 2.0 * radius * std::sin(kPi / n), 1e-12);
+        EXPECT_NEAR(WrapAngle(next.alpha - s.alpha), kTwoPi / n, 1e-12);
+      }
+    }
+    EXPECT_TRUE(ValidateFormation(f, n).empty());
+  }
+}
+
+TEST(FormationShapes, RegularPolygonDefaultPhaseStartsAtZero) {
+  const Formation f = RegularPolygonFormation(4, 2.0);
+  ExpectSlots(f, {2, 2, 2, 2}, {0, kPi / 2, kPi, -kPi / 2});
+}
+
+// ---------------------------------------------------------------- BuiltinFormation
+
+TEST(BuiltinFormation, KnownNames) {
+  const auto hex = BuiltinFormation("hexagon", 6);
+  ASSERT_TRUE(hex.has_value());
+  EXPECT_EQ(hex->name, "hexagon");
+  ExpectSlots(*hex, {10, 10, 10, 10, 10, 10},
+              {kPi / 6, kPi / 2, 5 * kPi / 6, -5 * kPi / 6, -kPi / 2, -kPi / 6});
+
+  const auto line = BuiltinFormation("line", 6);
+  ASSERT_TRUE(line.has_value());
+  EXPECT_EQ(line->name, "line");
+  EXPECT_EQ(line->slots.size(), 6u);
+
+  const auto tri = BuiltinFormation("triangle", 6);
+  ASSERT_TRUE(tri.has_value());
+  EXPECT_EQ(tri->name, "triangle");
+  EXPECT_EQ(tri->slots.size(), 6u);
+
+  const auto poly = BuiltinFormation("polygon", 4);
+  ASSERT_TRUE(poly.has_value());
+  EXPECT_EQ(poly->name, "polygon");
+  ExpectSlots(*poly, {10, 10, 10, 10}, {0, kPi / 2, kPi, -kPi / 2});
+}
+
+TEST(BuiltinFormation, UnknownNameIsNullopt) {
+  EXPECT_FALSE(BuiltinFormation("square", 6).has_value());
+  EXPECT_FALSE(BuiltinFormation("", 6).has_value());
+  EXPECT_FALSE(BuiltinFormation("hexagon ", 6).has_value());
+  // polygon needs a positive agent count.
+  EXPECT_FALSE(BuiltinFormation("polygon", 0).has_value());
+  EXPECT_FALSE(BuiltinFormation("polygon", -3).has_value());
+}
+
+TEST(BuiltinFormation, NamesListsEveryBuiltin) {
+  const std::vector<std::string> names = BuiltinFormationNames();
+  EXPECT_EQ(names, (std::vector<std::string>{"hexagon", "line", "triangle", "polygon"}));
+  for (const auto& n : names) EXPECT_TRUE(BuiltinFormation(n, 6).has_value()) << n;
+}
+
+// ---------------------------------------------------------------- ValidateFormation
+
+TEST(ValidateFormation, ValidBuiltinsGiveNoErrors) {
+  EXPECT_TRUE(ValidateFormation(HexagonFormation(), 6).empty());
+  EXPECT_TRUE(ValidateFormation(HexagonFormation(0.5), 6).empty());
+  EXPECT_TRUE(ValidateFormation(LineFormation(), 6).empty());
+  EXPECT_TRUE(ValidateFormation(TriangleFormation(), 6).empty());
+  for (int n = 1; n <= 12; ++n) {
+    EXPECT_TRUE(ValidateFormation(*BuiltinFormation("polygon", n), n).empty()) << n;
+  }
+}
+
+TEST(ValidateFormation, DMustBeFinite) {
+  Formation f{"f", {{1, 0}, {std::numeric_limits<double>::quiet_NaN(), kPi / 2}, {1, kPi}}};
+  EXPECT_EQ(ValidateFormation(f, 3),
+            (std::vector<std::string>{"formation.slots[1].d = nan: must be finite and > 0"}));
+  f.slots[1].d = std::numeric_limits<double>::infinity();
+  EXPECT_EQ(ValidateFormation(f, 3),
+            (std::vector<std::string>{"formation.slots[1].d = inf: must be finite and > 0"}));
+}
+
+TEST(ValidateFormation, DMustBePositive) {
+  Formation f{"f", {{1, 0}, {2, kPi / 2}, {-1.5, kPi}}};
+  EXPECT_EQ(ValidateFormation(f, 3),
+            (std::vector<std::string>{"formation.slots[2].d = -1.5: must be finite and > 0"}));
+  f.slots[2].d = 0.0;
+  EXPECT_EQ(ValidateFormation(f, 3),
+            (std::vector<std::string>{"formation.slots[2].d = 0: must be finite and > 0"}));
+}
+
+TEST(ValidateFormation, AlphaMustBeFinite) {
+  Formation f{"f", {{1, std::numeric_limits<double>::infinity()}, {2, 0}}};
+  EXPECT_EQ(ValidateFormation(f, 2),
+            (std::vector<std::string>{"formation.slots[0].alpha = inf: must be finite"}));
+  f.slots[0].alpha = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(ValidateFormation(f, 2),
+            (std::vector<std::string>{"formation.slots[0].alpha = nan: must be finite"}));
+}
+
+TEST(ValidateFormation, BadDAndAlphaOfOneSlotGiveTwoMessages) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Formation f{"f", {{nan, nan}}};
+  EXPECT_EQ(ValidateFormation(f, 1),
+            (std::vector<std::string>{"formation.slots[0].d = nan: must be finite and > 0",
+                                      "formation.slots[0].alpha = nan: must be finite"}));
+}
+
+TEST(ValidateFormation, CoincidentSlotsAreRejected) {
+  const Formation f{"f", {{5, 0.25}, {3, 1}, {5, 0.25}}};
+  EXPECT_EQ(ValidateFormation(f, 3),
+            (std::vector<std::string>{"formation.slots[0] and slots[2]: are at the same point "
+                                      "(0 m apart); slots must be distinct"}));
+}
+
+TEST(ValidateFormation, CoincidentSlotsWithAlphaDifferingByTwoPi) {
+  // Same point written two ways: alpha and alpha + 2 pi (and -pi vs pi).
+  const Formation f{"f", {{4, kPi / 3}, {4, kPi / 3 + kTwoPi}, {2, -kPi}, {2, kPi}}};
+  const std::vector<std::string> errors = ValidateFormation(f, 4);
+  ASSERT_EQ(errors.size(), 2u);
+  const std::string prefix01 = "formation.slots[0] and slots[1]: are at the same point (";
+  const std::string prefix23 = "formation.slots[2] and slots[3]: are at the same point (";
+  const std::string suffix = " m apart); slots must be distinct";
+  for (std::size_t i = 0; i < 2; ++i) {
+    const std::string& e = errors[i];
+    const std::string& prefix = i == 0 ? prefix01 : prefix23;
+    ASSERT_EQ(e.rfind(prefix, 0), 0u) << e;
+    ASSERT_GE(e.size(), prefix.size() + suffix.size()) << e;
+    EXPECT_EQ(e.substr(e.size() - suffix.size()), suffix) << e;
+    const std::string dist = e.substr(prefix.size(), e.size() - prefix.size() - suffix.size());
+    EXPECT_LT(std::stod(dist), 1e-6) << e;
+  }
+}
+
+TEST(ValidateFormation, SlotsFartherThanThresholdAreDistinct) {
+  // 1e-5 m apart: above the 1e-6 m threshold.
+  const Formation f{"f", {{1, 0}, {1 + 1e-5, 0}}};
+  EXPECT_TRUE(ValidateFormation(f, 2).empty());
+}
+
+TEST(ValidateFormation, CoincidenceIsNotCheckedForInvalidSlots) {
+  // The NaN slot is reported once, not also as coincident with anything.
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  const Formation f{"f", {{nan, 0}, {nan, 0}}};
+  EXPECT_EQ(ValidateFormation(f, 2),
+            (std::vector<std::string>{"formation.slots[0].d = nan: must be finite and > 0",
+                                      "formation.slots[1].d = nan: must be finite and > 0"}));
+}
+
+TEST(ValidateFormation, SlotCountMustEqualAgentCount) {
+  EXPECT_EQ(ValidateFormation(HexagonFormation(), 5),
+            (std::vector<std::string>{"formation.slots: has 6 slots for 5 agents; the slot "
+                                      "count must equal the agent count"}));
+  EXPECT_EQ(ValidateFormation(LineFormation(), 7),
+            (std::vector<std::string>{"formation.slots: has 6 slots for 7 agents; the slot "
+                                      "count must equal the agent count"}));
+}
+
+TEST(ValidateFormation, EmptySlotListIsRejected) {
+  const Formation f{"empty", {}};
+  EXPECT_EQ(ValidateFormation(f, 0),
+            (std::vector<std::string>{"formation.slots: must hold at least one slot"}));
+  // With agents the count rule fires as well.
+  EXPECT_EQ(ValidateFormation(f, 3),
+            (std::vector<std::string>{"formation.slots: must hold at least one slot",
+                                      "formation.slots: has 0 slots for 3 agents; the slot "
+                                      "count must equal the agent count"}));
+}
+
+TEST(ValidateFormation, WherePrefixesEveryMessage) {
+  const Formation f{"f", {{-2, 0}, {1, 1}, {1, 1}}};
+  EXPECT_EQ(ValidateFormation(f, 4, "reshapes[1].formation"),
+            (std::vector<std::string>{
+                "reshapes[1].formation.slots[0].d = -2: must be finite and > 0",
+                "reshapes[1].formation.slots[1] and slots[2]: are at the same point (0 m "
+                "apart); slots must be distinct",
+                "reshapes[1].formation.slots: has 3 slots for 4 agents; the slot count must "
+                "equal the agent count"}));
+}
+
+}  // namespace
+}  // namespace swarm

@@ -1,0 +1,105 @@
+#include "sim/simulation.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "sim/scenario_loader.h"
+
+namespace swarm {
+namespace {
+
+Scenario Load(const std::string& name) {
+  return LoadScenarioFile(std::string(SWARM_SOURCE_DIR) + "/config/" + name);
+}
+
+// pos_err per tick and agent of a whole run.
+struct Trace {
+  std::vector<double> t;
+  std::vector<std::vector<double>> pos_err;  // [tick][agent]
+  std::vector<ControlMode> modes;
+};
+
+Trace RunScenario(const Scenario& scenario) {
+  Simulation sim(scenario);
+  Trace tr;
+  while (!sim.done()) {
+    tr.t.push_back(sim.time());
+    tr.pos_err.emplace_back(scenario.agents.size());
+    Simulation::TickObserver obs;
+    obs.on_agent = [&](const AgentSample& s) {
+      tr.pos_err.back()[static_cast<std::size_t>(s.id - 1)] = s.control.pos_err;
+      tr.modes.push_back(s.control.mode);
+    };
+    sim.Tick(obs);
+  }
+  return tr;
+}
+
+double MaxPosErrBetween(const Trace& tr, double from, double to) {
+  double worst = 0.0;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    if (tr.t[k] < from - 1e-9 || tr.t[k] >= to - 1e-9) continue;
+    for (double e : tr.pos_err[k]) worst = std::max(worst, e);
+  }
+  return worst;
+}
+
+TEST(SimulationTest, TableOneHexagonConvergesBy40Seconds) {
+  const Scenario sc = Load("table1_hexagon.yaml");
+  const Trace tr = RunScenario(sc);
+  EXPECT_GT(MaxPosErrBetween(tr, 0.0, 1.0), 10.0);  // it starts far from the formation
+  EXPECT_LT(MaxPosErrBetween(tr, 40.0, sc.duration + 1), 1e-3);
+  for (ControlMode m : tr.modes) ASSERT_EQ(m, ControlMode::kFeedbackLinearization);
+}
+
+TEST(SimulationTest, TransformationSpikesAndReconvergesWithin25Seconds) {
+  const Scenario sc = Load("table3_transformation.yaml");
+  ASSERT_EQ(sc.reshapes.size(), 2u);
+  const Trace tr = RunScenario(sc);
+  const double t_line = sc.reshapes[0].t, t_triangle = sc.reshapes[1].t;
+  // Converged to the line before the triangle reshape, and the reshape is a spike.
+  EXPECT_LT(MaxPosErrBetween(tr, t_line + 25, t_triangle), 1e-3);
+  EXPECT_GT(MaxPosErrBetween(tr, t_line, t_line + 0.01), 1.0);
+  EXPECT_GT(MaxPosErrBetween(tr, t_triangle, t_triangle + 0.01), 1.0);
+  EXPECT_LT(MaxPosErrBetween(tr, t_triangle + 25, sc.duration + 1), 1e-3);
+  // Just before each reshape the agents were already closer than after it.
+  EXPECT_LT(MaxPosErrBetween(tr, t_triangle - 0.01, t_triangle), 1e-3);
+}
+
+TEST(SimulationTest, RunsAreDeterministic) {
+  Scenario sc = Load("table3_transformation.yaml");
+  sc.duration = 25;
+  Simulation a(sc), b(sc);
+  while (!a.done()) {
+    a.Tick();
+    b.Tick();
+  }
+  for (std::size_t i = 0; i < sc.agents.size(); ++i) {
+    EXPECT_EQ(a.states()[i].x, b.states()[i].x);
+    EXPECT_EQ(a.states()[i].theta, b.states()[i].theta);
+  }
+}
+
+TEST(SettleTrackerTest, SettleTimeIsFirstTimeAfterLastViolation) {
+  SettleTracker tr(1, 1.0);
+  tr.BeginSegment(0.0);
+  tr.Observe(0, 0.0, 5.0);
+  tr.Observe(0, 1.0, 0.5);
+  tr.Observe(0, 2.0, 2.0);
+  tr.Observe(0, 3.0, 0.5);
+  tr.Observe(0, 4.0, 0.4);
+  EXPECT_EQ(tr.SettleTime(0), 3.0);
+  tr.BeginSegment(4.5);
+  tr.Observe(0, 5.0, std::nan(""));  // NaN counts as outside
+  EXPECT_EQ(tr.SettleTime(0), SettleTracker::kNever);
+  tr.Observe(0, 6.0, 0.1);
+  EXPECT_EQ(tr.SettleTime(0), 6.0);
+  ASSERT_EQ(tr.segments().size(), 2u);
+  EXPECT_EQ(tr.segments()[0].settle_time[0], 3.0);
+  EXPECT_EQ(tr.segments()[1].settle_time[0], 6.0);
+}
+
+}  // namespace
+}  // namespace swarm

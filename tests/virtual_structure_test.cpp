@@ -1,0 +1,107 @@
+#include "leader/virtual_structure.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "agent/geometry.h"
+
+namespace swarm {
+namespace {
+
+VirtualStructureState Start() {
+  VirtualStructureState s;
+  s.position = {-10, -20};
+  s.path_heading = kPi / 2;
+  s.speed = 1;
+  return s;
+}
+
+VirtualStructureParams ChapterTwo() {
+  VirtualStructureParams p;
+  p.vl2_distance = 10;
+  p.path_rate = {0.0, -0.2, 0.1, 0.0};
+  p.frame_mode = FrameMode::kVl2Speed;
+  p.vl2_speed = 2;
+  return p;
+}
+
+// Velocities and accelerations are consistent with the positions along the motion.
+void ExpectKinematicsConsistent(const VirtualStructureParams& params) {
+  VirtualStructure vs(params, Start());
+  const double dt = 1e-3;
+  for (int k = 0; k < 20000; ++k) vs.Step(dt);  // somewhere into the run
+  const LeaderSnapshot s0 = vs.Snapshot();
+  VirtualStructure plus = vs, minus = vs;
+  plus.Step(1e-3);
+  minus.Step(-1e-3);
+  const LeaderSnapshot sp = plus.Snapshot(), sm = minus.Snapshot();
+  const double h = 1e-3;
+  for (auto member : {&VirtualLeaders::vl1, &VirtualLeaders::vl2}) {
+    const PointKinematics& c = s0.leaders.*member;
+    const PointKinematics& p = sp.leaders.*member;
+    const PointKinematics& m = sm.leaders.*member;
+    EXPECT_LT(((p.p - m.p) / (2 * h) - c.v).norm(), 1e-6);
+    EXPECT_LT(((p.v - m.v) / (2 * h) - c.a).norm(), 1e-6);
+  }
+  EXPECT_NEAR((sp.vs.frame_angle - sm.vs.frame_angle) / (2 * h), s0.frame_rate, 1e-8);
+  EXPECT_NEAR((sp.frame_rate - sm.frame_rate) / (2 * h), s0.frame_accel, 1e-7);
+  EXPECT_NEAR((s0.leaders.vl2.p - s0.leaders.vl1.p).norm(), params.vl2_distance, 1e-12);
+}
+
+TEST(VirtualStructureTest, ChapterTwoRunKeepsVl2SpeedAndDistance) {
+  VirtualStructure vs(ChapterTwo(), Start());
+  for (int k = 0; k < 60000; ++k) {
+    const LeaderSnapshot s = vs.Snapshot();
+    ASSERT_NEAR(s.leaders.vl2.v.norm(), 2.0, 1e-12);
+    ASSERT_NEAR(s.leaders.vl1.v.norm(), 1.0, 1e-12);
+    ASSERT_NEAR((s.leaders.vl2.p - s.leaders.vl1.p).norm(), 10.0, 1e-12);
+    vs.Step(1e-3);
+  }
+  // VL1's heading follows psi' = -0.2 sin(t/10): psi(t) = pi/2 + 2 (cos(t/10) - 1).
+  EXPECT_NEAR(vs.state().path_heading, kPi / 2 + 2 * (std::cos(6.0) - 1), 1e-9);
+}
+
+TEST(VirtualStructureTest, InitialRatesMatchThePaper) {
+  const LeaderSnapshot s = VirtualStructure(ChapterTwo(), Start()).Snapshot();
+  // Both leaders head north at t = 0 (Table I): VL2 at speed 2 needs Omega = 0.1.
+  EXPECT_NEAR(s.frame_rate, 0.1, 1e-15);
+  EXPECT_NEAR(s.leaders.vl2.v.x(), 0.0, 1e-15);
+  EXPECT_NEAR(s.leaders.vl2.v.y(), 2.0, 1e-15);
+}
+
+TEST(VirtualStructureTest, KinematicsConsistentInEveryFrameMode) {
+  VirtualStructureParams p = ChapterTwo();
+  ExpectKinematicsConsistent(p);
+  p.frame_mode = FrameMode::kRate;
+  p.frame_rate = {0.1, 0.05, 0.3, 0.0};
+  p.speed_rate = {0.0, 0.1, 0.2, 0.0};
+  ExpectKinematicsConsistent(p);
+  p.frame_mode = FrameMode::kFollowPath;
+  ExpectKinematicsConsistent(p);
+}
+
+TEST(VirtualStructureTest, FrameAngleIsIndependentOfPathHeadingInRateMode) {
+  VirtualStructureParams p;
+  p.path_rate = Sinusoid::Constant(0.2);  // curved path
+  p.frame_mode = FrameMode::kRate;        // Omega = 0: pure translation (Fig. 8)
+  VirtualStructure vs(p, Start());
+  for (int k = 0; k < 10000; ++k) vs.Step(1e-3);
+  EXPECT_NEAR(vs.state().frame_angle, 0.0, 1e-15);
+  EXPECT_NEAR(vs.state().path_heading, kPi / 2 + 2.0, 1e-9);
+}
+
+TEST(VirtualStructureTest, RejectsInfeasibleParameters) {
+  VirtualStructureParams p = ChapterTwo();
+  p.vl2_speed = 0.5;  // slower than VL1
+  EXPECT_THROW(VirtualStructure(p, Start()), std::invalid_argument);
+  p = ChapterTwo();
+  p.vl2_distance = 0;
+  EXPECT_THROW(VirtualStructure(p, Start()), std::invalid_argument);
+  p = ChapterTwo();
+  p.path_rate.amplitude = std::nan("");
+  EXPECT_THROW(VirtualStructure(p, Start()), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace swarm
