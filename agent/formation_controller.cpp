@@ -18,8 +18,8 @@ void RequirePositive(double value, const char* name) {
 }
 
 UnicycleInput Brake(const UnicycleState& z, const ControllerOptions& o) {
-  const double u = std::clamp(-o.fallback_brake_gain * z.v, -o.fallback_accel_max,
-                              o.fallback_accel_max);
+  const double u =
+      std::clamp(-o.fallback_brake_gain * z.v, -o.fallback_accel_max, o.fallback_accel_max);
   return {0.0, u};
 }
 
@@ -130,8 +130,7 @@ ControlOutput FormationController2D::Compute(const UnicycleState& z,
 double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t) {
   const double g = gains.gamma;
   const double l = gains.lambda;
-  return ((l * e0 + e0_dot) * std::exp(-g * t) - (g * e0 + e0_dot) * std::exp(-l * t)) /
-         (l - g);
+  return ((l * e0 + e0_dot) * std::exp(-g * t) - (g * e0 + e0_dot) * std::exp(-l * t)) / (l - g);
 }
 
 }  // namespace swarm

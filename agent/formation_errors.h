@@ -24,10 +24,10 @@ struct Slot {
 };
 
 struct FormationErrors {
-  double e_l = 0.0;          ///< m^2
-  double e_l_dot = 0.0;      ///< m^2/s
-  double e_theta = 0.0;      ///< rad, wrapped to (-pi, pi] (the branch is the caller's)
-  double e_theta_dot = 0.0;  ///< rad/s
+  double e_l = 0.0;                     ///< m^2
+  double e_l_dot = 0.0;                 ///< m^2/s
+  double e_theta = 0.0;                 ///< rad, wrapped to (-pi, pi] (the branch is the caller's)
+  double e_theta_dot = 0.0;             ///< rad/s
   double D = 0.0, B = 0.0, C = 0.0;     ///< e_l''  = D  + B u  + C omega
   double DD = 0.0, BB = 0.0, CC = 0.0;  ///< e_th'' = DD + BB u + CC omega
   double rho2 = 0.0;                    ///< |r_i - r_v1|^2, m^2

@@ -95,8 +95,8 @@ std::vector<std::string> ValidateFormation(const Formation& formation, int agent
     }
   }
   if (static_cast<int>(slots.size()) != agent_count) {
-    errors.push_back(where + ".slots: has " + std::to_string(slots.size()) +
-                     " slots for " + std::to_string(agent_count) +
+    errors.push_back(where + ".slots: has " + std::to_string(slots.size()) + " slots for " +
+                     std::to_string(agent_count) +
                      " agents; the slot count must equal the agent count");
   }
   return errors;

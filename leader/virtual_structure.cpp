@@ -24,7 +24,9 @@ void RequireFinite(const Sinusoid& s, const char* name) {
 
 }  // namespace
 
-double Sinusoid::Value(double t) const { return offset + amplitude * std::sin(frequency * t + phase); }
+double Sinusoid::Value(double t) const {
+  return offset + amplitude * std::sin(frequency * t + phase);
+}
 
 double Sinusoid::Derivative(double t) const {
   return amplitude * frequency * std::cos(frequency * t + phase);

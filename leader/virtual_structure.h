@@ -41,8 +41,8 @@ struct VirtualStructureParams {
   Sinusoid path_rate;          ///< psi'(t), rad/s
   Sinusoid speed_rate;         ///< v_VS'(t), m/s^2
   FrameMode frame_mode = FrameMode::kFollowPath;
-  Sinusoid frame_rate;      ///< Omega(t) for kRate, rad/s
-  double vl2_speed = 0.0;   ///< for kVl2Speed, m/s (> |v_VS| at all times)
+  Sinusoid frame_rate;     ///< Omega(t) for kRate, rad/s
+  double vl2_speed = 0.0;  ///< for kVl2Speed, m/s (> |v_VS| at all times)
 };
 
 /// The integrated part of the VS: position, path heading, speed, frame angle, time.

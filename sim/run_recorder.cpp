@@ -1,6 +1,8 @@
 #include "sim/run_recorder.h"
 
-#include <nlohmann/json.hpp>
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
 
 #include <algorithm>
 #include <cerrno>
@@ -9,12 +11,9 @@
 #include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
-
-#include <fcntl.h>
-#include <spawn.h>
-#include <sys/wait.h>
 
 extern char** environ;
 
@@ -68,8 +67,8 @@ void RunRecorder::BeginFormation(double t, const Formation& formation) {
 void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
   if (!ShouldWrite(tick)) return;
   std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
-               s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(),
-               s.leaders.vl2.p.y(), s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
+               s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(), s.leaders.vl2.p.y(),
+               s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
 }
 
 void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
@@ -80,8 +79,8 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
   const std::string mode(ControlModeName(a.control.mode));
   std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", t,
                a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
-               a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta,
-               a.control.pos_err, mode.c_str());
+               a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta, a.control.pos_err,
+               mode.c_str());
 }
 
 RunSummary RunRecorder::Finish(double wall_time_s) {

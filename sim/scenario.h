@@ -19,19 +19,19 @@ struct FormationChange {
 
 struct Scenario {
   std::string name;
-  double dt = 0.01;        ///< control period, s
-  double duration = 10.0;  ///< s
-  int record_every = 1;    ///< write one row per agent every this many ticks
-  double tolerance = 1e-3; ///< pos_err threshold for the settle time, m
+  double dt = 0.01;         ///< control period, s
+  double duration = 10.0;   ///< s
+  int record_every = 1;     ///< write one row per agent every this many ticks
+  double tolerance = 1e-3;  ///< pos_err threshold for the settle time, m
   ControllerOptions controller;
   VirtualStructureParams leader;
   VirtualStructureState leader_initial;
-  std::vector<UnicycleState> agents;     ///< agent i (1-based) is agents[i-1]
-  Formation formation;                   ///< the formation at t = 0
-  std::vector<FormationChange> reshapes; ///< strictly increasing t in (0, duration)
+  std::vector<UnicycleState> agents;      ///< agent i (1-based) is agents[i-1]
+  Formation formation;                    ///< the formation at t = 0
+  std::vector<FormationChange> reshapes;  ///< strictly increasing t in (0, duration)
 
-  long TickCount() const;            ///< number of steps: llround(duration / dt)
-  long TickOf(double t) const;       ///< llround(t / dt)
+  long TickCount() const;       ///< number of steps: llround(duration / dt)
+  long TickOf(double t) const;  ///< llround(t / dt)
 };
 
 }  // namespace swarm

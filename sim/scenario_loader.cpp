@@ -5,7 +5,6 @@
 #include <cmath>
 #include <fstream>
 #include <optional>
-#include <regex>
 #include <set>
 #include <sstream>
 
@@ -42,6 +41,7 @@ class Diagnostics {
   void ReportPlain(const std::string& message) { messages_.push_back(source_ + ": " + message); }
 
   bool ok() const { return messages_.empty(); }
+  std::size_t count() const { return messages_.size(); }
   void ThrowIfAny() const {
     if (!messages_.empty()) throw ConfigError(messages_);
   }
@@ -60,6 +60,14 @@ class MapReader {
     if (!node_.IsMap()) {
       diag_.Report(node_, Label() + ": must be a mapping");
       valid_ = false;
+      return;
+    }
+    // yaml-cpp keeps the first of duplicated keys silently; a duplicate is a mistake.
+    std::set<std::string> seen;
+    for (const auto& kv : node_) {
+      if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
+        diag_.Report(kv.first, Key(kv.first.Scalar()) + ": duplicate key");
+      }
     }
   }
   ~MapReader() { ReportUnknownKeys(); }
@@ -68,9 +76,7 @@ class MapReader {
 
   bool valid() const { return valid_; }
   const YAML::Node& node() const { return node_; }
-  std::string Key(const std::string& key) const {
-    return path_.empty() ? key : path_ + "." + key;
-  }
+  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
 
   bool Has(const std::string& key) {
     if (!valid_) return false;
@@ -80,7 +86,7 @@ class MapReader {
 
   YAML::Node Child(const std::string& key) {
     used_.insert(key);
-    return valid_ ? node_[key] : YAML::Node();
+    return valid_ ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
   }
 
   // A required or defaulted number.
@@ -175,7 +181,8 @@ class MapReader {
       *value = -HUGE_VAL;
       return true;
     }
-    if (text.empty()) return false;
+    // strtod would also take hex floats and "infinity": not YAML numbers.
+    if (text.empty() || text.find_first_of("xXnN") != std::string::npos) return false;
     char* end = nullptr;
     *value = std::strtod(text.c_str(), &end);
     return end == text.c_str() + text.size();
@@ -221,8 +228,8 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
     if (!f) {
       std::string names;
       for (const auto& n : BuiltinFormationNames()) names += (names.empty() ? "" : ", ") + n;
-      diag.Report(node, path + " = " + node.Scalar() + ": unknown formation (built-in: " +
-                            names + "; or a mapping with slots)");
+      diag.Report(node, path + " = " + node.Scalar() + ": unknown formation (built-in: " + names +
+                            "; or a mapping with slots)");
       return std::nullopt;
     }
     ReportFormationErrors(diag, node, ValidateFormation(*f, agent_count, path));
@@ -234,8 +241,8 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
   if (map.Has("shape")) {
     const std::string shape = map.String("shape", std::nullopt);
     if (shape != "polygon") {
-      diag.Report(map.Child("shape"), map.Key("shape") + " = " + shape +
-                                          ": unknown shape (known: polygon)");
+      diag.Report(map.Child("shape"),
+                  map.Key("shape") + " = " + shape + ": unknown shape (known: polygon)");
       return std::nullopt;
     }
     const double radius = map.Number("radius", 10.0, Rule::kPositive);
@@ -253,17 +260,18 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
       diag.Report(slots, map.Key("slots") + ": must be a list of {d, alpha}");
       return std::nullopt;
     }
-    const std::size_t before = 0;
-    (void)before;
+    // Per-slot values are checked here, where their line and text are known; the rules
+    // between slots (distinct points, count) are ValidateFormation's.
+    const std::size_t before = diag.count();
     for (std::size_t i = 0; i < slots.size(); ++i) {
       MapReader s(diag, slots[i], map.Key("slots") + "[" + std::to_string(i) + "]");
       if (!s.valid()) continue;
       Slot slot;
-      slot.d = s.Number("d", std::nullopt, Rule::kFinite);  // > 0 checked below with the rest
+      slot.d = s.Number("d", std::nullopt, Rule::kPositive);
       slot.alpha = s.Angle("alpha", std::nullopt);
       f.slots.push_back(slot);
     }
-    if (f.slots.size() != slots.size()) return std::nullopt;
+    if (diag.count() != before) return std::nullopt;
   }
   const std::vector<std::string> errors = ValidateFormation(f, agent_count, path);
   ReportFormationErrors(diag, node, errors);
@@ -275,10 +283,12 @@ Sinusoid ReadSinusoid(Diagnostics& diag, MapReader& parent, const std::string& k
   const YAML::Node n = parent.Child(key);
   if (!n) return Sinusoid{};
   if (n.IsScalar()) {
-    return Sinusoid::Constant(MapReader::CheckNumber(diag, n, parent.Key(key), Rule::kFinite, false));
+    return Sinusoid::Constant(
+        MapReader::CheckNumber(diag, n, parent.Key(key), Rule::kFinite, false));
   }
   MapReader m(diag, n, parent.Key(key));
   Sinusoid s;
+  if (!m.valid()) return s;
   s.offset = m.Number("offset", 0.0, Rule::kFinite);
   s.amplitude = m.Number("amplitude", 0.0, Rule::kFinite);
   s.frequency = m.Number("frequency", 0.0, Rule::kFinite);
@@ -320,6 +330,14 @@ void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
   MapReader f(diag, frame, "leader.frame");
   if (!f.valid()) return;
   const std::string mode = f.String("mode", std::nullopt);
+  // Keys of the other modes would be silently ignored: name them.
+  for (const auto& [key, owner] : {std::pair<const char*, const char*>{"rate", "rate"},
+                                   std::pair<const char*, const char*>{"vl2_speed", "vl2_speed"}}) {
+    if (mode != owner && !mode.empty() && f.Has(key)) {
+      diag.Report(f.Child(key),
+                  f.Key(key) + ": only used with mode " + owner + " (mode is " + mode + ")");
+    }
+  }
   if (mode == "follow_path") {
     sc->leader.frame_mode = FrameMode::kFollowPath;
   } else if (mode == "rate") {
@@ -327,8 +345,9 @@ void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
     sc->leader.frame_rate = ReadSinusoid(diag, f, "rate");
   } else if (mode == "vl2_speed") {
     sc->leader.frame_mode = FrameMode::kVl2Speed;
+    const std::size_t before = diag.count();
     sc->leader.vl2_speed = f.Number("vl2_speed", std::nullopt, Rule::kPositive);
-    if (sc->leader.vl2_speed <= std::abs(sc->leader_initial.speed)) {
+    if (diag.count() == before && sc->leader.vl2_speed <= std::abs(sc->leader_initial.speed)) {
       diag.Report(f.Child("vl2_speed"),
                   "leader.frame.vl2_speed = " + MapReader::Text(f.Child("vl2_speed")) +
                       ": must exceed |leader.speed| (VL2 cannot keep distance d_v otherwise)");
@@ -339,8 +358,8 @@ void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
                   "would leave eq. 2.17's feasible set)");
     }
   } else if (!mode.empty()) {
-    diag.Report(f.Child("mode"), "leader.frame.mode = " + mode +
-                                     ": must be one of follow_path, rate, vl2_speed");
+    diag.Report(f.Child("mode"),
+                "leader.frame.mode = " + mode + ": must be one of follow_path, rate, vl2_speed");
   }
 }
 
@@ -352,9 +371,11 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
   if (const YAML::Node g = m.Child("gains")) {
     MapReader gains(diag, g, "controller.gains");
     for (const char* channel : {"distance", "angle"}) {
+      if (!gains.valid()) break;
       ChannelGains& cg = std::string(channel) == "distance" ? c->gains.distance : c->gains.angle;
       if (const YAML::Node ch = gains.Child(channel)) {
         MapReader r(diag, ch, gains.Key(channel));
+        if (!r.valid()) continue;
         cg.lambda = r.Number("lambda", cg.lambda, Rule::kPositive);
         cg.gamma = r.Number("gamma", cg.gamma, Rule::kPositive);
         if (cg.lambda == cg.gamma) {
@@ -369,8 +390,7 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
   c->singular_distance = m.Number("singular_distance", c->singular_distance, Rule::kPositive);
   c->fallback_omega_max = m.Number("fallback_omega_max", c->fallback_omega_max, Rule::kPositive);
   c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
-  c->fallback_brake_gain =
-      m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+  c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
 }
 
 void ReadAgents(Diagnostics& diag, MapReader& root, Scenario* sc) {
@@ -380,7 +400,8 @@ void ReadAgents(Diagnostics& diag, MapReader& root, Scenario* sc) {
     return;
   }
   if (!agents.IsSequence() || agents.size() == 0) {
-    diag.Report(agents, "agents: must be a non-empty list of {x, y, theta, v}");
+    diag.Report(agents, "agents = " + MapReader::Text(agents) +
+                            ": must be a non-empty list of {x, y, theta, v}");
     return;
   }
   for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -400,8 +421,17 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc) {
   MapReader root(diag, doc, "");
   if (!root.valid()) diag.ThrowIfAny();
   sc.name = root.String("name", std::nullopt);
+  const std::size_t before_times = diag.count();
   sc.dt = root.Number("dt", 0.01, Rule::kPositive);
   sc.duration = root.Number("duration", std::nullopt, Rule::kPositive);
+  // Reshape times are checked against dt and duration only when those are valid, so one
+  // bad value gives one message.
+  const bool times_ok = diag.count() == before_times;
+  if (times_ok && sc.dt > sc.duration) {
+    diag.Report(root.Child("dt"), "dt = " + MapReader::Text(root.Child("dt")) +
+                                      ": must be <= duration (" +
+                                      MapReader::Text(root.Child("duration")) + ")");
+  }
   sc.record_every = root.PositiveInteger("record_every", 1);
   sc.tolerance = root.Number("tolerance", 1e-3, Rule::kPositive);
   if (sc.dt > 0.0 && sc.duration > 0.0 && sc.duration / sc.dt > 1e9) {
@@ -424,18 +454,27 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc) {
     if (!reshapes.IsSequence()) {
       diag.Report(reshapes, "reshapes: must be a list of {t, formation}");
     } else {
-      double previous = 0.0;
+      long previous_tick = 0;
       for (std::size_t i = 0; i < reshapes.size(); ++i) {
         const std::string key = "reshapes[" + std::to_string(i) + "]";
         MapReader r(diag, reshapes[i], key);
         if (!r.valid()) continue;
         FormationChange change;
-        change.t = r.Number("t", std::nullopt, Rule::kPositive);
-        if (change.t <= previous || change.t >= sc.duration) {
-          diag.Report(r.Child("t"), key + ".t = " + MapReader::Text(r.Child("t")) +
-                                        ": must increase and lie in (0, duration)");
+        const std::size_t before = diag.count();
+        change.t = r.Number("t", std::nullopt, Rule::kFinite);
+        if (diag.count() == before && times_ok) {
+          const double ticks = change.t / sc.dt;
+          const long tick = std::lround(ticks);
+          const std::string where = key + ".t = " + MapReader::Text(r.Child("t"));
+          if (std::abs(ticks - static_cast<double>(tick)) > 1e-6) {
+            diag.Report(r.Child("t"), where + ": must be a multiple of dt (" +
+                                          MapReader::Text(root.Child("dt")) +
+                                          "); formations change on a tick");
+          } else if (tick <= previous_tick || change.t >= sc.duration) {
+            diag.Report(r.Child("t"), where + ": must increase and lie in (0, duration)");
+          }
+          previous_tick = std::max(previous_tick, tick);
         }
-        previous = std::max(previous, change.t);
         const YAML::Node f = r.Child("formation");
         if (!f) {
           r.Missing("formation", "a formation name or {name, slots}");
@@ -477,20 +516,38 @@ ConfigError::ConfigError(std::vector<std::string> messages)
 
 bool ParseAngleText(const std::string& text, double* value) {
   if (MapReader::ParseDouble(text, value)) return true;
-  // [sign][coefficient][*]pi[/divisor]
-  static const std::regex kPiForm(
-      R"(^\s*([+-]?)\s*((?:\d+\.?\d*|\.\d+)(?:[eE][+-]?\d+)?)?\s*\*?\s*pi\s*(?:/\s*((?:\d+\.?\d*|\.\d+)))?\s*$)");
-  std::smatch m;
-  if (!std::regex_match(text, m, kPiForm)) return false;
-  double v = kPi;
-  if (m[2].matched) v *= std::strtod(m[2].str().c_str(), nullptr);
-  if (m[3].matched) {
-    const double divisor = std::strtod(m[3].str().c_str(), nullptr);
-    if (divisor == 0.0) return false;
-    v /= divisor;
+  // [sign][coefficient][*]pi[/divisor], spaces ignored.
+  std::string s;
+  for (char ch : text) {
+    if (ch != ' ' && ch != '\t') s += ch;
   }
-  if (m[1].str() == "-") v = -v;
-  *value = v;
+  const std::size_t at = s.find("pi");
+  if (at == std::string::npos) return false;
+  std::string head = s.substr(0, at);
+  const std::string tail = s.substr(at + 2);
+  double sign = 1.0;
+  if (!head.empty() && (head[0] == '-' || head[0] == '+')) {
+    sign = head[0] == '-' ? -1.0 : 1.0;
+    head.erase(0, 1);
+  }
+  if (!head.empty() && head.back() == '*') {
+    head.pop_back();
+    if (head.empty()) return false;  // "*pi"
+  }
+  double coefficient = 1.0;
+  if (!head.empty() &&
+      (head[0] == '-' || head[0] == '+' || !MapReader::ParseDouble(head, &coefficient) ||
+       !std::isfinite(coefficient))) {
+    return false;
+  }
+  double divisor = 1.0;
+  if (!tail.empty()) {
+    if (tail[0] != '/' || !MapReader::ParseDouble(tail.substr(1), &divisor) ||
+        !std::isfinite(divisor) || divisor == 0.0 || tail[1] == '-' || tail[1] == '+') {
+      return false;
+    }
+  }
+  *value = sign * coefficient * kPi / divisor;
   return true;
 }
 
@@ -504,8 +561,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source) 
 
 Scenario LoadScenarioFile(const std::string& path) { return ParseScenario(ReadFile(path), path); }
 
-Formation ParseFormation(const std::string& yaml_text, const std::string& source,
-                         int agent_count) {
+Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count) {
   Diagnostics diag(source);
   const YAML::Node doc = LoadYaml(diag, yaml_text);
   std::optional<Formation> f = ReadFormation(diag, doc, "formation", agent_count);

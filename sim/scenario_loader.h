@@ -30,8 +30,7 @@ Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
 /// Loads a formation file ({name: ..., slots: [{d: ..., alpha: ...}, ...]}) or a
 /// built-in name, validated for `agent_count` agents. Throws ConfigError.
 Formation LoadFormationFile(const std::string& path, int agent_count);
-Formation ParseFormation(const std::string& yaml_text, const std::string& source,
-                         int agent_count);
+Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count);
 
 /// Parses an angle: a number, or "pi", "pi/2", "-5pi/6", "5*pi/6", "0.25pi".
 /// Returns false when the text is none of those.

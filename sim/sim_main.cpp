@@ -2,7 +2,6 @@
 // summary.json and the plots to --out.
 
 #include <CLI/CLI.hpp>
-
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
@@ -58,8 +57,8 @@ int Run(int argc, char** argv) {
       std::cerr << "swarm-sim: plotting failed (scripts/plot_run.py " << out_dir << ")\n";
       return 1;
     }
-    if (!quiet) std::cout << "  plots: " << out_dir << "/trajectories.png, " << out_dir
-                          << "/errors.png\n";
+    if (!quiet)
+      std::cout << "  plots: " << out_dir << "/trajectories.png, " << out_dir << "/errors.png\n";
   }
   if (!quiet) std::cout << "  output: " << out_dir << "/{agents.csv,leaders.csv,summary.json}\n";
   return 0;

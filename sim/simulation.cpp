@@ -30,9 +30,7 @@ double SettleTracker::SettleTime(int index) const {
 }
 
 Simulation::Simulation(const Scenario& scenario)
-    : scenario_(scenario),
-      vs_(scenario.leader, scenario.leader_initial),
-      states_(scenario.agents) {
+    : scenario_(scenario), vs_(scenario.leader, scenario.leader_initial), states_(scenario.agents) {
   if (scenario.formation.slots.size() != scenario.agents.size()) {
     throw std::invalid_argument("Simulation: slot count != agent count");
   }
@@ -54,8 +52,7 @@ void Simulation::ApplyFormation(const Formation& formation) {
 
 void Simulation::Tick(const TickObserver& observer) {
   const auto next = static_cast<std::size_t>(formation_index_ + 1);
-  if (next < scenario_.reshapes.size() &&
-      scenario_.TickOf(scenario_.reshapes[next].t) == tick_) {
+  if (next < scenario_.reshapes.size() && scenario_.TickOf(scenario_.reshapes[next].t) == tick_) {
     ++formation_index_;
     ApplyFormation(scenario_.reshapes[next].formation);
     if (observer.on_formation) observer.on_formation(scenario_.reshapes[next].formation);

@@ -236,7 +236,10 @@ void ExpectFlat() {
     ASSERT_EQ(*op & DDS_OP_FLAG_EXT, 0u) << desc.m_typename;
     const uint32_t type = DDS_OP_TYPE(*op);
     switch (type) {
-      case DDS_OP_VAL_1BY: case DDS_OP_VAL_2BY: case DDS_OP_VAL_4BY: case DDS_OP_VAL_8BY:
+      case DDS_OP_VAL_1BY:
+      case DDS_OP_VAL_2BY:
+      case DDS_OP_VAL_4BY:
+      case DDS_OP_VAL_8BY:
       case DDS_OP_VAL_BLN:
         op += 2;
         break;

@@ -134,8 +134,7 @@ TEST(FormationErrorsTest, DeterminantIsMinusTwoV) {
   std::mt19937_64 rng(3);
   for (int trial = 0; trial < 50; ++trial) {
     const Case c = RandomCase(rng);
-    const FormationErrors e =
-        ComputeFormationErrors(c.z, ComputeLeaderGeometry(c.leaders), c.slot);
+    const FormationErrors e = ComputeFormationErrors(c.z, ComputeLeaderGeometry(c.leaders), c.slot);
     EXPECT_NEAR(e.C * e.BB - e.B * e.CC, -2 * c.z.v, 1e-12 * (1 + c.z.v));
   }
 }

@@ -1,2 +1,870 @@
+#include "sim/scenario_loader.h"
+
 #include <gtest/gtest.h>
-TEST(Placeholder, Pending) { GTEST_SKIP() << "written next"; }
+#include <stdlib.h>  // mkdtemp
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "agent/geometry.h"
+
+namespace swarm {
+namespace {
+
+using Msgs = std::vector<std::string>;
+
+const std::string kConfigDir = std::string(SWARM_SOURCE_DIR) + "/config/";
+
+// A valid minimal scenario. Line numbers matter: the expected messages below name them.
+//  1 name           6 controller       11 position      16 frame        21 formation
+//  2 dt             7   gains          12 path_heading  17 agents
+//  3 duration       8     distance     13 speed         18   agent 0
+//  4 record_every   9     angle        14 frame_angle   19   agent 1
+//  5 tolerance     10 leader           15 vl2_distance  20   agent 2
+const std::string kAgents =
+    "agents:\n"
+    "  - {x: 10, y: 0, theta: 0, v: 1}\n"
+    "  - {x: 0, y: 10, theta: pi/2, v: 1}\n"
+    "  - {x: -10, y: 0, theta: -pi, v: 1}\n";
+const std::string kMini =
+    "name: mini\n"
+    "dt: 0.01\n"
+    "duration: 10\n"
+    "record_every: 1\n"
+    "tolerance: 0.001\n"
+    "controller:\n"
+    "  gains:\n"
+    "    distance: {lambda: 0.5, gamma: 0.4}\n"
+    "    angle: {lambda: 0.7, gamma: 0.6}\n"
+    "leader:\n"
+    "  position: [0, 0]\n"
+    "  path_heading: 0\n"
+    "  speed: 1\n"
+    "  frame_angle: 0\n"
+    "  vl2_distance: 10\n"
+    "  frame: {mode: vl2_speed, vl2_speed: 2}\n" +
+    kAgents + "formation: polygon\n";
+
+// Replaces the single occurrence of `from` in `text`.
+std::string With(const std::string& text, const std::string& from, const std::string& to) {
+  const std::size_t pos = text.find(from);
+  if (pos == std::string::npos || text.find(from, pos + 1) != std::string::npos) {
+    ADD_FAILURE() << "'" << from << "' must occur exactly once in the base text";
+    return text;
+  }
+  return text.substr(0, pos) + to + text.substr(pos + from.size());
+}
+
+// The messages of the ConfigError that parsing `yaml` throws (a failure if none).
+Msgs ErrorsOf(const std::string& yaml, const std::string& source = "mini.yaml") {
+  try {
+    ParseScenario(yaml, source);
+  } catch (const ConfigError& e) {
+    return e.messages();
+  }
+  ADD_FAILURE() << "no ConfigError for:\n" << yaml;
+  return {};
+}
+
+Msgs FormationErrorsOf(const std::string& yaml, int agent_count) {
+  try {
+    ParseFormation(yaml, "f.yaml", agent_count);
+  } catch (const ConfigError& e) {
+    return e.messages();
+  }
+  ADD_FAILURE() << "no ConfigError for:\n" << yaml;
+  return {};
+}
+
+// "src:L:C: rest" -> "rest"; the text unchanged when it has no location.
+std::string WithoutLocation(const std::string& m) {
+  const std::size_t first = m.find(": ");
+  return first == std::string::npos ? m : m.substr(first + 2);
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    std::string tmpl = "/tmp/swarm_loader_test.XXXXXX";
+    if (mkdtemp(tmpl.data()) != nullptr) path_ = tmpl;
+  }
+  ~TempDir() {
+    if (!path_.empty()) {
+      std::error_code ec;
+      std::filesystem::remove_all(path_, ec);
+    }
+  }
+  TempDir(const TempDir&) = delete;
+  TempDir& operator=(const TempDir&) = delete;
+  const std::string& path() const { return path_; }
+  std::string Write(const std::string& name, const std::string& text) const {
+    const std::string file = path_ + "/" + name;
+    std::ofstream(file) << text;
+    return file;
+  }
+
+ private:
+  std::string path_;
+};
+
+// ---------------------------------------------------------------- the shipped configs
+
+TEST(ScenarioLoaderConfigs, Table1HexagonLoadsAsWritten) {
+  const Scenario sc = LoadScenarioFile(kConfigDir + "table1_hexagon.yaml");
+  EXPECT_EQ(sc.name, "table1_hexagon");
+  EXPECT_DOUBLE_EQ(sc.dt, 0.001);
+  EXPECT_DOUBLE_EQ(sc.duration, 60.0);
+  EXPECT_EQ(sc.record_every, 20);
+  EXPECT_DOUBLE_EQ(sc.tolerance, 1e-3);
+  EXPECT_EQ(sc.TickCount(), 60000);
+
+  EXPECT_DOUBLE_EQ(sc.controller.gains.distance.lambda, 0.5);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.distance.gamma, 0.4);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.angle.lambda, 0.5);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.angle.gamma, 0.4);
+  // Not in the file: the defaults.
+  const ControllerOptions defaults;
+  EXPECT_DOUBLE_EQ(sc.controller.singular_speed, defaults.singular_speed);
+  EXPECT_DOUBLE_EQ(sc.controller.fallback_omega_max, defaults.fallback_omega_max);
+
+  EXPECT_DOUBLE_EQ(sc.leader_initial.position.x(), -10.0);
+  EXPECT_DOUBLE_EQ(sc.leader_initial.position.y(), -20.0);
+  EXPECT_DOUBLE_EQ(sc.leader_initial.path_heading, kPi / 2);
+  EXPECT_DOUBLE_EQ(sc.leader_initial.speed, 1.0);
+  EXPECT_DOUBLE_EQ(sc.leader_initial.frame_angle, 0.0);
+  EXPECT_DOUBLE_EQ(sc.leader.vl2_distance, 10.0);
+  EXPECT_DOUBLE_EQ(sc.leader.path_rate.offset, 0.0);
+  EXPECT_DOUBLE_EQ(sc.leader.path_rate.amplitude, -0.2);
+  EXPECT_DOUBLE_EQ(sc.leader.path_rate.frequency, 0.1);
+  EXPECT_DOUBLE_EQ(sc.leader.path_rate.phase, 0.0);
+  EXPECT_DOUBLE_EQ(sc.leader.speed_rate.offset, 0.0);
+  EXPECT_DOUBLE_EQ(sc.leader.speed_rate.amplitude, 0.0);
+  EXPECT_EQ(sc.leader.frame_mode, FrameMode::kVl2Speed);
+  EXPECT_DOUBLE_EQ(sc.leader.vl2_speed, 2.0);
+
+  ASSERT_EQ(sc.agents.size(), 6u);
+  const double x[] = {23, 10, -13, 12, 4, 32};
+  const double y[] = {-32, -48, -56, -56, -37, -48};
+  const double theta[] = {1.2, -kPi, 1.2, -0.7, 0.6, 2.2};
+  for (std::size_t i = 0; i < 6; ++i) {
+    SCOPED_TRACE("agent " + std::to_string(i + 1));
+    EXPECT_DOUBLE_EQ(sc.agents[i].x, x[i]);
+    EXPECT_DOUBLE_EQ(sc.agents[i].y, y[i]);
+    EXPECT_DOUBLE_EQ(sc.agents[i].theta, theta[i]);
+    EXPECT_DOUBLE_EQ(sc.agents[i].v, 10.0);
+  }
+  EXPECT_EQ(sc.agents[1].theta, -kPi);  // agent 2: "-pi" exactly
+
+  EXPECT_EQ(sc.formation.name, "hexagon");
+  ASSERT_EQ(sc.formation.slots.size(), 6u);
+  const Formation hex = HexagonFormation();
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_DOUBLE_EQ(sc.formation.slots[i].d, hex.slots[i].d);
+    EXPECT_DOUBLE_EQ(sc.formation.slots[i].alpha, hex.slots[i].alpha);
+  }
+  EXPECT_TRUE(sc.reshapes.empty());
+}
+
+TEST(ScenarioLoaderConfigs, Table3TransformationLoadsAsWritten) {
+  const Scenario sc = LoadScenarioFile(kConfigDir + "table3_transformation.yaml");
+  EXPECT_EQ(sc.name, "table3_transformation");
+  EXPECT_DOUBLE_EQ(sc.dt, 0.001);
+  EXPECT_DOUBLE_EQ(sc.duration, 80.0);
+  EXPECT_EQ(sc.record_every, 20);
+  EXPECT_DOUBLE_EQ(sc.tolerance, 1e-3);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.distance.lambda, 0.7);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.distance.gamma, 0.6);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.angle.lambda, 0.7);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.angle.gamma, 0.6);
+  EXPECT_EQ(sc.leader.frame_mode, FrameMode::kVl2Speed);
+  EXPECT_DOUBLE_EQ(sc.leader.vl2_speed, 2.0);
+
+  ASSERT_EQ(sc.agents.size(), 6u);
+  const double x[] = {11, 10, -13, 12, 4, 32};
+  const double y[] = {-32, -48, -56, -56, -37, -48};
+  const double theta[] = {0.2, -kPi, 1.2, -0.7, -kPi / 2, 2.2};
+  for (std::size_t i = 0; i < 6; ++i) {
+    SCOPED_TRACE("agent " + std::to_string(i + 1));
+    EXPECT_DOUBLE_EQ(sc.agents[i].x, x[i]);
+    EXPECT_DOUBLE_EQ(sc.agents[i].y, y[i]);
+    EXPECT_DOUBLE_EQ(sc.agents[i].theta, theta[i]);
+    EXPECT_DOUBLE_EQ(sc.agents[i].v, static_cast<double>(i + 1));
+  }
+
+  EXPECT_EQ(sc.formation.name, "hexagon");
+  ASSERT_EQ(sc.reshapes.size(), 2u);
+  EXPECT_DOUBLE_EQ(sc.reshapes[0].t, 20.0);
+  EXPECT_EQ(sc.reshapes[0].formation.name, "line");
+  EXPECT_EQ(sc.reshapes[0].formation.slots.size(), 6u);
+  EXPECT_DOUBLE_EQ(sc.reshapes[0].formation.slots[2].d, 15.0);
+  EXPECT_DOUBLE_EQ(sc.reshapes[0].formation.slots[3].alpha, kPi);
+  EXPECT_DOUBLE_EQ(sc.reshapes[1].t, 50.0);
+  EXPECT_EQ(sc.reshapes[1].formation.name, "triangle");
+  EXPECT_DOUBLE_EQ(sc.reshapes[1].formation.slots[1].d, 7.5);
+  EXPECT_DOUBLE_EQ(sc.reshapes[1].formation.slots[4].alpha, -2 * kPi / 3);
+  EXPECT_EQ(sc.TickOf(sc.reshapes[0].t), 20000);
+  EXPECT_EQ(sc.TickOf(sc.reshapes[1].t), 50000);
+}
+
+TEST(ScenarioLoaderConfigs, MissingFileNamesThePath) {
+  const std::string path = "/nonexistent/dir/scenario.yaml";
+  try {
+    LoadScenarioFile(path);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.messages(), (Msgs{"/nonexistent/dir/scenario.yaml: cannot open file"}));
+  }
+}
+
+// ---------------------------------------------------------------- angles
+
+TEST(ParseAngleText, AcceptedForms) {
+  struct Case {
+    const char* text;
+    double value;
+  };
+  const Case cases[] = {
+      {"pi", kPi},
+      {"-pi", -kPi},
+      {"+pi", kPi},
+      {"pi/2", kPi / 2},
+      {"-pi/2", -kPi / 2},
+      {"-5pi/6", -5 * kPi / 6},
+      {"5pi/6", 5 * kPi / 6},
+      {"5*pi/6", 5 * kPi / 6},
+      {"5 * pi / 6", 5 * kPi / 6},
+      {"0.25pi", 0.25 * kPi},
+      {"2pi", 2 * kPi},
+      {"1.5", 1.5},
+      {"-0.7", -0.7},
+      {"0", 0.0},
+      {"1e-3", 1e-3},
+      {"pi/0.5", 2 * kPi},
+      {"-0.5*pi", -kPi / 2},
+      {"1e1pi", 10 * kPi},
+  };
+  for (const Case& c : cases) {
+    double v = 12345.0;
+    EXPECT_TRUE(ParseAngleText(c.text, &v)) << c.text;
+    EXPECT_DOUBLE_EQ(v, c.value) << c.text;
+  }
+}
+
+TEST(ParseAngleText, RejectedForms) {
+  for (const char* text :
+       {"",       "p",    "pie",   "pi pi", "pi/",    "pi/0",   "pi/x",  "2pi3",
+        "pi/2/3", "--pi", "+-pi",  "deg90", "90deg",  "1.5.2",  "abc",   "pi*2",
+        "5pi6",   "/2",   "nanpi", "infpi", "pi/inf", "pi/nan", "pi/-2", "pi/+2"}) {
+    double v = 12345.0;
+    EXPECT_FALSE(ParseAngleText(text, &v)) << "'" << text << "'";
+  }
+}
+
+// ---------------------------------------------------------------- valid variants
+
+TEST(ScenarioLoaderValid, MinimalScenarioLoads) {
+  const Scenario sc = ParseScenario(kMini, "mini.yaml");
+  EXPECT_EQ(sc.name, "mini");
+  EXPECT_DOUBLE_EQ(sc.dt, 0.01);
+  EXPECT_EQ(sc.TickCount(), 1000);
+  ASSERT_EQ(sc.agents.size(), 3u);
+  EXPECT_DOUBLE_EQ(sc.agents[1].theta, kPi / 2);
+  EXPECT_DOUBLE_EQ(sc.agents[2].theta, -kPi);
+  EXPECT_EQ(sc.formation.name, "polygon");
+  ASSERT_EQ(sc.formation.slots.size(), 3u);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[1].alpha, 2 * kPi / 3);
+}
+
+TEST(ScenarioLoaderValid, DefaultsApplyWhenOptionalKeysAreAbsent) {
+  std::string text = With(kMini, "dt: 0.01\n", "");
+  text = With(text, "record_every: 1\n", "");
+  text = With(text, "tolerance: 0.001\n", "");
+  text = With(text,
+              "controller:\n  gains:\n    distance: {lambda: 0.5, gamma: 0.4}\n"
+              "    angle: {lambda: 0.7, gamma: 0.6}\n",
+              "");
+  text = With(text, "  frame_angle: 0\n", "");
+  const Scenario sc = ParseScenario(text, "mini.yaml");
+  const Scenario defaults;
+  EXPECT_DOUBLE_EQ(sc.dt, defaults.dt);
+  EXPECT_EQ(sc.record_every, 1);
+  EXPECT_DOUBLE_EQ(sc.tolerance, defaults.tolerance);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.distance.lambda, 0.5);
+  EXPECT_DOUBLE_EQ(sc.controller.gains.distance.gamma, 0.4);
+  EXPECT_DOUBLE_EQ(sc.leader_initial.frame_angle, 0.0);
+}
+
+TEST(ScenarioLoaderValid, FrameModesFollowPathAndRate) {
+  {
+    const Scenario sc = ParseScenario(
+        With(kMini, "frame: {mode: vl2_speed, vl2_speed: 2}", "frame: {mode: follow_path}"),
+        "mini.yaml");
+    EXPECT_EQ(sc.leader.frame_mode, FrameMode::kFollowPath);
+  }
+  {
+    const Scenario sc = ParseScenario(
+        With(kMini, "frame: {mode: vl2_speed, vl2_speed: 2}", "frame: {mode: rate, rate: 0.1}"),
+        "mini.yaml");
+    EXPECT_EQ(sc.leader.frame_mode, FrameMode::kRate);
+    EXPECT_DOUBLE_EQ(sc.leader.frame_rate.offset, 0.1);
+    EXPECT_DOUBLE_EQ(sc.leader.frame_rate.amplitude, 0.0);
+  }
+  {
+    const Scenario sc =
+        ParseScenario(With(kMini, "frame: {mode: vl2_speed, vl2_speed: 2}",
+                           "frame: {mode: rate, rate: {offset: 0.1, amplitude: 0.2, frequency: 3, "
+                           "phase: pi/4}}"),
+                      "mini.yaml");
+    EXPECT_DOUBLE_EQ(sc.leader.frame_rate.offset, 0.1);
+    EXPECT_DOUBLE_EQ(sc.leader.frame_rate.amplitude, 0.2);
+    EXPECT_DOUBLE_EQ(sc.leader.frame_rate.frequency, 3.0);
+    EXPECT_DOUBLE_EQ(sc.leader.frame_rate.phase, kPi / 4);
+  }
+}
+
+TEST(ScenarioLoaderValid, CustomFormationAndReshapes) {
+  const std::string text =
+      With(kMini, "formation: polygon\n",
+           "formation:\n"
+           "  name: tri\n"
+           "  slots:\n"
+           "    - {d: 5, alpha: 0}\n"
+           "    - {d: 5, alpha: 2pi/3}\n"
+           "    - {d: 6, alpha: -2pi/3}\n"
+           "reshapes:\n"
+           "  - {t: 2, formation: polygon}\n"
+           "  - {t: 5.5, formation: {shape: polygon, radius: 4, phase: pi}}\n");
+  const Scenario sc = ParseScenario(text, "mini.yaml");
+  EXPECT_EQ(sc.formation.name, "tri");
+  ASSERT_EQ(sc.formation.slots.size(), 3u);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[2].d, 6.0);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[2].alpha, -2 * kPi / 3);
+  ASSERT_EQ(sc.reshapes.size(), 2u);
+  EXPECT_DOUBLE_EQ(sc.reshapes[0].t, 2.0);
+  EXPECT_EQ(sc.reshapes[0].formation.name, "polygon");
+  EXPECT_DOUBLE_EQ(sc.reshapes[0].formation.slots[0].d, 10.0);
+  EXPECT_DOUBLE_EQ(sc.reshapes[1].t, 5.5);
+  ASSERT_EQ(sc.reshapes[1].formation.slots.size(), 3u);
+  EXPECT_DOUBLE_EQ(sc.reshapes[1].formation.slots[0].d, 4.0);
+  EXPECT_DOUBLE_EQ(sc.reshapes[1].formation.slots[0].alpha, kPi);
+}
+
+TEST(ScenarioLoaderValid, SpeedRateWithOnlyFrequencyIsZeroWithVl2Speed) {
+  const Scenario sc = ParseScenario(
+      With(kMini, "  vl2_distance: 10\n", "  vl2_distance: 10\n  speed_rate: {frequency: 1}\n"),
+      "mini.yaml");
+  EXPECT_EQ(sc.leader.frame_mode, FrameMode::kVl2Speed);
+}
+
+// ---------------------------------------------------------------- one test per rule
+
+TEST(ScenarioLoaderRules, MissingRequiredKey) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10\n", "")),
+            (Msgs{"mini.yaml:1:1: duration: is required (a number)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "name: mini\n", "")),
+            (Msgs{"mini.yaml:1:1: name: is required (a string)"}));
+  // Nested: reported at the enclosing mapping.
+  EXPECT_EQ(ErrorsOf(With(kMini, "  speed: 1\n", "")),
+            (Msgs{"mini.yaml:11:3: leader.speed: is required (a number)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "{x: 0, y: 10, theta: pi/2, v: 1}", "{x: 0, y: 10, v: 1}")),
+            (Msgs{"mini.yaml:19:5: agents[1].theta: is required (an angle)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon\n", "")),
+            (Msgs{"mini.yaml:1:1: formation: is required (a formation name or {name, slots})"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  frame: {mode: vl2_speed, vl2_speed: 2}\n", "")),
+            (Msgs{"mini.yaml:11:3: leader.frame: is required "
+                  "({mode: follow_path | rate | vl2_speed})"}));
+}
+
+TEST(ScenarioLoaderRules, UnknownKey) {
+  // A typo of an optional key: only the unknown key.
+  EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "tolerence: 0.001")),
+            (Msgs{"mini.yaml:5:1: tolerence: unknown key"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  frame_angle: 0", "  frame_angel: 0")),
+            (Msgs{"mini.yaml:14:3: leader.frame_angel: unknown key"}));
+  // A typo of a required key: missing and unknown.
+  EXPECT_EQ(ErrorsOf(With(kMini, "theta: pi/2", "theat: pi/2")),
+            (Msgs{"mini.yaml:19:5: agents[1].theta: is required (an angle)",
+                  "mini.yaml:19:19: agents[1].theat: unknown key"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "    angle: {", "    angel: {")),
+            (Msgs{"mini.yaml:9:5: controller.gains.angel: unknown key"}));
+}
+
+TEST(ScenarioLoaderRules, NotANumber) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01", "dt: fast")),
+            (Msgs{"mini.yaml:2:5: dt = fast: must be a number"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10", "duration: [10]")),
+            (Msgs{"mini.yaml:3:11: duration = [...]: must be a number"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  speed: 1", "  speed: 1m/s")),
+            (Msgs{"mini.yaml:13:10: leader.speed = 1m/s: must be a number"}));
+  // Angles accept k*pi/m but nothing else.
+  EXPECT_EQ(ErrorsOf(With(kMini, "theta: -pi", "theta: west")),
+            (Msgs{"mini.yaml:20:27: agents[2].theta = west: must be an angle (a number or "
+                  "k*pi/m)"}));
+}
+
+TEST(ScenarioLoaderRules, NaNIsRejected) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01", "dt: .nan")),
+            (Msgs{"mini.yaml:2:5: dt = .nan: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  path_heading: 0", "  path_heading: .NaN")),
+            (Msgs{"mini.yaml:12:17: leader.path_heading = .NaN: must be finite"}));
+}
+
+TEST(ScenarioLoaderRules, InfinityIsRejected) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10", "duration: .inf")),
+            (Msgs{"mini.yaml:3:11: duration = .inf: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  speed: 1", "  speed: -.inf")),
+            (Msgs{"mini.yaml:13:10: leader.speed = -.inf: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "tolerance: 1e999")),
+            (Msgs{"mini.yaml:5:12: tolerance = 1e999: must be finite"}));
+}
+
+TEST(ScenarioLoaderRules, DtMustBePositive) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01", "dt: 0")),
+            (Msgs{"mini.yaml:2:5: dt = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01", "dt: -0.01")),
+            (Msgs{"mini.yaml:2:5: dt = -0.01: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, DurationMustBePositive) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10", "duration: 0")),
+            (Msgs{"mini.yaml:3:11: duration = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10", "duration: -5")),
+            (Msgs{"mini.yaml:3:11: duration = -5: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, TickCountIsBounded) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10", "duration: 1e8")),
+            (Msgs{"mini.yaml:3:11: duration / dt = 10000000000.000000: must be at most 1e9 "
+                  "ticks"}));
+}
+
+TEST(ScenarioLoaderRules, RecordEveryMustBeAPositiveInteger) {
+  for (const char* bad : {"0", "-2", "1.5", "ten", "1e3", "[1]"}) {
+    SCOPED_TRACE(bad);
+    EXPECT_EQ(ErrorsOf(With(kMini, "record_every: 1", std::string("record_every: ") + bad)),
+              (Msgs{std::string("mini.yaml:4:15: record_every = ") +
+                    (std::string(bad) == "[1]" ? "[...]" : bad) + ": must be an integer >= 1"}));
+  }
+  EXPECT_EQ(ParseScenario(With(kMini, "record_every: 1", "record_every: 25"), "m").record_every,
+            25);
+}
+
+TEST(ScenarioLoaderRules, ToleranceMustBePositive) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "tolerance: 0")),
+            (Msgs{"mini.yaml:5:12: tolerance = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "tolerance: -1e-3")),
+            (Msgs{"mini.yaml:5:12: tolerance = -1e-3: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, GainsMustBePositive) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "{lambda: 0.5, gamma: 0.4}", "{lambda: 0, gamma: 0.4}")),
+            (Msgs{"mini.yaml:8:24: controller.gains.distance.lambda = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "{lambda: 0.7, gamma: 0.6}", "{lambda: 0.7, gamma: -0.6}")),
+            (Msgs{"mini.yaml:9:33: controller.gains.angle.gamma = -0.6: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, OtherControllerOptionsMustBePositive) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "leader:\n", "  singular_speed: 0\nleader:\n")),
+            (Msgs{"mini.yaml:10:19: controller.singular_speed = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "leader:\n", "  fallback_brake_gain: -1\nleader:\n")),
+            (Msgs{"mini.yaml:10:24: controller.fallback_brake_gain = -1: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, LambdaMustDifferFromGamma) {
+  const std::string rule =
+      ": lambda == gamma: must differ (the closed-loop poles -lambda, -gamma are distinct in "
+      "eq. 2.9's analysis)";
+  EXPECT_EQ(ErrorsOf(With(kMini, "{lambda: 0.5, gamma: 0.4}", "{lambda: 0.5, gamma: 0.5}")),
+            (Msgs{"mini.yaml:8:15: controller.gains.distance" + rule}));
+  // gamma alone equal to the default lambda (0.5).
+  EXPECT_EQ(ErrorsOf(With(kMini, "{lambda: 0.7, gamma: 0.6}", "{gamma: 0.5}")),
+            (Msgs{"mini.yaml:9:12: controller.gains.angle" + rule}));
+}
+
+TEST(ScenarioLoaderRules, LeaderPositionMustBeXY) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "position: [0, 0]", "position: [0, 0, 0]")),
+            (Msgs{"mini.yaml:11:13: leader.position = [...]: must be [x, y]"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "position: [0, 0]", "position: [0]")),
+            (Msgs{"mini.yaml:11:13: leader.position = [...]: must be [x, y]"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "position: [0, 0]", "position: 0")),
+            (Msgs{"mini.yaml:11:13: leader.position = 0: must be [x, y]"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "position: [0, 0]", "position: {x: 0, y: 0}")),
+            (Msgs{"mini.yaml:11:13: leader.position = {...}: must be [x, y]"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "position: [0, 0]", "position: [0, .nan]")),
+            (Msgs{"mini.yaml:11:17: leader.position[1] = .nan: must be finite"}));
+}
+
+TEST(ScenarioLoaderRules, Vl2DistanceMustBePositive) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "vl2_distance: 10", "vl2_distance: 0")),
+            (Msgs{"mini.yaml:15:17: leader.vl2_distance = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "vl2_distance: 10", "vl2_distance: -3")),
+            (Msgs{"mini.yaml:15:17: leader.vl2_distance = -3: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, FrameModeMustBeKnown) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "frame: {mode: vl2_speed, vl2_speed: 2}", "frame: {mode: spin}")),
+            (Msgs{"mini.yaml:16:17: leader.frame.mode = spin: must be one of follow_path, rate, "
+                  "vl2_speed"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "frame: {mode: vl2_speed, vl2_speed: 2}", "frame: {}")),
+            (Msgs{"mini.yaml:16:10: leader.frame.mode: is required (a string)"}));
+}
+
+TEST(ScenarioLoaderRules, Vl2SpeedMustExceedLeaderSpeed) {
+  const std::string rule = ": must exceed |leader.speed| (VL2 cannot keep distance d_v otherwise)";
+  EXPECT_EQ(ErrorsOf(With(kMini, "vl2_speed: 2}", "vl2_speed: 1}")),
+            (Msgs{"mini.yaml:16:39: leader.frame.vl2_speed = 1" + rule}));
+  // |speed|: a reversing leader at -3 m/s needs more than 3 m/s.
+  EXPECT_EQ(ErrorsOf(With(kMini, "  speed: 1\n", "  speed: -3\n")),
+            (Msgs{"mini.yaml:16:39: leader.frame.vl2_speed = 2" + rule}));
+}
+
+TEST(ScenarioLoaderRules, SpeedRateMustBeZeroWithVl2Speed) {
+  const std::string rule =
+      ": leader.speed_rate: must be 0 with frame.mode vl2_speed (the speed ratio would leave "
+      "eq. 2.17's feasible set)";
+  EXPECT_EQ(
+      ErrorsOf(With(kMini, "  vl2_distance: 10\n", "  vl2_distance: 10\n  speed_rate: 0.1\n")),
+      (Msgs{"mini.yaml:16:15" + rule}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  vl2_distance: 10\n",
+                          "  vl2_distance: 10\n  speed_rate: {amplitude: 0.1, frequency: 1}\n")),
+            (Msgs{"mini.yaml:16:15" + rule}));
+  // The same speed_rate is fine in the other modes.
+  EXPECT_NO_THROW(ParseScenario(
+      With(With(kMini, "  vl2_distance: 10\n", "  vl2_distance: 10\n  speed_rate: 0.1\n"),
+           "frame: {mode: vl2_speed, vl2_speed: 2}", "frame: {mode: follow_path}"),
+      "mini.yaml"));
+}
+
+TEST(ScenarioLoaderRules, AgentsMustBeANonEmptyList) {
+  const std::string rule = ": must be a non-empty list of {x, y, theta, v}";
+  EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: []\n")),
+            (Msgs{"mini.yaml:17:9: agents = [...]" + rule}));
+  EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: 3\n")),
+            (Msgs{"mini.yaml:17:9: agents = 3" + rule}));
+  EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: {x: 1, y: 2, theta: 0, v: 1}\n")),
+            (Msgs{"mini.yaml:17:9: agents = {...}" + rule}));
+  EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "")),
+            (Msgs{"mini.yaml:1:1: agents: is required (a list of {x, y, theta, v})"}));
+}
+
+TEST(ScenarioLoaderRules, AgentMustBeAMapping) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "{x: 10, y: 0, theta: 0, v: 1}", "[10, 0, 0, 1]")),
+            (Msgs{"mini.yaml:18:5: agents[0]: must be a mapping"}));
+}
+
+TEST(ScenarioLoaderRules, AgentFieldMustBeFinite) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "theta: -pi, v: 1}", "theta: -pi, v: .nan}")),
+            (Msgs{"mini.yaml:20:35: agents[2].v = .nan: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "{x: 10, y: 0,", "{x: .inf, y: 0,")),
+            (Msgs{"mini.yaml:18:9: agents[0].x = .inf: must be finite"}));
+}
+
+TEST(ScenarioLoaderRules, UnknownFormationNameListsBuiltins) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: hexagn")),
+            (Msgs{"mini.yaml:21:12: formation = hexagn: unknown formation (built-in: hexagon, "
+                  "line, triangle, polygon; or a mapping with slots)"}));
+}
+
+TEST(ScenarioLoaderRules, UnknownFormationShape) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: {shape: star}")),
+            (Msgs{"mini.yaml:21:20: formation.shape = star: unknown shape (known: polygon)"}));
+}
+
+const std::string kCustomFormation =
+    "formation:\n"
+    "  name: tri\n"
+    "  slots:\n"
+    "    - {d: 5, alpha: 0}\n"
+    "    - {d: 5, alpha: 2pi/3}\n"
+    "    - {d: 6, alpha: -2pi/3}\n";
+
+std::string MiniWithSlots(const std::string& from, const std::string& to) {
+  return With(With(kMini, "formation: polygon\n", kCustomFormation), from, to);
+}
+
+TEST(ScenarioLoaderRules, SlotDMustBePositive) {
+  // Slot values are checked where they are parsed; the message names the slot's key
+  // path, its line and the value as written.
+  const Msgs errors = ErrorsOf(MiniWithSlots("{d: 6,", "{d: -6,"));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(WithoutLocation(errors[0]), "formation.slots[2].d = -6: must be > 0");
+  EXPECT_EQ(errors[0].rfind("mini.yaml:", 0), 0u);
+  const Msgs zero = ErrorsOf(MiniWithSlots("{d: 6,", "{d: 0,"));
+  ASSERT_EQ(zero.size(), 1u);
+  EXPECT_EQ(WithoutLocation(zero[0]), "formation.slots[2].d = 0: must be > 0");
+}
+
+TEST(ScenarioLoaderRules, SlotDMessageLocatesTheSlot) {
+  EXPECT_EQ(ErrorsOf(MiniWithSlots("{d: 6,", "{d: -0.1,")),
+            (Msgs{"mini.yaml:26:11: formation.slots[2].d = -0.1: must be > 0"}));
+}
+
+TEST(ScenarioLoaderRules, SlotNaNGivesOneMessage) {
+  EXPECT_EQ(ErrorsOf(MiniWithSlots("{d: 6,", "{d: .nan,")),
+            (Msgs{"mini.yaml:26:11: formation.slots[2].d = .nan: must be finite"}));
+}
+
+TEST(ScenarioLoaderRules, SlotFieldsAreRequired) {
+  const Msgs errors = ErrorsOf(MiniWithSlots("{d: 6, alpha: -2pi/3}", "{d: 6}"));
+  ASSERT_FALSE(errors.empty());
+  EXPECT_EQ(errors[0], "mini.yaml:26:7: formation.slots[2].alpha: is required (an angle)");
+}
+
+TEST(ScenarioLoaderRules, CoincidentSlotsAreRejected) {
+  const Msgs same = ErrorsOf(MiniWithSlots("{d: 5, alpha: 2pi/3}", "{d: 5, alpha: 0}"));
+  EXPECT_EQ(same, (Msgs{"mini.yaml:22:3: formation.slots[0] and slots[1]: are at the same "
+                        "point (0 m apart); slots must be distinct"}));
+  // The same point written with alpha 2 pi apart.
+  const Msgs wrapped = ErrorsOf(MiniWithSlots("{d: 5, alpha: 2pi/3}", "{d: 5, alpha: 2pi}"));
+  ASSERT_EQ(wrapped.size(), 1u);
+  EXPECT_EQ(wrapped[0].rfind("mini.yaml:22:3: formation.slots[0] and slots[1]: are at the "
+                             "same point (",
+                             0),
+            0u)
+      << wrapped[0];
+}
+
+TEST(ScenarioLoaderRules, SlotCountMustEqualAgentCount) {
+  EXPECT_EQ(ErrorsOf(MiniWithSlots("    - {d: 6, alpha: -2pi/3}\n", "")),
+            (Msgs{"mini.yaml:22:3: formation.slots: has 2 slots for 3 agents; the slot count "
+                  "must equal the agent count"}));
+  // A built-in of the wrong size.
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: hexagon")),
+            (Msgs{"mini.yaml:21:12: formation.slots: has 6 slots for 3 agents; the slot count "
+                  "must equal the agent count"}));
+}
+
+TEST(ScenarioLoaderRules, SlotListMustNotBeEmpty) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: {name: none, slots: []}")),
+            (Msgs{"mini.yaml:21:12: formation.slots: must hold at least one slot",
+                  "mini.yaml:21:12: formation.slots: has 0 slots for 3 agents; the slot count "
+                  "must equal the agent count"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: {name: none, slots: 3}")),
+            (Msgs{"mini.yaml:21:32: formation.slots: must be a list of {d, alpha}"}));
+}
+
+const std::string kReshapes =
+    "reshapes:\n"
+    "  - {t: 2, formation: polygon}\n"
+    "  - {t: 5, formation: {shape: polygon, radius: 5}}\n";
+
+TEST(ScenarioLoaderRules, ReshapeTimesMustIncrease) {
+  const std::string rule = ": must increase and lie in (0, duration)";
+  EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 5,", "{t: 2,")),
+            (Msgs{"mini.yaml:24:9: reshapes[1].t = 2" + rule}));
+  EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 5,", "{t: 1.5,")),
+            (Msgs{"mini.yaml:24:9: reshapes[1].t = 1.5" + rule}));
+}
+
+TEST(ScenarioLoaderRules, ReshapeTimesMustLieInsideTheRun) {
+  const std::string rule = ": must increase and lie in (0, duration)";
+  EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 5,", "{t: 10,")),
+            (Msgs{"mini.yaml:24:9: reshapes[1].t = 10" + rule}));
+  EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 5,", "{t: 12,")),
+            (Msgs{"mini.yaml:24:9: reshapes[1].t = 12" + rule}));
+}
+
+TEST(ScenarioLoaderRules, ReshapeAtTimeZeroGivesOneMessage) {
+  const Msgs errors = ErrorsOf(kMini + With(kReshapes, "{t: 2,", "{t: 0,"));
+  ASSERT_EQ(errors.size(), 1u) << testing::PrintToString(errors);
+  EXPECT_EQ(errors[0].rfind("mini.yaml:23:9: reshapes[0].t = 0: must ", 0), 0u) << errors[0];
+}
+
+TEST(ScenarioLoaderRules, ReshapeFormationIsValidated) {
+  EXPECT_EQ(
+      ErrorsOf(kMini + With(kReshapes, "{t: 2, formation: polygon}", "{t: 2, formation: line}")),
+      (Msgs{"mini.yaml:23:23: reshapes[0].formation.slots: has 6 slots for 3 agents; the "
+            "slot count must equal the agent count"}));
+  EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 2, formation: polygon}", "{t: 2}")),
+            (Msgs{"mini.yaml:23:5: reshapes[0].formation: is required (a formation name or "
+                  "{name, slots})"}));
+  EXPECT_EQ(ErrorsOf(kMini + "reshapes: {t: 2}\n"),
+            (Msgs{"mini.yaml:22:11: reshapes: must be a list of {t, formation}"}));
+}
+
+TEST(ScenarioLoaderRules, DocumentMustBeAMapping) {
+  EXPECT_EQ(ErrorsOf("- 1\n- 2\n"), (Msgs{"mini.yaml:1:1: document: must be a mapping"}));
+}
+
+TEST(ScenarioLoaderRules, YamlSyntaxErrorReportsLineAndColumn) {
+  // yaml-cpp's own wording follows "YAML syntax error: "; the location is what we check.
+  auto expect_syntax_error = [](const Msgs& errors, const std::string& location) {
+    ASSERT_EQ(errors.size(), 1u) << testing::PrintToString(errors);
+    const std::string prefix = location + ": YAML syntax error: ";
+    EXPECT_EQ(errors[0].rfind(prefix, 0), 0u) << errors[0];
+    EXPECT_GT(errors[0].size(), prefix.size()) << errors[0];
+  };
+  // A stray closing bracket: line 11, column 19.
+  expect_syntax_error(ErrorsOf(With(kMini, "position: [0, 0]", "position: [0, 0]]")),
+                      "mini.yaml:11:19");
+  // A key indented under a scalar value: the ':' at line 4, column 6.
+  expect_syntax_error(ErrorsOf(With(kMini, "duration: 10\n", "duration: 10\n  bad: 1\n")),
+                      "mini.yaml:4:6");
+  // An unterminated flow sequence on line 11 is noticed at the next key (line 12).
+  expect_syntax_error(ErrorsOf(With(kMini, "position: [0, 0]", "position: [0, 0")),
+                      "mini.yaml:12:15");
+}
+
+TEST(ScenarioLoaderRules, SeveralErrorsAreReportedTogether) {
+  std::string text = With(kMini, "dt: 0.01", "dt: 0");
+  text = With(text, "tolerance: 0.001", "tolerance: -1");
+  text = With(text, "theta: -pi, v: 1}", "theta: -pi, v: .nan}");
+  text = With(text, "formation: polygon", "formation: hexagn");
+  text = With(text, "  frame_angle: 0", "  frame_angel: 0");
+  try {
+    ParseScenario(text, "many.yaml");
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    const Msgs expected = {
+        "many.yaml:2:5: dt = 0: must be > 0",
+        "many.yaml:5:12: tolerance = -1: must be > 0",
+        "many.yaml:14:3: leader.frame_angel: unknown key",
+        "many.yaml:20:35: agents[2].v = .nan: must be finite",
+        "many.yaml:21:12: formation = hexagn: unknown formation (built-in: hexagon, line, "
+        "triangle, polygon; or a mapping with slots)",
+    };
+    EXPECT_EQ(e.messages(), expected);
+    std::string joined;
+    for (const auto& m : expected) joined += (joined.empty() ? "" : "\n") + m;
+    EXPECT_EQ(std::string(e.what()), joined);
+  }
+}
+
+TEST(ScenarioLoaderRules, InvalidSubMappingGivesOneMessage) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "  vl2_distance: 10\n", "  vl2_distance: 10\n  path_rate: [1]\n")),
+            (Msgs{"mini.yaml:16:14: leader.path_rate: must be a mapping"}));
+  EXPECT_EQ(ErrorsOf(With(kMini,
+                          "  gains:\n    distance: {lambda: 0.5, gamma: 0.4}\n"
+                          "    angle: {lambda: 0.7, gamma: 0.6}\n",
+                          "  gains: 5\n")),
+            (Msgs{"mini.yaml:7:10: controller.gains: must be a mapping"}));
+}
+
+TEST(ScenarioLoaderRules, Vl2SpeedInvalidGivesOneMessage) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "vl2_speed: 2}", "vl2_speed: .nan}")),
+            (Msgs{"mini.yaml:16:39: leader.frame.vl2_speed = .nan: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "{mode: vl2_speed, vl2_speed: 2}", "{mode: vl2_speed}")),
+            (Msgs{"mini.yaml:16:10: leader.frame.vl2_speed: is required (a number)"}));
+}
+
+TEST(ScenarioLoaderRules, InvalidDurationDoesNotCascadeIntoReshapes) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10", "duration: .nan") + kReshapes),
+            (Msgs{"mini.yaml:3:11: duration = .nan: must be finite"}));
+}
+
+// ---------------------------------------------------------------- formation files
+
+TEST(FormationLoader, ParseFormationCustomSlots) {
+  const Formation f = ParseFormation(
+      "name: wedge\nslots:\n  - {d: 3, alpha: pi/4}\n  - {d: 3, alpha: -pi/4}\n"
+      "  - {d: 6, alpha: pi}\n",
+      "f.yaml", 3);
+  EXPECT_EQ(f.name, "wedge");
+  ASSERT_EQ(f.slots.size(), 3u);
+  EXPECT_DOUBLE_EQ(f.slots[0].d, 3.0);
+  EXPECT_DOUBLE_EQ(f.slots[0].alpha, kPi / 4);
+  EXPECT_DOUBLE_EQ(f.slots[1].alpha, -kPi / 4);
+  EXPECT_DOUBLE_EQ(f.slots[2].d, 6.0);
+  EXPECT_DOUBLE_EQ(f.slots[2].alpha, kPi);
+}
+
+TEST(FormationLoader, ParseFormationBuiltinNameAndPolygonShape) {
+  const Formation hex = ParseFormation("hexagon", "f.yaml", 6);
+  EXPECT_EQ(hex.name, "hexagon");
+  EXPECT_EQ(hex.slots.size(), 6u);
+  const Formation poly = ParseFormation("{shape: polygon, radius: 4, phase: pi/4}", "f.yaml", 4);
+  EXPECT_EQ(poly.name, "polygon");
+  ASSERT_EQ(poly.slots.size(), 4u);
+  EXPECT_DOUBLE_EQ(poly.slots[0].d, 4.0);
+  EXPECT_DOUBLE_EQ(poly.slots[0].alpha, kPi / 4);
+  EXPECT_DOUBLE_EQ(poly.slots[1].alpha, 3 * kPi / 4);
+}
+
+TEST(FormationLoader, ParseFormationErrors) {
+  EXPECT_EQ(FormationErrorsOf("slots: [{d: 1, alpha: 0}]\n", 1),
+            (Msgs{"f.yaml:1:1: formation.name: is required (a string)"}));
+  EXPECT_EQ(FormationErrorsOf("name: x\nslots: [{d: 1, alpha: 0}]\n", 2),
+            (Msgs{"f.yaml:1:1: formation.slots: has 1 slots for 2 agents; the slot count must "
+                  "equal the agent count"}));
+  EXPECT_EQ(FormationErrorsOf("name: x\nslots: [{d: 1, alpha: 0, beta: 1}]\n", 1),
+            (Msgs{"f.yaml:2:26: formation.slots[0].beta: unknown key"}));
+  EXPECT_EQ(FormationErrorsOf("[1, 2]\n", 1), (Msgs{"f.yaml:1:1: formation: must be a mapping"}));
+  EXPECT_EQ(FormationErrorsOf("square", 4),
+            (Msgs{"f.yaml:1:1: formation = square: unknown formation (built-in: hexagon, line, "
+                  "triangle, polygon; or a mapping with slots)"}));
+}
+
+TEST(FormationLoader, LoadFormationFileReadsCustomSlots) {
+  TempDir dir;
+  ASSERT_FALSE(dir.path().empty());
+  const std::string path = dir.Write(
+      "wedge.yaml", "name: wedge\nslots:\n  - {d: 3, alpha: 5pi/6}\n  - {d: 4, alpha: -0.5}\n");
+  const Formation f = LoadFormationFile(path, 2);
+  EXPECT_EQ(f.name, "wedge");
+  ASSERT_EQ(f.slots.size(), 2u);
+  EXPECT_DOUBLE_EQ(f.slots[0].alpha, 5 * kPi / 6);
+  EXPECT_DOUBLE_EQ(f.slots[1].d, 4.0);
+  // Errors name the file.
+  const std::string bad = dir.Write("bad.yaml", "name: bad\nslots:\n  - {d: 3, alpha: 0}\n");
+  try {
+    LoadFormationFile(bad, 2);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.messages(),
+              (Msgs{bad + ":1:1: formation.slots: has 1 slots for 2 agents; the slot count must "
+                          "equal the agent count"}));
+  }
+}
+
+TEST(FormationLoader, LoadFormationFileMissingPathIsNamed) {
+  const std::string path = "/nonexistent/formations/none.yaml";
+  try {
+    LoadFormationFile(path, 6);
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.messages(), (Msgs{path + ": cannot open file"}));
+    EXPECT_NE(std::string(e.what()).find(path), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace swarm
+
+namespace swarm {
+namespace {
+
+// Rules added after review: duplicate keys, hex floats, dt vs duration, reshape ticks,
+// keys of another frame mode.
+TEST(ScenarioLoaderRules, DuplicateKeyIsRejected) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01\n", "dt: 0.01\ndt: -5\n")),
+            (Msgs{"mini.yaml:3:1: dt: duplicate key"}));
+}
+
+TEST(ScenarioLoaderRules, HexFloatIsNotANumber) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01\n", "dt: 0x10\n")),
+            (Msgs{"mini.yaml:2:5: dt = 0x10: must be a number"}));
+}
+
+TEST(ScenarioLoaderRules, DtMustNotExceedDuration) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "dt: 0.01\n", "dt: 20\n")),
+            (Msgs{"mini.yaml:2:5: dt = 20: must be <= duration (10)"}));
+}
+
+TEST(ScenarioLoaderRules, ReshapeTimeMustBeOnATick) {
+  EXPECT_EQ(ErrorsOf(kMini + "reshapes:\n  - {t: 0.505, formation: polygon}\n"),
+            (Msgs{"mini.yaml:23:9: reshapes[0].t = 0.505: must be a multiple of dt (0.01); "
+                  "formations change on a tick"}));
+}
+
+TEST(ScenarioLoaderRules, KeyOfAnotherFrameModeIsRejected) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "frame: {mode: vl2_speed, vl2_speed: 2}",
+                          "frame: {mode: follow_path, vl2_speed: 2}")),
+            (Msgs{"mini.yaml:16:41: leader.frame.vl2_speed: only used with mode vl2_speed "
+                  "(mode is follow_path)"}));
+}
+
+}  // namespace
+}  // namespace swarm
