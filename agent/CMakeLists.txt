@@ -3,6 +3,7 @@ add_library(swarm_agent_lib STATIC
   unicycle.cpp
   virtual_leaders.cpp
   formation_errors.cpp
-  formation_controller.cpp)
+  formation_controller.cpp
+  agent_core.cpp)
 target_include_directories(swarm_agent_lib PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_agent_lib PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)

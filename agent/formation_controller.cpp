@@ -17,13 +17,13 @@ void RequirePositive(double value, const char* name) {
   }
 }
 
-UnicycleInput Brake(const UnicycleState& z, const ControllerOptions& o) {
+}  // namespace
+
+UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& o) {
   const double u =
       std::clamp(-o.fallback_brake_gain * z.v, -o.fallback_accel_max, o.fallback_accel_max);
   return {0.0, u};
 }
-
-}  // namespace
 
 std::string_view ControlModeName(ControlMode mode) {
   switch (mode) {
@@ -78,7 +78,7 @@ ControlOutput FormationController2D::Compute(const UnicycleState& z,
   ControlOutput out;
   if (!leaders.valid) {
     out.mode = ControlMode::kNoLeaders;
-    out.input = Brake(z, options_);
+    out.input = BrakingInput(z, options_);
     return out;
   }
   FormationErrors e = ComputeFormationErrors(z, leaders, slot_);
@@ -86,7 +86,7 @@ ControlOutput FormationController2D::Compute(const UnicycleState& z,
   const double singular_rho2 = options_.singular_distance * options_.singular_distance;
   if (e.rho2 < singular_rho2) {
     out.mode = ControlMode::kAtLeaderFallback;
-    out.input = Brake(z, options_);
+    out.input = BrakingInput(z, options_);
     if (has_branch_) e.e_theta = e_theta_branch_;
     out.errors = e;
     return out;

@@ -97,6 +97,10 @@ class FormationController2D {
   double e_theta_branch_ = 0.0;
 };
 
+/// Braking along the heading: omega = 0, u = -fallback_brake_gain v, clamped to
+/// fallback_accel_max. Used when there is no usable reference.
+UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& options);
+
 /// The analytic solution of e'' + (g + l) e' + g l e = 0 from e(0) = e0, e'(0) = e0_dot
 /// (math.md section 1); requires g != l.
 double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t);

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <fstream>
 #include <optional>
+#include <random>
 #include <set>
 #include <sstream>
 
@@ -393,15 +394,64 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
   c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
 }
 
-void ReadAgents(Diagnostics& diag, MapReader& root, Scenario* sc) {
+// agents: a list of {x, y, theta, v}, or {generate: {count, center, radius, speed, seed}}
+// for large swarms: positions uniform in the disc, headings uniform, one speed; seeded,
+// so every process of a run derives the same initial states. `agent_count` (the -n of the
+// process shells) overrides the generated count and must match a list's length.
+void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_count,
+                Scenario* sc) {
   const YAML::Node agents = root.Child("agents");
+  const std::string rule = ": must be a non-empty list of {x, y, theta, v} or {generate: {...}}";
   if (!agents) {
-    root.Missing("agents", "a list of {x, y, theta, v}");
+    root.Missing("agents", "a list of {x, y, theta, v} or {generate: {...}}");
+    return;
+  }
+  if (agents.IsMap() && agents["generate"]) {
+    MapReader outer(diag, agents, "agents");
+    MapReader g(diag, outer.Child("generate"), "agents.generate");
+    if (!g.valid()) return;
+    const YAML::Node count_node = g.Child("count");
+    int count = g.PositiveInteger("count", 0);
+    if (!count_node) g.Missing("count", "an integer >= 1");
+    if (count > static_cast<int>(kMaxScenarioAgents)) {
+      diag.Report(count_node, "agents.generate.count = " + MapReader::Text(count_node) +
+                                  ": must be at most " + std::to_string(kMaxScenarioAgents));
+      count = 0;
+    }
+    Eigen::Vector2d center = Eigen::Vector2d::Zero();
+    if (const YAML::Node c = g.Child("center")) {
+      if (!c.IsSequence() || c.size() != 2) {
+        diag.Report(c, "agents.generate.center = " + MapReader::Text(c) + ": must be [x, y]");
+      } else {
+        center.x() = MapReader::CheckNumber(diag, c[0], "agents.generate.center[0]",
+                                            Rule::kFinite, false);
+        center.y() = MapReader::CheckNumber(diag, c[1], "agents.generate.center[1]",
+                                            Rule::kFinite, false);
+      }
+    }
+    const double radius = g.Number("radius", std::nullopt, Rule::kPositive);
+    const double speed = g.Number("speed", std::nullopt, Rule::kFinite);
+    const int seed = g.PositiveInteger("seed", 1);
+    if (agent_count) count = *agent_count;
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int i = 0; i < count; ++i) {
+      const double r = radius * std::sqrt(unit(rng));
+      const double a = kTwoPi * unit(rng);
+      const double heading = WrapAngle(kTwoPi * unit(rng));
+      sc->agents.push_back(
+          {center.x() + r * std::cos(a), center.y() + r * std::sin(a), heading, speed});
+    }
     return;
   }
   if (!agents.IsSequence() || agents.size() == 0) {
-    diag.Report(agents, "agents = " + MapReader::Text(agents) +
-                            ": must be a non-empty list of {x, y, theta, v}");
+    diag.Report(agents, "agents = " + MapReader::Text(agents) + rule);
+    return;
+  }
+  if (agent_count && static_cast<std::size_t>(*agent_count) != agents.size()) {
+    diag.Report(agents, "agents: lists " + std::to_string(agents.size()) + " agents but " +
+                            std::to_string(*agent_count) +
+                            " were asked for (-n); use agents.generate to vary the count");
     return;
   }
   for (std::size_t i = 0; i < agents.size(); ++i) {
@@ -416,7 +466,7 @@ void ReadAgents(Diagnostics& diag, MapReader& root, Scenario* sc) {
   }
 }
 
-Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc) {
+Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<int> agent_count) {
   Scenario sc;
   MapReader root(diag, doc, "");
   if (!root.valid()) diag.ThrowIfAny();
@@ -440,7 +490,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc) {
   }
   ReadController(diag, root, &sc.controller);
   ReadLeader(diag, root, &sc);
-  ReadAgents(diag, root, &sc);
+  ReadAgents(diag, root, agent_count, &sc);
   const int n = static_cast<int>(sc.agents.size());
 
   const YAML::Node formation = root.Child("formation");
@@ -551,15 +601,22 @@ bool ParseAngleText(const std::string& text, double* value) {
   return true;
 }
 
-Scenario ParseScenario(const std::string& yaml_text, const std::string& source) {
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
+                       std::optional<int> agent_count) {
   Diagnostics diag(source);
+  if (agent_count && (*agent_count < 1 || *agent_count > static_cast<int>(kMaxScenarioAgents))) {
+    throw ConfigError({source + ": agent count " + std::to_string(*agent_count) +
+                       " (-n): must be in [1, " + std::to_string(kMaxScenarioAgents) + "]"});
+  }
   const YAML::Node doc = LoadYaml(diag, yaml_text);
-  Scenario sc = ReadScenario(diag, doc);
+  Scenario sc = ReadScenario(diag, doc, agent_count);
   diag.ThrowIfAny();
   return sc;
 }
 
-Scenario LoadScenarioFile(const std::string& path) { return ParseScenario(ReadFile(path), path); }
+Scenario LoadScenarioFile(const std::string& path, std::optional<int> agent_count) {
+  return ParseScenario(ReadFile(path), path, agent_count);
+}
 
 Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count) {
   Diagnostics diag(source);

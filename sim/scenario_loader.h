@@ -4,6 +4,7 @@
 //   config/x.yaml:12:7: agents[3].v = nan: must be finite
 // All violations of a file are collected and thrown together as a ConfigError.
 
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -22,10 +23,16 @@ class ConfigError : public std::runtime_error {
   std::vector<std::string> messages_;
 };
 
-/// Loads and validates a scenario file. Throws ConfigError.
-Scenario LoadScenarioFile(const std::string& path);
+/// Most agents a scenario may hold.
+inline constexpr int kMaxScenarioAgents = 100000;
+
+/// Loads and validates a scenario file. `agent_count` (a process's -n) overrides the count
+/// of generated agents and must equal the length of an explicit agent list. Throws
+/// ConfigError.
+Scenario LoadScenarioFile(const std::string& path, std::optional<int> agent_count = std::nullopt);
 /// Same from YAML text; `source` names it in messages.
-Scenario ParseScenario(const std::string& yaml_text, const std::string& source);
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
+                       std::optional<int> agent_count = std::nullopt);
 
 /// Loads a formation file ({name: ..., slots: [{d: ..., alpha: ...}, ...]}) or a
 /// built-in name, validated for `agent_count` agents. Throws ConfigError.

@@ -539,7 +539,7 @@ TEST(ScenarioLoaderRules, SpeedRateMustBeZeroWithVl2Speed) {
 }
 
 TEST(ScenarioLoaderRules, AgentsMustBeANonEmptyList) {
-  const std::string rule = ": must be a non-empty list of {x, y, theta, v}";
+  const std::string rule = ": must be a non-empty list of {x, y, theta, v} or {generate: {...}}";
   EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: []\n")),
             (Msgs{"mini.yaml:17:9: agents = [...]" + rule}));
   EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: 3\n")),
@@ -547,7 +547,7 @@ TEST(ScenarioLoaderRules, AgentsMustBeANonEmptyList) {
   EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: {x: 1, y: 2, theta: 0, v: 1}\n")),
             (Msgs{"mini.yaml:17:9: agents = {...}" + rule}));
   EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "")),
-            (Msgs{"mini.yaml:1:1: agents: is required (a list of {x, y, theta, v})"}));
+            (Msgs{"mini.yaml:1:1: agents: is required (a list of {x, y, theta, v} or {generate: {...}})"}));
 }
 
 TEST(ScenarioLoaderRules, AgentMustBeAMapping) {
@@ -864,6 +864,46 @@ TEST(ScenarioLoaderRules, KeyOfAnotherFrameModeIsRejected) {
                           "frame: {mode: follow_path, vl2_speed: 2}")),
             (Msgs{"mini.yaml:16:41: leader.frame.vl2_speed: only used with mode vl2_speed "
                   "(mode is follow_path)"}));
+}
+
+}  // namespace
+}  // namespace swarm
+
+namespace swarm {
+namespace {
+
+const std::string kGenerated = With(kMini, kAgents,
+                                    "agents:\n  generate: {count: 5, center: [1, 2], radius: 3, "
+                                    "speed: 2, seed: 9}\n");
+
+TEST(ScenarioLoaderAgents, GeneratedAgentsAreSeededAndInTheDisc) {
+  const Scenario a = ParseScenario(kGenerated, "gen.yaml");
+  const Scenario b = ParseScenario(kGenerated, "gen.yaml");
+  ASSERT_EQ(a.agents.size(), 5u);
+  ASSERT_EQ(a.formation.slots.size(), 5u);  // the polygon follows the count
+  for (std::size_t i = 0; i < a.agents.size(); ++i) {
+    EXPECT_EQ(a.agents[i].x, b.agents[i].x);
+    EXPECT_LE(std::hypot(a.agents[i].x - 1, a.agents[i].y - 2), 3.0);
+    EXPECT_EQ(a.agents[i].v, 2.0);
+  }
+}
+
+TEST(ScenarioLoaderAgents, CountOverrideResizesGeneratedAgents) {
+  const Scenario sc = ParseScenario(kGenerated, "gen.yaml", 30);
+  EXPECT_EQ(sc.agents.size(), 30u);
+  EXPECT_EQ(sc.formation.slots.size(), 30u);
+}
+
+TEST(ScenarioLoaderAgents, CountOverrideMustMatchAnExplicitList) {
+  try {
+    ParseScenario(kMini, "mini.yaml", 7);
+    FAIL() << "expected ConfigError";
+  } catch (const ConfigError& e) {
+    ASSERT_EQ(e.messages().size(), 1u);
+    EXPECT_NE(e.messages()[0].find("agents: lists"), std::string::npos) << e.messages()[0];
+    EXPECT_NE(e.messages()[0].find("7 were asked for (-n)"), std::string::npos);
+  }
+  EXPECT_THROW(ParseScenario(kMini, "mini.yaml", 0), ConfigError);
 }
 
 }  // namespace

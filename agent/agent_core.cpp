@@ -1,0 +1,51 @@
+#include "agent/agent_core.h"
+
+#include <cmath>
+#include <stdexcept>
+
+namespace swarm {
+
+AgentCore::AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options)
+    : id_(id), state_(initial), options_(options) {}
+
+void AgentCore::OfferSlot(const SlotAssignment& a) {
+  if (!std::isfinite(a.slot.d) || a.slot.d <= 0.0 || !std::isfinite(a.slot.alpha)) {
+    throw std::invalid_argument("AgentCore::OfferSlot: slot must be finite with d > 0");
+  }
+  if (current_epoch_ && a.epoch < *current_epoch_) return;
+  slots_[a.epoch] = a;
+}
+
+bool AgentCore::HasSlotFor(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
+
+AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leaders, double dt) {
+  const auto it = slots_.find(epoch);
+  if (it == slots_.end()) throw std::logic_error("AgentCore::Step: no slot for the epoch");
+  if (!controller_) {
+    controller_.emplace(options_, it->second.slot);
+  } else if (current_epoch_ != epoch) {
+    controller_->SetSlot(it->second.slot);
+  }
+  if (current_epoch_ != epoch) {
+    current_epoch_ = epoch;
+    slots_.erase(slots_.begin(), it);  // older epochs can never be needed again
+  }
+  AgentTickReport report;
+  report.epoch = epoch;
+  report.state = state_;
+  report.control = controller_->Compute(state_, ComputeLeaderGeometry(leaders));
+  state_ = StepUnicycleRk4(state_, report.control.input, dt);
+  return report;
+}
+
+AgentTickReport AgentCore::Brake(double dt) {
+  AgentTickReport report;
+  report.epoch = current_epoch_.value_or(0);
+  report.state = state_;
+  report.control.mode = ControlMode::kNoLeaders;
+  report.control.input = BrakingInput(state_, options_);
+  state_ = StepUnicycleRk4(state_, report.control.input, dt);
+  return report;
+}
+
+}  // namespace swarm
