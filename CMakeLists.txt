@@ -43,6 +43,7 @@ find_package(CycloneDDS REQUIRED)
 # Sources include each other from the repository root ("agent/unicycle.h").
 set(SWARM_INCLUDE_ROOT ${PROJECT_SOURCE_DIR})
 
+add_subdirectory(idl)
 add_subdirectory(agent)
 add_subdirectory(leader)
 add_subdirectory(coordinator)

@@ -7,3 +7,7 @@ add_library(swarm_agent_lib STATIC
   agent_core.cpp)
 target_include_directories(swarm_agent_lib PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_agent_lib PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
+
+# The process shell: one robot on DDS.
+add_executable(swarm-agent agent_main.cpp)
+target_link_libraries(swarm-agent PRIVATE swarm_shell swarm_warnings)

@@ -1,9 +1,48 @@
 <?xml version="1.0" encoding="UTF-8"?>
+<!--
+  Cyclone DDS 0.10 configuration for swarmform: every process on one host, all traffic on
+  the loopback interface. Selected through CYCLONEDDS_URI=file://<this file>; the
+  swarm::dds layer (idl/dds.h, ConfigureFromEnvironment) sets that when it is unset,
+  because without a config Cyclone ranks eth0 above lo and would use it.
+
+  The domain id is not fixed here (id="any"): each process passes its own, from
+  SWARM_DOMAIN (0..232), so concurrent runs and tests stay apart.
+-->
 <CycloneDDS xmlns="https://cdds.io/config">
   <Domain id="any">
     <General>
+      <!-- lo only, with multicast forced on: Linux's lo lacks the MULTICAST flag, so
+           Cyclone would otherwise disable multicast and fall back to unicast discovery
+           over participant-index ports, where the 10th process fails in
+           dds_create_participant ("Failed to find a free participant index") and the
+           index ceiling is 120 per domain. With multicast there is no such limit
+           (122 participants measured) and discovery of N = 100 is faster. -->
       <Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces>
       <AllowMulticast>true</AllowMulticast>
     </General>
+    <Discovery>
+      <!-- Ports are ephemeral with multicast discovery: no participant index needed. -->
+      <ParticipantIndex>none</ParticipantIndex>
+      <!-- Idle CPU at 100 processes is dominated by SPDP (participant announcement)
+           resends: every resend is received by every process. Cyclone resends at
+           min(SPDPInterval, 0.8 x LeaseDuration), 8 s by default (10 s lease).
+           Measured on 2 cores, N = 100 agents + leader + coordinator (% of one core,
+           all processes together, after discovery settled):
+                                         no data   10 Hz star (leader -> agents,
+                                                   agents -> coordinator)
+             default (10 s, 8 s):          47%       79%
+             30 s lease, 24 s interval:   9-13%     35-41%
+           N = 120 with these settings: all matched in 15 s, 47% at 10 Hz. Discovery of
+           a new process is not slowed: it announces itself at once and peers answer it
+           directly. (The liveliness kind matters far more than this: automatic 1 s
+           liveliness on every agent's writer took 195-200% either way, which is why
+           AgentState uses manual-by-topic liveliness; see idl/dds.h.)
+           What a longer lease costs: a killed process's participant (and its readers)
+           lingers for up to 30 s. Failure detection does not rely on it: every
+           swarmform writer carries a 1 s liveliness lease (idl/dds.h), and the writers'
+           keep-last histories mean a lingering dead reader never blocks a writer. -->
+      <LeaseDuration>30 s</LeaseDuration>
+      <SPDPInterval>24 s</SPDPInterval>
+    </Discovery>
   </Domain>
 </CycloneDDS>

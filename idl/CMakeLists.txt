@@ -23,3 +23,11 @@ target_link_libraries(swarm_dds
 # swarm::dds::ConfigureFromEnvironment).
 target_compile_definitions(swarm_dds PRIVATE
   SWARM_CYCLONEDDS_XML="${PROJECT_SOURCE_DIR}/config/cyclonedds.xml")
+
+# Conversions and validation between IDL samples and library types, and what the process
+# shells share (run options, catch-once main).
+add_library(swarm_shell STATIC wire.cpp shell.cpp)
+target_include_directories(swarm_shell PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarm_shell
+  PUBLIC swarm_dds swarm_agent_lib swarm_leader_lib swarm_scenario_loader CLI11::CLI11
+  PRIVATE swarm_warnings)

@@ -11,9 +11,9 @@
 #include <csignal>
 #include <cstdio>
 #include <cstdlib>
+#include <iterator>
 #include <mutex>
 #include <new>
-#include <iterator>
 #include <thread>
 #include <utility>
 
@@ -28,31 +28,56 @@ namespace swarm::dds {
 
 std::string_view RetcodeName(dds_return_t rc) noexcept {
   switch (rc < 0 ? rc : -rc) {
-    case DDS_RETCODE_OK: return "DDS_RETCODE_OK";
-    case DDS_RETCODE_ERROR: return "DDS_RETCODE_ERROR";
-    case DDS_RETCODE_UNSUPPORTED: return "DDS_RETCODE_UNSUPPORTED";
-    case DDS_RETCODE_BAD_PARAMETER: return "DDS_RETCODE_BAD_PARAMETER";
-    case DDS_RETCODE_PRECONDITION_NOT_MET: return "DDS_RETCODE_PRECONDITION_NOT_MET";
-    case DDS_RETCODE_OUT_OF_RESOURCES: return "DDS_RETCODE_OUT_OF_RESOURCES";
-    case DDS_RETCODE_NOT_ENABLED: return "DDS_RETCODE_NOT_ENABLED";
-    case DDS_RETCODE_IMMUTABLE_POLICY: return "DDS_RETCODE_IMMUTABLE_POLICY";
-    case DDS_RETCODE_INCONSISTENT_POLICY: return "DDS_RETCODE_INCONSISTENT_POLICY";
-    case DDS_RETCODE_ALREADY_DELETED: return "DDS_RETCODE_ALREADY_DELETED";
-    case DDS_RETCODE_TIMEOUT: return "DDS_RETCODE_TIMEOUT";
-    case DDS_RETCODE_NO_DATA: return "DDS_RETCODE_NO_DATA";
-    case DDS_RETCODE_ILLEGAL_OPERATION: return "DDS_RETCODE_ILLEGAL_OPERATION";
-    case DDS_RETCODE_NOT_ALLOWED_BY_SECURITY: return "DDS_RETCODE_NOT_ALLOWED_BY_SECURITY";
-    case DDS_RETCODE_IN_PROGRESS: return "DDS_RETCODE_IN_PROGRESS";
-    case DDS_RETCODE_TRY_AGAIN: return "DDS_RETCODE_TRY_AGAIN";
-    case DDS_RETCODE_INTERRUPTED: return "DDS_RETCODE_INTERRUPTED";
-    case DDS_RETCODE_NOT_ALLOWED: return "DDS_RETCODE_NOT_ALLOWED";
-    case DDS_RETCODE_HOST_NOT_FOUND: return "DDS_RETCODE_HOST_NOT_FOUND";
-    case DDS_RETCODE_NO_NETWORK: return "DDS_RETCODE_NO_NETWORK";
-    case DDS_RETCODE_NO_CONNECTION: return "DDS_RETCODE_NO_CONNECTION";
-    case DDS_RETCODE_NOT_ENOUGH_SPACE: return "DDS_RETCODE_NOT_ENOUGH_SPACE";
-    case DDS_RETCODE_OUT_OF_RANGE: return "DDS_RETCODE_OUT_OF_RANGE";
-    case DDS_RETCODE_NOT_FOUND: return "DDS_RETCODE_NOT_FOUND";
-    default: return "unknown return code";
+    case DDS_RETCODE_OK:
+      return "DDS_RETCODE_OK";
+    case DDS_RETCODE_ERROR:
+      return "DDS_RETCODE_ERROR";
+    case DDS_RETCODE_UNSUPPORTED:
+      return "DDS_RETCODE_UNSUPPORTED";
+    case DDS_RETCODE_BAD_PARAMETER:
+      return "DDS_RETCODE_BAD_PARAMETER";
+    case DDS_RETCODE_PRECONDITION_NOT_MET:
+      return "DDS_RETCODE_PRECONDITION_NOT_MET";
+    case DDS_RETCODE_OUT_OF_RESOURCES:
+      return "DDS_RETCODE_OUT_OF_RESOURCES";
+    case DDS_RETCODE_NOT_ENABLED:
+      return "DDS_RETCODE_NOT_ENABLED";
+    case DDS_RETCODE_IMMUTABLE_POLICY:
+      return "DDS_RETCODE_IMMUTABLE_POLICY";
+    case DDS_RETCODE_INCONSISTENT_POLICY:
+      return "DDS_RETCODE_INCONSISTENT_POLICY";
+    case DDS_RETCODE_ALREADY_DELETED:
+      return "DDS_RETCODE_ALREADY_DELETED";
+    case DDS_RETCODE_TIMEOUT:
+      return "DDS_RETCODE_TIMEOUT";
+    case DDS_RETCODE_NO_DATA:
+      return "DDS_RETCODE_NO_DATA";
+    case DDS_RETCODE_ILLEGAL_OPERATION:
+      return "DDS_RETCODE_ILLEGAL_OPERATION";
+    case DDS_RETCODE_NOT_ALLOWED_BY_SECURITY:
+      return "DDS_RETCODE_NOT_ALLOWED_BY_SECURITY";
+    case DDS_RETCODE_IN_PROGRESS:
+      return "DDS_RETCODE_IN_PROGRESS";
+    case DDS_RETCODE_TRY_AGAIN:
+      return "DDS_RETCODE_TRY_AGAIN";
+    case DDS_RETCODE_INTERRUPTED:
+      return "DDS_RETCODE_INTERRUPTED";
+    case DDS_RETCODE_NOT_ALLOWED:
+      return "DDS_RETCODE_NOT_ALLOWED";
+    case DDS_RETCODE_HOST_NOT_FOUND:
+      return "DDS_RETCODE_HOST_NOT_FOUND";
+    case DDS_RETCODE_NO_NETWORK:
+      return "DDS_RETCODE_NO_NETWORK";
+    case DDS_RETCODE_NO_CONNECTION:
+      return "DDS_RETCODE_NO_CONNECTION";
+    case DDS_RETCODE_NOT_ENOUGH_SPACE:
+      return "DDS_RETCODE_NOT_ENOUGH_SPACE";
+    case DDS_RETCODE_OUT_OF_RANGE:
+      return "DDS_RETCODE_OUT_OF_RANGE";
+    case DDS_RETCODE_NOT_FOUND:
+      return "DDS_RETCODE_NOT_FOUND";
+    default:
+      return "unknown return code";
   }
 }
 
@@ -81,8 +106,8 @@ uint32_t ParseDomainId(std::string_view text, std::string_view what) {
   const auto [end, ec] = std::from_chars(first, last, value);
   if (text.empty() || ec != std::errc() || end != last || value > kMaxDomainId) {
     throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
-                                "': must be an integer in [0, " +
-                                std::to_string(kMaxDomainId) + "]");
+                                "': must be an integer in [0, " + std::to_string(kMaxDomainId) +
+                                "]");
   }
   return value;
 }
@@ -92,8 +117,8 @@ uint32_t DomainIdFromEnvironment(uint32_t fallback) {
   if (text == nullptr || *text == '\0') {
     if (fallback > kMaxDomainId) {
       throw std::invalid_argument("fallback domain id = " + std::to_string(fallback) +
-                                  ": must be an integer in [0, " +
-                                  std::to_string(kMaxDomainId) + "]");
+                                  ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
+                                  "]");
     }
     return fallback;
   }
@@ -168,8 +193,8 @@ namespace {
 dds_entity_t CreateParticipant(uint32_t domain_id) {
   if (domain_id > kMaxDomainId) {
     throw std::invalid_argument("domain id = " + std::to_string(domain_id) +
-                                ": must be an integer in [0, " +
-                                std::to_string(kMaxDomainId) + "]");
+                                ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
+                                "]");
   }
   return dds_create_participant(domain_id, nullptr, nullptr);
 }
@@ -239,10 +264,17 @@ Qos& Qos::TransientLocal() {
 
 Qos& Qos::LivelinessAutomatic(dds_duration_t lease) {
   if (lease <= 0) {
-    throw std::invalid_argument("liveliness lease = " + std::to_string(lease) +
-                                " ns: must be > 0");
+    throw std::invalid_argument("liveliness lease = " + std::to_string(lease) + " ns: must be > 0");
   }
   dds_qset_liveliness(qos_.get(), DDS_LIVELINESS_AUTOMATIC, lease);
+  return *this;
+}
+
+Qos& Qos::LivelinessManualByTopic(dds_duration_t lease) {
+  if (lease <= 0) {
+    throw std::invalid_argument("liveliness lease = " + std::to_string(lease) + " ns: must be > 0");
+  }
+  dds_qset_liveliness(qos_.get(), DDS_LIVELINESS_MANUAL_BY_TOPIC, lease);
   return *this;
 }
 
@@ -253,8 +285,10 @@ Qos& Qos::AutodisposeUnregistered(bool autodispose) {
 
 RunClock RunClockFromWire(uint8_t value) {
   switch (value) {
-    case swarm_RUN_CLOCK_LOCKSTEP: return RunClock::kLockstep;
-    case swarm_RUN_CLOCK_REALTIME: return RunClock::kRealtime;
+    case swarm_RUN_CLOCK_LOCKSTEP:
+      return RunClock::kLockstep;
+    case swarm_RUN_CLOCK_REALTIME:
+      return RunClock::kRealtime;
     default:
       throw std::invalid_argument("LeaderState.run_clock = " + std::to_string(value) +
                                   ": must be 0 (lockstep) or 1 (realtime)");
@@ -262,8 +296,8 @@ RunClock RunClockFromWire(uint8_t value) {
 }
 
 namespace {
-// What every profile shares: writer liveliness so a killed process is noticed within the
-// lease, and no autodispose so readers see "no writers" rather than "disposed".
+// What the profiles share: a liveliness lease so a killed process is noticed within it,
+// and no autodispose so readers see "no writers" rather than "disposed".
 Qos BaseQos() {
   Qos qos;
   qos.LivelinessAutomatic(kLivelinessLease).AutodisposeUnregistered(false);
@@ -282,8 +316,14 @@ Qos StreamQos(Delivery delivery) {
   return qos;
 }
 
+Qos LockstepStreamQos() {
+  Qos qos = BaseQos();
+  qos.Reliable(kLockstepMaxBlocking).Volatile().KeepAll();
+  return qos;
+}
+
 Qos LeaderStateQos(RunClock clock) {
-  return StreamQos(clock == RunClock::kLockstep ? Delivery::kReliable : Delivery::kBestEffort);
+  return clock == RunClock::kLockstep ? LockstepStreamQos() : StreamQos(Delivery::kBestEffort);
 }
 
 Qos TargetStateQos(RunClock clock) { return LeaderStateQos(clock); }
@@ -294,9 +334,20 @@ Qos SlotQos() {
   return qos;
 }
 
+Qos AgentStateQos(RunClock clock) {
+  if (clock == RunClock::kRealtime) return AgentStateQos();
+  Qos qos = LockstepStreamQos();
+  qos.LivelinessManualByTopic(kLivelinessLease);
+  return qos;
+}
+
 Qos AgentStateQos() {
   Qos qos = BaseQos();
-  qos.Reliable().Volatile().KeepLast(kReliableStreamDepth);
+  // Manual-by-topic, not automatic: see dds.h (automatic costs O(N^2) at N agents).
+  qos.Reliable()
+      .Volatile()
+      .KeepLast(kReliableStreamDepth)
+      .LivelinessManualByTopic(kLivelinessLease);
   return qos;
 }
 
@@ -329,8 +380,7 @@ dds_entity_t CreateDataCondition(dds_entity_t reader) {
 
 uint32_t PublicationMatchedCount(dds_entity_t writer) {
   dds_publication_matched_status_t status{};
-  Check(dds_get_publication_matched_status(writer, &status),
-        "dds_get_publication_matched_status");
+  Check(dds_get_publication_matched_status(writer, &status), "dds_get_publication_matched_status");
   return status.current_count;
 }
 
@@ -500,7 +550,8 @@ SignalWatcher::SignalWatcher() : impl_(std::make_unique<Impl>()) {
   for (std::size_t i = 0; i < std::size(kWatchedSignals); ++i) {
     if (::sigaction(kWatchedSignals[i], &action, &impl_->previous[i]) != 0) {
       // Undo what was installed; the destructor does not run for a throwing constructor.
-      for (std::size_t j = 0; j < i; ++j) ::sigaction(kWatchedSignals[j], &impl_->previous[j], nullptr);
+      for (std::size_t j = 0; j < i; ++j)
+        ::sigaction(kWatchedSignals[j], &impl_->previous[j], nullptr);
       g_signal_pipe_write.store(-1);
       const ssize_t ignored = ::write(fds[1], &kQuitByte, 1);
       static_cast<void>(ignored);

@@ -32,12 +32,12 @@ namespace swarm::dds {
 // ---------------------------------------------------------------------------------------
 // Errors
 
-/// A failed Cyclone C call: "dds_create_reader: Bad parameter (DDS_RETCODE_BAD_PARAMETER)".
+/// A failed Cyclone C call: "dds_create_reader: Bad Parameter (DDS_RETCODE_BAD_PARAMETER)".
 class DdsError : public std::runtime_error {
  public:
   DdsError(std::string_view call, dds_return_t rc);
   /// The (negative) Cyclone return code.
-  dds_return_t code() const noexcept { return rc_; }
+  dds_return_t Code() const noexcept { return rc_; }
 
  private:
   dds_return_t rc_;
@@ -147,7 +147,11 @@ class Qos {
   Qos& Volatile();
   Qos& TransientLocal();
   /// Automatic liveliness with `lease`; a reader's lease must be >= its writers'.
+  /// Cyclone asserts it with participant-level messages sent to every participant.
   Qos& LivelinessAutomatic(dds_duration_t lease);
+  /// Manual-by-topic liveliness with `lease`: each write (or Writer::AssertLiveliness)
+  /// asserts it, to the writer's matched readers only.
+  Qos& LivelinessManualByTopic(dds_duration_t lease);
   /// Writers only: autodispose = false makes a writer's exit show as NOT_ALIVE_NO_WRITERS
   /// rather than DISPOSED.
   Qos& AutodisposeUnregistered(bool autodispose);
@@ -179,24 +183,47 @@ inline constexpr dds_duration_t kLivelinessLease = DDS_SECS(1);
 inline constexpr int32_t kReliableStreamDepth = 256;
 /// History depth of the Command and CommandAck topics.
 inline constexpr int32_t kCommandDepth = 64;
+/// How long a lockstep writer may block on a full history before dds_write fails.
+inline constexpr dds_duration_t kLockstepMaxBlocking = DDS_SECS(30);
 
 // All profiles are used for both the writer and the reader of a topic, so they match by
-// construction; all set liveliness kLivelinessLease and autodispose false.
+// construction; all set a kLivelinessLease liveliness lease and autodispose false.
+//
+// Liveliness kind: the single-writer topics (leader, target, coordinator, CLI) use
+// AUTOMATIC: liveliness follows the process, however rarely it writes. Cyclone asserts it
+// with participant messages multicast to every participant, about once per lease, so its
+// cost grows with (writers' participants) x (all participants). On AgentState, one writer
+// per agent, it was measured (2 cores, N = 100 agents, 10 Hz star, config/cyclonedds.xml)
+// to saturate both cores by itself: 195-200% of one core, against 35-41% with
+// MANUAL_BY_TOPIC, which AgentState therefore uses: each write asserts liveliness, and only
+// to the matched readers.
 
-/// A periodic stream. kReliable: keep-last kReliableStreamDepth, every sample in order
-/// unless a reader falls that far behind; the writer never blocks on a slow or dead
-/// reader. kBestEffort: keep-last 1, the freshest sample only.
+/// A periodic stream; liveliness automatic. kReliable: keep-last kReliableStreamDepth,
+/// every sample in order unless a reader falls that far behind; the writer never blocks
+/// on a slow or dead reader. kBestEffort: keep-last 1, the freshest sample only.
 Qos StreamQos(Delivery delivery);
-/// LeaderState: lockstep needs every tick in order (StreamQos(kReliable)); realtime uses
-/// the freshest sample (StreamQos(kBestEffort)). Writer and readers must agree.
+/// Lockstep streams: reliable, keep-all, and a writer blocks (up to kLockstepMaxBlocking)
+/// while its unacknowledged history is full: a slow reader (the recorder) slows the run
+/// down instead of losing ticks, which a lockstep run cannot afford.
+Qos LockstepStreamQos();
+/// LeaderState: lockstep LockstepStreamQos(); realtime the freshest sample
+/// (StreamQos(kBestEffort)). Writer and readers must agree: a reliable reader does not
+/// match a best-effort writer. In realtime the final stop = true sample may be lost like
+/// any other: treat the leader's liveliness loss as a stop too.
 Qos LeaderStateQos(RunClock clock);
 /// TargetState: as LeaderStateQos.
 Qos TargetStateQos(RunClock clock);
 /// FormationSlot: reliable, transient-local, keep-last 1 per agent: a late or restarted
-/// agent gets its current slot from the coordinator's writer.
+/// agent gets its current slot from the coordinator's writer (while that writer lives).
 Qos SlotQos();
-/// AgentState: reliable, keep-last kReliableStreamDepth per agent, volatile.
+/// AgentState: reliable, volatile, keep-last kReliableStreamDepth per agent, liveliness
+/// MANUAL_BY_TOPIC (see above). An agent that goes more than about half a lease without
+/// writing (e.g. waiting for a lockstep tick) must call Writer::AssertLiveliness(), or the
+/// coordinator sees it as lost.
 Qos AgentStateQos();
+/// AgentState for a run's clock: realtime as AgentStateQos(); lockstep
+/// LockstepStreamQos() with the same manual-by-topic liveliness.
+Qos AgentStateQos(RunClock clock);
 /// Command and CommandAck: reliable, volatile, keep-last kCommandDepth.
 Qos CommandQos();
 
@@ -220,9 +247,7 @@ struct TopicTraits<swarm_FormationSlot> {
   static constexpr const char* kName = "swarm_FormationSlot";
   static constexpr bool kKeyed = true;
   static constexpr bool kHasHeapMembers = false;
-  static const dds_topic_descriptor_t& Descriptor() noexcept {
-    return swarm_FormationSlot_desc;
-  }
+  static const dds_topic_descriptor_t& Descriptor() noexcept { return swarm_FormationSlot_desc; }
 };
 template <>
 struct TopicTraits<swarm_AgentState> {
@@ -265,8 +290,8 @@ template <class T>
 class Topic : public Entity {
  public:
   explicit Topic(const Participant& participant, const std::string& name = TopicTraits<T>::kName)
-      : Entity(dds_create_topic(participant.Handle(), &TopicTraits<T>::Descriptor(),
-                                name.c_str(), nullptr, nullptr),
+      : Entity(dds_create_topic(participant.Handle(), &TopicTraits<T>::Descriptor(), name.c_str(),
+                                nullptr, nullptr),
                "dds_create_topic"),
         name_(name) {}
 
@@ -326,6 +351,11 @@ class Writer : public Entity {
       : Entity(CreateChecked(topic, qos), "dds_create_writer") {}
 
   void Write(const T& sample) { Check(dds_write(Handle(), &sample), "dds_write"); }
+  /// Asserts liveliness without writing (needed with manual-by-topic liveliness when the
+  /// writer would otherwise stay silent for longer than its lease). Reaches remote
+  /// readers only: in Cyclone 0.10.2 it does not revive a lapsed writer for a reader in
+  /// the same process (a Write does).
+  void AssertLiveliness() { Check(dds_assert_liveliness(Handle()), "dds_assert_liveliness"); }
   /// Keyed types: disposes the instance with sample's key (e.g. a slot taken away).
   void Dispose(const T& sample) {
     static_assert(TopicTraits<T>::kKeyed, "Dispose needs a keyed type");
@@ -508,8 +538,8 @@ uint32_t Reader<T>::TakeEach(F&& fn, uint32_t max) {
   // Null pointers ask dds_take for a loan of Cyclone's own buffers; no copy into ours.
   loans_.assign(max, nullptr);
   infos_.resize(max);
-  const dds_return_t n = Check(dds_take(Handle(), loans_.data(), infos_.data(), max, max),
-                               "dds_take");
+  const dds_return_t n =
+      Check(dds_take(Handle(), loans_.data(), infos_.data(), max, max), "dds_take");
   if (n == 0) return 0;
   struct LoanGuard {
     dds_entity_t reader;

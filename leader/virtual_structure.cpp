@@ -72,6 +72,14 @@ void VirtualStructure::SetGuidance(const Sinusoid& path_rate, const Sinusoid& sp
   if (mode == FrameMode::kFollowPath) state_.frame_angle = state_.path_heading;
 }
 
+void VirtualStructure::SetSpeed(double speed) {
+  RequireFinite(speed, "speed");
+  if (params_.frame_mode == FrameMode::kVl2Speed && params_.vl2_speed <= std::abs(speed)) {
+    throw std::invalid_argument("VirtualStructure: vl2_speed must exceed the VS speed");
+  }
+  state_.speed = speed;
+}
+
 VirtualStructure::Rates VirtualStructure::RatesAt(const VirtualStructureState& s) const {
   const double tau = s.t - profile_origin_;
   Rates r{params_.path_rate.Value(tau), params_.speed_rate.Value(tau), 0.0};

@@ -83,6 +83,11 @@ class VirtualStructure {
   void SetGuidance(const Sinusoid& path_rate, const Sinusoid& speed_rate, FrameMode mode,
                    const Sinusoid& frame_rate);
 
+  /// Sets the VS speed v_VS now (a step in the leaders' velocity, which the agents' law
+  /// absorbs like any error). Throws std::invalid_argument if not finite or, in kVl2Speed,
+  /// not below vl2_speed.
+  void SetSpeed(double speed);
+
  private:
   struct Rates {
     double psi_dot, speed_dot, omega;

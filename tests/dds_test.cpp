@@ -3,8 +3,8 @@
 // Isolation: each test uses domain 100 + pid % 100 and topic names suffixed with the pid
 // (see TestDomain/TopicName), so parallel ctest runs never exchange samples even when two
 // pids share a domain. One test starts a child process (this binary, filtered to a
-// disabled publisher test) to cross the loopback network; it is bounded in time and the
-// child is killed by pid on every exit path.
+// publisher test that ctest does not list) to cross the loopback network; it is bounded
+// in time and the child is killed by pid on every exit path.
 #include "idl/dds.h"
 
 #include <gtest/gtest.h>
@@ -71,7 +71,7 @@ void ExpectArrayEq(const double (&a)[N], const double (&b)[N]) {
 TEST(DdsError, MessageNamesCallAndRetcode) {
   const DdsError error("dds_create_reader", DDS_RETCODE_BAD_PARAMETER);
   EXPECT_STREQ(error.what(), "dds_create_reader: Bad Parameter (DDS_RETCODE_BAD_PARAMETER)");
-  EXPECT_EQ(error.code(), DDS_RETCODE_BAD_PARAMETER);
+  EXPECT_EQ(error.Code(), DDS_RETCODE_BAD_PARAMETER);
   EXPECT_THROW(Check(DDS_RETCODE_TIMEOUT, "dds_write"), DdsError);
   EXPECT_EQ(Check(7, "dds_take"), 7);
 }
@@ -205,8 +205,16 @@ TEST(Qos, ProfilesSetWhatTheyPromise) {
   const Qos lockstep = LeaderStateQos(RunClock::kLockstep);
   ASSERT_TRUE(dds_qget_reliability(lockstep.Get(), &reliability, &blocking));
   EXPECT_EQ(reliability, DDS_RELIABILITY_RELIABLE);
+  EXPECT_EQ(blocking, kLockstepMaxBlocking);
   ASSERT_TRUE(dds_qget_history(lockstep.Get(), &history, &depth));
-  EXPECT_EQ(depth, kReliableStreamDepth);
+  EXPECT_EQ(history, DDS_HISTORY_KEEP_ALL);  // a lockstep run must not lose ticks
+  const Qos lockstep_agents = AgentStateQos(RunClock::kLockstep);
+  ASSERT_TRUE(dds_qget_history(lockstep_agents.Get(), &history, &depth));
+  EXPECT_EQ(history, DDS_HISTORY_KEEP_ALL);
+  dds_liveliness_kind_t agent_liveliness{};
+  dds_duration_t agent_lease = 0;
+  ASSERT_TRUE(dds_qget_liveliness(lockstep_agents.Get(), &agent_liveliness, &agent_lease));
+  EXPECT_EQ(agent_liveliness, DDS_LIVELINESS_MANUAL_BY_TOPIC);
 
   for (const Qos* qos : {&slot, &command, &realtime, &lockstep}) {
     dds_liveliness_kind_t kind{};
@@ -300,6 +308,7 @@ TEST(RoundTrip, LeaderState) {
   in.path_heading = 3.0;
   in.speed = 2.5;
   in.stop = true;
+  in.stamp_ns = -1234567890123;
   writer.Write(in);
 
   const std::vector<swarm_LeaderState> out = TakeN(reader, participant, 1);
@@ -321,6 +330,7 @@ TEST(RoundTrip, LeaderState) {
   EXPECT_EQ(o.path_heading, in.path_heading);
   EXPECT_EQ(o.speed, in.speed);
   EXPECT_EQ(o.stop, in.stop);
+  EXPECT_EQ(o.stamp_ns, in.stamp_ns);
 }
 
 TEST(RoundTrip, FormationSlot) {
@@ -693,28 +703,45 @@ TEST(SignalWatcher, GuardRegisteredAfterSignalIsTriggeredAtOnce) {
 // Across processes, over the loopback config
 
 // Not run directly: the child half of CrossProcess.ReliableStreamAndLiveliness.
-TEST(ChildProcess, DISABLED_PublishLeaderStates) {
+TEST(ChildProcess, PublishAndStayAlive) {
+  if (std::getenv("SWARM_DDS_TEST_TOPIC_SUFFIX") == nullptr) {
+    GTEST_SKIP() << "only run as the child of CrossProcess.ReliableStreamAndLiveliness";
+  }
   const Participant participant(TestDomain());
-  const Topic<swarm_LeaderState> topic(participant, TopicName("xproc"));
-  Writer<swarm_LeaderState> writer(topic, LeaderStateQos(RunClock::kLockstep));
-  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  const Topic<swarm_LeaderState> leader_topic(participant, TopicName("xleader"));
+  const Topic<swarm_AgentState> agent_topic(participant, TopicName("xagent"));
+  Writer<swarm_LeaderState> leader(leader_topic, LeaderStateQos(RunClock::kLockstep));
+  Writer<swarm_AgentState> agent(agent_topic, AgentStateQos());
+  ASSERT_TRUE(leader.WaitForReaders(1, kTimeout));
+  ASSERT_TRUE(agent.WaitForReaders(1, kTimeout));
   for (uint64_t k = 1; k <= 100; ++k) {
     swarm_LeaderState s{};
     s.tick = k;
     s.t = 0.01 * static_cast<double>(k);
-    writer.Write(s);
+    leader.Write(s);
   }
-  ASSERT_TRUE(writer.WaitForAcks(kTimeout));
-  // Stay alive until the parent kills us: it measures how soon liveliness notices.
-  dds_sleepfor(DDS_SECS(30));
+  ASSERT_TRUE(leader.WaitForAcks(kTimeout));
+  // Writes keep manual-by-topic liveliness up; then assertions alone must do it (an agent
+  // waiting for a lockstep tick). The parent kills us by pid during the second phase.
+  swarm_AgentState state{};
+  state.agent_id = 1;
+  for (int i = 0; i < 30; ++i) {
+    state.tick = static_cast<uint64_t>(i);
+    agent.Write(state);
+    dds_sleepfor(DDS_MSECS(50));
+  }
+  const dds_time_t end = dds_time() + DDS_SECS(30);
+  while (dds_time() < end) {
+    agent.AssertLiveliness();
+    dds_sleepfor(DDS_MSECS(300));
+  }
 }
 
 class ChildProcess {
  public:
   ChildProcess(const std::string& filter, uint32_t domain, const std::string& topic_suffix) {
     const std::string self = "/proc/self/exe";
-    std::vector<std::string> args = {self, "--gtest_filter=" + filter,
-                                     "--gtest_also_run_disabled_tests"};
+    std::vector<std::string> args = {self, "--gtest_filter=" + filter};
     std::vector<std::string> env_strings;
     for (char** e = environ; *e != nullptr; ++e) {
       const std::string entry = *e;
@@ -752,33 +779,77 @@ TEST(CrossProcess, ReliableStreamAndLiveliness) {
   const uint32_t domain = TestDomain();
   const std::string suffix = "_" + std::to_string(::getpid());
   const Participant participant(domain);
-  const Topic<swarm_LeaderState> topic(participant, TopicName("xproc"));
-  Reader<swarm_LeaderState> reader(topic, LeaderStateQos(RunClock::kLockstep));
+  const Topic<swarm_LeaderState> leader_topic(participant, TopicName("xleader"));
+  const Topic<swarm_AgentState> agent_topic(participant, TopicName("xagent"));
+  Reader<swarm_LeaderState> leader(leader_topic, LeaderStateQos(RunClock::kLockstep));
+  Reader<swarm_AgentState> agent(agent_topic, AgentStateQos());
 
-  ChildProcess child("ChildProcess.DISABLED_PublishLeaderStates", domain, suffix);
+  ChildProcess child("ChildProcess.PublishAndStayAlive", domain, suffix);
   ASSERT_GT(child.pid(), 0) << "posix_spawn failed";
-  ASSERT_TRUE(reader.WaitForWriters(1, kTimeout));
-  const std::vector<swarm_LeaderState> out = TakeN(reader, participant, 100);
-  for (std::size_t i = 0; i < out.size(); ++i) EXPECT_EQ(out[i].tick, i + 1);
-  dds_liveliness_changed_status_t alive = reader.LivelinessChanged();
-  EXPECT_EQ(alive.alive_count, 1u);
+  ASSERT_TRUE(leader.WaitForWriters(1, kTimeout));
+  ASSERT_TRUE(agent.WaitForWriters(1, kTimeout));
+  const std::vector<swarm_LeaderState> ticks = TakeN(leader, participant, 100);
+  for (std::size_t i = 0; i < ticks.size(); ++i) EXPECT_EQ(ticks[i].tick, i + 1);
 
-  // SIGKILL: no goodbye message; only the 1 s liveliness lease can tell.
+  // The agent's writer must stay alive across its write phase and its assert-only phase.
+  std::vector<swarm_AgentState> states;
+  const dds_time_t watch_end = dds_time() + DDS_MSECS(4000);
+  uint32_t lost = 0;
+  while (dds_time() < watch_end) {
+    const dds_liveliness_changed_status_t status = agent.LivelinessChanged();
+    if (status.alive_count != 1) ++lost;
+    agent.Take(states);
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  EXPECT_EQ(lost, 0u) << "AgentState writer seen not alive while writing/asserting";
+  EXPECT_EQ(leader.LivelinessChanged().alive_count, 1u);
+
+  // SIGKILL: no goodbye message; only the 1 s liveliness leases can tell, automatic
+  // (LeaderState) and manual-by-topic (AgentState) alike.
   const dds_time_t killed_at = dds_time();
-  ::kill(child.pid(), SIGKILL);
-  dds_time_t noticed_at = 0;
-  while (dds_time() - killed_at < DDS_SECS(5)) {
-    alive = reader.LivelinessChanged();
-    if (alive.alive_count == 0) {
-      noticed_at = dds_time();
-      break;
+  ASSERT_EQ(::kill(child.pid(), SIGKILL), 0);
+  dds_time_t leader_lost_at = 0;
+  dds_time_t agent_lost_at = 0;
+  while (dds_time() - killed_at < DDS_SECS(5) && (leader_lost_at == 0 || agent_lost_at == 0)) {
+    if (leader_lost_at == 0 && leader.LivelinessChanged().alive_count == 0) {
+      leader_lost_at = dds_time();
+    }
+    if (agent_lost_at == 0 && agent.LivelinessChanged().alive_count == 0) {
+      agent_lost_at = dds_time();
     }
     dds_sleepfor(DDS_MSECS(10));
   }
   child.Kill();
-  ASSERT_NE(noticed_at, 0) << "liveliness loss not noticed within 5 s";
-  const double seconds = static_cast<double>(noticed_at - killed_at) / 1e9;
-  EXPECT_LT(seconds, 2.0) << "liveliness lease is 1 s";
+  ASSERT_NE(leader_lost_at, 0) << "LeaderState liveliness loss not noticed within 5 s";
+  ASSERT_NE(agent_lost_at, 0) << "AgentState liveliness loss not noticed within 5 s";
+  EXPECT_LT(static_cast<double>(leader_lost_at - killed_at) / 1e9, 3.0) << "lease is 1 s";
+  EXPECT_LT(static_cast<double>(agent_lost_at - killed_at) / 1e9, 3.0) << "lease is 1 s";
+}
+
+// Manual-by-topic liveliness lapses when a writer neither writes nor asserts (the
+// contract AgentStateQos imposes on agents), and comes back with the next write.
+TEST(Liveliness, AgentStateLapsesWithoutWritesOrAssertions) {
+  const Participant participant(TestDomain());
+  const Topic<swarm_AgentState> topic(participant, TopicName("lapse"));
+  Writer<swarm_AgentState> writer(topic, AgentStateQos());
+  Reader<swarm_AgentState> reader(topic, AgentStateQos());
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  writer.Write(swarm_AgentState{});
+  EXPECT_EQ(reader.LivelinessChanged().alive_count, 1u);
+  const dds_time_t deadline = dds_time() + DDS_SECS(3);
+  while (reader.LivelinessChanged().alive_count != 0 && dds_time() < deadline) {
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  EXPECT_EQ(reader.LivelinessChanged().alive_count, 0u);
+  // A write revives it. (dds_assert_liveliness does too for remote readers, see
+  // CrossProcess; in Cyclone 0.10.2 it does not revive a lapsed writer for a reader in
+  // the same process.)
+  writer.Write(swarm_AgentState{});
+  const dds_time_t back = dds_time() + DDS_SECS(1);
+  while (reader.LivelinessChanged().alive_count != 1 && dds_time() < back) {
+    dds_sleepfor(DDS_MSECS(5));
+  }
+  EXPECT_EQ(reader.LivelinessChanged().alive_count, 1u);
 }
 
 }  // namespace

@@ -1,0 +1,278 @@
+// swarm-agent: one robot as its own process. Reads the leaders (LeaderState) and only
+// its own slot (FormationSlot filtered to its id), steps its plant with the control law
+// of agent/, publishes its AgentState. It never reads another agent's state.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <vector>
+
+#include "agent/agent_core.h"
+#include "idl/dds.h"
+#include "idl/shell.h"
+#include "idl/wire.h"
+
+namespace swarm {
+namespace {
+
+constexpr double kLeaderTimeout = 1.0;  // s without a leader sample: brake (realtime)
+constexpr std::int64_t kLivelinessAssertNs = 250'000'000;
+
+struct Counters {
+  long bad_leader = 0;
+  long bad_slot = 0;
+  long stale_ticks = 0;
+  long published = 0;
+};
+
+class AgentProcess {
+ public:
+  AgentProcess(const shell::RunOptions& options, int id, const std::string& latency_log)
+      : options_(options),
+        id_(static_cast<std::uint32_t>(id)),
+        latency_log_(latency_log),
+        scenario_(shell::LoadRunScenario(options)),
+        participant_(shell::ResolveDomain(options.domain)),
+        stop_guard_(participant_),
+        leader_topic_(participant_),
+        slot_topic_(participant_, dds::AgentIdFilter{id_}),
+        state_topic_(participant_),
+        leader_reader_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        slot_reader_(slot_topic_, dds::SlotQos()),
+        state_writer_(state_topic_, dds::AgentStateQos(options.Clock())),
+        waitset_(participant_) {
+    if (id < 1 || static_cast<std::size_t>(id) > scenario_.agents.size()) {
+      throw std::invalid_argument("--id " + std::to_string(id) + ": the scenario has agents 1.." +
+                                  std::to_string(scenario_.agents.size()));
+    }
+    core_.emplace(id, scenario_.agents[static_cast<std::size_t>(id - 1)], scenario_.controller);
+    signals_.WakeOnSignal(stop_guard_);
+    waitset_.Attach(leader_reader_);
+    waitset_.Attach(slot_reader_);
+    waitset_.Attach(stop_guard_);
+  }
+
+  int Run() {
+    const int rc = options_.Clock() == dds::RunClock::kLockstep ? RunLockstep() : RunRealtime();
+    std::fprintf(stderr,
+                 "swarm-agent %u: %ld states published, dropped %ld bad leader samples, %ld bad "
+                 "slots, %ld stale ticks\n",
+                 id_, counters_.published, counters_.bad_leader, counters_.bad_slot,
+                 counters_.stale_ticks);
+    ReportLatency();
+    return rc;
+  }
+
+ private:
+  void TakeSlots() {
+    slot_reader_.Take(slot_buffer_);
+    for (const auto& s : slot_buffer_) {
+      if (auto why = wire::ValidateSlot(s, id_)) {
+        ++counters_.bad_slot;
+        std::fprintf(stderr, "swarm-agent %u: dropped slot: %s\n", id_, why->c_str());
+        continue;
+      }
+      core_->OfferSlot(wire::SlotFromWire(s));
+    }
+  }
+
+  // Takes leader samples; appends valid ones to `out`.
+  void TakeLeaders(std::vector<std::pair<swarm_LeaderState, std::int64_t>>& out) {
+    leader_reader_.Take(leader_buffer_);
+    const std::int64_t now = shell::MonotonicNs();
+    for (const auto& s : leader_buffer_) {
+      if (auto why = wire::ValidateLeaderState(s)) {
+        ++counters_.bad_leader;
+        std::fprintf(stderr, "swarm-agent %u: dropped leader sample: %s\n", id_, why->c_str());
+        continue;
+      }
+      out.emplace_back(s, now);
+    }
+  }
+
+  void Publish(std::uint64_t tick, double t, const AgentTickReport& report) {
+    state_writer_.Write(wire::AgentStateToWire(id_, tick, t, report));
+    ++counters_.published;
+    last_publish_ns_ = shell::MonotonicNs();
+  }
+
+  void KeepAlive() {
+    // AgentState has manual-by-topic liveliness: a lockstep agent waiting on its leader
+    // must still show it is alive.
+    if (shell::MonotonicNs() - last_publish_ns_ > kLivelinessAssertNs) {
+      state_writer_.AssertLiveliness();
+      last_publish_ns_ = shell::MonotonicNs();
+    }
+  }
+
+  // Lockstep: every tick in order, exactly one dt each; wait for a slot of a new epoch.
+  int RunLockstep() {
+    std::deque<swarm_LeaderState> pending;
+    std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh;
+    std::uint64_t next_tick = 0;
+    while (!signals_.StopRequested()) {
+      waitset_.Wait(DDS_MSECS(200));
+      TakeSlots();
+      fresh.clear();
+      TakeLeaders(fresh);
+      for (const auto& [s, received] : fresh) {
+        (void)received;
+        const std::uint64_t expected = next_tick + pending.size();
+        if (s.tick < expected) {
+          ++counters_.stale_ticks;  // a duplicate (e.g. a restarted leader): ignore
+        } else if (s.tick > expected) {
+          std::fprintf(stderr,
+                       "swarm-agent %u: lockstep tick %llu arrived while %llu was expected; "
+                       "the run cannot be reproduced\n",
+                       id_, static_cast<unsigned long long>(s.tick),
+                       static_cast<unsigned long long>(expected));
+          return 1;
+        } else {
+          pending.push_back(s);
+        }
+      }
+      while (!pending.empty() && core_->HasSlotFor(pending.front().epoch)) {
+        const swarm_LeaderState& s = pending.front();
+        const AgentTickReport r = core_->Step(s.epoch, wire::LeadersFromWire(s), scenario_.dt);
+        Publish(s.tick, s.t, r);
+        latencies_.push_back(shell::MonotonicNs() - s.stamp_ns);
+        if (s.stop) {
+          state_writer_.WaitForAcks(DDS_SECS(2));
+          return 0;
+        }
+        pending.pop_front();
+        ++next_tick;
+      }
+      KeepAlive();
+    }
+    return 0;
+  }
+
+  // Realtime: a fixed-rate loop on the wall clock with the freshest leader sample,
+  // extrapolated to now; braking when the leader is silent.
+  int RunRealtime() {
+    const std::int64_t period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
+    std::int64_t next = shell::MonotonicNs();
+    std::int64_t last_step = next - period;
+    std::optional<swarm_LeaderState> latest;
+    std::int64_t latest_received = 0;
+    std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh;
+    std::uint64_t tick = 0;
+    bool stop_seen = false;
+    while (!signals_.StopRequested()) {
+      const std::int64_t now = shell::MonotonicNs();
+      if (now < next) {
+        waitset_.Wait(std::min<std::int64_t>(next - now, DDS_MSECS(200)));
+      }
+      TakeSlots();
+      fresh.clear();
+      TakeLeaders(fresh);
+      for (const auto& [s, received] : fresh) {
+        latencies_.push_back(received - s.stamp_ns);
+        if (!latest || s.tick >= latest->tick) {
+          latest = s;
+          latest_received = received;
+        }
+        stop_seen = stop_seen || s.stop;
+      }
+      const std::int64_t t_now = shell::MonotonicNs();
+      if (t_now < next) continue;
+      const double dt = std::clamp(static_cast<double>(t_now - last_step) * 1e-9, 0.0,
+                                   5.0 * static_cast<double>(period) * 1e-9);
+      last_step = t_now;
+      next += period;
+      if (next < t_now) next = t_now + period;  // overran: skip, do not burst
+
+      AgentTickReport r;
+      double t = 0.0;
+      const bool leader_fresh =
+          latest && static_cast<double>(t_now - latest_received) * 1e-9 < kLeaderTimeout;
+      std::optional<std::uint32_t> epoch;
+      if (leader_fresh) {
+        if (core_->HasSlotFor(latest->epoch)) {
+          epoch = latest->epoch;
+        } else if (core_->current_epoch()) {
+          epoch = core_->current_epoch();  // the new slot is on its way: keep the old one
+        }
+      }
+      if (epoch) {
+        const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
+        t = latest->t + tau;
+        r = core_->Step(*epoch, wire::ExtrapolateLeaders(wire::LeadersFromWire(*latest), tau), dt);
+      } else {
+        t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
+        r = core_->Brake(dt);
+      }
+      Publish(tick++, t, r);
+      if (stop_seen) {
+        state_writer_.WaitForAcks(DDS_SECS(2));
+        return 0;
+      }
+    }
+    return 0;
+  }
+
+  void ReportLatency() {
+    if (latencies_.empty()) return;
+    std::vector<std::int64_t> sorted = latencies_;
+    std::sort(sorted.begin(), sorted.end());
+    const auto at = [&](double q) {
+      return static_cast<double>(
+                 sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]) *
+             1e-3;
+    };
+    std::fprintf(
+        stderr, "swarm-agent %u: leader->agent latency median %.1f us, p99 %.1f us (%zu samples)\n",
+        id_, at(0.5), at(0.99), sorted.size());
+    if (!latency_log_.empty()) {
+      std::ofstream out(latency_log_);
+      for (std::int64_t l : latencies_) out << l << '\n';
+    }
+  }
+
+  shell::RunOptions options_;
+  std::uint32_t id_;
+  std::string latency_log_;
+  Scenario scenario_;
+  dds::SignalWatcher signals_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_guard_;
+  dds::Topic<swarm_LeaderState> leader_topic_;
+  dds::Topic<swarm_FormationSlot> slot_topic_;
+  dds::Topic<swarm_AgentState> state_topic_;
+  dds::Reader<swarm_LeaderState> leader_reader_;
+  dds::Reader<swarm_FormationSlot> slot_reader_;
+  dds::Writer<swarm_AgentState> state_writer_;
+  dds::WaitSet waitset_;
+  std::optional<AgentCore> core_;
+  std::vector<swarm_LeaderState> leader_buffer_;
+  std::vector<swarm_FormationSlot> slot_buffer_;
+  std::vector<std::int64_t> latencies_;
+  std::int64_t last_publish_ns_ = 0;
+  Counters counters_;
+};
+
+}  // namespace
+}  // namespace swarm
+
+int main(int argc, char** argv) {
+  return swarm::shell::RunMain("swarm-agent", [&] {
+    CLI::App app{"swarm-agent: one robot of the swarm"};
+    swarm::shell::RunOptions options;
+    int id = 0;
+    std::string latency_log;
+    swarm::shell::AddRunOptions(app, options);
+    app.add_option("--id", id, "agent id, 1..N")->required()->check(CLI::PositiveNumber);
+    app.add_option("--latency-log", latency_log, "write leader->agent latencies (ns) here");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    swarm::AgentProcess process(options, id, latency_log);
+    return process.Run();
+  });
+}

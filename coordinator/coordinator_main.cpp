@@ -1,0 +1,710 @@
+// swarm-coordinator: `run` is the daemon that publishes the slots of the current
+// formation, watches the agents, records the run and executes commands; the other
+// subcommands are a CLI that sends one command and waits for its acknowledgement.
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <map>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "coordinator/formation.h"
+#include "coordinator/swarm_monitor.h"
+#include "idl/dds.h"
+#include "idl/shell.h"
+#include "idl/wire.h"
+#include "sim/run_recorder.h"
+#include "sim/scenario_loader.h"
+
+namespace swarm {
+namespace {
+
+constexpr std::int64_t kAgentLeaseNs = 1'500'000'000;  // alive if heard within 1.5 s
+
+struct CommandRequest {
+  std::uint64_t request_id = 0;
+  std::uint32_t client_id = 0;
+  std::string verb;
+  std::string text;
+  double values[4] = {0, 0, 0, 0};
+};
+
+CommandRequest CopyCommand(const swarm_Command& c) {
+  CommandRequest r;
+  r.request_id = c.request_id;
+  r.client_id = c.client_id;
+  r.verb = std::string(dds::BoundedView(c.verb));
+  r.text = c.text ? c.text : "";
+  std::copy(std::begin(c.values), std::end(c.values), r.values);
+  return r;
+}
+
+void WriteAck(dds::Writer<swarm_CommandAck>& writer, std::uint64_t request_id,
+              std::uint32_t client_id, bool accepted, const std::string& reason,
+              const std::string& payload) {
+  swarm_CommandAck ack{};
+  ack.request_id = request_id;
+  ack.client_id = client_id;
+  ack.accepted = accepted;
+  ack.reason = const_cast<char*>(reason.c_str());
+  ack.payload = const_cast<char*>(payload.c_str());
+  writer.Write(ack);
+}
+
+// Turns the stream of samples of a DDS run into the same files swarm-sim writes.
+// Lockstep: rows go out tick by tick once the leader sample and every agent's state of
+// the tick are in, so the files equal swarm-sim's. Realtime: everything is kept and
+// written sorted by time at the end.
+class DdsRecorder {
+ public:
+  DdsRecorder(const std::string& dir, const Scenario& scenario, bool lockstep)
+      : scenario_(scenario), lockstep_(lockstep), recorder_(dir, scenario_) {}
+
+  void AddLeader(const swarm_LeaderState& s, const std::string& formation_name,
+                 const Formation& formation) {
+    Leader l{wire::SnapshotFromWire(s), s.epoch, s.t};
+    if (epoch_formations_.count(s.epoch) == 0) epoch_formations_[s.epoch] = formation;
+    (void)formation_name;
+    if (lockstep_) {
+      leaders_[s.tick] = l;
+      Flush();
+    } else {
+      realtime_leaders_.push_back(l);
+    }
+  }
+
+  void AddAgent(const wire::AgentObservation& o) {
+    if (lockstep_) {
+      auto& row = agents_[o.tick];
+      if (row.empty()) row.resize(scenario_.agents.size());
+      row[o.id - 1] = o;
+      Flush();
+    } else {
+      realtime_agents_.push_back(o);
+    }
+  }
+
+  RunSummary Finish(double wall_time) {
+    if (!lockstep_) WriteRealtime();
+    return recorder_.Finish(wall_time);
+  }
+
+ private:
+  struct Leader {
+    LeaderSnapshot snapshot;
+    std::uint32_t epoch;
+    double t;
+  };
+
+  void BeginEpochIfChanged(std::uint32_t epoch, double t) {
+    if (current_epoch_ && *current_epoch_ == epoch) return;
+    current_epoch_ = epoch;
+    recorder_.BeginFormation(t, epoch_formations_.at(epoch));
+  }
+
+  void Flush() {
+    while (true) {
+      const auto l = leaders_.find(next_tick_);
+      const auto a = agents_.find(next_tick_);
+      if (l == leaders_.end() || a == agents_.end()) return;
+      for (const auto& o : a->second) {
+        if (!o) return;
+      }
+      const auto tick = static_cast<long>(next_tick_);
+      BeginEpochIfChanged(l->second.epoch, l->second.t);
+      recorder_.RecordLeaders(tick, l->second.t, l->second.snapshot);
+      for (const auto& o : a->second) {
+        recorder_.RecordAgent(tick, l->second.t,
+                              AgentSample{static_cast<int>(o->id), o->state, o->control});
+      }
+      leaders_.erase(l);
+      agents_.erase(a);
+      ++next_tick_;
+    }
+  }
+
+  void WriteRealtime() {
+    std::sort(realtime_agents_.begin(), realtime_agents_.end(), [](const auto& a, const auto& b) {
+      return a.t < b.t || (a.t == b.t && a.id < b.id);
+    });
+    std::size_t li = 0;
+    for (const auto& o : realtime_agents_) {
+      while (li < realtime_leaders_.size() && realtime_leaders_[li].t <= o.t) {
+        const Leader& l = realtime_leaders_[li++];
+        BeginEpochIfChanged(l.epoch, l.t);
+        recorder_.RecordLeaders(0, l.t, l.snapshot);
+      }
+      recorder_.RecordAgent(0, o.t, AgentSample{static_cast<int>(o.id), o.state, o.control});
+    }
+  }
+
+  Scenario scenario_;
+  bool lockstep_;
+  RunRecorder recorder_;
+  std::map<std::uint32_t, Formation> epoch_formations_;
+  std::optional<std::uint32_t> current_epoch_;
+  std::map<std::uint64_t, Leader> leaders_;
+  std::map<std::uint64_t, std::vector<std::optional<wire::AgentObservation>>> agents_;
+  std::uint64_t next_tick_ = 0;
+  std::vector<Leader> realtime_leaders_;
+  std::vector<wire::AgentObservation> realtime_agents_;
+};
+
+// A reshape in progress: slots of `epoch` published, waiting for the leader's ack.
+struct PendingReshape {
+  std::uint32_t epoch = 0;
+  Formation formation;
+  std::uint64_t leader_request = 0;      ///< our request id to the leader
+  std::optional<CommandRequest> client;  ///< the CLI request to answer, if any
+};
+
+class Coordinator {
+ public:
+  Coordinator(const shell::RunOptions& options, const std::string& run_dir, bool manual)
+      : options_(options),
+        run_dir_(run_dir),
+        manual_reshapes_(manual),
+        scenario_(shell::LoadRunScenario(options)),
+        n_(static_cast<int>(scenario_.agents.size())),
+        monitor_(n_, kAgentLeaseNs),
+        participant_(shell::ResolveDomain(options.domain)),
+        stop_guard_(participant_),
+        slot_topic_(participant_),
+        state_topic_(participant_),
+        leader_topic_(participant_),
+        command_topic_(participant_),
+        ack_topic_(participant_),
+        slot_writer_(slot_topic_, dds::SlotQos()),
+        state_reader_(state_topic_, dds::AgentStateQos(options.Clock())),
+        leader_reader_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        command_reader_(command_topic_, dds::CommandQos()),
+        command_writer_(command_topic_, dds::CommandQos()),
+        ack_reader_(ack_topic_, dds::CommandQos()),
+        ack_writer_(ack_topic_, dds::CommandQos()),
+        waitset_(participant_) {
+    signals_.WakeOnSignal(stop_guard_);
+    waitset_.Attach(state_reader_);
+    waitset_.Attach(leader_reader_);
+    waitset_.Attach(command_reader_);
+    waitset_.Attach(ack_reader_);
+    waitset_.Attach(stop_guard_);
+    client_id_ = std::random_device{}();
+    formations_[0] = scenario_.formation;
+    if (!run_dir_.empty()) {
+      Scenario recorded = scenario_;
+      if (options.Clock() == dds::RunClock::kRealtime) {
+        recorded.dt = 1.0 / options.rate_hz;
+        recorded.record_every = 1;
+      }
+      recorder_.emplace(run_dir_, recorded, options.Clock() == dds::RunClock::kLockstep);
+    }
+  }
+
+  int Run() {
+    const auto start = shell::MonotonicNs();
+    PublishSlots(0, scenario_.formation);
+    bool leader_seen = false;
+    while (!signals_.StopRequested() && !leader_stopped_) {
+      waitset_.Wait(DDS_MSECS(100));
+      TakeAgents();
+      TakeLeader();
+      leader_seen = leader_seen || last_leader_;
+      TakeAcks();
+      ServeCommands();
+      RunSchedule();
+      // A leader that vanished without its stop sample ends the run too.
+      if (leader_seen && leader_reader_.SubscriptionMatchedCount() == 0) {
+        std::fprintf(stderr, "swarm-coordinator: the leader is gone; finishing\n");
+        break;
+      }
+    }
+    // The agents answer the leader's last tick after it has gone out: collect those
+    // answers (bounded) so the recording ends where swarm-sim's does.
+    if (leader_stopped_ && last_leader_) {
+      const std::int64_t until = shell::MonotonicNs() + DDS_SECS(5);
+      while (!signals_.StopRequested() && shell::MonotonicNs() < until &&
+             !monitor_.AllAtTick(last_leader_->tick)) {
+        waitset_.Wait(DDS_MSECS(50));
+        TakeAgents();
+      }
+    }
+    Finish(static_cast<double>(shell::MonotonicNs() - start) * 1e-9);
+    return 0;
+  }
+
+ private:
+  // ---- wire in ----
+  void TakeAgents() {
+    const std::int64_t now = shell::MonotonicNs();
+    state_reader_.Take(state_buffer_, 1024);
+    for (const auto& s : state_buffer_) {
+      if (auto why = wire::ValidateAgentState(s, static_cast<std::uint32_t>(n_))) {
+        ++bad_samples_;
+        if (bad_samples_ <= 10)
+          std::fprintf(stderr, "swarm-coordinator: dropped: %s\n", why->c_str());
+        continue;
+      }
+      const wire::AgentObservation o = wire::AgentStateFromWire(s);
+      monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control.pos_err,
+                       o.control.errors.e_l, o.control.errors.e_theta, o.control.mode);
+      if (recorder_) recorder_->AddAgent(o);
+    }
+  }
+
+  void TakeLeader() {
+    leader_reader_.Take(leader_buffer_, 1024);
+    for (const auto& s : leader_buffer_) {
+      if (auto why = wire::ValidateLeaderState(s)) {
+        ++bad_samples_;
+        std::fprintf(stderr, "swarm-coordinator: dropped leader sample: %s\n", why->c_str());
+        continue;
+      }
+      const auto f = formations_.find(s.epoch);
+      if (f == formations_.end()) {
+        ++bad_samples_;
+        std::fprintf(stderr, "swarm-coordinator: leader sample of unknown epoch %u dropped\n",
+                     s.epoch);
+        continue;
+      }
+      if (recorder_) recorder_->AddLeader(s, f->second.name, f->second);
+      if (!last_leader_ || s.tick >= last_leader_->tick) last_leader_ = s;
+      if (s.stop) leader_stopped_ = true;
+    }
+  }
+
+  void TakeAcks() {
+    acks_.clear();
+    ack_reader_.TakeEach([this](const swarm_CommandAck& a, const dds_sample_info_t&) {
+      if (a.client_id == client_id_) {
+        acks_.push_back({a.request_id, a.accepted, a.reason ? a.reason : ""});
+      }
+    });
+    for (const auto& a : acks_) {
+      if (pending_ && a.request_id == pending_->leader_request) {
+        CompleteReshape(a.accepted, a.reason);
+      } else if (stop_client_ && a.request_id == stop_request_) {
+        // The leader stops; the stop sample ends the loop and Finish acknowledges.
+      }
+    }
+  }
+
+  // ---- commands ----
+  void ServeCommands() {
+    commands_.clear();
+    command_reader_.TakeEach([this](const swarm_Command& c, const dds_sample_info_t&) {
+      if (c.client_id != client_id_) commands_.push_back(CopyCommand(c));
+    });
+    for (const CommandRequest& c : commands_) {
+      if (c.verb == "reshape") {
+        Reshape(c);
+      } else if (c.verb == "status") {
+        WriteAck(ack_writer_, c.request_id, c.client_id, true, "", StatusJson().dump());
+      } else if (c.verb == "stop") {
+        stop_client_ = c;
+        stop_request_ = SendToLeader("leader-stop", "", {0, 0, 0, 0});
+        if (!last_leader_) leader_stopped_ = true;  // no leader yet: finish at once
+      }
+    }
+  }
+
+  void Reshape(const CommandRequest& c) {
+    auto refuse = [&](const std::string& why) {
+      std::fprintf(stderr, "swarm-coordinator: refused reshape: %s\n", why.c_str());
+      WriteAck(ack_writer_, c.request_id, c.client_id, false, why, "");
+    };
+    if (pending_)
+      return refuse("another reshape (epoch " + std::to_string(pending_->epoch) +
+                    ") is in progress");
+    Formation f;
+    const bool is_file = c.values[0] == 1.0;
+    if (is_file) {
+      try {
+        f = ParseFormation(c.text, "reshape file", n_);
+      } catch (const ConfigError& e) {
+        return refuse(e.what());
+      }
+    } else {
+      const auto builtin = BuiltinFormation(c.text, n_);
+      if (!builtin) {
+        std::string names;
+        for (const auto& name : BuiltinFormationNames())
+          names += (names.empty() ? "" : ", ") + name;
+        return refuse("unknown formation '" + c.text + "' (built-in: " + names +
+                      "; or a YAML file with slots)");
+      }
+      f = *builtin;
+      const auto errors = ValidateFormation(f, n_, c.text);
+      if (!errors.empty()) {
+        std::string all;
+        for (const auto& e : errors) all += (all.empty() ? "" : "; ") + e;
+        return refuse(all);
+      }
+    }
+    if (f.name.size() > 32) return refuse("formation name '" + f.name + "': at most 32 characters");
+    const double at_tick = c.values[1];
+    if (!std::isfinite(at_tick) || at_tick != std::floor(at_tick) || at_tick < -1) {
+      return refuse("--at-tick must be a tick number");
+    }
+    if (at_tick >= 0 && last_leader_ && at_tick <= static_cast<double>(last_leader_->tick)) {
+      return refuse("tick " + std::to_string(static_cast<long long>(at_tick)) +
+                    " has passed (the leader is at tick " + std::to_string(last_leader_->tick) +
+                    ")");
+    }
+    StartReshape(f, static_cast<std::int64_t>(at_tick), c);
+  }
+
+  void StartReshape(const Formation& f, std::int64_t at_tick,
+                    std::optional<CommandRequest> client) {
+    const std::uint32_t epoch = next_epoch_++;
+    formations_[epoch] = f;
+    PublishSlots(epoch, f);
+    PendingReshape p;
+    p.epoch = epoch;
+    p.formation = f;
+    p.client = std::move(client);
+    p.leader_request =
+        SendToLeader("epoch", "", {static_cast<double>(epoch), static_cast<double>(at_tick), 0, 0});
+    pending_ = p;
+    std::fprintf(stderr, "swarm-coordinator: reshape to %s as epoch %u (from tick %lld)\n",
+                 f.name.c_str(), epoch, static_cast<long long>(at_tick));
+  }
+
+  void CompleteReshape(bool accepted, const std::string& reason) {
+    if (pending_->client) {
+      WriteAck(ack_writer_, pending_->client->request_id, pending_->client->client_id, accepted,
+               accepted ? "" : "leader: " + reason,
+               accepted ? "epoch " + std::to_string(pending_->epoch) : "");
+    }
+    if (!accepted) {
+      // The slots of the refused epoch stay unused; the next reshape reuses its number so the
+      // leader's epoch sequence has no gap.
+      formations_.erase(pending_->epoch);
+      next_epoch_ = pending_->epoch;
+      std::fprintf(stderr, "swarm-coordinator: leader refused epoch %u: %s\n", pending_->epoch,
+                   reason.c_str());
+    }
+    pending_.reset();
+  }
+
+  // Scheduled reshapes of the scenario: the next one starts once every agent runs the
+  // current epoch (so no agent can miss a slot); the leader lands it on its tick.
+  void RunSchedule() {
+    if (manual_reshapes_ || pending_ || next_scheduled_ >= scenario_.reshapes.size()) return;
+    const std::uint32_t current = next_epoch_ - 1;
+    if (!monitor_.AllReached(current)) return;
+    const FormationChange& change = scenario_.reshapes[next_scheduled_];
+    const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
+    if (!lockstep && (!last_leader_ || last_leader_->t + 1e-9 < change.t)) return;
+    ++next_scheduled_;
+    StartReshape(change.formation, lockstep ? scenario_.TickOf(change.t) : -1, std::nullopt);
+  }
+
+  std::uint64_t SendToLeader(const std::string& verb, const std::string& text,
+                             std::array<double, 4> values) {
+    swarm_Command c{};
+    c.request_id = ++request_counter_;
+    c.client_id = client_id_;
+    dds::CopyBounded(c.verb, verb, "Command.verb");
+    c.text = const_cast<char*>(text.c_str());
+    std::copy(values.begin(), values.end(), c.values);
+    command_writer_.Write(c);
+    return c.request_id;
+  }
+
+  void PublishSlots(std::uint32_t epoch, const Formation& f) {
+    for (int i = 0; i < n_; ++i) {
+      slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
+                                          f.slots[static_cast<std::size_t>(i)],
+                                          scenario_.controller.gains));
+    }
+  }
+
+  // ---- status ----
+  nlohmann::json StatusJson() const {
+    const std::int64_t now = shell::MonotonicNs();
+    nlohmann::json j;
+    j["agent_count"] = n_;
+    j["alive"] = monitor_.AliveCount(now);
+    if (last_leader_) {
+      const auto f = formations_.find(last_leader_->epoch);
+      j["leader"] = {{"tick", last_leader_->tick},
+                     {"t", last_leader_->t},
+                     {"epoch", last_leader_->epoch},
+                     {"formation", f == formations_.end() ? "?" : f->second.name}};
+    } else {
+      j["leader"] = nullptr;
+    }
+    j["pending_reshape"] = pending_ ? nlohmann::json(pending_->epoch) : nlohmann::json(nullptr);
+    j["bad_samples"] = bad_samples_;
+    j["agents"] = nlohmann::json::array();
+    for (const auto& a : monitor_.agents()) {
+      nlohmann::json row = {{"id", a.id}, {"alive", monitor_.Alive(a.id, now)}};
+      if (a.seen) {
+        row["last_seen_s"] = static_cast<double>(now - a.last_seen_ns) * 1e-9;
+        row["tick"] = a.tick;
+        row["epoch"] = a.epoch;
+        row["pos_err"] = a.pos_err;
+        row["e_l"] = a.e_l;
+        row["e_theta"] = a.e_theta;
+        row["mode"] = std::string(ControlModeName(a.mode));
+      }
+      j["agents"].push_back(row);
+    }
+    return j;
+  }
+
+  void Finish(double wall) {
+    if (recorder_) {
+      const RunSummary summary = recorder_->Finish(wall);
+      std::ofstream(run_dir_ + "/status.txt")
+          << FormatStatus(StatusJson()) << FormatRunSummary(summary, scenario_.tolerance);
+      if (PlotRun(run_dir_) != 0) {
+        std::fprintf(stderr, "swarm-coordinator: plotting %s failed\n", run_dir_.c_str());
+      }
+    }
+    if (stop_client_) {
+      WriteAck(ack_writer_, stop_client_->request_id, stop_client_->client_id, true, "", "stopped");
+      ack_writer_.WaitForAcks(DDS_SECS(1));
+    }
+    std::fprintf(stderr, "swarm-coordinator: finished; %ld bad samples dropped\n", bad_samples_);
+  }
+
+ public:
+  static std::string FormatStatus(const nlohmann::json& j) {
+    std::ostringstream os;
+    if (j["leader"].is_null()) {
+      os << "leader: not heard yet\n";
+    } else {
+      const auto& l = j["leader"];
+      os << "leader: tick " << l["tick"].get<std::uint64_t>() << ", t = " << l["t"].get<double>()
+         << " s, epoch " << l["epoch"].get<std::uint32_t>() << " ("
+         << l["formation"].get<std::string>() << ")\n";
+    }
+    os << "agents alive: " << j["alive"].get<int>() << " of " << j["agent_count"].get<int>()
+       << "\n";
+    os << "   id  alive  pos_err [m]   e_l [m^2]     e_theta [rad]  mode        tick\n";
+    char line[200];
+    for (const auto& a : j["agents"]) {
+      if (!a.contains("pos_err")) {
+        std::snprintf(line, sizeof line, "%5d  %-5s  never seen\n", a["id"].get<int>(),
+                      a["alive"].get<bool>() ? "yes" : "no");
+      } else {
+        std::snprintf(line, sizeof line, "%5d  %-5s  %12.3e  %12.3e  %13.3e  %-10s  %llu\n",
+                      a["id"].get<int>(), a["alive"].get<bool>() ? "yes" : "no",
+                      a["pos_err"].get<double>(), a["e_l"].get<double>(),
+                      a["e_theta"].get<double>(), a["mode"].get<std::string>().c_str(),
+                      static_cast<unsigned long long>(a["tick"].get<std::uint64_t>()));
+      }
+      os << line;
+    }
+    return os.str();
+  }
+
+ private:
+  struct AckCopy {
+    std::uint64_t request_id;
+    bool accepted;
+    std::string reason;
+  };
+
+  shell::RunOptions options_;
+  std::string run_dir_;
+  bool manual_reshapes_;
+  Scenario scenario_;
+  int n_;
+  SwarmMonitor monitor_;
+  dds::SignalWatcher signals_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_guard_;
+  dds::Topic<swarm_FormationSlot> slot_topic_;
+  dds::Topic<swarm_AgentState> state_topic_;
+  dds::Topic<swarm_LeaderState> leader_topic_;
+  dds::Topic<swarm_Command> command_topic_;
+  dds::Topic<swarm_CommandAck> ack_topic_;
+  dds::Writer<swarm_FormationSlot> slot_writer_;
+  dds::Reader<swarm_AgentState> state_reader_;
+  dds::Reader<swarm_LeaderState> leader_reader_;
+  dds::Reader<swarm_Command> command_reader_;
+  dds::Writer<swarm_Command> command_writer_;
+  dds::Reader<swarm_CommandAck> ack_reader_;
+  dds::Writer<swarm_CommandAck> ack_writer_;
+  dds::WaitSet waitset_;
+  std::optional<DdsRecorder> recorder_;
+  std::map<std::uint32_t, Formation> formations_;
+  std::uint32_t next_epoch_ = 1;
+  std::size_t next_scheduled_ = 0;
+  std::optional<PendingReshape> pending_;
+  std::optional<CommandRequest> stop_client_;
+  std::uint64_t stop_request_ = 0;
+  std::optional<swarm_LeaderState> last_leader_;
+  bool leader_stopped_ = false;
+  std::uint32_t client_id_ = 0;
+  std::uint64_t request_counter_ = 0;
+  long bad_samples_ = 0;
+  std::vector<swarm_AgentState> state_buffer_;
+  std::vector<swarm_LeaderState> leader_buffer_;
+  std::vector<CommandRequest> commands_;
+  std::vector<AckCopy> acks_;
+};
+
+// ---- CLI client ----
+struct ClientOptions {
+  std::optional<std::uint32_t> domain;
+  double timeout_s = 5.0;
+};
+
+// Sends one command and waits for its acknowledgement. Returns the exit status.
+int SendCommand(const ClientOptions& o, const std::string& verb, const std::string& text,
+                std::array<double, 4> values, bool json_out) {
+  dds::Participant participant(shell::ResolveDomain(o.domain));
+  dds::Topic<swarm_Command> command_topic(participant);
+  dds::Topic<swarm_CommandAck> ack_topic(participant);
+  dds::Writer<swarm_Command> writer(command_topic, dds::CommandQos());
+  dds::Reader<swarm_CommandAck> reader(ack_topic, dds::CommandQos());
+  dds::WaitSet waitset(participant);
+  waitset.Attach(reader);
+  const auto timeout = static_cast<dds_duration_t>(o.timeout_s * 1e9);
+  const std::int64_t deadline = shell::MonotonicNs() + timeout;
+  // The coordinator (and, for guide, the leader) must be listening before we speak.
+  if (!writer.WaitForReaders(1, timeout) ||
+      !reader.WaitForWriters(1, deadline - shell::MonotonicNs())) {
+    std::fprintf(stderr,
+                 "swarm-coordinator %s: no coordinator answered within %.1f s (domain %u); is "
+                 "the swarm up?\n",
+                 verb.c_str(), o.timeout_s, participant.DomainId());
+    return 3;
+  }
+  swarm_Command c{};
+  c.request_id = std::random_device{}();
+  c.client_id = std::random_device{}();
+  dds::CopyBounded(c.verb, verb, "Command.verb");
+  c.text = const_cast<char*>(text.c_str());
+  std::copy(values.begin(), values.end(), c.values);
+  writer.Write(c);
+  std::optional<std::pair<bool, std::pair<std::string, std::string>>> answer;
+  while (!answer && shell::MonotonicNs() < deadline) {
+    waitset.Wait(std::max<std::int64_t>(0, deadline - shell::MonotonicNs()));
+    reader.TakeEach([&](const swarm_CommandAck& a, const dds_sample_info_t&) {
+      if (a.request_id == c.request_id && a.client_id == c.client_id) {
+        answer = {a.accepted, {a.reason ? a.reason : "", a.payload ? a.payload : ""}};
+      }
+    });
+  }
+  if (!answer) {
+    std::fprintf(stderr, "swarm-coordinator %s: no acknowledgement within %.1f s\n", verb.c_str(),
+                 o.timeout_s);
+    return 3;
+  }
+  if (!answer->first) {
+    std::fprintf(stderr, "swarm-coordinator %s: refused: %s\n", verb.c_str(),
+                 answer->second.first.c_str());
+    return 1;
+  }
+  const std::string& payload = answer->second.second;
+  if (verb == "status") {
+    const auto j = nlohmann::json::parse(payload, nullptr, false);
+    if (j.is_discarded()) {
+      std::fprintf(stderr, "swarm-coordinator status: malformed answer\n");
+      return 1;
+    }
+    std::cout << (json_out ? j.dump(2) + "\n" : Coordinator::FormatStatus(j));
+  } else {
+    std::cout << verb << ": accepted" << (payload.empty() ? "" : " (" + payload + ")") << "\n";
+  }
+  return 0;
+}
+
+int Main(int argc, char** argv) {
+  CLI::App app{"swarm-coordinator: formation coordinator daemon (run) and its command line"};
+  app.require_subcommand(1);
+  ClientOptions client;
+
+  shell::RunOptions run_options;
+  std::string run_dir;
+  bool manual = false;
+  CLI::App* run = app.add_subcommand("run", "the daemon: publish slots, watch agents, record");
+  shell::AddRunOptions(*run, run_options);
+  run->add_option("--run-dir", run_dir, "write agents.csv, leaders.csv, summary.json, plots here");
+  run->add_flag("--manual-reshapes", manual,
+                "do not carry out the scenario's reshapes (the CLI will)");
+
+  auto add_client = [&](CLI::App* sub) {
+    shell::AddDomainOption(*sub, client.domain);
+    sub->add_option("--timeout", client.timeout_s, "s to wait for the coordinator")
+        ->check(CLI::Range(0.1, 600.0));
+  };
+  std::string target;
+  std::int64_t at_tick = -1;
+  CLI::App* reshape =
+      app.add_subcommand("reshape", "change the formation (built-in name or YAML file)");
+  reshape->add_option("formation", target, "hexagon, line, triangle, polygon, or a file")
+      ->required();
+  reshape->add_option("--at-tick", at_tick, "lockstep: the leader tick the change lands on")
+      ->check(CLI::NonNegativeNumber);
+  add_client(reshape);
+  double speed = 0.0, omega = 0.0;
+  CLI::App* guide = app.add_subcommand("guide", "move the formation: speed and turn rate");
+  guide->add_option("--speed", speed, "VS speed, m/s")->required();
+  guide->add_option("--omega", omega, "VS turn rate, rad/s")->required();
+  add_client(guide);
+  bool json_out = false;
+  CLI::App* status = app.add_subcommand("status", "the swarm's health table");
+  status->add_flag("--json", json_out, "print JSON");
+  add_client(status);
+  CLI::App* stop = app.add_subcommand("stop", "end the run (the recording is written)");
+  add_client(stop);
+
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  if (*run) {
+    Coordinator coordinator(run_options, run_dir, manual);
+    return coordinator.Run();
+  }
+  if (*reshape) {
+    std::error_code ec;
+    if (std::filesystem::is_regular_file(target, ec)) {
+      std::ifstream in(target);
+      std::stringstream text;
+      text << in.rdbuf();
+      if (!in) {
+        std::fprintf(stderr, "swarm-coordinator reshape: cannot read %s\n", target.c_str());
+        return 2;
+      }
+      return SendCommand(client, "reshape", text.str(), {1.0, static_cast<double>(at_tick), 0, 0},
+                         false);
+    }
+    if (target.find('/') != std::string::npos || target.find(".yaml") != std::string::npos) {
+      std::fprintf(stderr, "swarm-coordinator reshape: %s: no such file\n", target.c_str());
+      return 2;
+    }
+    return SendCommand(client, "reshape", target, {0.0, static_cast<double>(at_tick), 0, 0}, false);
+  }
+  if (*guide) {
+    if (!std::isfinite(speed) || !std::isfinite(omega)) {
+      std::fprintf(stderr, "swarm-coordinator guide: --speed and --omega must be finite\n");
+      return 2;
+    }
+    return SendCommand(client, "guide", "", {speed, omega, 0, 0}, false);
+  }
+  if (*status) return SendCommand(client, "status", "", {0, 0, 0, 0}, json_out);
+  return SendCommand(client, "stop", "", {0, 0, 0, 0}, false);
+}
+
+}  // namespace
+}  // namespace swarm
+
+int main(int argc, char** argv) {
+  return swarm::shell::RunMain("swarm-coordinator", [&] { return swarm::Main(argc, argv); });
+}

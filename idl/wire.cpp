@@ -1,0 +1,193 @@
+#include "idl/wire.h"
+
+#include <cmath>
+#include <cstring>
+
+#include "idl/dds.h"
+
+namespace swarm::wire {
+namespace {
+
+void Put(double (&dst)[3], const Eigen::Vector2d& v) {
+  dst[0] = v.x();
+  dst[1] = v.y();
+  dst[2] = 0.0;
+}
+
+Eigen::Vector2d Get(const double (&src)[3]) { return {src[0], src[1]}; }
+
+bool Finite(const double (&v)[3]) {
+  return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
+}
+
+}  // namespace
+
+swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snap, std::uint64_t tick, double t,
+                                    std::uint32_t epoch, std::uint8_t run_clock, bool stop,
+                                    std::int64_t stamp_ns) {
+  swarm_LeaderState s{};
+  s.tick = tick;
+  s.t = t;
+  s.epoch = epoch;
+  s.run_clock = run_clock;
+  s.stamp_ns = stamp_ns;
+  Put(s.vl1_p, snap.leaders.vl1.p);
+  Put(s.vl1_v, snap.leaders.vl1.v);
+  Put(s.vl1_a, snap.leaders.vl1.a);
+  Put(s.vl2_p, snap.leaders.vl2.p);
+  Put(s.vl2_v, snap.leaders.vl2.v);
+  Put(s.vl2_a, snap.leaders.vl2.a);
+  s.frame_angle = snap.vs.frame_angle;
+  s.frame_rate = snap.frame_rate;
+  s.frame_accel = snap.frame_accel;
+  s.path_heading = snap.vs.path_heading;
+  s.speed = snap.vs.speed;
+  s.stop = stop;
+  return s;
+}
+
+std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s) {
+  if (!std::isfinite(s.t)) return "LeaderState.t is not finite";
+  if (!Finite(s.vl1_p) || !Finite(s.vl1_v) || !Finite(s.vl1_a) || !Finite(s.vl2_p) ||
+      !Finite(s.vl2_v) || !Finite(s.vl2_a)) {
+    return "LeaderState: a leader position, velocity or acceleration is not finite";
+  }
+  if (!std::isfinite(s.frame_angle) || !std::isfinite(s.frame_rate) ||
+      !std::isfinite(s.frame_accel) || !std::isfinite(s.path_heading) || !std::isfinite(s.speed)) {
+    return "LeaderState: a frame or path value is not finite";
+  }
+  if (s.run_clock != swarm_RUN_CLOCK_LOCKSTEP && s.run_clock != swarm_RUN_CLOCK_REALTIME) {
+    return "LeaderState.run_clock = " + std::to_string(s.run_clock) + " is unknown";
+  }
+  return std::nullopt;
+}
+
+VirtualLeaders LeadersFromWire(const swarm_LeaderState& s) {
+  VirtualLeaders l;
+  l.vl1 = {Get(s.vl1_p), Get(s.vl1_v), Get(s.vl1_a)};
+  l.vl2 = {Get(s.vl2_p), Get(s.vl2_v), Get(s.vl2_a)};
+  return l;
+}
+
+VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& l, double tau) {
+  auto move = [tau](const PointKinematics& k) {
+    return PointKinematics{k.p + tau * k.v + 0.5 * tau * tau * k.a, k.v + tau * k.a, k.a};
+  };
+  return {move(l.vl1), move(l.vl2)};
+}
+
+LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s) {
+  LeaderSnapshot snap;
+  snap.leaders = LeadersFromWire(s);
+  snap.vs.t = s.t;
+  snap.vs.position = snap.leaders.vl1.p;
+  snap.vs.frame_angle = s.frame_angle;
+  snap.vs.path_heading = s.path_heading;
+  snap.vs.speed = s.speed;
+  snap.frame_rate = s.frame_rate;
+  snap.frame_accel = s.frame_accel;
+  return snap;
+}
+
+swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
+                               const std::string& formation, const Slot& slot,
+                               const FormationGains& gains) {
+  swarm_FormationSlot s{};
+  s.agent_id = agent_id;
+  s.epoch = epoch;
+  // Throws std::length_error for a name longer than string<32>: the coordinator refuses
+  // such formations before it gets here.
+  dds::CopyBounded(s.formation, formation, "FormationSlot.formation");
+  s.d = slot.d;
+  s.alpha = slot.alpha;
+  s.slot_b[0] = slot.d * std::cos(slot.alpha);
+  s.slot_b[1] = slot.d * std::sin(slot.alpha);
+  s.slot_b[2] = 0.0;
+  s.gains[0] = gains.distance.lambda;
+  s.gains[1] = gains.distance.gamma;
+  s.gains[2] = gains.angle.lambda;
+  s.gains[3] = gains.angle.gamma;
+  s.effective_tick = 0;
+  return s;
+}
+
+std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id) {
+  if (s.agent_id != own_id) {
+    return "FormationSlot for agent " + std::to_string(s.agent_id) + " reached agent " +
+           std::to_string(own_id);
+  }
+  if (!std::isfinite(s.d) || s.d <= 0.0) return "FormationSlot.d must be finite and > 0";
+  if (!std::isfinite(s.alpha)) return "FormationSlot.alpha must be finite";
+  for (double g : s.gains) {
+    if (!std::isfinite(g) || g <= 0.0) return "FormationSlot.gains must be finite and > 0";
+  }
+  return std::nullopt;
+}
+
+SlotAssignment SlotFromWire(const swarm_FormationSlot& s) {
+  SlotAssignment a;
+  a.epoch = s.epoch;
+  a.formation = std::string(dds::BoundedView(s.formation));
+  a.slot = {s.d, s.alpha};
+  return a;
+}
+
+swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const AgentTickReport& r) {
+  swarm_AgentState s{};
+  s.agent_id = agent_id;
+  s.tick = tick;
+  s.t = t;
+  s.epoch = r.epoch;
+  s.p[0] = r.state.x;
+  s.p[1] = r.state.y;
+  s.p[2] = 0.0;
+  s.theta = r.state.theta;
+  s.phi = 0.0;
+  s.v = r.state.v;
+  s.omega = r.control.input.omega;
+  s.u = r.control.input.u;
+  s.e_l = r.control.errors.e_l;
+  s.e_theta = r.control.errors.e_theta;
+  s.pos_err = r.control.pos_err;
+  s.mode = static_cast<std::uint8_t>(r.control.mode);
+  s.detected = false;
+  return s;
+}
+
+std::optional<std::string> ValidateAgentState(const swarm_AgentState& s,
+                                              std::uint32_t agent_count) {
+  if (s.agent_id < 1 || s.agent_id > agent_count) {
+    return "AgentState from unknown agent id " + std::to_string(s.agent_id);
+  }
+  if (!std::isfinite(s.t) || !Finite(s.p) || !std::isfinite(s.theta) || !std::isfinite(s.v) ||
+      !std::isfinite(s.omega) || !std::isfinite(s.u)) {
+    return "AgentState of agent " + std::to_string(s.agent_id) + ": state is not finite";
+  }
+  // Errors may legitimately be NaN-free only; pos_err NaN would poison the monitor.
+  if (!std::isfinite(s.e_l) || !std::isfinite(s.e_theta) || !std::isfinite(s.pos_err)) {
+    return "AgentState of agent " + std::to_string(s.agent_id) + ": errors are not finite";
+  }
+  if (!ControlModeFromValue(s.mode)) {
+    return "AgentState of agent " + std::to_string(s.agent_id) + ": unknown mode " +
+           std::to_string(s.mode);
+  }
+  return std::nullopt;
+}
+
+AgentObservation AgentStateFromWire(const swarm_AgentState& s) {
+  AgentObservation o;
+  o.id = s.agent_id;
+  o.tick = s.tick;
+  o.t = s.t;
+  o.epoch = s.epoch;
+  o.state = {s.p[0], s.p[1], s.theta, s.v};
+  o.control.input = {s.omega, s.u};
+  o.control.errors.e_l = s.e_l;
+  o.control.errors.e_theta = s.e_theta;
+  o.control.pos_err = s.pos_err;
+  o.control.mode = *ControlModeFromValue(s.mode);
+  return o;
+}
+
+}  // namespace swarm::wire

@@ -1,0 +1,60 @@
+#pragma once
+// Conversions between the IDL samples (swarm.idl) and the library types, and the
+// validation every sample read from the wire gets before it reaches a control law. This
+// is the one place where the shells meet the generated types.
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "agent/agent_core.h"
+#include "agent/virtual_leaders.h"
+#include "leader/virtual_structure.h"
+#include "swarm.h"
+
+namespace swarm::wire {
+
+/// Largest agent id a run may use (ids are 1..N).
+inline constexpr std::uint32_t kMaxAgents = 100000;
+
+// LeaderState -------------------------------------------------------------------------
+
+swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snapshot, std::uint64_t tick, double t,
+                                    std::uint32_t epoch, std::uint8_t run_clock, bool stop,
+                                    std::int64_t stamp_ns);
+/// Why the sample is unusable (non-finite field, unknown clock), or nullopt.
+std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s);
+VirtualLeaders LeadersFromWire(const swarm_LeaderState& s);
+/// The leaders `tau` seconds after the sample, at constant acceleration (realtime agents
+/// extrapolate the freshest sample to now).
+VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& leaders, double tau);
+/// The snapshot part the recorder writes (positions, frame angle, path heading, speed).
+LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s);
+
+// FormationSlot -----------------------------------------------------------------------
+
+swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
+                               const std::string& formation, const Slot& slot,
+                               const FormationGains& gains);
+/// Checks finiteness, d > 0, gains > 0, and that the key is `own_id`.
+std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id);
+SlotAssignment SlotFromWire(const swarm_FormationSlot& s);
+
+// AgentState --------------------------------------------------------------------------
+
+swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const AgentTickReport& report);
+/// Checks finiteness, the id range 1..agent_count and the mode value.
+std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count);
+/// The sample as the recorder and monitor use it.
+struct AgentObservation {
+  std::uint32_t id = 0;
+  std::uint64_t tick = 0;
+  double t = 0.0;
+  std::uint32_t epoch = 0;
+  UnicycleState state;
+  ControlOutput control;
+};
+AgentObservation AgentStateFromWire(const swarm_AgentState& s);
+
+}  // namespace swarm::wire

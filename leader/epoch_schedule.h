@@ -1,0 +1,43 @@
+#pragma once
+// Which formation epoch is in force at each leader tick, and where a lockstep leader must
+// hold. The coordinator requests "epoch E from tick k"; the leader publishes E from k on.
+// A lockstep run holds at each of its scheduled reshape ticks until the epoch for that
+// tick has been requested, so a reshape lands on the same tick as in swarm-sim however
+// fast the swarm runs.
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace swarm {
+
+class EpochSchedule {
+ public:
+  /// `hold_ticks`: ticks at which to wait for an epoch request (empty in realtime).
+  explicit EpochSchedule(std::vector<std::int64_t> hold_ticks = {});
+
+  /// Requests `epoch` from `tick` (tick < 0: the next tick to publish). Refused, with the
+  /// reason, unless epoch is the last requested epoch + 1 and tick is not before
+  /// `next_tick` nor before the last requested switch.
+  std::optional<std::string> Request(std::uint32_t epoch, std::int64_t tick,
+                                     std::int64_t next_tick);
+
+  /// True if tick `k` is a hold tick with no switch requested at k.
+  bool MustHold(std::int64_t k) const;
+
+  /// The epoch in force at tick k (call with increasing k; applies due switches).
+  std::uint32_t EpochAt(std::int64_t k);
+
+  std::uint32_t last_requested() const { return last_requested_; }
+
+ private:
+  std::vector<std::int64_t> holds_;
+  std::map<std::int64_t, std::uint32_t> switches_;  ///< tick -> epoch, not yet applied
+  std::uint32_t current_ = 0;
+  std::uint32_t last_requested_ = 0;
+  std::int64_t last_switch_tick_ = -1;
+};
+
+}  // namespace swarm

@@ -1,0 +1,248 @@
+// swarm-leader: the virtual structure of the scenario and its two virtual leaders,
+// published as LeaderState every tick. Lockstep: paced by the agents' reported ticks and
+// held at scheduled reshape ticks until the coordinator names the epoch; realtime: on the
+// wall clock at --rate. Obeys `guide` and the coordinator's `epoch` and `leader-stop`.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+#include <vector>
+
+#include "idl/dds.h"
+#include "idl/shell.h"
+#include "idl/wire.h"
+#include "leader/epoch_schedule.h"
+#include "leader/virtual_structure.h"
+
+namespace swarm {
+namespace {
+
+struct CommandRequest {
+  std::uint64_t request_id;
+  std::uint32_t client_id;
+  std::string verb;
+  double values[4];
+};
+
+class LeaderProcess {
+ public:
+  LeaderProcess(const shell::RunOptions& options, int window, double start_timeout)
+      : options_(options),
+        window_(window),
+        start_timeout_(start_timeout),
+        scenario_(shell::LoadRunScenario(options)),
+        vs_(scenario_.leader, scenario_.leader_initial),
+        participant_(shell::ResolveDomain(options.domain)),
+        stop_guard_(participant_),
+        leader_topic_(participant_),
+        state_topic_(participant_),
+        command_topic_(participant_),
+        ack_topic_(participant_),
+        leader_writer_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        state_reader_(state_topic_, dds::AgentStateQos(options.Clock())),
+        command_reader_(command_topic_, dds::CommandQos()),
+        ack_writer_(ack_topic_, dds::CommandQos()),
+        waitset_(participant_),
+        agent_ticks_(scenario_.agents.size(), -1) {
+    signals_.WakeOnSignal(stop_guard_);
+    waitset_.Attach(state_reader_);
+    waitset_.Attach(command_reader_);
+    waitset_.Attach(stop_guard_);
+    std::vector<std::int64_t> holds;
+    if (options.Clock() == dds::RunClock::kLockstep) {
+      for (const auto& r : scenario_.reshapes) holds.push_back(scenario_.TickOf(r.t));
+    }
+    schedule_ = EpochSchedule(holds);
+  }
+
+  int Run() {
+    const auto n = static_cast<std::uint32_t>(scenario_.agents.size());
+    // Every agent and the coordinator must be listening before tick 0 goes out.
+    const auto deadline = shell::MonotonicNs() + static_cast<std::int64_t>(start_timeout_ * 1e9);
+    while (leader_writer_.PublicationMatchedCount() < n + 1) {
+      if (signals_.StopRequested()) return 0;
+      if (shell::MonotonicNs() > deadline) {
+        std::fprintf(stderr,
+                     "swarm-leader: only %u of %u readers (agents + coordinator) matched after "
+                     "%.0f s; giving up\n",
+                     leader_writer_.PublicationMatchedCount(), n + 1, start_timeout_);
+        return 1;
+      }
+      waitset_.Wait(DDS_MSECS(50));
+      ServiceCommands(0);
+    }
+    const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
+    const double dt = lockstep ? scenario_.dt : 1.0 / options_.rate_hz;
+    const std::int64_t last = std::llround(scenario_.duration / dt);
+    const std::int64_t period_ns = std::llround(dt * 1e9);
+    const std::int64_t start_ns = shell::MonotonicNs();
+    std::int64_t last_warning = start_ns;
+    for (std::int64_t k = 0; k <= last; ++k) {
+      // Wait until tick k may go out, serving commands meanwhile.
+      while (!signals_.StopRequested() && !stop_requested_) {
+        ServiceCommands(k);
+        TakeAgentTicks();
+        const std::int64_t now = shell::MonotonicNs();
+        std::int64_t wait_ns = 0;
+        if (lockstep) {
+          const bool held = schedule_.MustHold(k);
+          const std::int64_t slowest = *std::min_element(agent_ticks_.begin(), agent_ticks_.end());
+          if (!held && slowest >= k - 1 - window_) break;
+          wait_ns = DDS_MSECS(100);
+          if (now - last_warning > DDS_SECS(10)) {
+            last_warning = now;
+            std::fprintf(stderr, "swarm-leader: tick %lld waits for %s\n",
+                         static_cast<long long>(k),
+                         held ? "the epoch of a scheduled reshape" : "the slowest agent");
+          }
+        } else {
+          const std::int64_t due = start_ns + k * period_ns;
+          if (now >= due) break;
+          wait_ns = std::min<std::int64_t>(due - now, DDS_MSECS(100));
+        }
+        waitset_.Wait(wait_ns);
+      }
+      const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
+      const LeaderSnapshot snap = vs_.Snapshot();
+      const double t = static_cast<double>(k) * dt;
+      leader_writer_.Write(wire::LeaderStateToWire(
+          snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
+          static_cast<std::uint8_t>(options_.Clock()), stop, shell::MonotonicNs()));
+      next_tick_ = k + 1;
+      if (stop) break;
+      vs_.Step(dt);
+    }
+    leader_writer_.WaitForAcks(DDS_SECS(2));
+    ServiceCommands(next_tick_);  // acknowledge a leader-stop that ended the run
+    ack_writer_.WaitForAcks(DDS_SECS(1));
+    std::fprintf(stderr, "swarm-leader: published ticks 0..%lld; %ld bad agent samples\n",
+                 static_cast<long long>(next_tick_ - 1), bad_agent_samples_);
+    return 0;
+  }
+
+ private:
+  void TakeAgentTicks() {
+    state_reader_.Take(state_buffer_, 256);
+    for (const auto& s : state_buffer_) {
+      if (wire::ValidateAgentState(s, static_cast<std::uint32_t>(agent_ticks_.size()))) {
+        ++bad_agent_samples_;
+        continue;
+      }
+      auto& tick = agent_ticks_[s.agent_id - 1];
+      tick = std::max(tick, static_cast<std::int64_t>(s.tick));
+    }
+  }
+
+  void Ack(const CommandRequest& c, bool accepted, const std::string& reason) {
+    swarm_CommandAck ack{};
+    ack.request_id = c.request_id;
+    ack.client_id = c.client_id;
+    ack.accepted = accepted;
+    const std::string empty;
+    ack.reason = const_cast<char*>(reason.c_str());
+    ack.payload = const_cast<char*>(empty.c_str());
+    ack_writer_.Write(ack);
+    if (!accepted) {
+      std::fprintf(stderr, "swarm-leader: refused %s: %s\n", c.verb.c_str(), reason.c_str());
+    }
+  }
+
+  void ServiceCommands(std::int64_t next_tick) {
+    commands_.clear();
+    command_reader_.TakeEach([this](const swarm_Command& c, const dds_sample_info_t&) {
+      CommandRequest r{c.request_id, c.client_id, std::string(dds::BoundedView(c.verb)), {}};
+      std::copy(std::begin(c.values), std::end(c.values), r.values);
+      commands_.push_back(r);
+    });
+    for (const CommandRequest& c : commands_) {
+      if (c.verb == "epoch") {
+        const double e = c.values[0], tick = c.values[1];
+        if (!std::isfinite(e) || e < 1 || e > 4e9 || e != std::floor(e) || !std::isfinite(tick) ||
+            tick != std::floor(tick)) {
+          Ack(c, false, "epoch: values must be [epoch >= 1, tick (or -1)] as integers");
+          continue;
+        }
+        const auto why = schedule_.Request(static_cast<std::uint32_t>(e),
+                                           static_cast<std::int64_t>(tick), next_tick);
+        Ack(c, !why, why.value_or(""));
+      } else if (c.verb == "guide") {
+        Guide(c);
+      } else if (c.verb == "leader-stop") {
+        stop_requested_ = true;
+        Ack(c, true, "");
+      }
+      // Other verbs are the coordinator's.
+    }
+  }
+
+  void Guide(const CommandRequest& c) {
+    const double speed = c.values[0], omega = c.values[1];
+    if (!std::isfinite(speed) || std::abs(speed) > 1000.0) {
+      Ack(c, false, "guide --speed " + std::to_string(speed) + ": must be finite, |v| <= 1000 m/s");
+      return;
+    }
+    if (!std::isfinite(omega) || std::abs(omega) > 100.0) {
+      Ack(c, false,
+          "guide --omega " + std::to_string(omega) + ": must be finite, |omega| <= 100 rad/s");
+      return;
+    }
+    // The paper's guidance (eq. 3.13-3.17): the VS moves at v_VS and turns at Omega; the
+    // frame keeps its present angle and rotates with the path.
+    vs_.SetGuidance(Sinusoid::Constant(omega), Sinusoid{}, FrameMode::kRate,
+                    Sinusoid::Constant(omega));
+    vs_.SetSpeed(speed);
+    Ack(c, true, "");
+  }
+
+  shell::RunOptions options_;
+  int window_;
+  double start_timeout_;
+  Scenario scenario_;
+  VirtualStructure vs_;
+  EpochSchedule schedule_;
+  dds::SignalWatcher signals_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_guard_;
+  dds::Topic<swarm_LeaderState> leader_topic_;
+  dds::Topic<swarm_AgentState> state_topic_;
+  dds::Topic<swarm_Command> command_topic_;
+  dds::Topic<swarm_CommandAck> ack_topic_;
+  dds::Writer<swarm_LeaderState> leader_writer_;
+  dds::Reader<swarm_AgentState> state_reader_;
+  dds::Reader<swarm_Command> command_reader_;
+  dds::Writer<swarm_CommandAck> ack_writer_;
+  dds::WaitSet waitset_;
+  std::vector<std::int64_t> agent_ticks_;
+  std::vector<swarm_AgentState> state_buffer_;
+  std::vector<CommandRequest> commands_;
+  std::int64_t next_tick_ = 0;
+  bool stop_requested_ = false;
+  long bad_agent_samples_ = 0;
+};
+
+}  // namespace
+}  // namespace swarm
+
+int main(int argc, char** argv) {
+  return swarm::shell::RunMain("swarm-leader", [&] {
+    CLI::App app{"swarm-leader: the virtual leaders of the formation"};
+    swarm::shell::RunOptions options;
+    int window = 16;
+    double start_timeout = 60.0;
+    swarm::shell::AddRunOptions(app, options);
+    app.add_option("--window", window,
+                   "lockstep: ticks the leader may run ahead of the slowest agent")
+        ->check(CLI::Range(0, 200));
+    app.add_option("--start-timeout", start_timeout, "s to wait for all agents and the coordinator")
+        ->check(CLI::Range(0.1, 3600.0));
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    swarm::LeaderProcess process(options, window, start_timeout);
+    return process.Run();
+  });
+}
