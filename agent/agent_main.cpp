@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <deque>
 #include <fstream>
 #include <iostream>
@@ -35,7 +36,7 @@ class AgentProcess {
         id_(static_cast<std::uint32_t>(id)),
         latency_log_(latency_log),
         scenario_(shell::LoadRunScenario(options)),
-        participant_(shell::ResolveDomain(options.domain)),
+        participant_(shell::ResolveDomain(options.domain), "swarm-agent " + std::to_string(id)),
         stop_guard_(participant_),
         leader_topic_(participant_),
         slot_topic_(participant_, dds::AgentIdFilter{id_}),
@@ -266,11 +267,16 @@ int main(int argc, char** argv) {
     std::string latency_log;
     swarm::shell::AddRunOptions(app, options);
     app.add_option("--id", id, "agent id, 1..N")->required()->check(CLI::PositiveNumber);
-    app.add_option("--latency-log", latency_log, "write leader->agent latencies (ns) here");
+    app.add_option("--latency-log", latency_log,
+                   "write leader->agent latencies (ns) here (default: "
+                   "$SWARM_LATENCY_DIR/agent-ID.latency if that is set)");
     try {
       app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
       return app.exit(e);
+    }
+    if (const char* dir = std::getenv("SWARM_LATENCY_DIR"); latency_log.empty() && dir && *dir) {
+      latency_log = std::string(dir) + "/agent-" + std::to_string(id) + ".latency";
     }
     swarm::AgentProcess process(options, id, latency_log);
     return process.Run();

@@ -176,7 +176,7 @@ class Coordinator {
         scenario_(shell::LoadRunScenario(options)),
         n_(static_cast<int>(scenario_.agents.size())),
         monitor_(n_, kAgentLeaseNs),
-        participant_(shell::ResolveDomain(options.domain)),
+        participant_(shell::ResolveDomain(options.domain), "swarm-coordinator"),
         stop_guard_(participant_),
         slot_topic_(participant_),
         state_topic_(participant_),
@@ -228,11 +228,13 @@ class Coordinator {
       }
     }
     // The agents answer the leader's last tick after it has gone out: collect those
-    // answers (bounded) so the recording ends where swarm-sim's does.
+    // answers (bounded) so the recording ends where swarm-sim's does. In realtime the
+    // agents count their own ticks; take what is in flight for a moment.
     if (leader_stopped_ && last_leader_) {
-      const std::int64_t until = shell::MonotonicNs() + DDS_SECS(5);
+      const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
+      const std::int64_t until = shell::MonotonicNs() + (lockstep ? DDS_SECS(5) : DDS_MSECS(300));
       while (!signals_.StopRequested() && shell::MonotonicNs() < until &&
-             !monitor_.AllAtTick(last_leader_->tick)) {
+             !(lockstep && monitor_.AllAtTick(last_leader_->tick))) {
         waitset_.Wait(DDS_MSECS(50));
         TakeAgents();
       }

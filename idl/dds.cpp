@@ -190,18 +190,24 @@ void Entity::Delete() noexcept {
 }
 
 namespace {
-dds_entity_t CreateParticipant(uint32_t domain_id) {
+dds_entity_t CreateParticipant(uint32_t domain_id, const std::string& identity) {
   if (domain_id > kMaxDomainId) {
     throw std::invalid_argument("domain id = " + std::to_string(domain_id) +
                                 ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
                                 "]");
   }
-  return dds_create_participant(domain_id, nullptr, nullptr);
+  if (identity.empty()) return dds_create_participant(domain_id, nullptr, nullptr);
+  std::unique_ptr<dds_qos_t, void (*)(dds_qos_t*)> qos(dds_create_qos(), &dds_delete_qos);
+  if (!qos) throw std::bad_alloc();
+  // User data travels with discovery: other processes (and tests) can tell who is who.
+  dds_qset_userdata(qos.get(), identity.data(), identity.size());
+  return dds_create_participant(domain_id, qos.get(), nullptr);
 }
 }  // namespace
 
-Participant::Participant(uint32_t domain_id)
-    : Entity(CreateParticipant(domain_id), "dds_create_participant"), domain_id_(domain_id) {}
+Participant::Participant(uint32_t domain_id, const std::string& identity)
+    : Entity(CreateParticipant(domain_id, identity), "dds_create_participant"),
+      domain_id_(domain_id) {}
 
 // ---------------------------------------------------------------------------------------
 // QoS

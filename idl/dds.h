@@ -118,8 +118,10 @@ class Entity {
 
 class Participant : public Entity {
  public:
-  /// dds_create_participant on `domain_id` (checked against kMaxDomainId).
-  explicit Participant(uint32_t domain_id);
+  /// dds_create_participant on `domain_id` (checked against kMaxDomainId). A non-empty
+  /// `identity` ("swarm-agent 3") is set as the participant's user data, which discovery
+  /// carries to every other participant (DCPSParticipant built-in topic).
+  explicit Participant(uint32_t domain_id, const std::string& identity = "");
   uint32_t DomainId() const noexcept { return domain_id_; }
 
  private:

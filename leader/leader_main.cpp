@@ -34,7 +34,7 @@ class LeaderProcess {
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
         vs_(scenario_.leader, scenario_.leader_initial),
-        participant_(shell::ResolveDomain(options.domain)),
+        participant_(shell::ResolveDomain(options.domain), "swarm-leader"),
         stop_guard_(participant_),
         leader_topic_(participant_),
         state_topic_(participant_),

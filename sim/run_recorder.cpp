@@ -157,8 +157,8 @@ std::string FormatRunSummary(const RunSummary& s, double tolerance) {
                   a.final_pos_err, a.final_e_l, a.final_e_theta, settled);
     os << line;
   }
-  os << (s.all_settled ? "  all agents converged" : "  NOT all agents converged")
-     << ", max final pos_err " << s.max_final_pos_err << " m\n";
+  os << (s.all_settled ? "  all agents settled within " : "  not all agents settled within ")
+     << tolerance << " m; max final pos_err " << s.max_final_pos_err << " m\n";
   return os.str();
 }
 

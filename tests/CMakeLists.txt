@@ -22,3 +22,24 @@ target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swa
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds_tests.cmake AND TARGET swarm_dds)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tests.cmake)
 endif()
+
+# Multi-process tests: own domain ids, bounded in time, every process stopped by PID.
+add_executable(topology_test topology_test.cpp)
+target_link_libraries(topology_test PRIVATE CycloneDDS::ddsc GTest::gtest_main)
+target_compile_definitions(topology_test PRIVATE
+  SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  SWARM_AGENT_EXE="$<TARGET_FILE:swarm-agent>"
+  SWARM_COORDINATOR_EXE="$<TARGET_FILE:swarm-coordinator>")
+add_dependencies(topology_test swarm-agent swarm-coordinator)
+add_test(NAME multiprocess.topology COMMAND topology_test)
+set_tests_properties(multiprocess.topology PROPERTIES LABELS multiprocess TIMEOUT 90 RUN_SERIAL TRUE)
+
+# The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
+# per test class, run serially so one run's processes do not starve another's.
+foreach(mp_case LockstepTest RealtimeTest CliErrorTest)
+  add_test(NAME multiprocess.${mp_case}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
+  set_tests_properties(multiprocess.${mp_case} PROPERTIES
+    LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 900
+    ENVIRONMENT "SWARM_BUILD_DIR=${CMAKE_BINARY_DIR};SWARM_BIN_DIR=${CMAKE_BINARY_DIR}")
+endforeach()

@@ -1,0 +1,219 @@
+#!/usr/bin/python3
+"""Multi-process tests of the distributed swarm (ctest label `multiprocess`).
+
+Each test launches real processes through scripts/swarm on its own DDS domain, bounds
+every wait, and brings the run down by PID (scripts/swarm down), checking that no
+process of the run survives. Run one: test_swarm.py LockstepTest
+"""
+import csv
+import json
+import os
+import subprocess
+import sys
+import tempfile
+import time
+import unittest
+
+REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+BUILD = os.environ.get("SWARM_BUILD_DIR", os.path.join(REPO, "build"))
+SWARM = os.path.join(REPO, "scripts", "swarm")
+COORDINATOR = os.path.join(BUILD, "coordinator", "swarm-coordinator")
+SIM = os.path.join(BUILD, "sim", "swarm-sim")
+CONFIG = os.path.join(REPO, "config")
+
+
+def domain_for(offset):
+    # 10..99: clear of the DDS unit tests (100..199) and the topology test (200..229).
+    return 10 + (os.getpid() * 7 + offset) % 90
+
+
+class Run:
+    """A detached swarm run with its own domain and folder."""
+
+    def __init__(self, test, scenario, extra, domain):
+        self.test = test
+        self.domain = domain
+        self.dir = tempfile.mkdtemp(prefix="swarm-test-")
+        self.run_dir = os.path.join(self.dir, "run")
+        self.env = dict(os.environ, SWARM_DOMAIN=str(domain), SWARM_RUNS_DIR=self.dir,
+                        CYCLONEDDS_URI="file://" + os.path.join(CONFIG, "cyclonedds.xml"))
+        cmd = [SWARM, "up", "--scenario", scenario, "--run-dir", self.run_dir,
+               "--domain", str(domain), "--detach"] + extra
+        out = subprocess.run(cmd, env=self.env, capture_output=True, text=True, timeout=60)
+        test.assertEqual(out.returncode, 0, out.stderr)
+        with open(os.path.join(self.run_dir, "run.json")) as f:
+            self.info = json.load(f)
+
+    def pids(self):
+        p = self.info["pids"]
+        return [p["coordinator"], p["leader"]] + list(p["agents"].values())
+
+    def cli(self, *args, timeout=20):
+        return subprocess.run([COORDINATOR] + list(args), env=self.env, capture_output=True,
+                              text=True, timeout=timeout)
+
+    def status(self):
+        out = self.cli("status", "--json", "--timeout", "5")
+        if out.returncode != 0:
+            return None
+        return json.loads(out.stdout)
+
+    def wait_for(self, predicate, timeout, what):
+        deadline = time.monotonic() + timeout
+        last = None
+        while time.monotonic() < deadline:
+            last = self.status()
+            if last is not None and predicate(last):
+                return last
+            time.sleep(0.2)
+        self.test.fail("timed out after %.0f s waiting for %s; last status: %s"
+                       % (timeout, what, json.dumps(last)[:2000]))
+
+    def wait_exit(self, pid, timeout):
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            if not alive(pid):
+                return True
+            time.sleep(0.1)
+        return False
+
+    def down(self):
+        out = subprocess.run([SWARM, "down", "--run-dir", self.run_dir], env=self.env,
+                             capture_output=True, text=True, timeout=120)
+        survivors = [p for p in self.pids() if alive(p)]
+        self.test.assertEqual(survivors, [], "processes survived swarm down: %s" % survivors)
+        self.test.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+
+
+def alive(pid):
+    try:
+        with open("/proc/%d/stat" % pid) as f:
+            return f.read().split(")")[-1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+def read_rows(path):
+    with open(path) as f:
+        return list(csv.reader(f))
+
+
+class LockstepTest(unittest.TestCase):
+    """The Table III/IV run with 6 agent processes, reshapes sent from the CLI at the
+    scenario's ticks, equals swarm-sim's run of the same scenario within 1e-9."""
+
+    def test_transformation_equals_simulation(self):
+        scenario = os.path.join(CONFIG, "table3_transformation.yaml")
+        run = Run(self, scenario, ["--clock", "lockstep", "--manual-reshapes"], domain_for(1))
+        try:
+            # The leader holds at each scheduled reshape tick until the CLI names it.
+            for tick, formation in ((20000, "line"), (50000, "triangle")):
+                run.wait_for(lambda s: s["leader"] and s["leader"]["tick"] == tick - 1,
+                             300, "the leader to hold before tick %d" % tick)
+                out = run.cli("reshape", formation, "--at-tick", str(tick), "--timeout", "10")
+                self.assertEqual(out.returncode, 0, out.stderr)
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 300),
+                            "the run did not finish")
+        finally:
+            run.down()
+        sim_dir = os.path.join(run.dir, "sim")
+        subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
+                       timeout=120)
+        for name in ("agents.csv", "leaders.csv"):
+            dds_rows = read_rows(os.path.join(run.run_dir, name))
+            sim_rows = read_rows(os.path.join(sim_dir, name))
+            self.assertEqual(len(dds_rows), len(sim_rows), name)
+            self.assertEqual(dds_rows[0], sim_rows[0])
+            worst = 0.0
+            for a, b in zip(dds_rows[1:], sim_rows[1:]):
+                for x, y in zip(a, b):
+                    try:
+                        worst = max(worst, abs(float(x) - float(y)))
+                    except ValueError:
+                        self.assertEqual(x, y)  # the mode column
+            self.assertLessEqual(worst, 1e-9, name)
+        with open(os.path.join(run.run_dir, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual([c["formation"] for c in summary["formation_changes"]],
+                         ["hexagon", "line", "triangle"])
+
+
+class RealtimeTest(unittest.TestCase):
+    """30 agent processes in a 30-gon at 20 Hz on the 2-core machine converge below
+    0.05 m; status lists 30 alive; swarm down leaves nothing behind."""
+
+    def test_thirty_agents_converge(self):
+        run = Run(self, os.path.join(CONFIG, "polygon30.yaml"),
+                  ["--clock", "realtime", "--rate", "20"], domain_for(2))
+        try:
+            status = run.wait_for(
+                lambda s: s["alive"] == 30 and all(
+                    a.get("pos_err", 1e9) < 0.05 for a in s["agents"]),
+                90, "30 agents alive below 0.05 m")
+            self.assertEqual(status["alive"], 30)
+            self.assertEqual(len(status["agents"]), 30)
+            table = run.cli("status")
+            self.assertEqual(table.returncode, 0, table.stderr)
+            self.assertIn("agents alive: 30 of 30", table.stdout)
+        finally:
+            run.down()
+
+
+class CliErrorTest(unittest.TestCase):
+    """Bad commands are explained, exit non-zero, and leave the running swarm as it was."""
+
+    def test_errors_leave_the_swarm_unaffected(self):
+        run = Run(self, os.path.join(CONFIG, "table1_hexagon.yaml"),
+                  ["--clock", "realtime", "--rate", "20"], domain_for(3))
+        try:
+            before = run.wait_for(lambda s: s["alive"] == 6 and s["leader"], 60, "6 agents")
+            epoch = before["leader"]["epoch"]
+
+            out = run.cli("reshape", "pentagram")
+            self.assertNotEqual(out.returncode, 0)
+            self.assertIn("unknown formation 'pentagram'", out.stderr)
+
+            bad = os.path.join(run.dir, "bad.yaml")
+            with open(bad, "w") as f:
+                f.write("name: broken\nslots:\n  - {d: 10, alpha: 0}\n  - {d: -1, alpha: 1}\n")
+            out = run.cli("reshape", bad)
+            self.assertNotEqual(out.returncode, 0)
+            self.assertIn("slots[1].d = -1: must be > 0", out.stderr)
+
+            wrong_count = os.path.join(run.dir, "three.yaml")
+            with open(wrong_count, "w") as f:
+                f.write("name: three\nslots:\n  - {d: 10, alpha: 0}\n  - {d: 10, alpha: 2}\n"
+                        "  - {d: 10, alpha: 4}\n")
+            out = run.cli("reshape", wrong_count)
+            self.assertNotEqual(out.returncode, 0)
+            self.assertIn("3 slots for 6 agents", out.stderr)
+
+            out = run.cli("reshape", "/nonexistent/formation.yaml")
+            self.assertNotEqual(out.returncode, 0)
+            self.assertIn("no such file", out.stderr)
+
+            after = run.wait_for(lambda s: s["alive"] == 6, 10, "6 agents still alive")
+            self.assertEqual(after["leader"]["epoch"], epoch, "a refused reshape changed the epoch")
+
+            # A good command still works afterwards.
+            out = run.cli("reshape", "line")
+            self.assertEqual(out.returncode, 0, out.stderr)
+            run.wait_for(lambda s: s["leader"]["epoch"] == epoch + 1, 10, "the new epoch")
+            out = run.cli("guide", "--speed", "nan", "--omega", "0")
+            self.assertNotEqual(out.returncode, 0)
+        finally:
+            run.down()
+
+    def test_no_coordinator(self):
+        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(4)),
+                   CYCLONEDDS_URI="file://" + os.path.join(CONFIG, "cyclonedds.xml"))
+        start = time.monotonic()
+        out = subprocess.run([COORDINATOR, "status", "--timeout", "1"], env=env,
+                             capture_output=True, text=True, timeout=30)
+        self.assertNotEqual(out.returncode, 0)
+        self.assertIn("no coordinator answered", out.stderr)
+        self.assertLess(time.monotonic() - start, 20)
+
+
+if __name__ == "__main__":
+    unittest.main(verbosity=2)

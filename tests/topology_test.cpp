@@ -1,0 +1,135 @@
+// Multi-process: the scheme's O(1)-per-agent traffic as a tested property. Agent
+// processes must read the leaders and their own slot, and never AgentState; checked from
+// outside through DDS's built-in discovery topics (who subscribes to what), with the
+// coordinator as the positive control. Also: every process exits 0 on SIGTERM.
+
+#include <dds/dds.h>
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdlib>
+#include <map>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+extern char** environ;
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+std::string Guid(const dds_guid_t& g) { return std::string(reinterpret_cast<const char*>(g.v), 16); }
+
+pid_t Spawn(const std::vector<std::string>& args) {
+  std::vector<char*> argv;
+  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
+  argv.push_back(nullptr);
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  return rc == 0 ? pid : -1;
+}
+
+// SIGTERM, then wait up to 10 s; SIGKILL if still there. Returns the exit status or -1.
+int Stop(pid_t pid) {
+  kill(pid, SIGTERM);
+  const auto until = Clock::now() + std::chrono::seconds(10);
+  int status = 0;
+  while (Clock::now() < until) {
+    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  kill(pid, SIGKILL);
+  waitpid(pid, &status, 0);
+  return -1;
+}
+
+TEST(Topology, AgentsNeverSubscribeToAgentState) {
+  const int domain = 200 + static_cast<int>(getpid() % 30);
+  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
+  setenv("CYCLONEDDS_URI", "file://" SWARM_SOURCE_DIR "/config/cyclonedds.xml", 1);
+  const std::string scenario = SWARM_SOURCE_DIR "/config/table1_hexagon.yaml";
+  std::vector<pid_t> pids = {
+      Spawn({SWARM_COORDINATOR_EXE, "run", "--scenario", scenario}),
+      Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1"}),
+      Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "2"})};
+  for (pid_t p : pids) ASSERT_GT(p, 0);
+
+  const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+  ASSERT_GT(participant, 0);
+  const dds_entity_t participants =
+      dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
+  const dds_entity_t subscriptions =
+      dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSSUBSCRIPTION, nullptr, nullptr);
+  ASSERT_GT(participants, 0);
+  ASSERT_GT(subscriptions, 0);
+
+  std::map<std::string, std::string> identity;              // participant guid -> user data
+  std::map<std::string, std::set<std::string>> topics;      // participant guid -> topics
+  auto by_identity = [&] {
+    std::map<std::string, std::set<std::string>> out;
+    for (const auto& [guid, topic_set] : topics) {
+      const auto it = identity.find(guid);
+      if (it != identity.end()) out[it->second].insert(topic_set.begin(), topic_set.end());
+    }
+    return out;
+  };
+  const auto until = Clock::now() + std::chrono::seconds(30);
+  std::map<std::string, std::set<std::string>> seen;
+  while (Clock::now() < until) {
+    void* samples[64] = {nullptr};
+    dds_sample_info_t infos[64];
+    int n = dds_read(participants, samples, infos, 64, 64);
+    for (int i = 0; i < n; ++i) {
+      if (!infos[i].valid_data) continue;
+      const auto* p = static_cast<const dds_builtintopic_participant_t*>(samples[i]);
+      void* data = nullptr;
+      size_t size = 0;
+      if (dds_qget_userdata(p->qos, &data, &size) && data != nullptr) {
+        identity[Guid(p->key)] = std::string(static_cast<const char*>(data), size);
+        dds_free(data);
+      }
+    }
+    if (n > 0) dds_return_loan(participants, samples, n);
+    void* subs[256] = {nullptr};
+    dds_sample_info_t sub_infos[256];
+    n = dds_read(subscriptions, subs, sub_infos, 256, 256);
+    for (int i = 0; i < n; ++i) {
+      if (!sub_infos[i].valid_data) continue;
+      const auto* e = static_cast<const dds_builtintopic_endpoint_t*>(subs[i]);
+      topics[Guid(e->participant_key)].insert(e->topic_name);
+    }
+    if (n > 0) dds_return_loan(subscriptions, subs, n);
+    seen = by_identity();
+    if (seen["swarm-agent 1"].count("swarm_FormationSlot") &&
+        seen["swarm-agent 2"].count("swarm_FormationSlot") &&
+        seen["swarm-coordinator"].count("swarm_AgentState")) {
+      break;
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(100));
+  }
+  dds_delete(participant);
+
+  for (const char* agent : {"swarm-agent 1", "swarm-agent 2"}) {
+    ASSERT_TRUE(seen.count(agent)) << agent << " never discovered";
+    EXPECT_TRUE(seen[agent].count("swarm_LeaderState")) << agent;
+    EXPECT_TRUE(seen[agent].count("swarm_FormationSlot")) << agent;
+    EXPECT_FALSE(seen[agent].count("swarm_AgentState")) << agent << " reads other agents' states";
+  }
+  // Positive control: the same check does see the coordinator's AgentState reader.
+  EXPECT_TRUE(seen["swarm-coordinator"].count("swarm_AgentState"));
+
+  for (pid_t p : pids) EXPECT_EQ(Stop(p), 0) << "pid " << p << " did not exit 0 on SIGTERM";
+}
+
+}  // namespace
