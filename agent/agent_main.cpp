@@ -80,14 +80,22 @@ class AgentProcess {
     }
   }
 
-  // Takes leader samples; appends valid ones to `out`.
+  // Takes leader samples; appends valid ones to `out`. A sample of an epoch older than
+  // the one this agent already runs cannot come from the current leader: dropped.
   void TakeLeaders(std::vector<std::pair<swarm_LeaderState, std::int64_t>>& out) {
     leader_reader_.Take(leader_buffer_);
     const std::int64_t now = shell::MonotonicNs();
     for (const auto& s : leader_buffer_) {
-      if (auto why = wire::ValidateLeaderState(s)) {
+      std::optional<std::string> why = wire::ValidateLeaderState(s);
+      if (!why && core_->current_epoch() && s.epoch < *core_->current_epoch()) {
+        why = "epoch " + std::to_string(s.epoch) + " is older than the epoch in force (" +
+              std::to_string(*core_->current_epoch()) + ")";
+      }
+      if (why) {
         ++counters_.bad_leader;
-        std::fprintf(stderr, "swarm-agent %u: dropped leader sample: %s\n", id_, why->c_str());
+        if (counters_.bad_leader <= 10) {
+          std::fprintf(stderr, "swarm-agent %u: dropped leader sample: %s\n", id_, why->c_str());
+        }
         continue;
       }
       out.emplace_back(s, now);
@@ -202,7 +210,16 @@ class AgentProcess {
       if (epoch) {
         const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
         t = latest->t + tau;
-        r = core_->Step(*epoch, wire::ExtrapolateLeaders(wire::LeadersFromWire(*latest), tau), dt);
+        // The robot's own control loop runs at the scenario's dt between messages (the
+        // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
+        // control period, not of the message period.
+        const VirtualLeaders leaders = wire::LeadersFromWire(*latest);
+        const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
+        const double h = dt / substeps;
+        r = core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau), h);
+        for (int i = 1; i < substeps; ++i) {
+          core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau + i * h), h);
+        }
       } else {
         t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
         r = core_->Brake(dt);

@@ -201,6 +201,18 @@ class CliErrorTest(unittest.TestCase):
             run.wait_for(lambda s: s["leader"]["epoch"] == epoch + 1, 10, "the new epoch")
             out = run.cli("guide", "--speed", "nan", "--omega", "0")
             self.assertNotEqual(out.returncode, 0)
+            out = run.cli("guide", "--speed", "2", "--omega", "0.1")
+            self.assertEqual(out.returncode, 0, out.stderr)
+
+            # stop ends the run: every process exits by itself and the recording is written.
+            out = run.cli("stop", "--timeout", "15")
+            self.assertEqual(out.returncode, 0, out.stderr)
+            for pid in run.pids():
+                self.assertTrue(run.wait_exit(pid, 20), "pid %d still running after stop" % pid)
+            with open(os.path.join(run.run_dir, "summary.json")) as f:
+                summary = json.load(f)
+            self.assertEqual([c["formation"] for c in summary["formation_changes"]],
+                             ["hexagon", "line"])
         finally:
             run.down()
 
