@@ -4,7 +4,8 @@ add_library(swarm_agent_lib STATIC
   virtual_leaders.cpp
   formation_errors.cpp
   formation_controller.cpp
-  agent_core.cpp)
+  agent_core.cpp
+  polar_controller.cpp)
 target_include_directories(swarm_agent_lib PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_agent_lib PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
 

@@ -35,17 +35,19 @@ std::string_view ControlModeName(ControlMode mode) {
       return "at_leader";
     case ControlMode::kNoLeaders:
       return "no_leaders";
+    case ControlMode::kPolar:
+      return "polar";
   }
   return "unknown";
 }
 
 std::optional<ControlMode> ControlModeFromValue(std::uint8_t value) {
-  if (value > static_cast<std::uint8_t>(ControlMode::kNoLeaders)) return std::nullopt;
+  if (value > static_cast<std::uint8_t>(ControlMode::kPolar)) return std::nullopt;
   return static_cast<ControlMode>(value);
 }
 
 std::optional<ControlMode> ControlModeFromName(std::string_view name) {
-  for (std::uint8_t v = 0; v <= static_cast<std::uint8_t>(ControlMode::kNoLeaders); ++v) {
+  for (std::uint8_t v = 0; v <= static_cast<std::uint8_t>(ControlMode::kPolar); ++v) {
     const auto mode = static_cast<ControlMode>(v);
     if (ControlModeName(mode) == name) return mode;
   }
@@ -63,6 +65,17 @@ FormationController2D::FormationController2D(const ControllerOptions& options, c
   RequirePositive(options.fallback_omega_max, "fallback_omega_max");
   RequirePositive(options.fallback_accel_max, "fallback_accel_max");
   RequirePositive(options.fallback_brake_gain, "fallback_brake_gain");
+  if (options.standstill.enabled) {
+    RequirePositive(options.standstill.gains.M, "standstill.gains.M");
+    RequirePositive(options.standstill.gains.k1, "standstill.gains.k1");
+    RequirePositive(options.standstill.gains.k2, "standstill.gains.k2");
+    RequirePositive(options.standstill.gains.kv, "standstill.gains.kv");
+    RequirePositive(options.standstill.enter_speed, "standstill.enter_speed");
+    if (!(options.standstill.exit_speed > options.standstill.enter_speed)) {
+      throw std::invalid_argument(
+          "ControllerOptions.standstill.exit_speed must exceed enter_speed (hysteresis)");
+    }
+  }
   SetSlot(slot);
 }
 
@@ -84,6 +97,34 @@ ControlOutput FormationController2D::Compute(const UnicycleState& z,
   FormationErrors e = ComputeFormationErrors(z, leaders, slot_);
   out.pos_err = (z.Position() - SlotPosition(leaders, slot_)).norm();
   const double singular_rho2 = options_.singular_distance * options_.singular_distance;
+  const StandstillOptions& st = options_.standstill;
+  if (st.enabled) {
+    // Hysteresis: in at low speed (or on VL1); out only at a clearly higher speed and
+    // while the slot itself moves (a slot at rest needs v -> 0, where the feedback
+    // linearization is singular: the standstill controller holds it).
+    const bool on_leader = e.rho2 < 4.0 * singular_rho2;
+    if (polar_active_) {
+      const Eigen::Vector2d slot_velocity =
+          leaders.vl1.v + slot_.d * leaders.phi_v_dot * HeadingPerp(leaders.phi_v + slot_.alpha);
+      polar_active_ =
+          !(std::abs(z.v) > st.exit_speed && slot_velocity.norm() > st.exit_speed && !on_leader);
+    } else {
+      polar_active_ = std::abs(z.v) < st.enter_speed || on_leader;
+    }
+  }
+  if (polar_active_) {
+    if (e.rho2 > 0.0) {
+      if (has_branch_) e.e_theta = e_theta_branch_ + WrapAngle(e.e_theta - e_theta_branch_);
+      e_theta_branch_ = e.e_theta;
+      has_branch_ = true;
+    }
+    const PolarControl pc =
+        ComputePolarControl(z, SlotPosition(leaders, slot_), leaders.phi_v, st.gains);
+    out.mode = ControlMode::kPolar;
+    out.input = pc.input;
+    out.errors = e;
+    return out;
+  }
   if (e.rho2 < singular_rho2) {
     out.mode = ControlMode::kAtLeaderFallback;
     out.input = BrakingInput(z, options_);

@@ -17,6 +17,7 @@
 #include <string_view>
 
 #include "agent/formation_errors.h"
+#include "agent/polar_controller.h"
 #include "agent/unicycle.h"
 #include "agent/virtual_leaders.h"
 
@@ -35,8 +36,20 @@ struct FormationGains {
   ChannelGains angle;     ///< e_theta channel
 };
 
+/// The standstill (polar) controller and the hysteresis that switches to it: the agent
+/// enters polar mode when |v| < enter_speed (or it sits on VL1) and leaves it only when
+/// both its speed and its slot's speed exceed exit_speed, so it cannot chatter between the
+/// two laws, and a slot at rest is held by the polar law.
+struct StandstillOptions {
+  bool enabled = true;
+  PolarGains gains;
+  double enter_speed = 0.02;  ///< m/s
+  double exit_speed = 0.1;    ///< m/s, > enter_speed
+};
+
 struct ControllerOptions {
   FormationGains gains;
+  StandstillOptions standstill;
   /// Below this |v| (m/s) omega = a*.hp/v is ill-conditioned: low-speed fallback.
   double singular_speed = 1e-2;
   /// Below this distance to VL1 (m) e_theta is undefined: at-leader fallback.
@@ -54,9 +67,10 @@ enum class ControlMode : std::uint8_t {
   kLowSpeedFallback = 1,       ///< |v| < singular_speed: omega clamped
   kAtLeaderFallback = 2,       ///< rho < singular_distance: braking, omega = 0
   kNoLeaders = 3,              ///< VL1 and VL2 coincide or no leader data: braking
+  kPolar = 4,                  ///< the standstill controller (eq. 3.1-3.5)
 };
 
-/// Short, stable name of a mode ("fl", "low_speed", "at_leader", "no_leaders").
+/// Short, stable name of a mode ("fl", "low_speed", "at_leader", "no_leaders", "polar").
 std::string_view ControlModeName(ControlMode mode);
 /// Inverse of ControlModeName; nullopt for an unknown name.
 std::optional<ControlMode> ControlModeFromName(std::string_view name);
@@ -95,6 +109,7 @@ class FormationController2D {
   Slot slot_;
   bool has_branch_ = false;
   double e_theta_branch_ = 0.0;
+  bool polar_active_ = false;
 };
 
 /// Braking along the heading: omega = 0, u = -fallback_brake_gain v, clamped to

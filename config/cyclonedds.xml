@@ -18,7 +18,12 @@
            index ceiling is 120 per domain. With multicast there is no such limit
            (122 participants measured) and discovery of N = 100 is faster. -->
       <Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces>
-      <AllowMulticast>true</AllowMulticast>
+      <!-- Multicast for discovery (SPDP) only; data goes unicast to the processes that
+           read it. With data multicast, a topic read in two processes (AgentState at
+           the coordinator and, in lockstep, the leader) reached every process of the
+           domain: measured at N = 50, 129 % of a core and 53 k datagrams/s received,
+           against 43 % and 3.8 k/s with data unicast. -->
+      <AllowMulticast>spdp</AllowMulticast>
     </General>
     <Discovery>
       <!-- Ports are ephemeral with multicast discovery: no participant index needed. -->

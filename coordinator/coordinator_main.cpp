@@ -19,6 +19,7 @@
 
 #include "coordinator/formation.h"
 #include "coordinator/swarm_monitor.h"
+#include "idl/command_ledger.h"
 #include "idl/dds.h"
 #include "idl/shell.h"
 #include "idl/wire.h"
@@ -159,6 +160,15 @@ class DdsRecorder {
   std::vector<wire::AgentObservation> realtime_agents_;
 };
 
+// A request of ours to the leader, resent until answered.
+struct LeaderRequest {
+  std::uint64_t request_id = 0;
+  std::string verb;
+  std::string text;
+  std::array<double, 4> values{};
+  std::int64_t sent_ns = 0;
+};
+
 // A reshape in progress: slots of `epoch` published, waiting for the leader's ack.
 struct PendingReshape {
   std::uint32_t epoch = 0;
@@ -219,6 +229,7 @@ class Coordinator {
       TakeLeader();
       leader_seen = leader_seen || last_leader_;
       TakeAcks();
+      ResendLeaderRequests();
       ServeCommands();
       RunSchedule();
       // A leader that vanished without its stop sample ends the run too.
@@ -291,6 +302,7 @@ class Coordinator {
       }
     });
     for (const auto& a : acks_) {
+      leader_requests_.erase(a.request_id);
       if (pending_ && a.request_id == pending_->leader_request) {
         CompleteReshape(a.accepted, a.reason);
       } else if (stop_client_ && a.request_id == stop_request_) {
@@ -306,10 +318,22 @@ class Coordinator {
       if (c.client_id != client_id_) commands_.push_back(CopyCommand(c));
     });
     for (const CommandRequest& c : commands_) {
+      if (c.verb != "reshape" && c.verb != "status" && c.verb != "stop") continue;  // not ours
+      switch (ledger_.Check(c.client_id, c.request_id)) {
+        case CommandLedger::Seen::kPending:
+          continue;  // a resend of a request in progress
+        case CommandLedger::Seen::kAnswered:
+          if (const CommandAnswer* a = ledger_.Find(c.client_id, c.request_id)) {
+            WriteAck(ack_writer_, c.request_id, c.client_id, a->accepted, a->reason, a->payload);
+          }
+          continue;
+        case CommandLedger::Seen::kNew:
+          break;
+      }
       if (c.verb == "reshape") {
         Reshape(c);
       } else if (c.verb == "status") {
-        WriteAck(ack_writer_, c.request_id, c.client_id, true, "", StatusJson().dump());
+        Answer(c.request_id, c.client_id, true, "", StatusJson().dump());
       } else if (c.verb == "stop") {
         stop_client_ = c;
         stop_request_ = SendToLeader("leader-stop", "", {0, 0, 0, 0});
@@ -321,7 +345,7 @@ class Coordinator {
   void Reshape(const CommandRequest& c) {
     auto refuse = [&](const std::string& why) {
       std::fprintf(stderr, "swarm-coordinator: refused reshape: %s\n", why.c_str());
-      WriteAck(ack_writer_, c.request_id, c.client_id, false, why, "");
+      Answer(c.request_id, c.client_id, false, why, "");
     };
     if (pending_)
       return refuse("another reshape (epoch " + std::to_string(pending_->epoch) +
@@ -382,9 +406,9 @@ class Coordinator {
 
   void CompleteReshape(bool accepted, const std::string& reason) {
     if (pending_->client) {
-      WriteAck(ack_writer_, pending_->client->request_id, pending_->client->client_id, accepted,
-               accepted ? "" : "leader: " + reason,
-               accepted ? "epoch " + std::to_string(pending_->epoch) : "");
+      Answer(pending_->client->request_id, pending_->client->client_id, accepted,
+             accepted ? "" : "leader: " + reason,
+             accepted ? "epoch " + std::to_string(pending_->epoch) : "");
     }
     if (!accepted) {
       // The slots of the refused epoch stay unused; the next reshape reuses its number so the
@@ -410,16 +434,41 @@ class Coordinator {
     StartReshape(change.formation, lockstep ? scenario_.TickOf(change.t) : -1, std::nullopt);
   }
 
+  // Every answer to a client goes through the ledger, so a resend gets the same one.
+  void Answer(std::uint64_t request_id, std::uint32_t client_id, bool accepted,
+              const std::string& reason, const std::string& payload) {
+    ledger_.Answer(client_id, request_id, {accepted, reason, payload});
+    WriteAck(ack_writer_, request_id, client_id, accepted, reason, payload);
+  }
+
   std::uint64_t SendToLeader(const std::string& verb, const std::string& text,
                              std::array<double, 4> values) {
+    LeaderRequest r{++request_counter_, verb, text, values, shell::MonotonicNs()};
+    WriteLeaderRequest(r);
+    leader_requests_[r.request_id] = r;
+    return r.request_id;
+  }
+
+  void WriteLeaderRequest(const LeaderRequest& r) {
     swarm_Command c{};
-    c.request_id = ++request_counter_;
+    c.request_id = r.request_id;
     c.client_id = client_id_;
-    dds::CopyBounded(c.verb, verb, "Command.verb");
-    c.text = const_cast<char*>(text.c_str());
-    std::copy(values.begin(), values.end(), c.values);
+    dds::CopyBounded(c.verb, r.verb, "Command.verb");
+    c.text = const_cast<char*>(r.text.c_str());
+    std::copy(r.values.begin(), r.values.end(), c.values);
     command_writer_.Write(c);
-    return c.request_id;
+  }
+
+  // Requests to the leader are resent each second until it answers (it answers a resend
+  // with its first answer, see CommandLedger).
+  void ResendLeaderRequests() {
+    const std::int64_t now = shell::MonotonicNs();
+    for (auto& [id, r] : leader_requests_) {
+      if (now - r.sent_ns > DDS_SECS(1)) {
+        r.sent_ns = now;
+        WriteLeaderRequest(r);
+      }
+    }
   }
 
   void PublishSlots(std::uint32_t epoch, const Formation& f) {
@@ -556,6 +605,8 @@ class Coordinator {
   std::vector<swarm_LeaderState> leader_buffer_;
   std::vector<CommandRequest> commands_;
   std::vector<AckCopy> acks_;
+  CommandLedger ledger_;
+  std::map<std::uint64_t, LeaderRequest> leader_requests_;
 };
 
 // ---- CLI client ----
@@ -592,9 +643,16 @@ int SendCommand(const ClientOptions& o, const std::string& verb, const std::stri
   c.text = const_cast<char*>(text.c_str());
   std::copy(values.begin(), values.end(), c.values);
   writer.Write(c);
+  std::int64_t sent = shell::MonotonicNs();
   std::optional<std::pair<bool, std::pair<std::string, std::string>>> answer;
   while (!answer && shell::MonotonicNs() < deadline) {
-    waitset.Wait(std::max<std::int64_t>(0, deadline - shell::MonotonicNs()));
+    // Resend (same ids) until answered: a sample written while discovery completes can
+    // be lost, and the coordinator carries a request out once (CommandLedger).
+    if (shell::MonotonicNs() - sent > DDS_MSECS(500)) {
+      writer.Write(c);
+      sent = shell::MonotonicNs();
+    }
+    waitset.Wait(std::clamp<std::int64_t>(deadline - shell::MonotonicNs(), 0, DDS_MSECS(100)));
     reader.TakeEach([&](const swarm_CommandAck& a, const dds_sample_info_t&) {
       if (a.request_id == c.request_id && a.client_id == c.client_id) {
         answer = {a.accepted, {a.reason ? a.reason : "", a.payload ? a.payload : ""}};

@@ -7,9 +7,11 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <optional>
 #include <string>
 #include <vector>
 
+#include "idl/command_ledger.h"
 #include "idl/dds.h"
 #include "idl/shell.h"
 #include "idl/wire.h"
@@ -41,13 +43,17 @@ class LeaderProcess {
         command_topic_(participant_),
         ack_topic_(participant_),
         leader_writer_(leader_topic_, dds::LeaderStateQos(options.Clock())),
-        state_reader_(state_topic_, dds::AgentStateQos(options.Clock())),
         command_reader_(command_topic_, dds::CommandQos()),
         ack_writer_(ack_topic_, dds::CommandQos()),
         waitset_(participant_),
         agent_ticks_(scenario_.agents.size(), -1) {
     signals_.WakeOnSignal(stop_guard_);
-    waitset_.Attach(state_reader_);
+    // Only a lockstep leader reads AgentState (the ticks, for pacing): a second reader of
+    // it would double the agents' traffic in realtime for nothing.
+    if (options.Clock() == dds::RunClock::kLockstep) {
+      state_reader_.emplace(state_topic_, dds::AgentStateQos(options.Clock()));
+      waitset_.Attach(*state_reader_);
+    }
     waitset_.Attach(command_reader_);
     waitset_.Attach(stop_guard_);
     std::vector<std::int64_t> holds;
@@ -124,7 +130,8 @@ class LeaderProcess {
 
  private:
   void TakeAgentTicks() {
-    state_reader_.Take(state_buffer_, 256);
+    if (!state_reader_) return;
+    state_reader_->Take(state_buffer_, 256);
     for (const auto& s : state_buffer_) {
       if (wire::ValidateAgentState(s, static_cast<std::uint32_t>(agent_ticks_.size()))) {
         ++bad_agent_samples_;
@@ -136,6 +143,11 @@ class LeaderProcess {
   }
 
   void Ack(const CommandRequest& c, bool accepted, const std::string& reason) {
+    ledger_.Answer(c.client_id, c.request_id, {accepted, reason, ""});
+    WriteAck(c, accepted, reason);
+  }
+
+  void WriteAck(const CommandRequest& c, bool accepted, const std::string& reason) {
     swarm_CommandAck ack{};
     ack.request_id = c.request_id;
     ack.client_id = c.client_id;
@@ -157,6 +169,16 @@ class LeaderProcess {
       commands_.push_back(r);
     });
     for (const CommandRequest& c : commands_) {
+      if (c.verb != "epoch" && c.verb != "guide" && c.verb != "leader-stop") continue;
+      // At most once: a resend gets the first answer (CommandLedger).
+      const CommandLedger::Seen seen = ledger_.Check(c.client_id, c.request_id);
+      if (seen == CommandLedger::Seen::kAnswered) {
+        if (const CommandAnswer* a = ledger_.Find(c.client_id, c.request_id)) {
+          WriteAck(c, a->accepted, a->reason);
+        }
+        continue;
+      }
+      if (seen == CommandLedger::Seen::kPending) continue;
       if (c.verb == "epoch") {
         const double e = c.values[0], tick = c.values[1];
         if (!std::isfinite(e) || e < 1 || e > 4e9 || e != std::floor(e) || !std::isfinite(tick) ||
@@ -210,7 +232,7 @@ class LeaderProcess {
   dds::Topic<swarm_Command> command_topic_;
   dds::Topic<swarm_CommandAck> ack_topic_;
   dds::Writer<swarm_LeaderState> leader_writer_;
-  dds::Reader<swarm_AgentState> state_reader_;
+  std::optional<dds::Reader<swarm_AgentState>> state_reader_;
   dds::Reader<swarm_Command> command_reader_;
   dds::Writer<swarm_CommandAck> ack_writer_;
   dds::WaitSet waitset_;
@@ -220,6 +242,7 @@ class LeaderProcess {
   std::int64_t next_tick_ = 0;
   bool stop_requested_ = false;
   long bad_agent_samples_ = 0;
+  CommandLedger ledger_;
 };
 
 }  // namespace

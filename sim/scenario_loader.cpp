@@ -392,14 +392,45 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
   c->fallback_omega_max = m.Number("fallback_omega_max", c->fallback_omega_max, Rule::kPositive);
   c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
   c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+  if (const YAML::Node s = m.Child("standstill")) {
+    MapReader st(diag, s, "controller.standstill");
+    if (!st.valid()) return;
+    StandstillOptions& o = c->standstill;
+    if (st.Has("enabled")) {
+      const YAML::Node e = st.Child("enabled");
+      if (!e.IsScalar() || (e.Scalar() != "true" && e.Scalar() != "false")) {
+        diag.Report(
+            e, "controller.standstill.enabled = " + MapReader::Text(e) + ": must be true or false");
+      } else {
+        o.enabled = e.Scalar() == "true";
+      }
+    }
+    const std::size_t before = diag.count();
+    o.enter_speed = st.Number("enter_speed", o.enter_speed, Rule::kPositive);
+    o.exit_speed = st.Number("exit_speed", o.exit_speed, Rule::kPositive);
+    if (diag.count() == before && o.exit_speed <= o.enter_speed) {
+      diag.Report(st.Child("exit_speed"),
+                  "controller.standstill.exit_speed = " + MapReader::Text(st.Child("exit_speed")) +
+                      ": must exceed enter_speed (the switching "
+                      "hysteresis)");
+    }
+    if (const YAML::Node g = st.Child("gains")) {
+      MapReader gains(diag, g, "controller.standstill.gains");
+      if (gains.valid()) {
+        o.gains.M = gains.Number("M", o.gains.M, Rule::kPositive);
+        o.gains.k1 = gains.Number("k1", o.gains.k1, Rule::kPositive);
+        o.gains.k2 = gains.Number("k2", o.gains.k2, Rule::kPositive);
+        o.gains.kv = gains.Number("kv", o.gains.kv, Rule::kPositive);
+      }
+    }
+  }
 }
 
 // agents: a list of {x, y, theta, v}, or {generate: {count, center, radius, speed, seed}}
 // for large swarms: positions uniform in the disc, headings uniform, one speed; seeded,
 // so every process of a run derives the same initial states. `agent_count` (the -n of the
 // process shells) overrides the generated count and must match a list's length.
-void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_count,
-                Scenario* sc) {
+void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_count, Scenario* sc) {
   const YAML::Node agents = root.Child("agents");
   const std::string rule = ": must be a non-empty list of {x, y, theta, v} or {generate: {...}}";
   if (!agents) {
@@ -423,10 +454,10 @@ void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_cou
       if (!c.IsSequence() || c.size() != 2) {
         diag.Report(c, "agents.generate.center = " + MapReader::Text(c) + ": must be [x, y]");
       } else {
-        center.x() = MapReader::CheckNumber(diag, c[0], "agents.generate.center[0]",
-                                            Rule::kFinite, false);
-        center.y() = MapReader::CheckNumber(diag, c[1], "agents.generate.center[1]",
-                                            Rule::kFinite, false);
+        center.x() =
+            MapReader::CheckNumber(diag, c[0], "agents.generate.center[0]", Rule::kFinite, false);
+        center.y() =
+            MapReader::CheckNumber(diag, c[1], "agents.generate.center[1]", Rule::kFinite, false);
       }
     }
     const double radius = g.Number("radius", std::nullopt, Rule::kPositive);

@@ -137,8 +137,9 @@ TEST(FormationControllerTest, HeldInputDeviationIsFirstOrderInDt) {
   EXPECT_LT(fine.max_dev_l, 1e-4 * std::abs(fine.e_l0));
 }
 
-TEST(FormationControllerTest, ZeroSpeedIsReportedAndBounded) {
+TEST(FormationControllerTest, ZeroSpeedFallbackIsReportedAndBounded) {
   ControllerOptions options;
+  options.standstill.enabled = false;
   FormationController2D controller(options, {10, kPi / 6});
   VirtualLeaders l;
   l.vl1.p = {0, 0};
@@ -150,8 +151,9 @@ TEST(FormationControllerTest, ZeroSpeedIsReportedAndBounded) {
   EXPECT_LE(std::abs(out.input.u), options.fallback_accel_max);
 }
 
-TEST(FormationControllerTest, AgentOnVl1IsReportedAndBrakes) {
+TEST(FormationControllerTest, AgentOnVl1FallbackIsReportedAndBrakes) {
   ControllerOptions options;
+  options.standstill.enabled = false;
   FormationController2D controller(options, {10, kPi / 6});
   VirtualLeaders l;
   l.vl1.p = {1, 1};
@@ -161,6 +163,60 @@ TEST(FormationControllerTest, AgentOnVl1IsReportedAndBrakes) {
   EXPECT_EQ(out.input.omega, 0.0);
   EXPECT_LT(out.input.u, 0.0);
   EXPECT_TRUE(std::isfinite(out.errors.e_theta));
+}
+
+TEST(FormationControllerTest, ZeroSpeedSwitchesToThePolarController) {
+  FormationController2D controller(ControllerOptions{}, {10, kPi / 6});
+  VirtualLeaders l;
+  l.vl2.p = {10, 0};
+  const ControlOutput out = controller.Compute({30, 40, 0.5, 0.0}, ComputeLeaderGeometry(l));
+  EXPECT_EQ(out.mode, ControlMode::kPolar);
+  EXPECT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.u));
+}
+
+// A stationary formation (VS at rest) built from agents at rest and held: the agents
+// start in the standstill controller, may hand over to feedback linearization while they
+// drive and back when they stop, but never chatter; inputs stay bounded.
+TEST(FormationControllerTest, StationaryFormationIsReachedFromRestWithoutChattering) {
+  VirtualStructureParams p;
+  p.vl2_distance = 10;
+  p.frame_mode = FrameMode::kRate;  // Omega = 0, speed 0: the VS at rest
+  VirtualStructureState s;
+  s.position = {0, 0};
+  const LeaderGeometry g = ComputeLeaderGeometry(VirtualStructure(p, s).Snapshot().leaders);
+  const ControllerOptions options;
+  const double dt = 0.01;
+  for (int i = 0; i < 6; ++i) {
+    const Slot slot{10, kPi / 6 + i * kPi / 3};
+    FormationController2D controller(options, slot);
+    UnicycleState z{-20.0 + 8.0 * i, 25.0 - 9.0 * i, 0.7 * i - 2.0, 0.0};
+    int switches = 0;
+    ControlMode previous = ControlMode::kPolar;
+    double max_omega = 0, max_u = 0, variation = 0;
+    UnicycleInput last{};
+    ControlOutput out;
+    for (int k = 0; k < 12000; ++k) {  // 120 s
+      out = controller.Compute(z, g);
+      if (k == 0) {
+        EXPECT_EQ(out.mode, ControlMode::kPolar) << "agent " << i;
+      }
+      if (out.mode != previous) ++switches;
+      previous = out.mode;
+      max_omega = std::max(max_omega, std::abs(out.input.omega));
+      max_u = std::max(max_u, std::abs(out.input.u));
+      if (k > 0)
+        variation += std::abs(out.input.omega - last.omega) + std::abs(out.input.u - last.u);
+      last = out.input;
+      z = StepUnicycleRk4(z, out.input, dt);
+    }
+    EXPECT_LT(out.pos_err, 0.05) << "agent " << i;
+    EXPECT_LT(std::abs(z.v), 0.05) << "agent " << i << " is held, not driving on";
+    EXPECT_LE(switches, 4) << "agent " << i;
+    const PolarGains& pg = options.standstill.gains;
+    EXPECT_LE(max_omega, 2 * kPi * pg.k1 * pg.M + pg.k2 * pg.M + 1e-9) << "agent " << i;
+    EXPECT_LT(max_u, 10.0) << "agent " << i;
+    EXPECT_LT(variation, 200.0) << "agent " << i;  // no chattering in the inputs
+  }
 }
 
 TEST(FormationControllerTest, CoincidentLeadersAreReported) {
@@ -181,7 +237,7 @@ TEST(FormationControllerTest, RejectsInvalidOptions) {
 }
 
 TEST(FormationControllerTest, ModeNamesRoundTrip) {
-  for (std::uint8_t v = 0; v < 4; ++v) {
+  for (std::uint8_t v = 0; v <= 4; ++v) {
     const auto mode = ControlModeFromValue(v);
     ASSERT_TRUE(mode.has_value());
     EXPECT_EQ(ControlModeFromName(ControlModeName(*mode)), mode);

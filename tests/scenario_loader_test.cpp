@@ -546,8 +546,10 @@ TEST(ScenarioLoaderRules, AgentsMustBeANonEmptyList) {
             (Msgs{"mini.yaml:17:9: agents = 3" + rule}));
   EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "agents: {x: 1, y: 2, theta: 0, v: 1}\n")),
             (Msgs{"mini.yaml:17:9: agents = {...}" + rule}));
-  EXPECT_EQ(ErrorsOf(With(kMini, kAgents, "")),
-            (Msgs{"mini.yaml:1:1: agents: is required (a list of {x, y, theta, v} or {generate: {...}})"}));
+  EXPECT_EQ(
+      ErrorsOf(With(kMini, kAgents, "")),
+      (Msgs{
+          "mini.yaml:1:1: agents: is required (a list of {x, y, theta, v} or {generate: {...}})"}));
 }
 
 TEST(ScenarioLoaderRules, AgentMustBeAMapping) {

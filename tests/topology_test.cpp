@@ -25,7 +25,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-std::string Guid(const dds_guid_t& g) { return std::string(reinterpret_cast<const char*>(g.v), 16); }
+std::string Guid(const dds_guid_t& g) {
+  return std::string(reinterpret_cast<const char*>(g.v), 16);
+}
 
 pid_t Spawn(const std::vector<std::string>& args) {
   std::vector<char*> argv;
@@ -59,13 +61,13 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("CYCLONEDDS_URI", "file://" SWARM_SOURCE_DIR "/config/cyclonedds.xml", 1);
   const std::string scenario = SWARM_SOURCE_DIR "/config/table1_hexagon.yaml";
-  std::vector<pid_t> pids = {
-      Spawn({SWARM_COORDINATOR_EXE, "run", "--scenario", scenario}),
-      Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1"}),
-      Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "2"})};
+  std::vector<pid_t> pids = {Spawn({SWARM_COORDINATOR_EXE, "run", "--scenario", scenario}),
+                             Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1"}),
+                             Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "2"})};
   for (pid_t p : pids) ASSERT_GT(p, 0);
 
-  const dds_entity_t participant = dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
+  const dds_entity_t participant =
+      dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
   ASSERT_GT(participant, 0);
   const dds_entity_t participants =
       dds_create_reader(participant, DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr, nullptr);
@@ -74,8 +76,8 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
   ASSERT_GT(participants, 0);
   ASSERT_GT(subscriptions, 0);
 
-  std::map<std::string, std::string> identity;              // participant guid -> user data
-  std::map<std::string, std::set<std::string>> topics;      // participant guid -> topics
+  std::map<std::string, std::string> identity;          // participant guid -> user data
+  std::map<std::string, std::set<std::string>> topics;  // participant guid -> topics
   auto by_identity = [&] {
     std::map<std::string, std::set<std::string>> out;
     for (const auto& [guid, topic_set] : topics) {
