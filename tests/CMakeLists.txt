@@ -21,6 +21,7 @@ swarm_add_unit_test(polar_controller_test swarm_agent_lib)
 swarm_add_unit_test(epoch_schedule_test swarm_leader_lib)
 swarm_add_unit_test(swarm_monitor_test swarm_coordinator_lib)
 swarm_add_unit_test(command_ledger_test swarm_dds)
+swarm_add_unit_test(wire_test swarm_shell)
 add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")
 
