@@ -186,4 +186,21 @@ void VirtualStructure::Step(double dt) {
   state_ = unpack(x0 + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4), t0 + dt);
 }
 
+VirtualStructureParams ChapterTwoLeaderParams() {
+  VirtualStructureParams p;
+  p.vl2_distance = 10;
+  p.path_rate = {0.0, -0.2, 0.1, 0.0};
+  p.frame_mode = FrameMode::kVl2Speed;
+  p.vl2_speed = 2;
+  return p;
+}
+
+VirtualStructureState ChapterTwoLeaderStart() {
+  VirtualStructureState s;
+  s.position = {-10, -20};
+  s.path_heading = kPi / 2;
+  s.speed = 1;
+  return s;
+}
+
 }  // namespace swarm

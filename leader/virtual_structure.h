@@ -100,4 +100,9 @@ class VirtualStructure {
   double profile_origin_ = 0.0;  ///< time at which the current profiles start
 };
 
+/// The chapter II run (Table I, docs/math.md section 7): VL1 a unicycle at speed 1 from
+/// (-10, -20) heading north with psi' = -0.2 sin(t/10); VL2 at d_v = 10 keeping speed 2.
+VirtualStructureParams ChapterTwoLeaderParams();
+VirtualStructureState ChapterTwoLeaderStart();
+
 }  // namespace swarm

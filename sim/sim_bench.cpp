@@ -21,16 +21,7 @@ namespace swarm {
 namespace {
 
 VirtualStructure Leaders() {
-  VirtualStructureParams p;
-  p.vl2_distance = 10;
-  p.path_rate = {0.0, -0.2, 0.1, 0.0};
-  p.frame_mode = FrameMode::kVl2Speed;
-  p.vl2_speed = 2;
-  VirtualStructureState s;
-  s.position = {-10, -20};
-  s.path_heading = kPi / 2;
-  s.speed = 1;
-  return VirtualStructure(p, s);
+  return VirtualStructure(ChapterTwoLeaderParams(), ChapterTwoLeaderStart());
 }
 
 // N agents on a polygon of slots, started at random poses around it.

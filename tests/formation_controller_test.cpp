@@ -12,16 +12,7 @@ namespace {
 
 // The chapter II leaders: VL1 a unicycle with omega = -0.2 sin(t/10), VL2 at speed 2.
 VirtualStructure ChapterTwoLeaders() {
-  VirtualStructureParams p;
-  p.vl2_distance = 10;
-  p.path_rate = {0.0, -0.2, 0.1, 0.0};
-  p.frame_mode = FrameMode::kVl2Speed;
-  p.vl2_speed = 2;
-  VirtualStructureState s;
-  s.position = {-10, -20};
-  s.path_heading = kPi / 2;
-  s.speed = 1;
-  return VirtualStructure(p, s);
+  return VirtualStructure(ChapterTwoLeaderParams(), ChapterTwoLeaderStart());
 }
 
 struct ChannelTrace {

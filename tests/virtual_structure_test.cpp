@@ -9,22 +9,8 @@
 namespace swarm {
 namespace {
 
-VirtualStructureState Start() {
-  VirtualStructureState s;
-  s.position = {-10, -20};
-  s.path_heading = kPi / 2;
-  s.speed = 1;
-  return s;
-}
-
-VirtualStructureParams ChapterTwo() {
-  VirtualStructureParams p;
-  p.vl2_distance = 10;
-  p.path_rate = {0.0, -0.2, 0.1, 0.0};
-  p.frame_mode = FrameMode::kVl2Speed;
-  p.vl2_speed = 2;
-  return p;
-}
+VirtualStructureState Start() { return ChapterTwoLeaderStart(); }
+VirtualStructureParams ChapterTwo() { return ChapterTwoLeaderParams(); }
 
 // Velocities and accelerations are consistent with the positions along the motion.
 void ExpectKinematicsConsistent(const VirtualStructureParams& params) {
