@@ -224,7 +224,8 @@ class AgentProcess {
         t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
         r = core_->Brake(dt);
       }
-      Publish(tick++, t, r);
+      // Nothing to report before the first leader sample: the errors are undefined.
+      if (latest) Publish(tick++, t, r);
       if (stop_seen) {
         state_writer_.WaitForAcks(DDS_SECS(2));
         return 0;

@@ -113,9 +113,12 @@ class LeaderProcess {
       const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
       const LeaderSnapshot snap = vs_.Snapshot();
       const double t = static_cast<double>(k) * dt;
+      // Realtime: the stamp is the instant the state describes (tick k is due then), not
+      // when it went out, so agents extrapolate it by its true age, publish delay included.
+      const std::int64_t stamp = lockstep ? shell::MonotonicNs() : start_ns + k * period_ns;
       leader_writer_.Write(wire::LeaderStateToWire(
           snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
-          static_cast<std::uint8_t>(options_.Clock()), stop, shell::MonotonicNs()));
+          static_cast<std::uint8_t>(options_.Clock()), stop, stamp));
       next_tick_ = k + 1;
       if (stop) break;
       vs_.Step(dt);
