@@ -18,12 +18,14 @@
            index ceiling is 120 per domain. With multicast there is no such limit
            (122 participants measured) and discovery of N = 100 is faster. -->
       <Interfaces><NetworkInterface name="lo" multicast="true"/></Interfaces>
-      <!-- Multicast for discovery (SPDP) only; data goes unicast to the processes that
-           read it. With data multicast, a topic read in two processes (AgentState at
-           the coordinator and, in lockstep, the leader) reached every process of the
-           domain: measured at N = 50, 129 % of a core and 53 k datagrams/s received,
-           against 43 % and 3.8 k/s with data unicast. -->
-      <AllowMulticast>spdp</AllowMulticast>
+      <!-- Multicast for discovery and data. Measured here (2 cores): with data unicast
+           (AllowMulticast spdp) discovery becomes N^2 unicast SEDP and 100 processes
+           never finished matching within 60 s; with multicast they match in tens of
+           seconds. The price of data multicast: a topic read in two or more processes
+           goes to every process of the domain. AgentState is therefore read only by the
+           coordinator in realtime runs (the lockstep leader also reads it, for pacing:
+           at N = 50 that cost 129 % of a core against 34 % without). -->
+      <AllowMulticast>true</AllowMulticast>
     </General>
     <Discovery>
       <!-- Ports are ephemeral with multicast discovery: no participant index needed. -->
