@@ -5,6 +5,7 @@
 #include <cmath>
 #include <vector>
 
+#include "agent/geometry.h"
 #include "sim/scenario_loader.h"
 
 namespace swarm {
@@ -99,6 +100,52 @@ TEST(SettleTrackerTest, SettleTimeIsFirstTimeAfterLastViolation) {
   ASSERT_EQ(tr.segments().size(), 2u);
   EXPECT_EQ(tr.segments()[0].settle_time[0], 3.0);
   EXPECT_EQ(tr.segments()[1].settle_time[0], 6.0);
+}
+
+}  // namespace
+}  // namespace swarm
+
+namespace swarm {
+namespace {
+
+// Fig. 8/9: the formation's orientation follows the frame angle Theta_B, not the path
+// heading, and the agents' own headings differ from both.
+void ExpectOrientationFollowsFrame(const std::string& file, double omega) {
+  const Scenario sc = Load(file);
+  Simulation sim(sc);
+  std::vector<UnicycleState> z(sc.agents.size());
+  double max_frame_err = 0, max_path_gap = 0, max_heading_gap = 0;
+  while (!sim.done()) {
+    const double t = sim.time();
+    LeaderSnapshot snap;
+    Simulation::TickObserver obs;
+    obs.on_leaders = [&](const LeaderSnapshot& s) { snap = s; };
+    obs.on_agent = [&](const AgentSample& s) { z[static_cast<std::size_t>(s.id - 1)] = s.state; };
+    sim.Tick(obs);
+    if (t < 40.0) continue;  // converged (pos_err < 1e-3 m from ~25 s)
+    // Triangle slots 4 (alpha = pi, d = 7.5) and 1 (alpha = 0, d = 15) lie on frame B's x axis.
+    const Eigen::Vector2d axis = z[0].Position() - z[3].Position();
+    const double orientation = std::atan2(axis.y(), axis.x());
+    EXPECT_NEAR(snap.vs.frame_angle, omega * t, 1e-6);
+    max_frame_err = std::max(max_frame_err, std::abs(WrapAngle(orientation - snap.vs.frame_angle)));
+    max_path_gap =
+        std::max(max_path_gap, std::abs(WrapAngle(snap.vs.path_heading - snap.vs.frame_angle)));
+    for (const auto& a : z) {
+      max_heading_gap =
+          std::max(max_heading_gap, std::abs(WrapAngle(a.theta - snap.vs.frame_angle)));
+    }
+  }
+  EXPECT_LT(max_frame_err, 1e-4) << file;
+  EXPECT_GT(max_path_gap, 0.5) << file << ": the path must turn away from the frame";
+  EXPECT_GT(max_heading_gap, 0.5) << file << ": agents' headings differ from the formation's";
+}
+
+TEST(GuidanceTest, Fig8TranslationKeepsTheFrameStill) {
+  ExpectOrientationFollowsFrame("fig8_translation.yaml", 0.0);
+}
+
+TEST(GuidanceTest, Fig9RotationTurnsTheFrameAtOmega) {
+  ExpectOrientationFollowsFrame("fig9_rotation.yaml", 0.1);
 }
 
 }  // namespace
