@@ -17,6 +17,14 @@ void RequirePositive(double value, const char* name) {
   }
 }
 
+// Limits may be +infinity (no limit), but not NaN, zero or negative.
+void RequirePositiveLimit(double value, const char* name) {
+  if (std::isnan(value) || value <= 0.0) {
+    throw std::invalid_argument(std::string("ControllerOptions.") + name + " = " +
+                                std::to_string(value) + ": must be > 0 (or unlimited)");
+  }
+}
+
 }  // namespace
 
 UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& o) {
@@ -65,6 +73,13 @@ FormationController2D::FormationController2D(const ControllerOptions& options, c
   RequirePositive(options.fallback_omega_max, "fallback_omega_max");
   RequirePositive(options.fallback_accel_max, "fallback_accel_max");
   RequirePositive(options.fallback_brake_gain, "fallback_brake_gain");
+  RequirePositiveLimit(options.limits.omega_max, "limits.omega_max");
+  RequirePositiveLimit(options.limits.u_max, "limits.u_max");
+  RequirePositive(options.limits.speed_limit_gain, "limits.speed_limit_gain");
+  if (std::isnan(options.limits.v_min) || std::isnan(options.limits.v_max) ||
+      !(options.limits.v_min < options.limits.v_max)) {
+    throw std::invalid_argument("ControllerOptions.limits: v_min must be below v_max");
+  }
   if (options.standstill.enabled) {
     RequirePositive(options.standstill.gains.M, "standstill.gains.M");
     RequirePositive(options.standstill.gains.k1, "standstill.gains.k1");
@@ -88,6 +103,21 @@ void FormationController2D::SetSlot(const Slot& slot) {
 
 ControlOutput FormationController2D::Compute(const UnicycleState& z,
                                              const LeaderGeometry& leaders) {
+  ControlOutput out = ComputeUnlimited(z, leaders);
+  const InputLimits& l = options_.limits;
+  if (l.Unlimited()) return out;
+  const UnicycleInput wanted = out.input;
+  double u_hi = l.u_max, u_lo = -l.u_max;
+  if (std::isfinite(l.v_max)) u_hi = std::min(u_hi, l.speed_limit_gain * (l.v_max - z.v));
+  if (std::isfinite(l.v_min)) u_lo = std::max(u_lo, l.speed_limit_gain * (l.v_min - z.v));
+  out.input.u = u_lo <= u_hi ? std::clamp(out.input.u, u_lo, u_hi) : u_hi;
+  out.input.omega = std::clamp(out.input.omega, -l.omega_max, l.omega_max);
+  out.saturated = out.input.u != wanted.u || out.input.omega != wanted.omega;
+  return out;
+}
+
+ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
+                                                      const LeaderGeometry& leaders) {
   ControlOutput out;
   if (!leaders.valid) {
     out.mode = ControlMode::kNoLeaders;

@@ -12,7 +12,9 @@
 // cases are detected and reported through ControlMode, with a bounded fallback, never a
 // division by zero.
 
+#include <cmath>
 #include <cstdint>
+#include <limits>
 #include <optional>
 #include <string_view>
 
@@ -47,9 +49,27 @@ struct StandstillOptions {
   double exit_speed = 0.1;    ///< m/s, > enter_speed
 };
 
+/// What the robot can do. Every law's output is clamped to |omega| <= omega_max and
+/// |u| <= u_max, and the speed is kept in [v_min, v_max] by limiting u to
+/// speed_limit_gain (v_max - v) from above and speed_limit_gain (v_min - v) from below (an
+/// exponential approach, so a sampled loop with dt * gain < 1 never crosses the bound).
+/// Defaults: unlimited.
+struct InputLimits {
+  double omega_max = std::numeric_limits<double>::infinity();  ///< rad/s
+  double u_max = std::numeric_limits<double>::infinity();      ///< m/s^2
+  double v_min = -std::numeric_limits<double>::infinity();     ///< m/s
+  double v_max = std::numeric_limits<double>::infinity();      ///< m/s
+  double speed_limit_gain = 10.0;                              ///< 1/s
+
+  bool Unlimited() const {
+    return std::isinf(omega_max) && std::isinf(u_max) && std::isinf(v_min) && std::isinf(v_max);
+  }
+};
+
 struct ControllerOptions {
   FormationGains gains;
   StandstillOptions standstill;
+  InputLimits limits;
   /// Below this |v| (m/s) omega = a*.hp/v is ill-conditioned: low-speed fallback.
   double singular_speed = 1e-2;
   /// Below this distance to VL1 (m) e_theta is undefined: at-leader fallback.
@@ -84,6 +104,8 @@ struct ControlOutput {
   FormationErrors errors;
   /// |r_i - r_i*|, m.
   double pos_err = 0.0;
+  /// True when InputLimits changed the law's output.
+  bool saturated = false;
 };
 
 /// Per-agent controller. Holds one piece of state: the branch of e_theta, so a wrap of
@@ -105,6 +127,7 @@ class FormationController2D {
   ControlOutput Compute(const UnicycleState& z, const LeaderGeometry& leaders);
 
  private:
+  ControlOutput ComputeUnlimited(const UnicycleState& z, const LeaderGeometry& leaders);
   ControllerOptions options_;
   Slot slot_;
   bool has_branch_ = false;

@@ -151,6 +151,7 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
   s.e_theta = r.control.errors.e_theta;
   s.pos_err = r.control.pos_err;
   s.mode = static_cast<std::uint8_t>(r.control.mode);
+  s.saturated = r.control.saturated;
   s.detected = false;
   return s;
 }
@@ -187,6 +188,7 @@ AgentObservation AgentStateFromWire(const swarm_AgentState& s) {
   o.control.errors.e_theta = s.e_theta;
   o.control.pos_err = s.pos_err;
   o.control.mode = *ControlModeFromValue(s.mode);
+  o.control.saturated = s.saturated;
   return o;
 }
 

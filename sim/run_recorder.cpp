@@ -76,7 +76,8 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
   settle_.Observe(index, t, a.control.pos_err);
   last_[static_cast<std::size_t>(index)] = a;
   if (!ShouldWrite(tick)) return;
-  const std::string mode(ControlModeName(a.control.mode));
+  const std::string mode =
+      std::string(ControlModeName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
   std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", t,
                a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
                a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta, a.control.pos_err,

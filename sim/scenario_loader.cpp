@@ -392,6 +392,22 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
   c->fallback_omega_max = m.Number("fallback_omega_max", c->fallback_omega_max, Rule::kPositive);
   c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
   c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+  if (const YAML::Node lim = m.Child("limits")) {
+    MapReader l(diag, lim, "controller.limits");
+    if (l.valid()) {
+      InputLimits& o = c->limits;
+      const std::size_t before = diag.count();
+      if (l.Has("omega_max")) o.omega_max = l.Number("omega_max", std::nullopt, Rule::kPositive);
+      if (l.Has("u_max")) o.u_max = l.Number("u_max", std::nullopt, Rule::kPositive);
+      if (l.Has("v_min")) o.v_min = l.Number("v_min", std::nullopt, Rule::kFinite);
+      if (l.Has("v_max")) o.v_max = l.Number("v_max", std::nullopt, Rule::kFinite);
+      if (diag.count() == before && !(o.v_min < o.v_max)) {
+        diag.Report(l.Child("v_max"),
+                    "controller.limits.v_max = " + MapReader::Text(l.Child("v_max")) +
+                        ": must exceed v_min");
+      }
+    }
+  }
   if (const YAML::Node s = m.Child("standstill")) {
     MapReader st(diag, s, "controller.standstill");
     if (!st.valid()) return;
@@ -529,6 +545,40 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
     root.Missing("formation", "a formation name or {name, slots}");
   } else if (n > 0) {
     if (auto f = ReadFormation(diag, formation, "formation", n)) sc.formation = *f;
+  }
+
+  // Guidance the agents cannot follow under their speed limits is refused here: a slot at
+  // distance d moves at up to |v_VS| + d |Omega| (math.md section 2).
+  if (diag.ok() && std::isfinite(sc.controller.limits.v_max) && !sc.formation.slots.empty()) {
+    double d_max = 0.0;
+    for (const Slot& s : sc.formation.slots) d_max = std::max(d_max, s.d);
+    for (const auto& r : sc.reshapes) {
+      for (const Slot& s : r.formation.slots) d_max = std::max(d_max, s.d);
+    }
+    const VirtualStructureParams& p = sc.leader;
+    double omega_max = 0.0;
+    if (p.frame_mode == FrameMode::kRate) {
+      omega_max = std::abs(p.frame_rate.offset) + std::abs(p.frame_rate.amplitude);
+    } else if (p.frame_mode == FrameMode::kFollowPath) {
+      omega_max = std::abs(p.path_rate.offset) + std::abs(p.path_rate.amplitude);
+    } else {
+      omega_max = (std::abs(sc.leader_initial.speed) + p.vl2_speed) / p.vl2_distance;
+    }
+    // |v_VS(t)| <= |v_VS(0)| + |offset| T + (2 |amplitude| / frequency, or |amplitude| T).
+    const Sinusoid& a = p.speed_rate;
+    const double swing = a.frequency != 0.0 ? 2.0 * std::abs(a.amplitude) / std::abs(a.frequency)
+                                            : std::abs(a.amplitude) * sc.duration;
+    const double speed_max =
+        std::abs(sc.leader_initial.speed) + std::abs(a.offset) * sc.duration + swing;
+    const double needed = speed_max + d_max * omega_max;
+    if (needed > sc.controller.limits.v_max) {
+      const YAML::Node v_max_node = root.Child("controller")["limits"]["v_max"];
+      diag.Report(v_max_node, "controller.limits.v_max = " + MapReader::Text(v_max_node) +
+                                  ": infeasible guidance: the slots need up to " +
+                                  std::to_string(needed) + " m/s (|v_VS| " +
+                                  std::to_string(speed_max) + " + d " + std::to_string(d_max) +
+                                  " m x |Omega| " + std::to_string(omega_max) + " rad/s)");
+    }
   }
 
   if (const YAML::Node reshapes = root.Child("reshapes")) {

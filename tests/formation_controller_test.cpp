@@ -239,3 +239,43 @@ TEST(FormationControllerTest, ModeNamesRoundTrip) {
 
 }  // namespace
 }  // namespace swarm
+
+namespace swarm {
+namespace {
+
+TEST(InputLimitsTest, OutputsStayWithinTheLimitsAndSaturationIsReported) {
+  ControllerOptions options;
+  options.limits.omega_max = 0.5;
+  options.limits.u_max = 1.0;
+  options.limits.v_min = 0.5;
+  options.limits.v_max = 6.0;
+  VirtualStructure vs = ChapterTwoLeaders();
+  FormationController2D controller(options, {10, kPi / 6});
+  UnicycleState z{23, -32, 1.2, 5};
+  bool saw_saturation = false;
+  for (int k = 0; k < 60000; ++k) {
+    const ControlOutput out = controller.Compute(z, ComputeLeaderGeometry(vs.Snapshot().leaders));
+    ASSERT_LE(std::abs(out.input.omega), 0.5);
+    ASSERT_LE(std::abs(out.input.u), 1.0);
+    saw_saturation = saw_saturation || out.saturated;
+    z = StepUnicycleRk4(z, out.input, 1e-3);
+    vs.Step(1e-3);
+    ASSERT_GE(z.v, 0.5 - 1e-9) << "k " << k;
+    ASSERT_LE(z.v, 6.0 + 1e-9) << "k " << k;
+  }
+  EXPECT_TRUE(saw_saturation);
+}
+
+TEST(InputLimitsTest, UnlimitedByDefaultAndInvalidLimitsAreRejected) {
+  EXPECT_TRUE(InputLimits{}.Unlimited());
+  ControllerOptions bad;
+  bad.limits.v_min = 3;
+  bad.limits.v_max = 2;
+  EXPECT_THROW(FormationController2D(bad, {10, 0}), std::invalid_argument);
+  bad = ControllerOptions{};
+  bad.limits.omega_max = 0;
+  EXPECT_THROW(FormationController2D(bad, {10, 0}), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace swarm

@@ -910,3 +910,29 @@ TEST(ScenarioLoaderAgents, CountOverrideMustMatchAnExplicitList) {
 
 }  // namespace
 }  // namespace swarm
+
+namespace swarm {
+namespace {
+
+TEST(ScenarioLoaderRules, InfeasibleGuidanceIsRefused) {
+  // The 10 m polygon turning with VL2 (vl2_speed mode: |Omega| <= (1 + 2)/10) needs up to
+  // 1 + 10 * 0.3 = 4 m/s.
+  const Msgs errors =
+      ErrorsOf(With(kMini, "controller:\n", "controller:\n  limits: {v_max: 1.5}\n"));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("controller.limits.v_max = 1.5: infeasible guidance: the slots need up "
+                           "to 4.000000 m/s"),
+            std::string::npos)
+      << errors[0];
+}
+
+TEST(ScenarioLoaderRules, SpeedLimitsMustBeOrdered) {
+  const Msgs errors =
+      ErrorsOf(With(kMini, "controller:\n", "controller:\n  limits: {v_min: 3, v_max: 2}\n"));
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("controller.limits.v_max = 2: must exceed v_min"), std::string::npos)
+      << errors[0];
+}
+
+}  // namespace
+}  // namespace swarm

@@ -150,3 +150,29 @@ TEST(GuidanceTest, Fig9RotationTurnsTheFrameAtOmega) {
 
 }  // namespace
 }  // namespace swarm
+
+namespace swarm {
+namespace {
+
+// The paper's hexagon still converges under limits that bind early in the transient.
+TEST(SimulationTest, TableOneConvergesUnderInputLimits) {
+  const Scenario sc = Load("table1_hexagon_limited.yaml");
+  Simulation sim(sc);
+  bool saturated = false;
+  double worst_late = 0.0;
+  while (!sim.done()) {
+    const double t = sim.time();
+    Simulation::TickObserver obs;
+    obs.on_agent = [&](const AgentSample& s) {
+      saturated = saturated || s.control.saturated;
+      ASSERT_LE(std::abs(s.control.input.omega), sc.controller.limits.omega_max);
+      if (t >= 40.0) worst_late = std::max(worst_late, s.control.pos_err);
+    };
+    sim.Tick(obs);
+  }
+  EXPECT_TRUE(saturated);
+  EXPECT_LT(worst_late, 1e-3);
+}
+
+}  // namespace
+}  // namespace swarm

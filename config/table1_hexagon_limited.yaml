@@ -1,0 +1,30 @@
+# The Table I hexagon (Fig. 5/6) under input limits: |omega| <= 2, |u| <= 5, v in [-3, 12].
+# Initial conditions as reconstructed in docs/math.md section 7. VL1 is a unicycle with
+# u = 0, omega = -0.2 sin(t/10); VL2 keeps speed 2 at d_v = 10 (eq. 2.17).
+name: table1_hexagon_limited
+dt: 0.001   # control period; the held input biases pos_err by O(dt): 7e-4 m at 0.01 s, 7e-5 m here
+duration: 60
+record_every: 20
+tolerance: 1.0e-3
+controller:
+  # Input limits the paper run stays within except early in the transient (mode fl+sat).
+  limits: {omega_max: 2.0, u_max: 5.0, v_min: -3, v_max: 12}
+  gains:
+    distance: {lambda: 0.5, gamma: 0.4}
+    angle: {lambda: 0.5, gamma: 0.4}
+leader:
+  position: [-10, -20]
+  path_heading: pi/2
+  speed: 1
+  frame_angle: 0
+  vl2_distance: 10
+  path_rate: {amplitude: -0.2, frequency: 0.1}
+  frame: {mode: vl2_speed, vl2_speed: 2}
+agents:
+  - {x: 23, y: -32, theta: 1.2, v: 10}
+  - {x: 10, y: -48, theta: -pi, v: 10}
+  - {x: -13, y: -56, theta: 1.2, v: 10}
+  - {x: 12, y: -56, theta: -0.7, v: 10}
+  - {x: 4, y: -37, theta: 0.6, v: 10}
+  - {x: 32, y: -48, theta: 2.2, v: 10}
+formation: hexagon
