@@ -70,11 +70,10 @@ class DdsRecorder {
   DdsRecorder(const std::string& dir, const Scenario& scenario, bool lockstep)
       : scenario_(scenario), lockstep_(lockstep), recorder_(dir, scenario_) {}
 
-  void AddLeader(const swarm_LeaderState& s, const std::string& formation_name,
-                 const Formation& formation) {
+  /// A leader sample and the formation of its epoch.
+  void AddLeader(const swarm_LeaderState& s, const Formation& formation) {
     Leader l{wire::SnapshotFromWire(s), s.epoch, s.t};
     if (epoch_formations_.count(s.epoch) == 0) epoch_formations_[s.epoch] = formation;
-    (void)formation_name;
     if (lockstep_) {
       leaders_[s.tick] = l;
       Flush();
@@ -288,7 +287,7 @@ class Coordinator {
                      s.epoch);
         continue;
       }
-      if (recorder_) recorder_->AddLeader(s, f->second.name, f->second);
+      if (recorder_) recorder_->AddLeader(s, f->second);
       if (!last_leader_ || s.tick >= last_leader_->tick) last_leader_ = s;
       if (s.stop) leader_stopped_ = true;
     }
@@ -303,10 +302,10 @@ class Coordinator {
     });
     for (const auto& a : acks_) {
       leader_requests_.erase(a.request_id);
+      // (The leader's answer to leader-stop needs no action: its stop sample ends the loop
+      // and Finish answers the CLI.)
       if (pending_ && a.request_id == pending_->leader_request) {
         CompleteReshape(a.accepted, a.reason);
-      } else if (stop_client_ && a.request_id == stop_request_) {
-        // The leader stops; the stop sample ends the loop and Finish acknowledges.
       }
     }
   }
@@ -336,7 +335,7 @@ class Coordinator {
         Answer(c.request_id, c.client_id, true, "", StatusJson().dump());
       } else if (c.verb == "stop") {
         stop_client_ = c;
-        stop_request_ = SendToLeader("leader-stop", "", {0, 0, 0, 0});
+        SendToLeader("leader-stop", "", {0, 0, 0, 0});
         if (!last_leader_) leader_stopped_ = true;  // no leader yet: finish at once
       }
     }
@@ -595,7 +594,6 @@ class Coordinator {
   std::size_t next_scheduled_ = 0;
   std::optional<PendingReshape> pending_;
   std::optional<CommandRequest> stop_client_;
-  std::uint64_t stop_request_ = 0;
   std::optional<swarm_LeaderState> last_leader_;
   bool leader_stopped_ = false;
   std::uint32_t client_id_ = 0;
