@@ -143,11 +143,7 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
     }
   }
   if (polar_active_) {
-    if (e.rho2 > 0.0) {
-      if (has_branch_) e.e_theta = e_theta_branch_ + WrapAngle(e.e_theta - e_theta_branch_);
-      e_theta_branch_ = e.e_theta;
-      has_branch_ = true;
-    }
+    if (e.rho2 > 0.0) ContinueThetaBranch(e);
     const PolarControl pc =
         ComputePolarControl(z, SlotPosition(leaders, slot_), leaders.phi_v, st.gains);
     out.mode = ControlMode::kPolar;
@@ -163,11 +159,7 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
     return out;
   }
 
-  // Continue the e_theta branch: the wrapped value jumps by 2 pi when angle(r) - phi_v
-  // crosses the cut, the physical error does not.
-  if (has_branch_) e.e_theta = e_theta_branch_ + WrapAngle(e.e_theta - e_theta_branch_);
-  e_theta_branch_ = e.e_theta;
-  has_branch_ = true;
+  ContinueThetaBranch(e);
 
   const ChannelGains& gl = options_.gains.distance;
   const ChannelGains& gt = options_.gains.angle;
@@ -196,6 +188,14 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
   }
   out.errors = e;
   return out;
+}
+
+void FormationController2D::ContinueThetaBranch(FormationErrors& e) {
+  // The wrapped value jumps by 2 pi when angle(r) - phi_v crosses the cut; the physical
+  // error does not.
+  if (has_branch_) e.e_theta = e_theta_branch_ + WrapAngle(e.e_theta - e_theta_branch_);
+  e_theta_branch_ = e.e_theta;
+  has_branch_ = true;
 }
 
 double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t) {

@@ -128,6 +128,8 @@ class FormationController2D {
 
  private:
   ControlOutput ComputeUnlimited(const UnicycleState& z, const LeaderGeometry& leaders);
+  /// Moves e.e_theta onto the continuous branch and remembers it.
+  void ContinueThetaBranch(FormationErrors& e);
   ControllerOptions options_;
   Slot slot_;
   bool has_branch_ = false;

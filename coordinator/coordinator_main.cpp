@@ -31,34 +31,12 @@ namespace {
 
 constexpr std::int64_t kAgentLeaseNs = 1'500'000'000;  // alive if heard within 1.5 s
 
-struct CommandRequest {
-  std::uint64_t request_id = 0;
-  std::uint32_t client_id = 0;
-  std::string verb;
-  std::string text;
-  double values[4] = {0, 0, 0, 0};
-};
-
-CommandRequest CopyCommand(const swarm_Command& c) {
-  CommandRequest r;
-  r.request_id = c.request_id;
-  r.client_id = c.client_id;
-  r.verb = std::string(dds::BoundedView(c.verb));
-  r.text = c.text ? c.text : "";
-  std::copy(std::begin(c.values), std::end(c.values), r.values);
-  return r;
-}
+using wire::CommandRequest;
 
 void WriteAck(dds::Writer<swarm_CommandAck>& writer, std::uint64_t request_id,
               std::uint32_t client_id, bool accepted, const std::string& reason,
               const std::string& payload) {
-  swarm_CommandAck ack{};
-  ack.request_id = request_id;
-  ack.client_id = client_id;
-  ack.accepted = accepted;
-  ack.reason = const_cast<char*>(reason.c_str());
-  ack.payload = const_cast<char*>(payload.c_str());
-  writer.Write(ack);
+  writer.Write(wire::AckToWire(request_id, client_id, accepted, reason, payload));
 }
 
 // Turns the stream of samples of a DDS run into the same files swarm-sim writes.
@@ -314,7 +292,7 @@ class Coordinator {
   void ServeCommands() {
     commands_.clear();
     command_reader_.TakeEach([this](const swarm_Command& c, const dds_sample_info_t&) {
-      if (c.client_id != client_id_) commands_.push_back(CopyCommand(c));
+      if (c.client_id != client_id_) commands_.push_back(wire::CommandFromWire(c));
     });
     for (const CommandRequest& c : commands_) {
       if (c.verb != "reshape" && c.verb != "status" && c.verb != "stop") continue;  // not ours

@@ -1,5 +1,6 @@
 #include "idl/wire.h"
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 
@@ -190,6 +191,27 @@ AgentObservation AgentStateFromWire(const swarm_AgentState& s) {
   o.control.mode = *ControlModeFromValue(s.mode);
   o.control.saturated = s.saturated;
   return o;
+}
+
+CommandRequest CommandFromWire(const swarm_Command& c) {
+  CommandRequest r;
+  r.request_id = c.request_id;
+  r.client_id = c.client_id;
+  r.verb = std::string(dds::BoundedView(c.verb));
+  r.text = c.text ? c.text : "";
+  std::copy(std::begin(c.values), std::end(c.values), r.values);
+  return r;
+}
+
+swarm_CommandAck AckToWire(std::uint64_t request_id, std::uint32_t client_id, bool accepted,
+                           const std::string& reason, const std::string& payload) {
+  swarm_CommandAck ack{};
+  ack.request_id = request_id;
+  ack.client_id = client_id;
+  ack.accepted = accepted;
+  ack.reason = const_cast<char*>(reason.c_str());
+  ack.payload = const_cast<char*>(payload.c_str());
+  return ack;
 }
 
 }  // namespace swarm::wire

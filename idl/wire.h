@@ -57,4 +57,21 @@ struct AgentObservation {
 };
 AgentObservation AgentStateFromWire(const swarm_AgentState& s);
 
+// Command / CommandAck ----------------------------------------------------------------
+
+/// A command copied out of the reader's loan (its strings point into it).
+struct CommandRequest {
+  std::uint64_t request_id = 0;
+  std::uint32_t client_id = 0;
+  std::string verb;
+  std::string text;
+  double values[4] = {0, 0, 0, 0};
+};
+CommandRequest CommandFromWire(const swarm_Command& c);
+
+/// An acknowledgement sample whose strings point into `reason` and `payload`: write it
+/// before they go out of scope.
+swarm_CommandAck AckToWire(std::uint64_t request_id, std::uint32_t client_id, bool accepted,
+                           const std::string& reason, const std::string& payload);
+
 }  // namespace swarm::wire

@@ -21,12 +21,7 @@
 namespace swarm {
 namespace {
 
-struct CommandRequest {
-  std::uint64_t request_id;
-  std::uint32_t client_id;
-  std::string verb;
-  double values[4];
-};
+using wire::CommandRequest;
 
 class LeaderProcess {
  public:
@@ -116,9 +111,9 @@ class LeaderProcess {
       // Realtime: the stamp is the instant the state describes (tick k is due then), not
       // when it went out, so agents extrapolate it by its true age, publish delay included.
       const std::int64_t stamp = lockstep ? shell::MonotonicNs() : start_ns + k * period_ns;
-      leader_writer_.Write(wire::LeaderStateToWire(
-          snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
-          static_cast<std::uint8_t>(options_.Clock()), stop, stamp));
+      leader_writer_.Write(
+          wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
+                                  static_cast<std::uint8_t>(options_.Clock()), stop, stamp));
       next_tick_ = k + 1;
       if (stop) break;
       vs_.Step(dt);
@@ -151,14 +146,7 @@ class LeaderProcess {
   }
 
   void WriteAck(const CommandRequest& c, bool accepted, const std::string& reason) {
-    swarm_CommandAck ack{};
-    ack.request_id = c.request_id;
-    ack.client_id = c.client_id;
-    ack.accepted = accepted;
-    const std::string empty;
-    ack.reason = const_cast<char*>(reason.c_str());
-    ack.payload = const_cast<char*>(empty.c_str());
-    ack_writer_.Write(ack);
+    ack_writer_.Write(wire::AckToWire(c.request_id, c.client_id, accepted, reason, ""));
     if (!accepted) {
       std::fprintf(stderr, "swarm-leader: refused %s: %s\n", c.verb.c_str(), reason.c_str());
     }
@@ -167,9 +155,7 @@ class LeaderProcess {
   void ServiceCommands(std::int64_t next_tick) {
     commands_.clear();
     command_reader_.TakeEach([this](const swarm_Command& c, const dds_sample_info_t&) {
-      CommandRequest r{c.request_id, c.client_id, std::string(dds::BoundedView(c.verb)), {}};
-      std::copy(std::begin(c.values), std::end(c.values), r.values);
-      commands_.push_back(r);
+      commands_.push_back(wire::CommandFromWire(c));
     });
     for (const CommandRequest& c : commands_) {
       if (c.verb != "epoch" && c.verb != "guide" && c.verb != "leader-stop") continue;
