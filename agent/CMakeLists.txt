@@ -5,7 +5,11 @@ add_library(swarm_agent_lib STATIC
   formation_errors.cpp
   formation_controller.cpp
   agent_core.cpp
-  polar_controller.cpp)
+  polar_controller.cpp
+  unicycle3d.cpp
+  formation_controller3d.cpp
+  input_disturbance.cpp
+  robust_redesign.cpp)
 target_include_directories(swarm_agent_lib PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_agent_lib PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
 

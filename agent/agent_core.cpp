@@ -5,8 +5,13 @@
 
 namespace swarm {
 
-AgentCore::AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options)
-    : id_(id), state_(initial), options_(options) {}
+AgentCore::AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options,
+                     const InputDisturbance& disturbance)
+    : id_(id), state_(initial), options_(options), disturbance_(disturbance) {}
+
+UnicycleInput AgentCore::Executed(const UnicycleInput& command, double t) const {
+  return disturbance_.Zero() ? command : Disturbed(command, DisturbanceAt(disturbance_, id_, t));
+}
 
 void AgentCore::OfferSlot(const SlotAssignment& a) {
   if (!std::isfinite(a.slot.d) || a.slot.d <= 0.0 || !std::isfinite(a.slot.alpha)) {
@@ -18,7 +23,8 @@ void AgentCore::OfferSlot(const SlotAssignment& a) {
 
 bool AgentCore::HasSlotFor(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
 
-AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leaders, double dt) {
+AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leaders, double t,
+                                double dt) {
   const auto it = slots_.find(epoch);
   if (it == slots_.end()) throw std::logic_error("AgentCore::Step: no slot for the epoch");
   if (!controller_) {
@@ -34,17 +40,17 @@ AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leade
   report.epoch = epoch;
   report.state = state_;
   report.control = controller_->Compute(state_, ComputeLeaderGeometry(leaders));
-  state_ = StepUnicycleRk4(state_, report.control.input, dt);
+  state_ = StepUnicycleRk4(state_, Executed(report.control.input, t), dt);
   return report;
 }
 
-AgentTickReport AgentCore::Brake(double dt) {
+AgentTickReport AgentCore::Brake(double t, double dt) {
   AgentTickReport report;
   report.epoch = current_epoch_.value_or(0);
   report.state = state_;
   report.control.mode = ControlMode::kNoLeaders;
   report.control.input = BrakingInput(state_, options_);
-  state_ = StepUnicycleRk4(state_, report.control.input, dt);
+  state_ = StepUnicycleRk4(state_, Executed(report.control.input, t), dt);
   return report;
 }
 

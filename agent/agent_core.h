@@ -10,6 +10,7 @@
 #include <string>
 
 #include "agent/formation_controller.h"
+#include "agent/input_disturbance.h"
 #include "agent/unicycle.h"
 #include "agent/virtual_leaders.h"
 
@@ -32,7 +33,9 @@ struct AgentTickReport {
 
 class AgentCore {
  public:
-  AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options);
+  /// `disturbance` is what this robot's plant adds to the commands (the simulated world).
+  AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options,
+            const InputDisturbance& disturbance = {});
 
   int id() const { return id_; }
   const UnicycleState& state() const { return state_; }
@@ -45,19 +48,22 @@ class AgentCore {
   /// Epoch the controller currently tracks (nullopt before the first tick).
   std::optional<std::uint32_t> current_epoch() const { return current_epoch_; }
 
-  /// One step: evaluates the law on the current state against `leaders` with the slot of
-  /// `epoch` (switching slot if the epoch changed), then advances the plant by dt.
-  /// Requires HasSlotFor(epoch).
-  AgentTickReport Step(std::uint32_t epoch, const VirtualLeaders& leaders, double dt);
+  /// One step at run time t: evaluates the law on the current state against `leaders`
+  /// with the slot of `epoch` (switching slot if the epoch changed), then advances the
+  /// plant by dt (with the disturbance at t). Requires HasSlotFor(epoch).
+  AgentTickReport Step(std::uint32_t epoch, const VirtualLeaders& leaders, double t, double dt);
 
   /// No usable leader: brake to a standstill along the heading (design: an agent that
   /// loses the leader stops instead of driving on). Reported as kNoLeaders.
-  AgentTickReport Brake(double dt);
+  AgentTickReport Brake(double t, double dt);
 
  private:
+  UnicycleInput Executed(const UnicycleInput& command, double t) const;
+
   int id_;
   UnicycleState state_;
   ControllerOptions options_;
+  InputDisturbance disturbance_;
   std::optional<FormationController2D> controller_;
   std::optional<std::uint32_t> current_epoch_;
   std::map<std::uint32_t, SlotAssignment> slots_;

@@ -49,7 +49,8 @@ class AgentProcess {
       throw std::invalid_argument("--id " + std::to_string(id) + ": the scenario has agents 1.." +
                                   std::to_string(scenario_.agents.size()));
     }
-    core_.emplace(id, scenario_.agents[static_cast<std::size_t>(id - 1)], scenario_.controller);
+    core_.emplace(id, scenario_.agents[static_cast<std::size_t>(id - 1)], scenario_.controller,
+                  scenario_.disturbance);
     signals_.WakeOnSignal(stop_guard_);
     waitset_.Attach(leader_reader_);
     waitset_.Attach(slot_reader_);
@@ -145,7 +146,7 @@ class AgentProcess {
       }
       while (!pending.empty() && core_->HasSlotFor(pending.front().epoch)) {
         const swarm_LeaderState& s = pending.front();
-        const AgentTickReport r = core_->Step(s.epoch, wire::LeadersFromWire(s), scenario_.dt);
+        const AgentTickReport r = core_->Step(s.epoch, wire::LeadersFromWire(s), s.t, scenario_.dt);
         Publish(s.tick, s.t, r);
         latencies_.push_back(shell::MonotonicNs() - s.stamp_ns);
         if (s.stop) {
@@ -216,13 +217,13 @@ class AgentProcess {
         const VirtualLeaders leaders = wire::LeadersFromWire(*latest);
         const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
         const double h = dt / substeps;
-        r = core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau), h);
+        r = core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau), t, h);
         for (int i = 1; i < substeps; ++i) {
-          core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau + i * h), h);
+          core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau + i * h), t + i * h, h);
         }
       } else {
         t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
-        r = core_->Brake(dt);
+        r = core_->Brake(t, dt);
       }
       // Nothing to report before the first leader sample: the errors are undefined.
       if (latest) Publish(tick++, t, r);

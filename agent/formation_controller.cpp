@@ -80,6 +80,17 @@ FormationController2D::FormationController2D(const ControllerOptions& options, c
       !(options.limits.v_min < options.limits.v_max)) {
     throw std::invalid_argument("ControllerOptions.limits: v_min must be below v_max");
   }
+  if (options.robust.enabled) {
+    if (!std::isfinite(options.robust.rho) || options.robust.rho < 0.0) {
+      throw std::invalid_argument("ControllerOptions.robust.rho: must be finite and >= 0");
+    }
+    if (!(options.robust.k >= 0.0 && options.robust.k < 1.0)) {
+      throw std::invalid_argument("ControllerOptions.robust.k: must be in [0, 1)");
+    }
+    RequirePositive(options.robust.epsilon, "robust.epsilon");
+    RequirePositive(options.robust.weight_distance, "robust.weight_distance");
+    RequirePositive(options.robust.weight_angle, "robust.weight_angle");
+  }
   if (options.standstill.enabled) {
     RequirePositive(options.standstill.gains.M, "standstill.gains.M");
     RequirePositive(options.standstill.gains.k1, "standstill.gains.k1");
@@ -185,6 +196,12 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
     out.mode = ControlMode::kFeedbackLinearization;
     out.input.u = along;
     out.input.omega = across / z.v;
+    if (options_.robust.enabled) {
+      // Only where eq. (2.9) linearizes exactly is chi' = H chi + Bm (du + delta) true.
+      out.robust = ComputeRobustTerm(options_.gains, options_.robust, e).du;
+      out.input.u += out.robust.u;
+      out.input.omega += out.robust.omega;
+    }
   }
   out.errors = e;
   return out;

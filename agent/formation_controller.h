@@ -20,6 +20,7 @@
 
 #include "agent/formation_errors.h"
 #include "agent/polar_controller.h"
+#include "agent/robust_redesign.h"
 #include "agent/unicycle.h"
 #include "agent/virtual_leaders.h"
 
@@ -70,6 +71,8 @@ struct ControllerOptions {
   FormationGains gains;
   StandstillOptions standstill;
   InputLimits limits;
+  /// The Lyapunov-redesign term added to the feedback-linearizing law (eq. 3.6-3.12).
+  RobustOptions robust;
   /// Below this |v| (m/s) omega = a*.hp/v is ill-conditioned: low-speed fallback.
   double singular_speed = 1e-2;
   /// Below this distance to VL1 (m) e_theta is undefined: at-leader fallback.
@@ -106,6 +109,8 @@ struct ControlOutput {
   double pos_err = 0.0;
   /// True when InputLimits changed the law's output.
   bool saturated = false;
+  /// The robust term included in `input` (zero unless robust.enabled and the law is fl).
+  UnicycleInput robust;
 };
 
 /// Per-agent controller. Holds one piece of state: the branch of e_theta, so a wrap of

@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "agent/formation_controller.h"
+#include "agent/input_disturbance.h"
 #include "agent/unicycle.h"
 #include "coordinator/formation.h"
 #include "leader/virtual_structure.h"
@@ -24,6 +25,8 @@ struct Scenario {
   int record_every = 1;     ///< write one row per agent every this many ticks
   double tolerance = 1e-3;  ///< pos_err threshold for the settle time, m
   ControllerOptions controller;
+  /// What the plants execute beyond the commands (zero: the nominal plant).
+  InputDisturbance disturbance;
   VirtualStructureParams leader;
   VirtualStructureState leader_initial;
   std::vector<UnicycleState> agents;      ///< agent i (1-based) is agents[i-1]

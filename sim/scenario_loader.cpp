@@ -408,6 +408,39 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
       }
     }
   }
+  if (const YAML::Node r = m.Child("robust")) {
+    // Presence turns the redesign on (eq. 3.6-3.12); `enabled: false` keeps the numbers
+    // in the file while running the nominal law.
+    MapReader rr(diag, r, "controller.robust");
+    if (rr.valid()) {
+      RobustOptions& o = c->robust;
+      o.enabled = true;
+      if (rr.Has("enabled")) {
+        const YAML::Node e = rr.Child("enabled");
+        if (!e.IsScalar() || (e.Scalar() != "true" && e.Scalar() != "false")) {
+          diag.Report(
+              e, "controller.robust.enabled = " + MapReader::Text(e) + ": must be true or false");
+        } else {
+          o.enabled = e.Scalar() == "true";
+        }
+      }
+      o.rho = rr.Number("rho", std::nullopt, Rule::kNonNegative);
+      o.epsilon = rr.Number("epsilon", std::nullopt, Rule::kPositive);
+      if (const YAML::Node w = rr.Child("weights")) {
+        MapReader wr(diag, w, "controller.robust.weights");
+        if (wr.valid()) {
+          o.weight_distance = wr.Number("distance", o.weight_distance, Rule::kPositive);
+          o.weight_angle = wr.Number("angle", o.weight_angle, Rule::kPositive);
+        }
+      }
+      const std::size_t before = diag.count();
+      o.k = rr.Number("k", 0.0, Rule::kNonNegative);
+      if (diag.count() == before && !(o.k < 1.0)) {
+        diag.Report(rr.Child("k"), "controller.robust.k = " + MapReader::Text(rr.Child("k")) +
+                                       ": must be < 1 (|delta| <= rho + k |du| needs k in [0, 1))");
+      }
+    }
+  }
   if (const YAML::Node s = m.Child("standstill")) {
     MapReader st(diag, s, "controller.standstill");
     if (!st.valid()) return;
@@ -439,6 +472,37 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
         o.gains.kv = gains.Number("kv", o.gains.kv, Rule::kPositive);
       }
     }
+  }
+}
+
+// disturbance: {omega: CHANNEL, u: CHANNEL, seed}, CHANNEL = {bias, amplitude, frequency,
+// phase, random, random_period}; every part optional and bounded (agent/input_disturbance.h).
+void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
+  const YAML::Node node = root.Child("disturbance");
+  if (!node) return;
+  MapReader m(diag, node, "disturbance");
+  if (!m.valid()) return;
+  InputDisturbance& d = sc->disturbance;
+  if (const YAML::Node seed = m.Child("seed")) {
+    long value = 0;
+    if (!seed.IsScalar() || !MapReader::ParseLong(seed.Scalar(), &value) || value < 0) {
+      diag.Report(seed, "disturbance.seed = " + MapReader::Text(seed) + ": must be an integer >= 0");
+    } else {
+      d.seed = static_cast<std::uint64_t>(value);
+    }
+  }
+  for (const char* name : {"omega", "u"}) {
+    const YAML::Node ch = m.Child(name);
+    if (!ch) continue;
+    MapReader r(diag, ch, m.Key(name));
+    if (!r.valid()) continue;
+    ChannelDisturbance& c = std::string(name) == "omega" ? d.omega : d.u;
+    c.bias = r.Number("bias", 0.0, Rule::kFinite);
+    c.amplitude = r.Number("amplitude", 0.0, Rule::kFinite);
+    c.frequency = r.Number("frequency", 0.0, Rule::kFinite);
+    c.phase = r.Angle("phase", 0.0);
+    c.random = r.Number("random", 0.0, Rule::kNonNegative);
+    c.random_period = r.Number("random_period", c.random_period, Rule::kPositive);
   }
 }
 
@@ -536,6 +600,17 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
                                             ": must be at most 1e9 ticks");
   }
   ReadController(diag, root, &sc.controller);
+  ReadDisturbance(diag, root, &sc);
+  // The redesign's guarantee (V' <= -|chi|^2 outside the layer) holds only if rho bounds
+  // the disturbance; a smaller rho is a configuration error, not a tuning choice.
+  if (diag.ok() && sc.controller.robust.enabled &&
+      sc.controller.robust.rho < sc.disturbance.NormBound()) {
+    const YAML::Node rho_node = root.Child("controller")["robust"]["rho"];
+    diag.Report(rho_node, "controller.robust.rho = " + MapReader::Text(rho_node) +
+                              ": must be >= the disturbance bound " +
+                              std::to_string(sc.disturbance.NormBound()) +
+                              " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u bound^2))");
+  }
   ReadLeader(diag, root, &sc);
   ReadAgents(diag, root, agent_count, &sc);
   const int n = static_cast<int>(sc.agents.size());

@@ -64,7 +64,13 @@ void Simulation::Tick(const TickObserver& observer) {
   for (std::size_t i = 0; i < states_.size(); ++i) {
     const ControlOutput out = controllers_[i].Compute(states_[i], geometry);
     if (observer.on_agent) observer.on_agent(AgentSample{static_cast<int>(i) + 1, states_[i], out});
-    if (!last) states_[i] = StepUnicycleRk4(states_[i], out.input, scenario_.dt);
+    if (last) continue;
+    const UnicycleInput executed =
+        scenario_.disturbance.Zero()
+            ? out.input
+            : Disturbed(out.input, DisturbanceAt(scenario_.disturbance, static_cast<int>(i) + 1,
+                                                 time()));
+    states_[i] = StepUnicycleRk4(states_[i], executed, scenario_.dt);
   }
   if (!last) vs_.Step(scenario_.dt);
   ++tick_;

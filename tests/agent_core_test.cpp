@@ -24,7 +24,7 @@ TEST(AgentCoreTest, SameArithmeticAsTheController) {
   FormationController2D reference(ControllerOptions{}, {10, kPi / 6});
   UnicycleState z = z0;
   for (int k = 0; k < 100; ++k) {
-    const AgentTickReport r = core.Step(0, Leaders(), 0.01);
+    const AgentTickReport r = core.Step(0, Leaders(), 0.0, 0.01);
     const ControlOutput out = reference.Compute(z, ComputeLeaderGeometry(Leaders()));
     EXPECT_EQ(r.control.input.u, out.input.u);
     z = StepUnicycleRk4(z, out.input, 0.01);
@@ -37,22 +37,22 @@ TEST(AgentCoreTest, SwitchesSlotWithTheEpochAndForgetsOlderOnes) {
   core.OfferSlot({0, "a", {10, 0}});
   core.OfferSlot({1, "b", {12, 1}});
   EXPECT_TRUE(core.HasSlotFor(0));
-  core.Step(0, Leaders(), 0.01);
+  core.Step(0, Leaders(), 0.0, 0.01);
   EXPECT_EQ(core.current_epoch(), 0u);
-  core.Step(1, Leaders(), 0.01);
+  core.Step(1, Leaders(), 0.0, 0.01);
   EXPECT_EQ(core.current_epoch(), 1u);
   EXPECT_FALSE(core.HasSlotFor(0));
   core.OfferSlot({0, "old", {3, 0}});  // older than the epoch in force: ignored
   EXPECT_FALSE(core.HasSlotFor(0));
-  EXPECT_THROW(core.Step(5, Leaders(), 0.01), std::logic_error);
+  EXPECT_THROW(core.Step(5, Leaders(), 0.0, 0.01), std::logic_error);
   EXPECT_THROW(core.OfferSlot({2, "bad", {-1, 0}}), std::invalid_argument);
 }
 
 TEST(AgentCoreTest, BrakesWithoutLeaders) {
   AgentCore core(1, {0, 0, 0, 2}, ControllerOptions{});
-  for (int k = 0; k < 1000; ++k) core.Brake(0.01);
+  for (int k = 0; k < 1000; ++k) core.Brake(0.0, 0.01);
   EXPECT_LT(core.state().v, 1e-3);
-  EXPECT_EQ(core.Brake(0.01).control.mode, ControlMode::kNoLeaders);
+  EXPECT_EQ(core.Brake(0.0, 0.01).control.mode, ControlMode::kNoLeaders);
 }
 
 }  // namespace

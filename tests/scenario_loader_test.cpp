@@ -934,5 +934,41 @@ TEST(ScenarioLoaderRules, SpeedLimitsMustBeOrdered) {
       << errors[0];
 }
 
+TEST(ScenarioLoaderRules, RobustAndDisturbanceKeysAreChecked) {
+  auto only = [](const Msgs& m, const std::string& needle) {
+    ASSERT_EQ(m.size(), 1u);
+    EXPECT_NE(m[0].find(needle), std::string::npos) << m[0];
+  };
+  only(ErrorsOf(With(kMini, "controller:\n",
+                     "controller:\n  robust: {rho: 0.3, epsilon: 1, k: 1}\n")),
+       "controller.robust.k = 1: must be < 1");
+  only(ErrorsOf(With(kMini, "controller:\n", "controller:\n  robust: {rho: 0.3}\n")),
+       "controller.robust.epsilon: is required");
+  only(ErrorsOf(With(kMini, "controller:\n",
+                     "controller:\n  robust: {rho: -1, epsilon: 1}\n")),
+       "controller.robust.rho = -1: must be >= 0");
+  only(ErrorsOf(kMini + "disturbance: {omega: {random: -0.1}}\n"),
+       "disturbance.omega.random = -0.1: must be >= 0");
+  only(ErrorsOf(kMini + "disturbance: {omega: {random: 0.1, random_period: 0}}\n"),
+       "disturbance.omega.random_period = 0: must be > 0");
+  only(ErrorsOf(kMini + "disturbance: {seed: -3}\n"),
+       "disturbance.seed = -3: must be an integer >= 0");
+  only(ErrorsOf(kMini + "disturbance: {omega: {bias: .nan}}\n"),
+       "disturbance.omega.bias = .nan: must be finite");
+  only(ErrorsOf(kMini + "disturbance: {w: {bias: 1}}\n"), "disturbance.w");
+
+  const Scenario sc = ParseScenario(
+      With(kMini, "controller:\n",
+           "controller:\n  robust: {enabled: false, rho: 0.3, epsilon: 2, weights: {angle: 9}}\n") +
+          "disturbance: {seed: 5, u: {bias: 0.1, amplitude: 0.2, frequency: 1, random: 0.3}}\n",
+      "mini.yaml");
+  EXPECT_FALSE(sc.controller.robust.enabled);
+  EXPECT_DOUBLE_EQ(sc.controller.robust.epsilon, 2.0);
+  EXPECT_DOUBLE_EQ(sc.controller.robust.weight_angle, 9.0);
+  EXPECT_EQ(sc.disturbance.seed, 5u);
+  EXPECT_DOUBLE_EQ(sc.disturbance.u.Bound(), 0.6);
+  EXPECT_TRUE(sc.disturbance.omega.Zero());
+}
+
 }  // namespace
 }  // namespace swarm

@@ -1,0 +1,256 @@
+// The Lyapunov redesign (agent/robust_redesign.h) and the input disturbances it faces
+// (agent/input_disturbance.h): the algebra of the term, its derived bound, and the
+// disturbed Table I run with and without it.
+
+#include "agent/robust_redesign.h"
+
+#include <gtest/gtest.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "agent/formation_controller.h"
+#include "agent/input_disturbance.h"
+#include "sim/scenario_loader.h"
+#include "sim/simulation.h"
+
+namespace swarm {
+namespace {
+
+Scenario Load(const std::string& name) {
+  return LoadScenarioFile(std::string(SWARM_SOURCE_DIR) + "/config/" + name);
+}
+
+TEST(ChannelLyapunovMatrixTest, SolvesTheLyapunovEquation) {
+  for (const ChannelGains g : {ChannelGains{0.5, 0.4}, ChannelGains{3.0, 0.2}}) {
+    Eigen::Matrix2d h;
+    h << 0.0, 1.0, -g.gamma * g.lambda, -(g.gamma + g.lambda);
+    const Eigen::Matrix2d p = ChannelLyapunovMatrix(g);
+    const Eigen::Matrix2d residual = h.transpose() * p + p * h + Eigen::Matrix2d::Identity();
+    EXPECT_LT(residual.norm(), 1e-12);
+    EXPECT_GT(p.determinant(), 0.0);
+    EXPECT_GT(p(0, 0), 0.0);
+  }
+}
+
+// Errors with the M entries of a plausible agent (rho ~ 10 m, v ~ 2 m/s).
+FormationErrors SampleErrors(std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  FormationErrors e;
+  e.e_l = 5.0 * u(rng);
+  e.e_l_dot = 5.0 * u(rng);
+  e.e_theta = 0.3 * u(rng);
+  e.e_theta_dot = 0.3 * u(rng);
+  e.C = 40.0 * u(rng);
+  e.B = 20.0 * u(rng);
+  e.CC = 0.2 * u(rng);
+  e.BB = 0.1 * u(rng);
+  return e;
+}
+
+TEST(RobustTermTest, SaturatesOutsideTheLayerAndIsContinuousAtItsEdge) {
+  FormationGains gains;
+  RobustOptions o{true, 0.3, 0.25, 0.5, 1.0, 100.0};
+  std::mt19937 rng(3);
+  for (int i = 0; i < 1000; ++i) {
+    const FormationErrors e = SampleErrors(rng);
+    const RobustTerm t = ComputeRobustTerm(gains, o, e);
+    const double du = std::hypot(t.du.omega, t.du.u);
+    const double mu = t.mu.norm();
+    EXPECT_EQ(t.in_boundary_layer, mu <= o.epsilon);
+    if (mu > o.epsilon) {
+      EXPECT_NEAR(du, o.rho / (1.0 - o.k), 1e-12);
+    } else {
+      EXPECT_NEAR(du, o.rho / (1.0 - o.k) * mu / o.epsilon, 1e-12);
+    }
+    // du opposes mu: it can only lower V.
+    EXPECT_LE(t.mu.x() * t.du.omega + t.mu.y() * t.du.u, 0.0);
+  }
+  // Scaling the errors through the layer's edge gives no jump in du.
+  FormationErrors e = SampleErrors(rng);
+  const double mu1 = ComputeRobustTerm(gains, o, e).mu.norm();
+  const double s = o.epsilon / mu1;
+  FormationErrors below = e, above = e;
+  for (FormationErrors* x : {&below, &above}) {
+    const double f = x == &below ? s * (1.0 - 1e-9) : s * (1.0 + 1e-9);
+    x->e_l *= f, x->e_l_dot *= f, x->e_theta *= f, x->e_theta_dot *= f;
+  }
+  const RobustTerm tb = ComputeRobustTerm(gains, o, below);
+  const RobustTerm ta = ComputeRobustTerm(gains, o, above);
+  EXPECT_TRUE(tb.in_boundary_layer);
+  EXPECT_FALSE(ta.in_boundary_layer);
+  EXPECT_NEAR(tb.du.omega, ta.du.omega, 1e-8);
+  EXPECT_NEAR(tb.du.u, ta.du.u, 1e-8);
+}
+
+// The step of the derivation the bound rests on: for any admissible delta,
+// |delta| <= rho + k |du|, mu^T (du + delta) <= rho epsilon / 4, and <= 0 outside the layer.
+TEST(RobustTermTest, WorstCaseDisturbanceCannotRaiseVBeyondTheLayerTerm) {
+  FormationGains gains;
+  const RobustOptions o{true, 0.3, 0.4, 0.5, 1.0, 1000.0};
+  std::mt19937 rng(11);
+  double worst = -1e300;
+  for (int i = 0; i < 20000; ++i) {
+    FormationErrors e = SampleErrors(rng);
+    const double scale = std::pow(10.0, std::uniform_real_distribution<double>(-4.0, 0.0)(rng));
+    e.e_l *= scale, e.e_l_dot *= scale, e.e_theta *= scale, e.e_theta_dot *= scale;
+    const RobustTerm t = ComputeRobustTerm(gains, o, e);
+    const Eigen::Vector2d du(t.du.omega, t.du.u);
+    // The worst delta is aligned with mu at the largest admissible norm.
+    const double mu = t.mu.norm();
+    if (mu == 0.0) continue;
+    const Eigen::Vector2d delta = (o.rho + o.k * du.norm()) * t.mu / mu;
+    const double rate = t.mu.dot(du + delta);
+    worst = std::max(worst, rate);
+    if (!t.in_boundary_layer) {
+      EXPECT_LE(rate, 1e-12);
+    }
+    EXPECT_LE(rate, o.rho * o.epsilon / 4.0 + 1e-12);
+  }
+  // The bound is attained (|mu| = epsilon / 2 is sampled closely): the estimate is tight.
+  EXPECT_GT(worst, 0.9 * o.rho * o.epsilon / 4.0);
+}
+
+TEST(RobustBoundTest, ShrinksWithEpsilonAndRhoAndWithTheChannelWeight) {
+  FormationGains gains;
+  const RobustOptions base{true, 0.3, 0.0, 10.0, 1.0, 1.0};
+  const RobustBound b = RobustUltimateBound(gains, base);
+  RobustOptions o = base;
+  o.epsilon = 2.5;
+  EXPECT_NEAR(RobustUltimateBound(gains, o).chi, b.chi / 2.0, 1e-12);  // sqrt(epsilon)
+  o = base;
+  o.weight_angle = 100.0;
+  EXPECT_NEAR(RobustUltimateBound(gains, o).angle, b.angle / 10.0, 1e-12);  // 1/sqrt(q_t)
+  EXPECT_NEAR(RobustUltimateBound(gains, o).distance, b.distance, 1e-12);
+  // k does not enter the bound (it cancels in the layer), only the size of du.
+  o = base;
+  o.k = 0.5;
+  EXPECT_DOUBLE_EQ(RobustUltimateBound(gains, o).chi, b.chi);
+}
+
+TEST(InputDisturbanceTest, BoundedDeterministicAndIndependentPerAgent) {
+  InputDisturbance d;
+  d.seed = 42;
+  d.omega = {0.03, 0.02, 0.7, 0.0, 0.02, 0.5};
+  d.u = {-0.1, 0.1, 0.3, 1.0, 0.05, 0.5};
+  EXPECT_DOUBLE_EQ(d.omega.Bound(), 0.07);
+  EXPECT_DOUBLE_EQ(d.NormBound(), std::hypot(0.07, 0.25));
+  double mean_noise = 0.0;
+  int differ = 0;
+  const int n = 20000;
+  for (int k = 0; k < n; ++k) {
+    const double t = 0.05 * k;
+    const UnicycleInput a = DisturbanceAt(d, 1, t);
+    EXPECT_LE(std::abs(a.omega), d.omega.Bound());
+    EXPECT_LE(std::abs(a.u), d.u.Bound());
+    const UnicycleInput again = DisturbanceAt(d, 1, t);
+    EXPECT_EQ(a.omega, again.omega);
+    EXPECT_EQ(a.u, again.u);
+    if (DisturbanceAt(d, 2, t).omega != a.omega) ++differ;
+    mean_noise += a.omega - 0.03 - 0.02 * std::sin(0.7 * t);
+  }
+  mean_noise /= n;
+  EXPECT_LT(std::abs(mean_noise), 0.02 * 0.05);  // zero mean (uniform in [-0.02, 0.02])
+  EXPECT_GT(differ, n * 9 / 10);                 // agents draw independent noise
+  // Held over random_period: the same value within one slot, a new one in the next.
+  d.omega.amplitude = 0.0;
+  EXPECT_EQ(DisturbanceAt(d, 3, 1.01).omega, DisturbanceAt(d, 3, 1.49).omega);
+  EXPECT_NE(DisturbanceAt(d, 3, 1.49).omega, DisturbanceAt(d, 3, 1.51).omega);
+}
+
+// Largest per-channel |(e, e')| and the input total variation of each agent after t0.
+struct SteadyState {
+  double distance = 0.0;
+  double angle = 0.0;
+  double pos_err = 0.0;
+  double omega_variation = 0.0;  ///< max over agents of sum |omega_k+1 - omega_k|, t >= t0
+  double delta_variation = 0.0;  ///< the same for the disturbance delta_omega itself
+  bool all_fl = true;
+};
+
+SteadyState RunSteady(const Scenario& scenario, double t0) {
+  Simulation sim(scenario);
+  SteadyState s;
+  std::vector<double> last_omega(scenario.agents.size(), NAN);
+  std::vector<double> variation(scenario.agents.size(), 0.0);
+  std::vector<double> last_delta(scenario.agents.size(), NAN);
+  std::vector<double> delta_variation(scenario.agents.size(), 0.0);
+  Simulation::TickObserver obs;
+  obs.on_agent = [&](const AgentSample& a) {
+    if (sim.time() < t0) return;
+    const FormationErrors& e = a.control.errors;
+    s.distance = std::max(s.distance, std::hypot(e.e_l, e.e_l_dot));
+    s.angle = std::max(s.angle, std::hypot(e.e_theta, e.e_theta_dot));
+    s.pos_err = std::max(s.pos_err, a.control.pos_err);
+    s.all_fl = s.all_fl && a.control.mode == ControlMode::kFeedbackLinearization;
+    const auto i = static_cast<std::size_t>(a.id - 1);
+    if (!std::isnan(last_omega[i])) variation[i] += std::abs(a.control.input.omega - last_omega[i]);
+    last_omega[i] = a.control.input.omega;
+    const double delta = DisturbanceAt(scenario.disturbance, a.id, sim.time()).omega;
+    if (!std::isnan(last_delta[i])) delta_variation[i] += std::abs(delta - last_delta[i]);
+    last_delta[i] = delta;
+  };
+  while (!sim.done()) sim.Tick(obs);
+  s.omega_variation = *std::max_element(variation.begin(), variation.end());
+  s.delta_variation = *std::max_element(delta_variation.begin(), delta_variation.end());
+  return s;
+}
+
+class DisturbedRunTest : public ::testing::Test {
+ protected:
+  static constexpr double kSteadyFrom = 40.0;  // s; Table I settles by 35 s undisturbed
+};
+
+TEST_F(DisturbedRunTest, NominalLawLeavesASteadyErrorTheRedesignRemoves) {
+  const Scenario robust = Load("table1_robust.yaml");
+  Scenario nominal = Load("table1_disturbed.yaml");
+  ASSERT_TRUE(robust.controller.robust.enabled);
+  ASSERT_FALSE(nominal.controller.robust.enabled);
+  ASSERT_GE(robust.controller.robust.rho, robust.disturbance.NormBound());
+
+  const SteadyState n = RunSteady(nominal, kSteadyFrom);
+  const SteadyState r = RunSteady(robust, kSteadyFrom);
+  // The nominal law: a measurable steady error (tens of cm).
+  EXPECT_GT(n.pos_err, 0.1);
+  // The redesign: inside the derived bounds, and two orders of magnitude better.
+  const RobustBound bound = RobustUltimateBound(robust.controller.gains, robust.controller.robust);
+  EXPECT_LT(r.distance, bound.distance);
+  EXPECT_LT(r.angle, bound.angle);
+  EXPECT_LT(r.pos_err, n.pos_err / 30.0);
+  EXPECT_TRUE(r.all_fl);
+  // No chattering: the robust input moves no more than the nominal one plus what it takes
+  // to cancel the disturbance's own steps and swings.
+  EXPECT_LT(r.omega_variation, n.omega_variation + 1.5 * r.delta_variation);
+}
+
+TEST_F(DisturbedRunTest, WithoutTheBoundaryLayerTheTermChatters) {
+  Scenario robust = Load("table1_robust.yaml");
+  const SteadyState layer = RunSteady(robust, kSteadyFrom);
+  robust.controller.robust.epsilon = 1e-9;  // the unit-vector law of eq. (3.10) alone
+  const SteadyState bare = RunSteady(robust, kSteadyFrom);
+  // The discontinuous law switches sign every few ticks: its omega varies by orders of
+  // magnitude more than with the layer (what the layer is for).
+  EXPECT_GT(bare.omega_variation, 30.0 * layer.omega_variation);
+}
+
+TEST(DisturbedRunLoaderTest, RhoBelowTheDisturbanceBoundIsRefused) {
+  const std::string text =
+      "name: x\nduration: 1\ncontroller: {robust: {rho: 0.1, epsilon: 1}}\n"
+      "disturbance: {u: {bias: 0.2}}\n"
+      "agents: [{x: 1, y: 0, theta: 0, v: 1}]\nformation: polygon\n";
+  try {
+    ParseScenario(text, "inline.yaml");
+    FAIL() << "expected a ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_NE(std::string(e.what()).find("controller.robust.rho = 0.1"), std::string::npos)
+        << e.what();
+    EXPECT_NE(std::string(e.what()).find("disturbance bound"), std::string::npos) << e.what();
+  }
+}
+
+}  // namespace
+}  // namespace swarm
