@@ -37,9 +37,7 @@ double ChannelValue(const ChannelDisturbance& c, std::uint64_t seed, int agent_i
 
 }  // namespace
 
-double ChannelDisturbance::Bound() const {
-  return std::abs(bias) + std::abs(amplitude) + random;
-}
+double ChannelDisturbance::Bound() const { return std::abs(bias) + std::abs(amplitude) + random; }
 
 double InputDisturbance::NormBound() const { return std::hypot(omega.Bound(), u.Bound()); }
 

@@ -19,9 +19,9 @@ namespace swarm {
 struct ChannelDisturbance {
   double bias = 0.0;
   double amplitude = 0.0;
-  double frequency = 0.0;  ///< rad/s
-  double phase = 0.0;      ///< rad
-  double random = 0.0;     ///< bound of the uniform noise, >= 0
+  double frequency = 0.0;      ///< rad/s
+  double phase = 0.0;          ///< rad
+  double random = 0.0;         ///< bound of the uniform noise, >= 0
   double random_period = 0.1;  ///< s, > 0: the noise is piecewise constant over this
 
   /// |value(t)| never exceeds this: |bias| + |amplitude| + random.

@@ -45,9 +45,9 @@ struct FormationGains;
 /// Lyapunov redesign settings: |delta| <= rho + k |du| is the assumed disturbance bound.
 struct RobustOptions {
   bool enabled = false;
-  double rho = 0.0;      ///< bound of |[delta_omega, delta_u]| (constant), >= 0
-  double k = 0.0;        ///< share of du the disturbance may scale with, in [0, 1)
-  double epsilon = 0.1;  ///< boundary layer half-width on |mu|, > 0
+  double rho = 0.0;              ///< bound of |[delta_omega, delta_u]| (constant), >= 0
+  double k = 0.0;                ///< share of du the disturbance may scale with, in [0, 1)
+  double epsilon = 0.1;          ///< boundary layer half-width on |mu|, > 0
   double weight_distance = 1.0;  ///< q_l of Q, > 0
   double weight_angle = 1.0;     ///< q_t of Q, > 0
 };
@@ -60,7 +60,7 @@ struct RobustBound {
 };
 
 struct RobustTerm {
-  UnicycleInput du;                             ///< added to the nominal [omega, u]
+  UnicycleInput du;                              ///< added to the nominal [omega, u]
   Eigen::Vector2d mu = Eigen::Vector2d::Zero();  ///< 2 Bm^T P chi, ordered [omega, u]
   bool in_boundary_layer = false;
 };

@@ -486,7 +486,8 @@ void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
   if (const YAML::Node seed = m.Child("seed")) {
     long value = 0;
     if (!seed.IsScalar() || !MapReader::ParseLong(seed.Scalar(), &value) || value < 0) {
-      diag.Report(seed, "disturbance.seed = " + MapReader::Text(seed) + ": must be an integer >= 0");
+      diag.Report(seed,
+                  "disturbance.seed = " + MapReader::Text(seed) + ": must be an integer >= 0");
     } else {
       d.seed = static_cast<std::uint64_t>(value);
     }

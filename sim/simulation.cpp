@@ -68,8 +68,8 @@ void Simulation::Tick(const TickObserver& observer) {
     const UnicycleInput executed =
         scenario_.disturbance.Zero()
             ? out.input
-            : Disturbed(out.input, DisturbanceAt(scenario_.disturbance, static_cast<int>(i) + 1,
-                                                 time()));
+            : Disturbed(out.input,
+                        DisturbanceAt(scenario_.disturbance, static_cast<int>(i) + 1, time()));
     states_[i] = StepUnicycleRk4(states_[i], executed, scenario_.dt);
   }
   if (!last) vs_.Step(scenario_.dt);

@@ -939,13 +939,12 @@ TEST(ScenarioLoaderRules, RobustAndDisturbanceKeysAreChecked) {
     ASSERT_EQ(m.size(), 1u);
     EXPECT_NE(m[0].find(needle), std::string::npos) << m[0];
   };
-  only(ErrorsOf(With(kMini, "controller:\n",
-                     "controller:\n  robust: {rho: 0.3, epsilon: 1, k: 1}\n")),
+  only(ErrorsOf(
+           With(kMini, "controller:\n", "controller:\n  robust: {rho: 0.3, epsilon: 1, k: 1}\n")),
        "controller.robust.k = 1: must be < 1");
   only(ErrorsOf(With(kMini, "controller:\n", "controller:\n  robust: {rho: 0.3}\n")),
        "controller.robust.epsilon: is required");
-  only(ErrorsOf(With(kMini, "controller:\n",
-                     "controller:\n  robust: {rho: -1, epsilon: 1}\n")),
+  only(ErrorsOf(With(kMini, "controller:\n", "controller:\n  robust: {rho: -1, epsilon: 1}\n")),
        "controller.robust.rho = -1: must be >= 0");
   only(ErrorsOf(kMini + "disturbance: {omega: {random: -0.1}}\n"),
        "disturbance.omega.random = -0.1: must be >= 0");
