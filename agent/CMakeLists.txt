@@ -6,6 +6,7 @@ add_library(swarm_agent_lib STATIC
   formation_controller.cpp
   agent_core.cpp
   polar_controller.cpp
+  sensor_footprint.cpp
   unicycle3d.cpp
   formation_controller3d.cpp
   input_disturbance.cpp

@@ -1,5 +1,5 @@
 # Formation shapes and their validation. Links only Eigen.
-add_library(swarm_coordinator_lib STATIC formation.cpp swarm_monitor.cpp)
+add_library(swarm_coordinator_lib STATIC formation.cpp swarm_monitor.cpp surveillance_planner.cpp)
 target_include_directories(swarm_coordinator_lib PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_coordinator_lib PUBLIC swarm_agent_lib Eigen3::Eigen PRIVATE swarm_warnings)
 
