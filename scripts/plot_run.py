@@ -5,7 +5,9 @@ Usage:  scripts/plot_run.py RUN_DIR
 
 Reads RUN_DIR/{agents.csv, leaders.csv, summary.json} and writes
 RUN_DIR/trajectories.png (x-y paths and formation snapshots) and
-RUN_DIR/errors.png (|e_l|, |e_theta|, pos_err per agent, log scale).
+RUN_DIR/errors.png (|e_l|, |e_theta|, pos_err per agent, log scale), and for
+surveillance runs RUN_DIR/surveillance.png (target, UAVs and their sensor
+footprints as in Figs. 16/17; who sees the target over time; speeds vs the band).
 
 Importable: plot_run(run_dir, extra_artists=None) returns the written paths;
 load_run(run_dir) returns the parsed data for reuse by other plotters.
@@ -192,6 +194,75 @@ def plot_errors(data, out):
     plt.close(fig)
 
 
+def _footprint(x, y, heading, sensor, n=24):
+    """The annular sector of eq. 4.6: axis at heading + pi/2, half-angle gamma/2."""
+    axis = heading + np.pi / 2
+    a = np.linspace(axis - sensor["gamma"] / 2, axis + sensor["gamma"] / 2, n)
+    outer = np.c_[x + sensor["l_max"] * np.cos(a), y + sensor["l_max"] * np.sin(a)]
+    inner = np.c_[x + sensor["l_min"] * np.cos(a[::-1]), y + sensor["l_min"] * np.sin(a[::-1])]
+    return np.vstack([outer, inner, outer[:1]])
+
+
+def plot_surveillance(data, run_dir, out):
+    sv = data["summary"]["surveillance"]
+    sensor = sv["sensor"]
+    ids, n = data["ids"], len(data["ids"])
+    colors = _colors(n)
+    detected = _read_csv(os.path.join(run_dir, "agents.csv"), ["t", "agent", "detected"])
+    fig = plt.figure(figsize=(13, 6.5))
+    ax = fig.add_subplot(1, 2, 1)
+    L = data["leaders"]
+    ax.plot(L["vl1_x"], L["vl1_y"], "-", color="red", lw=1.5, label="target (VL1)")
+    for i, c in zip(ids, colors):
+        ag = data["agents"][i]
+        ax.plot(ag["x"], ag["y"], "-", color=c, lw=0.5, alpha=0.7,
+                label=f"UAV {i}" if n <= MAX_ROWS else None)
+    t_end = L["t"][-1]
+    for frac, alpha in ((0.0, 0.15), (0.5, 0.22), (1.0, 0.3)):
+        t = frac * t_end
+        k = min(np.searchsorted(L["t"], t), len(L["t"]) - 1)
+        ax.plot(L["vl1_x"][k], L["vl1_y"][k], "*", color="red", ms=12, zorder=6)
+        for i, c in zip(ids, colors):
+            ag = data["agents"][i]
+            j = min(np.searchsorted(ag["t"], t), len(ag["t"]) - 1)
+            poly = _footprint(ag["x"][j], ag["y"][j], ag["theta"][j], sensor)
+            ax.fill(poly[:, 0], poly[:, 1], color=c, alpha=alpha, lw=0)
+            ax.plot(ag["x"][j], ag["y"][j], "^", color=c, ms=6, zorder=5)
+    ax.set_aspect("equal", adjustable="datalim")
+    ax.set_xlabel("x (m)")
+    ax.set_ylabel("y (m)")
+    ax.set_title(f"{data['scenario']}: {n} UAVs, case {sv['case']}, N* = {sv['n_star']}",
+                 fontsize=10)
+    ax.grid(True, lw=0.3, alpha=0.5)
+    ax.legend(fontsize=7, loc="best")
+
+    ax2 = fig.add_subplot(2, 2, 2)
+    ts = np.unique(detected["t"])
+    seen = np.zeros(len(ts))
+    idx = np.searchsorted(ts, detected["t"])
+    np.add.at(seen, idx, detected["detected"])
+    ax2.step(ts, seen, where="post", color="k", lw=0.8)
+    ax2.fill_between(ts, 0, seen, step="post", color="tab:green", alpha=0.3)
+    ax2.set_ylabel("UAVs seeing the target", fontsize=9)
+    ax2.set_title(f"coverage {sv['coverage']:.4f}, longest gap {sv['longest_gap_s']:.2f} s",
+                  fontsize=10)
+    ax2.grid(True, lw=0.3, alpha=0.5)
+    ax3 = fig.add_subplot(2, 2, 4, sharex=ax2)
+    for i, c in zip(ids, colors):
+        ag = data["agents"][i]
+        ax3.plot(ag["t"], ag["v"], color=c, lw=0.8)
+    for v in (sv["v_min"], sv["v_max"]):
+        ax3.axhline(v, color="k", ls=":", lw=1.0)
+    ax3.set_xlabel("t (s)")
+    ax3.set_ylabel("speed (m/s)", fontsize=9)
+    ax3.set_title(f"speeds in [{sv['min_speed']:.3f}, {sv['max_speed']:.3f}] m/s, "
+                  f"{sv['speed_breach_ticks']} agent-ticks outside the band", fontsize=9)
+    ax3.grid(True, lw=0.3, alpha=0.5)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
 def plot_run(run_dir, extra_artists=None):
     """Write trajectories.png and errors.png into run_dir; return their paths.
     extra_artists: a callable f(ax, data), or a list of them, called on the
@@ -203,7 +274,12 @@ def plot_run(run_dir, extra_artists=None):
     err = os.path.join(run_dir, "errors.png")
     plot_trajectories(data, traj, extra_artists)
     plot_errors(data, err)
-    return [traj, err]
+    written = [traj, err]
+    if "surveillance" in data["summary"]:
+        surv = os.path.join(run_dir, "surveillance.png")
+        plot_surveillance(data, run_dir, surv)
+        written.append(surv)
+    return written
 
 
 def main(argv):

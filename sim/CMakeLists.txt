@@ -1,6 +1,6 @@
 # The in-process world: scenario model, its YAML loader (the only yaml-cpp user), the
 # lockstep runner and the run recorder.
-add_library(swarm_sim_lib STATIC scenario.cpp simulation.cpp)
+add_library(swarm_sim_lib STATIC scenario.cpp simulation.cpp surveillance.cpp)
 target_include_directories(swarm_sim_lib PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_sim_lib
   PUBLIC swarm_agent_lib swarm_leader_lib swarm_coordinator_lib Eigen3::Eigen

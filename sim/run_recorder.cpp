@@ -46,7 +46,14 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario)
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
   agents_ = OpenForWrite(dir + "/agents.csv");
   leaders_ = OpenForWrite(dir + "/leaders.csv");
-  std::fputs("t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n", agents_);
+  // Surveillance runs add whether the agent's sensor sees the target.
+  std::fputs(scenario.surveillance.enabled
+                 ? "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode,detected\n"
+                 : "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n",
+             agents_);
+  if (scenario.surveillance.enabled) {
+    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), scenario.dt);
+  }
   std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
 }
 
@@ -75,6 +82,14 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
   const int index = a.id - 1;
   settle_.Observe(index, t, a.control.pos_err);
   last_[static_cast<std::size_t>(index)] = a;
+  if (tally_) {
+    if (tick != tally_tick_) {
+      tally_->EndTick();
+      tally_->BeginTick(t);
+      tally_tick_ = tick;
+    }
+    tally_->ObserveAgent(a.id, a.state.v, a.detected);
+  }
   if (!ShouldWrite(tick)) return;
   const std::string mode =
       std::string(ControlModeName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
@@ -82,6 +97,11 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
                a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
                a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta, a.control.pos_err,
                mode.c_str());
+  if (tally_) {
+    // The row above ended with the mode; close it with the detection flag.
+    std::fseek(agents_, -1, SEEK_CUR);
+    std::fprintf(agents_, ",%d\n", a.detected ? 1 : 0);
+  }
 }
 
 RunSummary RunRecorder::Finish(double wall_time_s) {
@@ -133,6 +153,41 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
   }
   j["max_final_pos_err"] = summary.max_final_pos_err;
   j["all_settled"] = summary.all_settled;
+  if (tally_) {
+    tally_->EndTick();
+    const SurveillanceSetup& sv = scenario_.surveillance;
+    SurveillanceSummary& ss = summary.surveillance;
+    ss.enabled = true;
+    ss.agents = static_cast<int>(scenario_.agents.size());
+    ss.coverage = tally_->coverage().CoverageFraction();
+    ss.longest_gap_s = tally_->coverage().LongestGapS();
+    ss.min_speed = tally_->min_speed();
+    ss.max_speed = tally_->max_speed();
+    for (long b : tally_->speed_breach_ticks()) ss.speed_breach_ticks += b;
+    const double gap_start = tally_->coverage().LongestGapStartS();
+    j["surveillance"] = {
+        {"case", SurveillanceCaseName(sv.planned_case)},
+        {"n_star", sv.n_star},
+        {"n_naive", sv.n_naive},
+        {"agents", ss.agents},
+        {"count_from_plan", sv.count_from_plan},
+        {"spacing", sv.half_circle ? "half" : "full"},
+        {"radius", sv.radius},
+        {"frame_rate", sv.frame_rate},
+        {"theta_rate_range", {sv.theta_rate_min, sv.theta_rate_max}},
+        {"v_min", sv.v_min},
+        {"v_max", sv.v_max},
+        {"sensor",
+         {{"gamma", sv.sensor.gamma}, {"l_min", sv.sensor.l_min}, {"l_max", sv.sensor.l_max}}},
+        {"coverage", ss.coverage},
+        {"longest_gap_s", ss.longest_gap_s},
+        {"longest_gap_start_s",
+         std::isnan(gap_start) ? nlohmann::json(nullptr) : nlohmann::json(gap_start)},
+        {"min_speed", ss.min_speed},
+        {"max_speed", ss.max_speed},
+        {"speed_breach_ticks", ss.speed_breach_ticks},
+        {"agent_detection_fraction", tally_->DetectionFractions()}};
+  }
   const std::string path = dir_ + "/summary.json";
   std::ofstream out(path);
   out << j.dump(2) << '\n';
@@ -160,6 +215,12 @@ std::string FormatRunSummary(const RunSummary& s, double tolerance) {
   }
   os << (s.all_settled ? "  all agents settled within " : "  not all agents settled within ")
      << tolerance << " m; max final pos_err " << s.max_final_pos_err << " m\n";
+  if (s.surveillance.enabled) {
+    const SurveillanceSummary& v = s.surveillance;
+    os << "  surveillance: " << v.agents << " UAVs, coverage " << v.coverage << ", longest gap "
+       << v.longest_gap_s << " s, speeds [" << v.min_speed << ", " << v.max_speed << "] m/s, "
+       << v.speed_breach_ticks << " agent-ticks outside the band\n";
+  }
   return os.str();
 }
 

@@ -5,6 +5,7 @@
 
 #include <cstdio>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -22,8 +23,20 @@ struct AgentSummary {
   double settle_time = SettleTracker::kNever;
 };
 
+/// Chapter IV runs: was the target kept under surveillance?
+struct SurveillanceSummary {
+  bool enabled = false;
+  int agents = 0;
+  double coverage = 0.0;       ///< fraction of ticks at least one agent saw the target
+  double longest_gap_s = 0.0;  ///< longest stretch with nobody seeing it
+  double min_speed = 0.0;      ///< over all agents and ticks, m/s
+  double max_speed = 0.0;
+  long speed_breach_ticks = 0;  ///< agent-ticks outside [v_min, v_max]
+};
+
 struct RunSummary {
   std::string scenario;
+  SurveillanceSummary surveillance;
   double wall_time_s = 0.0;
   std::vector<AgentSummary> agents;
   double max_final_pos_err = 0.0;
@@ -42,6 +55,7 @@ class RunRecorder {
   /// A formation comes into force at t (call at t = 0 for the initial one too).
   void BeginFormation(double t, const Formation& formation);
   /// Every tick; rows are written every scenario.record_every ticks and at the last one.
+  /// The agents of one tick must be recorded together (coverage is counted per tick).
   void RecordLeaders(long tick, double t, const LeaderSnapshot& leaders);
   void RecordAgent(long tick, double t, const AgentSample& sample);
   /// Writes summary.json and closes the files.
@@ -57,6 +71,8 @@ class RunRecorder {
   SettleTracker settle_;
   std::vector<AgentSample> last_;
   std::vector<std::pair<double, Formation>> formations_;
+  std::optional<SurveillanceTally> tally_;
+  long tally_tick_ = -1;
 };
 
 /// Human summary of a run for stdout.

@@ -10,6 +10,7 @@
 #include "agent/unicycle.h"
 #include "coordinator/formation.h"
 #include "leader/virtual_structure.h"
+#include "sim/surveillance.h"
 
 namespace swarm {
 
@@ -32,6 +33,8 @@ struct Scenario {
   std::vector<UnicycleState> agents;      ///< agent i (1-based) is agents[i-1]
   Formation formation;                    ///< the formation at t = 0
   std::vector<FormationChange> reshapes;  ///< strictly increasing t in (0, duration)
+  /// Chapter IV runs: VL1 is the ground target; `leader` and `formation` derive from it.
+  SurveillanceSetup surveillance;
 
   long TickCount() const;       ///< number of steps: llround(duration / dt)
   long TickOf(double t) const;  ///< llround(t / dt)

@@ -10,6 +10,7 @@
 #include <sstream>
 
 #include "agent/geometry.h"
+#include "coordinator/surveillance_planner.h"
 
 namespace swarm {
 namespace {
@@ -475,6 +476,184 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
   }
 }
 
+// surveillance: {target: {position, heading, speed, turn_rate}, uav: {v_min, v_max},
+// sensor: {gamma, l_min, l_max}, radius, frame_rate, frame_angle, count: plan | N,
+// alpha_1, spacing: full | half}. The target is VL1, so `leader` and `formation` come from
+// here (and from the planner) and may not be given; `agents` defaults to every UAV on its
+// slot with the velocity the circle asks for (eq. 4.5).
+void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> agent_count,
+                      Scenario* sc) {
+  const YAML::Node node = root.Child("surveillance");
+  MapReader m(diag, node, "surveillance");
+  if (!m.valid()) return;
+  for (const char* key : {"leader", "formation", "reshapes"}) {
+    if (root.Has(key)) {
+      diag.Report(root.Child(key), std::string(key) +
+                                       ": not allowed in a surveillance scenario (VL1 is the "
+                                       "target and the slots come from the planner)");
+    }
+  }
+  SurveillanceSetup& s = sc->surveillance;
+  s.enabled = true;
+  const std::size_t before = diag.count();
+
+  if (const YAML::Node t = m.Child("target")) {
+    MapReader tr(diag, t, "surveillance.target");
+    if (tr.valid()) {
+      const YAML::Node pos = tr.Child("position");
+      if (!pos || !pos.IsSequence() || pos.size() != 2) {
+        diag.Report(pos ? pos : t,
+                    "surveillance.target.position = " + MapReader::Text(pos) + ": must be [x, y]");
+      } else {
+        s.target.position.x() = MapReader::CheckNumber(
+            diag, pos[0], "surveillance.target.position[0]", Rule::kFinite, false);
+        s.target.position.y() = MapReader::CheckNumber(
+            diag, pos[1], "surveillance.target.position[1]", Rule::kFinite, false);
+      }
+      s.target.heading = tr.Angle("heading", 0.0);
+      s.target.speed = tr.Number("speed", std::nullopt, Rule::kNonNegative);
+      s.target.turn_rate = ReadSinusoid(diag, tr, "turn_rate");
+    }
+  } else {
+    m.Missing("target", "{position, heading, speed, turn_rate}");
+  }
+  if (const YAML::Node u = m.Child("uav")) {
+    MapReader ur(diag, u, "surveillance.uav");
+    if (ur.valid()) {
+      s.v_min = ur.Number("v_min", std::nullopt, Rule::kPositive);
+      s.v_max = ur.Number("v_max", std::nullopt, Rule::kPositive);
+    }
+  } else {
+    m.Missing("uav", "{v_min, v_max}");
+  }
+  if (const YAML::Node se = m.Child("sensor")) {
+    MapReader sr(diag, se, "surveillance.sensor");
+    if (sr.valid()) {
+      s.sensor.gamma = sr.Angle("gamma", std::nullopt);
+      s.sensor.l_min = sr.Number("l_min", std::nullopt, Rule::kNonNegative);
+      s.sensor.l_max = sr.Number("l_max", std::nullopt, Rule::kPositive);
+    }
+  } else {
+    m.Missing("sensor", "{gamma, l_min, l_max}");
+  }
+  const std::optional<double> radius =
+      m.Has("radius") ? std::optional<double>(m.Number("radius", std::nullopt, Rule::kPositive))
+                      : std::nullopt;
+  s.frame_rate = m.Number("frame_rate", std::nullopt, Rule::kFinite);
+  const double frame_angle = m.Angle("frame_angle", 0.0);
+  const std::optional<double> alpha_1 =
+      m.Has("alpha_1") ? std::optional<double>(m.Angle("alpha_1", std::nullopt)) : std::nullopt;
+  std::optional<int> count;
+  if (const YAML::Node c = m.Child("count")) {
+    long value = 0;
+    if (c.IsScalar() && c.Scalar() == "plan") {
+    } else if (!c.IsScalar() || !MapReader::ParseLong(c.Scalar(), &value) || value < 1 ||
+               value > 10000) {
+      diag.Report(c, "surveillance.count = " + MapReader::Text(c) +
+                         ": must be `plan` (the planner's N*) or an integer in [1, 10000]");
+    } else {
+      count = static_cast<int>(value);
+    }
+  }
+  std::optional<bool> half;
+  if (const YAML::Node sp = m.Child("spacing")) {
+    if (sp.IsScalar() && (sp.Scalar() == "full" || sp.Scalar() == "half")) {
+      half = sp.Scalar() == "half";
+    } else {
+      diag.Report(sp, "surveillance.spacing = " + MapReader::Text(sp) +
+                          ": must be full (2 pi / N, case I) or half (pi / N, case II)");
+    }
+  }
+  if (diag.count() != before) return;
+
+  SurveillanceInputs in;
+  in.v_min = s.v_min;
+  in.v_max = s.v_max;
+  in.gamma = s.sensor.gamma;
+  in.v_target = s.target.speed;
+  in.l_min = s.sensor.l_min;
+  in.l_max = s.sensor.l_max;
+  in.radius = radius;
+  in.alpha_1 = alpha_1;
+  for (const std::string& e : ValidateSurveillanceInputs(in, "surveillance")) {
+    diag.Report(node, e);
+  }
+  if (diag.count() != before) return;
+  const SurveillancePlanResult result = PlanSurveillance(in);
+  s.planned_case = result.surveillance_case;
+  s.radius = radius.value_or((s.sensor.l_min + s.sensor.l_max) / 2.0);
+  if (result.plan) {
+    s.n_star = result.plan->n_star;
+    s.n_naive = result.plan->n_naive;
+    s.theta_rate_min = result.plan->theta_rate_min;
+    s.theta_rate_max = result.plan->theta_rate_max;
+    s.radius = result.plan->radius;
+  }
+  if (!count && !result.plan) {
+    std::string why = "surveillance.count = plan: no plan for these inputs: " + result.error;
+    for (const std::string& r : result.remedies) why += "; " + r;
+    diag.Report(m.Child("count") ? m.Child("count") : node, why +
+                                                                " (or give an explicit count and "
+                                                                "spacing to run with gaps)");
+    return;
+  }
+  s.count_from_plan = !count;
+  const int n = count.value_or(s.n_star);
+  s.half_circle =
+      half.value_or(result.plan && result.plan->surveillance_case == SurveillanceCase::kCaseII);
+  if (agent_count && *agent_count != n) {
+    diag.Report(node, "surveillance: the run has " + std::to_string(n) + " UAVs (" +
+                          (count ? "surveillance.count" : "the planner's N*") + "), but " +
+                          std::to_string(*agent_count) + " were asked for (-n)");
+    return;
+  }
+  // Every slot's speed, |v_t h(th_t) + w hp(.)| in [|v_t - |w||, v_t + |w|] (eq. 4.9),
+  // must be flyable: this is the infeasible-guidance rule of the planar runs.
+  const double w = std::abs(s.frame_rate) * s.radius;
+  const double need_lo = std::abs(s.target.speed - w);
+  const double need_hi = s.target.speed + w;
+  // In the band no constant Theta' keeps every slot above V_min (that is what the band
+  // is); an explicit count there flies it anyway (the beyond-the-paper option: slots
+  // slower than V_min are left and rejoined, with gaps), so only V_max is a hard rule.
+  const bool band_run = result.surveillance_case == SurveillanceCase::kBand && count;
+  if ((!band_run && need_lo < s.v_min - 1e-12) || need_hi > s.v_max + 1e-12) {
+    diag.Report(m.Child("frame_rate"),
+                "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
+                    ": infeasible: the slots need speeds in [" + std::to_string(need_lo) + ", " +
+                    std::to_string(need_hi) + "] m/s, outside the UAVs' [" +
+                    std::to_string(s.v_min) + ", " + std::to_string(s.v_max) + "]");
+    return;
+  }
+
+  sc->leader = SurveillanceLeaderParams(s);
+  sc->leader_initial = SurveillanceLeaderStart(s, frame_angle);
+  const SurveillanceCase spacing_case =
+      s.half_circle ? SurveillanceCase::kCaseII : SurveillanceCase::kCaseI;
+  const double first = alpha_1.value_or(s.half_circle ? kPi / 4.0 : 0.0);
+  sc->formation.name = "surveillance" + std::to_string(n);
+  sc->formation.slots.clear();
+  for (double a : SurveillanceSlotAngles(spacing_case, n, first)) {
+    sc->formation.slots.push_back(Slot{s.radius, a});
+  }
+  // The UAVs' band is the controller's speed limit (UAVs cannot stop or reverse).
+  InputLimits& lim = sc->controller.limits;
+  if (std::isfinite(lim.v_min) || std::isfinite(lim.v_max)) {
+    diag.Report(root.Child("controller")["limits"],
+                "controller.limits.v_min/v_max: not allowed in a surveillance scenario "
+                "(surveillance.uav sets them)");
+    return;
+  }
+  lim.v_min = s.v_min;
+  lim.v_max = s.v_max;
+  if (!root.Has("agents")) {
+    for (const Slot& slot : sc->formation.slots) {
+      const SlotMotion mo = MotionOnSlot(s.target.position, s.target.heading, s.target.speed,
+                                         frame_angle, slot.alpha, s.radius, s.frame_rate);
+      sc->agents.push_back(UnicycleState{mo.position.x(), mo.position.y(), mo.heading, mo.speed});
+    }
+  }
+}
+
 // disturbance: {omega: CHANNEL, u: CHANNEL, seed}, CHANNEL = {bias, amplitude, frequency,
 // phase, random, random_period}; every part optional and bounded (agent/input_disturbance.h).
 void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
@@ -612,12 +791,21 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
                               std::to_string(sc.disturbance.NormBound()) +
                               " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u bound^2))");
   }
-  ReadLeader(diag, root, &sc);
-  ReadAgents(diag, root, agent_count, &sc);
+  const bool surveillance = root.Has("surveillance");
+  if (surveillance) {
+    ReadSurveillance(diag, root, agent_count, &sc);
+    if (root.Has("agents")) {
+      ReadAgents(diag, root, static_cast<int>(sc.formation.slots.size()), &sc);
+    }
+  } else {
+    ReadLeader(diag, root, &sc);
+    ReadAgents(diag, root, agent_count, &sc);
+  }
   const int n = static_cast<int>(sc.agents.size());
 
   const YAML::Node formation = root.Child("formation");
-  if (!formation) {
+  if (surveillance) {
+  } else if (!formation) {
     root.Missing("formation", "a formation name or {name, slots}");
   } else if (n > 0) {
     if (auto f = ReadFormation(diag, formation, "formation", n)) sc.formation = *f;

@@ -63,7 +63,12 @@ void Simulation::Tick(const TickObserver& observer) {
   const bool last = tick_ == scenario_.TickCount();
   for (std::size_t i = 0; i < states_.size(); ++i) {
     const ControlOutput out = controllers_[i].Compute(states_[i], geometry);
-    if (observer.on_agent) observer.on_agent(AgentSample{static_cast<int>(i) + 1, states_[i], out});
+    const bool detected = scenario_.surveillance.enabled &&
+                          Detects(states_[i].Position(), states_[i].theta, snap.leaders.vl1.p,
+                                  scenario_.surveillance.sensor);
+    if (observer.on_agent) {
+      observer.on_agent(AgentSample{static_cast<int>(i) + 1, states_[i], out, detected});
+    }
     if (last) continue;
     const UnicycleInput executed =
         scenario_.disturbance.Zero()

@@ -22,6 +22,8 @@ struct AgentSample {
   int id = 0;  ///< 1-based
   UnicycleState state;
   ControlOutput control;
+  /// Surveillance runs: the target (VL1) lies in this agent's sensor footprint.
+  bool detected = false;
 };
 
 /// Settle times: per agent, the first time after which pos_err stayed below the

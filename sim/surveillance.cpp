@@ -1,0 +1,67 @@
+#include "sim/surveillance.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace swarm {
+
+VirtualStructureParams SurveillanceLeaderParams(const SurveillanceSetup& s) {
+  VirtualStructureParams p;
+  p.vl2_distance = s.radius;
+  p.path_rate = s.target.turn_rate;
+  p.speed_rate = Sinusoid::Constant(0.0);
+  p.frame_mode = FrameMode::kRate;
+  p.frame_rate = Sinusoid::Constant(s.frame_rate);
+  return p;
+}
+
+VirtualStructureState SurveillanceLeaderStart(const SurveillanceSetup& s, double frame_angle) {
+  VirtualStructureState v;
+  v.position = s.target.position;
+  v.path_heading = s.target.heading;
+  v.speed = s.target.speed;
+  v.frame_angle = frame_angle;
+  return v;
+}
+
+SurveillanceTally::SurveillanceTally(const SurveillanceSetup& setup, int agent_count, double dt)
+    : setup_(setup),
+      coverage_(dt),
+      breach_ticks_(static_cast<std::size_t>(agent_count), 0),
+      detected_ticks_(static_cast<std::size_t>(agent_count), 0),
+      min_speed_(std::numeric_limits<double>::infinity()),
+      max_speed_(-std::numeric_limits<double>::infinity()) {}
+
+void SurveillanceTally::BeginTick(double t) {
+  t_ = t;
+  any_ = false;
+  open_ = true;
+}
+
+void SurveillanceTally::ObserveAgent(int id, double speed, bool detected) {
+  const auto i = static_cast<std::size_t>(id - 1);
+  if (i >= breach_ticks_.size()) return;
+  constexpr double kSlack = 1e-9;  // the limiter approaches the bound exponentially
+  if (!(speed >= setup_.v_min - kSlack && speed <= setup_.v_max + kSlack)) ++breach_ticks_[i];
+  min_speed_ = std::min(min_speed_, speed);
+  max_speed_ = std::max(max_speed_, speed);
+  if (detected) ++detected_ticks_[i];
+  any_ = any_ || detected;
+}
+
+void SurveillanceTally::EndTick() {
+  if (!open_) return;
+  coverage_.Observe(t_, any_);
+  ++ticks_;
+  open_ = false;
+}
+
+std::vector<double> SurveillanceTally::DetectionFractions() const {
+  std::vector<double> f;
+  for (long d : detected_ticks_) {
+    f.push_back(ticks_ > 0 ? static_cast<double>(d) / static_cast<double>(ticks_) : 0.0);
+  }
+  return f;
+}
+
+}  // namespace swarm
