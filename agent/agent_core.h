@@ -29,6 +29,8 @@ struct AgentTickReport {
   std::uint32_t epoch = 0;
   UnicycleState state;
   ControlOutput control;
+  /// Surveillance runs: the target lay in the sensor footprint (set by the shell).
+  bool detected = false;
 };
 
 class AgentCore {

@@ -146,7 +146,9 @@ class AgentProcess {
       }
       while (!pending.empty() && core_->HasSlotFor(pending.front().epoch)) {
         const swarm_LeaderState& s = pending.front();
-        const AgentTickReport r = core_->Step(s.epoch, wire::LeadersFromWire(s), s.t, scenario_.dt);
+        const VirtualLeaders leaders = wire::LeadersFromWire(s);
+        AgentTickReport r = core_->Step(s.epoch, leaders, s.t, scenario_.dt);
+        r.detected = Sees(r.state, leaders);
         Publish(s.tick, s.t, r);
         latencies_.push_back(shell::MonotonicNs() - s.stamp_ns);
         if (s.stop) {
@@ -217,7 +219,9 @@ class AgentProcess {
         const VirtualLeaders leaders = wire::LeadersFromWire(*latest);
         const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
         const double h = dt / substeps;
-        r = core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau), t, h);
+        const VirtualLeaders now_leaders = wire::ExtrapolateLeaders(leaders, tau);
+        r = core_->Step(*epoch, now_leaders, t, h);
+        r.detected = Sees(r.state, now_leaders);
         for (int i = 1; i < substeps; ++i) {
           core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau + i * h), t + i * h, h);
         }
@@ -251,6 +255,12 @@ class AgentProcess {
       std::ofstream out(latency_log_);
       for (std::int64_t l : latencies_) out << l << '\n';
     }
+  }
+
+  // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
+  bool Sees(const UnicycleState& z, const VirtualLeaders& leaders) const {
+    return scenario_.surveillance.enabled &&
+           Detects(z.Position(), z.theta, leaders.vl1.p, scenario_.surveillance.sensor);
   }
 
   shell::RunOptions options_;

@@ -47,8 +47,12 @@ void WriteAck(dds::Writer<swarm_CommandAck>& writer, std::uint64_t request_id,
 // written sorted by time at the end.
 class DdsRecorder {
  public:
-  DdsRecorder(const std::string& dir, const Scenario& scenario, bool lockstep)
-      : scenario_(scenario), lockstep_(lockstep), recorder_(dir, scenario_) {}
+  /// `period`: the leader's tick period (scenario dt in lockstep, 1/rate in realtime).
+  DdsRecorder(const std::string& dir, const Scenario& scenario, bool lockstep, double period)
+      : scenario_(scenario),
+        lockstep_(lockstep),
+        period_(period),
+        recorder_(dir, scenario_, period) {}
 
   /// A leader sample and the formation of its epoch.
   void AddLeader(const swarm_LeaderState& s, const Formation& formation) {
@@ -103,8 +107,9 @@ class DdsRecorder {
       BeginEpochIfChanged(l->second.epoch, l->second.t);
       recorder_.RecordLeaders(tick, l->second.t, l->second.snapshot);
       for (const auto& o : a->second) {
-        recorder_.RecordAgent(tick, l->second.t,
-                              AgentSample{static_cast<int>(o->id), o->state, o->control});
+        recorder_.RecordAgent(
+            tick, l->second.t,
+            AgentSample{static_cast<int>(o->id), o->state, o->control, o->detected});
       }
       leaders_.erase(l);
       agents_.erase(a);
@@ -123,12 +128,16 @@ class DdsRecorder {
         BeginEpochIfChanged(l.epoch, l.t);
         recorder_.RecordLeaders(0, l.t, l.snapshot);
       }
-      recorder_.RecordAgent(0, o.t, AgentSample{static_cast<int>(o.id), o.state, o.control});
+      // Realtime agents keep their own ticks: coverage is tallied per leader period.
+      recorder_.RecordAgent(0, o.t,
+                            AgentSample{static_cast<int>(o.id), o.state, o.control, o.detected},
+                            std::lround(std::floor(o.t / period_)));
     }
   }
 
   Scenario scenario_;
   bool lockstep_;
+  double period_;
   RunRecorder recorder_;
   std::map<std::uint32_t, Formation> epoch_formations_;
   std::optional<std::uint32_t> current_epoch_;
@@ -194,7 +203,9 @@ class Coordinator {
         recorded.dt = 1.0 / options.rate_hz;
         recorded.record_every = 1;
       }
-      recorder_.emplace(run_dir_, recorded, options.Clock() == dds::RunClock::kLockstep);
+      const bool lockstep = options.Clock() == dds::RunClock::kLockstep;
+      recorder_.emplace(run_dir_, recorded, lockstep,
+                        lockstep ? recorded.dt : 1.0 / options.rate_hz);
     }
   }
 

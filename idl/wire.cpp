@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstring>
 
+#include "agent/geometry.h"
 #include "idl/dds.h"
 
 namespace swarm::wire {
@@ -153,7 +154,7 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
   s.pos_err = r.control.pos_err;
   s.mode = static_cast<std::uint8_t>(r.control.mode);
   s.saturated = r.control.saturated;
-  s.detected = false;
+  s.detected = r.detected;
   return s;
 }
 
@@ -190,7 +191,61 @@ AgentObservation AgentStateFromWire(const swarm_AgentState& s) {
   o.control.pos_err = s.pos_err;
   o.control.mode = *ControlModeFromValue(s.mode);
   o.control.saturated = s.saturated;
+  o.detected = s.detected;
   return o;
+}
+
+swarm_TargetState TargetStateToWire(const TargetObservation& o) {
+  swarm_TargetState s{};
+  s.tick = o.tick;
+  s.t = o.t;
+  s.p[0] = o.position.x();
+  s.p[1] = o.position.y();
+  s.p[2] = 0.0;
+  s.heading = o.heading;
+  s.speed = o.speed;
+  s.omega = o.omega;
+  s.omega_dot = o.omega_dot;
+  s.stamp_ns = o.stamp_ns;
+  return s;
+}
+
+std::optional<std::string> ValidateTargetState(const swarm_TargetState& s) {
+  if (!std::isfinite(s.t) || !Finite(s.p) || !std::isfinite(s.heading) || !std::isfinite(s.speed) ||
+      !std::isfinite(s.omega) || !std::isfinite(s.omega_dot)) {
+    return "TargetState of tick " + std::to_string(s.tick) + ": not finite";
+  }
+  if (s.speed < 0.0) return "TargetState of tick " + std::to_string(s.tick) + ": speed < 0";
+  return std::nullopt;
+}
+
+TargetObservation TargetStateFromWire(const swarm_TargetState& s) {
+  TargetObservation o;
+  o.tick = s.tick;
+  o.t = s.t;
+  o.position = {s.p[0], s.p[1]};
+  o.heading = s.heading;
+  o.speed = s.speed;
+  o.omega = s.omega;
+  o.omega_dot = s.omega_dot;
+  o.stamp_ns = s.stamp_ns;
+  return o;
+}
+
+TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
+  TargetObservation e = o;
+  const double turn = o.omega * tau;
+  // The exact arc of a unicycle at constant speed and turn rate (a line when omega ~ 0).
+  if (std::abs(turn) < 1e-9) {
+    e.position += o.speed * tau * Heading(o.heading);
+  } else {
+    e.position += (o.speed / o.omega) * (HeadingPerp(o.heading) - HeadingPerp(o.heading + turn));
+  }
+  e.heading = o.heading + turn;
+  e.omega = o.omega + o.omega_dot * tau;
+  e.t = o.t + tau;
+  e.stamp_ns = o.stamp_ns + static_cast<std::int64_t>(std::llround(tau * 1e9));
+  return e;
 }
 
 CommandRequest CommandFromWire(const swarm_Command& c) {

@@ -54,8 +54,29 @@ struct AgentObservation {
   std::uint32_t epoch = 0;
   UnicycleState state;
   ControlOutput control;
+  bool detected = false;
 };
 AgentObservation AgentStateFromWire(const swarm_AgentState& s);
+
+// TargetState -------------------------------------------------------------------------
+
+/// The ground target as the path of a virtual structure (VL1 = the target).
+struct TargetObservation {
+  std::uint64_t tick = 0;
+  double t = 0.0;
+  Eigen::Vector2d position = Eigen::Vector2d::Zero();
+  double heading = 0.0;
+  double speed = 0.0;
+  double omega = 0.0;
+  double omega_dot = 0.0;
+  std::int64_t stamp_ns = 0;
+};
+swarm_TargetState TargetStateToWire(const TargetObservation& o);
+/// Why the sample is unusable (non-finite field, negative speed), or nullopt.
+std::optional<std::string> ValidateTargetState(const swarm_TargetState& s);
+TargetObservation TargetStateFromWire(const swarm_TargetState& s);
+/// The target `tau` seconds later, along its arc at constant speed and turn rate.
+TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 
 // Command / CommandAck ----------------------------------------------------------------
 

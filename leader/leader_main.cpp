@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <iterator>
+#include <map>
 #include <optional>
 #include <string>
 #include <vector>
@@ -37,6 +39,7 @@ class LeaderProcess {
         state_topic_(participant_),
         command_topic_(participant_),
         ack_topic_(participant_),
+        target_topic_(participant_),
         leader_writer_(leader_topic_, dds::LeaderStateQos(options.Clock())),
         command_reader_(command_topic_, dds::CommandQos()),
         ack_writer_(ack_topic_, dds::CommandQos()),
@@ -49,6 +52,11 @@ class LeaderProcess {
       state_reader_.emplace(state_topic_, dds::AgentStateQos(options.Clock()));
       waitset_.Attach(*state_reader_);
     }
+    // Surveillance: VL1 rides the ground target that swarm-target publishes.
+    if (scenario_.surveillance.enabled) {
+      target_reader_.emplace(target_topic_, dds::TargetStateQos(options.Clock()));
+      waitset_.Attach(*target_reader_);
+    }
     waitset_.Attach(command_reader_);
     waitset_.Attach(stop_guard_);
     std::vector<std::int64_t> holds;
@@ -60,15 +68,18 @@ class LeaderProcess {
 
   int Run() {
     const auto n = static_cast<std::uint32_t>(scenario_.agents.size());
-    // Every agent and the coordinator must be listening before tick 0 goes out.
+    // Every agent and the coordinator (and the target) must be listening before tick 0.
+    const std::uint32_t readers = n + 1 + (target_reader_ ? 1 : 0);
     const auto deadline = shell::MonotonicNs() + static_cast<std::int64_t>(start_timeout_ * 1e9);
-    while (leader_writer_.PublicationMatchedCount() < n + 1) {
+    while (leader_writer_.PublicationMatchedCount() < readers ||
+           (target_reader_ && target_reader_->SubscriptionMatchedCount() < 1)) {
       if (signals_.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
         std::fprintf(stderr,
-                     "swarm-leader: only %u of %u readers (agents + coordinator) matched after "
-                     "%.0f s; giving up\n",
-                     leader_writer_.PublicationMatchedCount(), n + 1, start_timeout_);
+                     "swarm-leader: only %u of %u readers (agents + coordinator%s) matched "
+                     "after %.0f s; giving up\n",
+                     leader_writer_.PublicationMatchedCount(), readers,
+                     target_reader_ ? " + target" : "", start_timeout_);
         return 1;
       }
       waitset_.Wait(DDS_MSECS(50));
@@ -85,27 +96,32 @@ class LeaderProcess {
       while (!signals_.StopRequested() && !stop_requested_) {
         ServiceCommands(k);
         TakeAgentTicks();
+        TakeTargets(lockstep);
         const std::int64_t now = shell::MonotonicNs();
         std::int64_t wait_ns = 0;
         if (lockstep) {
           const bool held = schedule_.MustHold(k);
           const std::int64_t slowest = *std::min_element(agent_ticks_.begin(), agent_ticks_.end());
-          if (!held && slowest >= k - 1 - window_) break;
+          const bool target_ready = !target_reader_ || target_ticks_.count(k) != 0;
+          if (!held && target_ready && slowest >= k - 1 - window_) break;
           wait_ns = DDS_MSECS(100);
           if (now - last_warning > DDS_SECS(10)) {
             last_warning = now;
             std::fprintf(stderr, "swarm-leader: tick %lld waits for %s\n",
                          static_cast<long long>(k),
-                         held ? "the epoch of a scheduled reshape" : "the slowest agent");
+                         held           ? "the epoch of a scheduled reshape"
+                         : target_ready ? "the slowest agent"
+                                        : "the target");
           }
         } else {
           const std::int64_t due = start_ns + k * period_ns;
-          if (now >= due) break;
+          if (now >= due && (!target_reader_ || latest_target_)) break;
           wait_ns = std::min<std::int64_t>(due - now, DDS_MSECS(100));
         }
         waitset_.Wait(wait_ns);
       }
       const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
+      if (target_reader_) RideTarget(k, lockstep, start_ns + k * period_ns);
       const LeaderSnapshot snap = vs_.Snapshot();
       const double t = static_cast<double>(k) * dt;
       // Realtime: the stamp is the instant the state describes (tick k is due then), not
@@ -121,8 +137,10 @@ class LeaderProcess {
     leader_writer_.WaitForAcks(DDS_SECS(2));
     ServiceCommands(next_tick_);  // acknowledge a leader-stop that ended the run
     ack_writer_.WaitForAcks(DDS_SECS(1));
-    std::fprintf(stderr, "swarm-leader: published ticks 0..%lld; %ld bad agent samples\n",
-                 static_cast<long long>(next_tick_ - 1), bad_agent_samples_);
+    std::fprintf(stderr,
+                 "swarm-leader: published ticks 0..%lld; %ld bad agent samples, %ld bad target "
+                 "samples\n",
+                 static_cast<long long>(next_tick_ - 1), bad_agent_samples_, bad_target_samples_);
     return 0;
   }
 
@@ -138,6 +156,45 @@ class LeaderProcess {
       auto& tick = agent_ticks_[s.agent_id - 1];
       tick = std::max(tick, static_cast<std::int64_t>(s.tick));
     }
+  }
+
+  void TakeTargets(bool lockstep) {
+    if (!target_reader_) return;
+    target_reader_->Take(target_buffer_, 256);
+    for (const auto& s : target_buffer_) {
+      if (const auto why = wire::ValidateTargetState(s)) {
+        ++bad_target_samples_;
+        continue;
+      }
+      const wire::TargetObservation o = wire::TargetStateFromWire(s);
+      if (lockstep) {
+        target_ticks_[static_cast<std::int64_t>(o.tick)] = o;
+      } else if (!latest_target_ || o.stamp_ns >= latest_target_->stamp_ns) {
+        latest_target_ = o;
+      }
+    }
+  }
+
+  // VL1 = the target: lockstep takes the target's tick k (the same arithmetic as the
+  // in-process path, so the run reproduces swarm-sim); realtime extrapolates the freshest
+  // sample to the instant tick k describes.
+  void RideTarget(std::int64_t k, bool lockstep, std::int64_t due_ns) {
+    wire::TargetObservation o;
+    if (lockstep) {
+      const auto it = target_ticks_.find(k);
+      if (it == target_ticks_.end()) return;  // stopping early: nothing newer to ride
+      o = it->second;
+      target_ticks_.erase(target_ticks_.begin(), std::next(it));
+    } else {
+      if (!latest_target_) return;
+      const double age = static_cast<double>(due_ns - latest_target_->stamp_ns) * 1e-9;
+      if (age > 1.0 && due_ns - last_stale_warning_ns_ > DDS_SECS(5)) {
+        last_stale_warning_ns_ = due_ns;
+        std::fprintf(stderr, "swarm-leader: the target's latest sample is %.1f s old\n", age);
+      }
+      o = wire::ExtrapolateTarget(*latest_target_, age);
+    }
+    vs_.SetPathState(o.position, o.heading, o.speed);
   }
 
   void Ack(const CommandRequest& c, bool accepted, const std::string& reason) {
@@ -189,6 +246,10 @@ class LeaderProcess {
   }
 
   void Guide(const CommandRequest& c) {
+    if (target_reader_) {
+      Ack(c, false, "guide: this is a surveillance run; the target drives the formation");
+      return;
+    }
     const double speed = c.values[0], omega = c.values[1];
     if (!std::isfinite(speed) || std::abs(speed) > 1000.0) {
       Ack(c, false, "guide --speed " + std::to_string(speed) + ": must be finite, |v| <= 1000 m/s");
@@ -220,7 +281,14 @@ class LeaderProcess {
   dds::Topic<swarm_AgentState> state_topic_;
   dds::Topic<swarm_Command> command_topic_;
   dds::Topic<swarm_CommandAck> ack_topic_;
+  dds::Topic<swarm_TargetState> target_topic_;
   dds::Writer<swarm_LeaderState> leader_writer_;
+  std::optional<dds::Reader<swarm_TargetState>> target_reader_;
+  std::vector<swarm_TargetState> target_buffer_;
+  std::map<std::int64_t, wire::TargetObservation> target_ticks_;
+  std::optional<wire::TargetObservation> latest_target_;
+  std::int64_t last_stale_warning_ns_ = 0;
+  long bad_target_samples_ = 0;
   std::optional<dds::Reader<swarm_AgentState>> state_reader_;
   dds::Reader<swarm_Command> command_reader_;
   dds::Writer<swarm_CommandAck> ack_writer_;

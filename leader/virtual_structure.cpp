@@ -204,3 +204,17 @@ VirtualStructureState ChapterTwoLeaderStart() {
 }
 
 }  // namespace swarm
+
+namespace swarm {
+
+void VirtualStructure::SetPathState(const Eigen::Vector2d& position, double path_heading,
+                                    double speed) {
+  if (!position.allFinite() || !std::isfinite(path_heading) || !std::isfinite(speed)) {
+    throw std::invalid_argument("VirtualStructure::SetPathState: values must be finite");
+  }
+  state_.position = position;
+  state_.path_heading = path_heading;
+  state_.speed = speed;
+}
+
+}  // namespace swarm

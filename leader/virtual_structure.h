@@ -83,6 +83,11 @@ class VirtualStructure {
   void SetGuidance(const Sinusoid& path_rate, const Sinusoid& speed_rate, FrameMode mode,
                    const Sinusoid& frame_rate);
 
+  /// Puts the path part of the VS (r_VS, psi, v_VS) where an external source says it is:
+  /// the surveillance leader rides the ground target this way. The frame angle and time
+  /// are left alone. Throws std::invalid_argument if a value is not finite.
+  void SetPathState(const Eigen::Vector2d& position, double path_heading, double speed);
+
   /// Sets the VS speed v_VS now (a step in the leaders' velocity, which the agents' law
   /// absorbs like any error). Throws std::invalid_argument if not finite or, in kVl2Speed,
   /// not below vl2_speed.

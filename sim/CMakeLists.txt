@@ -14,10 +14,15 @@ target_link_libraries(swarm_recorder PUBLIC swarm_sim_lib PRIVATE nlohmann_json:
 target_compile_definitions(swarm_recorder PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 add_executable(swarm-sim sim_main.cpp)
-target_link_libraries(swarm-sim PRIVATE swarm_scenario_loader swarm_recorder CLI11::CLI11 swarm_warnings)
+target_link_libraries(swarm-sim PRIVATE swarm_scenario_loader swarm_recorder CLI11::CLI11
+  nlohmann_json::nlohmann_json swarm_warnings)
 
 if(SWARM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(swarm-bench-sim sim_bench.cpp)
   target_link_libraries(swarm-bench-sim PRIVATE swarm_sim_lib benchmark::benchmark swarm_warnings)
 endif()
+
+# The ground target of surveillance runs as its own process (publishes TargetState).
+add_executable(swarm-target target_main.cpp)
+target_link_libraries(swarm-target PRIVATE swarm_shell swarm_warnings)

@@ -36,7 +36,8 @@ nlohmann::json TimeOrNull(double t) {
 
 }  // namespace
 
-RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario)
+RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
+                         std::optional<double> coverage_dt)
     : dir_(dir),
       scenario_(scenario),
       settle_(static_cast<int>(scenario.agents.size()), scenario.tolerance),
@@ -52,7 +53,8 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario)
                  : "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n",
              agents_);
   if (scenario.surveillance.enabled) {
-    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), scenario.dt);
+    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()),
+                   coverage_dt.value_or(scenario.dt));
   }
   std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
 }
@@ -78,15 +80,16 @@ void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
                s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
 }
 
-void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
+void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long coverage_tick) {
   const int index = a.id - 1;
   settle_.Observe(index, t, a.control.pos_err);
   last_[static_cast<std::size_t>(index)] = a;
   if (tally_) {
-    if (tick != tally_tick_) {
+    const long group = coverage_tick >= 0 ? coverage_tick : tick;
+    if (group != tally_tick_) {
       tally_->EndTick();
       tally_->BeginTick(t);
-      tally_tick_ = tick;
+      tally_tick_ = group;
     }
     tally_->ObserveAgent(a.id, a.state.v, a.detected);
   }

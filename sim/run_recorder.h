@@ -47,7 +47,10 @@ class RunRecorder {
  public:
   /// Creates `dir` if needed and opens the CSV files; throws std::runtime_error naming
   /// the path on failure.
-  RunRecorder(const std::string& dir, const Scenario& scenario);
+  /// `coverage_dt`: the time one tick of the coverage tally stands for (default: the
+  /// scenario's dt; a realtime recording tallies per leader period).
+  RunRecorder(const std::string& dir, const Scenario& scenario,
+              std::optional<double> coverage_dt = std::nullopt);
   ~RunRecorder();
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
@@ -57,7 +60,9 @@ class RunRecorder {
   /// Every tick; rows are written every scenario.record_every ticks and at the last one.
   /// The agents of one tick must be recorded together (coverage is counted per tick).
   void RecordLeaders(long tick, double t, const LeaderSnapshot& leaders);
-  void RecordAgent(long tick, double t, const AgentSample& sample);
+  /// `coverage_tick` groups samples into coverage ticks when it differs from `tick`
+  /// (realtime recordings, whose agents do not share ticks); -1: the same as tick.
+  void RecordAgent(long tick, double t, const AgentSample& sample, long coverage_tick = -1);
   /// Writes summary.json and closes the files.
   RunSummary Finish(double wall_time_s);
 

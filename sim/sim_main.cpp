@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
+#include <nlohmann/json.hpp>
+#include <optional>
 
 #include "sim/run_recorder.h"
 #include "sim/scenario_loader.h"
@@ -20,17 +22,45 @@ int Run(int argc, char** argv) {
   bool no_plots = false;
   bool quiet = false;
   app.add_option("scenario", scenario_path, "scenario YAML file")->required();
-  app.add_option("--out", out_dir, "output folder")->required();
+  auto* out_option = app.add_option("--out", out_dir, "output folder");
   app.add_flag("--no-plots", no_plots, "do not write the PNG plots");
   app.add_flag("-q,--quiet", quiet, "no summary on stdout");
+  bool describe = false;
+  std::optional<int> agent_count;
+  app.add_flag("--describe", describe,
+               "validate the scenario and print what a run of it needs as JSON (agent count, "
+               "roles), without running it")
+      ->excludes(out_option);
+  app.add_option("-n", agent_count, "agent count override (as the process shells take it)")
+      ->check(CLI::Range(1, 1000000));
   CLI11_PARSE(app, argc, argv);
+  if (!describe && out_dir.empty()) {
+    std::cerr << "swarm-sim: --out is required (or --describe)\n";
+    return 2;
+  }
 
   swarm::Scenario scenario;
   try {
-    scenario = swarm::LoadScenarioFile(scenario_path);
+    scenario = swarm::LoadScenarioFile(scenario_path, agent_count);
   } catch (const swarm::ConfigError& e) {
     std::cerr << e.what() << '\n' << "swarm-sim: invalid scenario, nothing written\n";
     return 2;
+  }
+  if (describe) {
+    // The launcher's one source of truth about a scenario (scripts/swarm up).
+    nlohmann::json j = {{"name", scenario.name},
+                        {"agents", scenario.agents.size()},
+                        {"dt", scenario.dt},
+                        {"duration", scenario.duration},
+                        {"target", scenario.surveillance.enabled}};
+    if (scenario.surveillance.enabled) {
+      const swarm::SurveillanceSetup& sv = scenario.surveillance;
+      j["surveillance"] = {{"case", swarm::SurveillanceCaseName(sv.planned_case)},
+                           {"n_star", sv.n_star},
+                           {"count_from_plan", sv.count_from_plan}};
+    }
+    std::cout << j.dump() << '\n';
+    return 0;
   }
 
   const auto start = std::chrono::steady_clock::now();
