@@ -1,5 +1,7 @@
 #include "agent/formation_errors.h"
 
+#include <cmath>
+
 #include "agent/geometry.h"
 
 namespace swarm {
@@ -31,6 +33,12 @@ FormationErrors ComputeFormationErrors(const UnicycleState& z, const LeaderGeome
   e.BB = (r.x() * s - r.y() * c) / rho2;
   e.CC = z.v * (r.x() * c + r.y() * s) / rho2;
   return e;
+}
+
+const char* AgentModelName(AgentModel model) { return model == AgentModel::k3D ? "3d" : "2d"; }
+
+Eigen::Vector3d SlotVector3D(const Slot& slot) {
+  return {slot.d * std::cos(slot.alpha), slot.d * std::sin(slot.alpha), slot.z};
 }
 
 Eigen::Vector2d SlotPosition(const LeaderGeometry& leaders, const Slot& slot) {

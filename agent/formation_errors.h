@@ -16,12 +16,25 @@
 
 namespace swarm {
 
+/// Which plant and law a run's agents use: the planar unicycle (eq. 2.5, FormationController2D)
+/// or the 3D unicycle (eq. 2.10, FormationController3D).
+enum class AgentModel { k2D, k3D };
+
+/// "2d" or "3d".
+const char* AgentModelName(AgentModel model);
+
 /// An agent's place in the formation (eq. 2.3): distance d from VL1 and angle alpha
-/// from the VL1->VL2 direction. r_i* = r_v1 + d h(phi_v + alpha).
+/// from the VL1->VL2 direction. r_i* = r_v1 + d h(phi_v + alpha). In a 3D run z is the
+/// altitude offset in frame B and the slot is the vector b = (d cos alpha, d sin alpha, z)
+/// (SlotVector3D): for z = 0 its point r_v1 + Rz(phi_v) b is the 2D slot's point.
 struct Slot {
-  double d = 1.0;      ///< m, > 0
+  double d = 1.0;      ///< m, > 0 in 2D, >= 0 in 3D
   double alpha = 0.0;  ///< rad
+  double z = 0.0;      ///< m, altitude offset in frame B; 0 in 2D
 };
+
+/// The slot's vector b in frame B: (d cos alpha, d sin alpha, z).
+Eigen::Vector3d SlotVector3D(const Slot& slot);
 
 struct FormationErrors {
   double e_l = 0.0;                     ///< m^2

@@ -40,6 +40,8 @@ VirtualStructure::VirtualStructure(const VirtualStructureParams& params,
   RequireFinite(params.speed_rate, "speed_rate");
   RequireFinite(params.frame_rate, "frame_rate");
   RequireFinite(params.vl2_speed, "vl2_speed");
+  RequireFinite(params.climb_rate, "climb_rate");
+  RequireFinite(initial.altitude, "initial.altitude");
   RequireFinite(initial.t, "initial.t");
   RequireFinite(initial.position.x(), "initial.position");
   RequireFinite(initial.position.y(), "initial.position");
@@ -54,6 +56,7 @@ VirtualStructure::VirtualStructure(const VirtualStructureParams& params,
   }
   if (params.frame_mode == FrameMode::kFollowPath) state_.frame_angle = state_.path_heading;
   profile_origin_ = initial.t;
+  climb_origin_ = initial.t;
 }
 
 void VirtualStructure::SetGuidance(const Sinusoid& path_rate, const Sinusoid& speed_rate,
@@ -132,10 +135,16 @@ double VirtualStructure::FrameAccel(const VirtualStructureState& s, const Rates&
   return 0.0;
 }
 
+VerticalKinematics VirtualStructure::VerticalAt(const VirtualStructureState& s) const {
+  const double tau = s.t - climb_origin_;
+  return {s.altitude, params_.climb_rate.Value(tau), params_.climb_rate.Derivative(tau)};
+}
+
 LeaderSnapshot VirtualStructure::Snapshot() const {
   const Rates rates = RatesAt(state_);
   LeaderSnapshot snap;
   snap.vs = state_;
+  snap.vertical = VerticalAt(state_);
   snap.frame_rate = rates.omega;
   snap.frame_accel = FrameAccel(state_, rates);
   const double psi = state_.path_heading;
@@ -183,7 +192,25 @@ void VirtualStructure::Step(double dt) {
   const Vec5 k2 = deriv(x0 + 0.5 * dt * k1, t0 + 0.5 * dt);
   const Vec5 k3 = deriv(x0 + 0.5 * dt * k2, t0 + 0.5 * dt);
   const Vec5 k4 = deriv(x0 + dt * k3, t0 + dt);
+  // z_VS' depends on time only: k2 == k3.
+  const double c1 = params_.climb_rate.Value(t0 - climb_origin_);
+  const double c2 = params_.climb_rate.Value(t0 + 0.5 * dt - climb_origin_);
+  const double c4 = params_.climb_rate.Value(t0 + dt - climb_origin_);
+  const double altitude = state_.altitude + (dt / 6.0) * (c1 + 4.0 * c2 + c4);
   state_ = unpack(x0 + (dt / 6.0) * (k1 + 2.0 * k2 + 2.0 * k3 + k4), t0 + dt);
+  state_.altitude = altitude;
+}
+
+VirtualLeaders3D Leaders3DFromSnapshot(const LeaderSnapshot& snap) {
+  const VerticalKinematics& z = snap.vertical;
+  auto lift = [&z](const PointKinematics& k) {
+    PointKinematics3D out;
+    out.p = {k.p.x(), k.p.y(), z.z};
+    out.v = {k.v.x(), k.v.y(), z.z_dot};
+    out.a = {k.a.x(), k.a.y(), z.z_ddot};
+    return out;
+  };
+  return {lift(snap.leaders.vl1), lift(snap.leaders.vl2)};
 }
 
 VirtualStructureParams ChapterTwoLeaderParams() {

@@ -15,9 +15,15 @@
 //  - kVl2Speed: VL2 keeps a constant speed at distance d_v from VL1 (the chapter II run,
 //    eq. 2.17), which fixes Omega = (-v1 s + sqrt(v1^2 s^2 + v2^2 - v1^2))/d_v,
 //    s = sin(psi - Theta_B).
+//
+// 3D runs (docs/math.md section 3, z up): the VS also has an altitude z_VS with
+// z_VS' = climb rate (a function of time). Both leaders fly at z_VS, so frame B only yaws
+// and the horizontal motion above is unchanged; VL1 = (r_VS, z_VS), VL2 = (r_VS + d_v
+// h(Theta_B), z_VS). In 2D runs the altitude stays 0.
 
 #include <Eigen/Core>
 
+#include "agent/formation_controller3d.h"
 #include "agent/virtual_leaders.h"
 
 namespace swarm {
@@ -43,6 +49,7 @@ struct VirtualStructureParams {
   FrameMode frame_mode = FrameMode::kFollowPath;
   Sinusoid frame_rate;     ///< Omega(t) for kRate, rad/s
   double vl2_speed = 0.0;  ///< for kVl2Speed, m/s (> |v_VS| at all times)
+  Sinusoid climb_rate;     ///< z_VS'(t), m/s (3D runs; 0 in 2D)
 };
 
 /// The integrated part of the VS: position, path heading, speed, frame angle, time.
@@ -52,15 +59,28 @@ struct VirtualStructureState {
   double path_heading = 0.0;                           ///< psi, rad
   double speed = 0.0;                                  ///< v_VS, m/s
   double frame_angle = 0.0;                            ///< Theta_B, rad
+  double altitude = 0.0;                               ///< z_VS, m (both leaders)
+};
+
+/// The leaders' common vertical motion: z_VS and its first two derivatives.
+struct VerticalKinematics {
+  double z = 0.0;       ///< m
+  double z_dot = 0.0;   ///< m/s
+  double z_ddot = 0.0;  ///< m/s^2
 };
 
 /// Everything the leader publishes for one tick.
 struct LeaderSnapshot {
   VirtualStructureState vs;
   VirtualLeaders leaders;
-  double frame_rate = 0.0;   ///< Omega, rad/s
-  double frame_accel = 0.0;  ///< Omega', rad/s^2
+  double frame_rate = 0.0;      ///< Omega, rad/s
+  double frame_accel = 0.0;     ///< Omega', rad/s^2
+  VerticalKinematics vertical;  ///< both leaders' altitude, climb rate and its derivative
 };
+
+/// The 3D leaders of a snapshot: the horizontal kinematics of `leaders` with the common
+/// vertical motion as the z components.
+VirtualLeaders3D Leaders3DFromSnapshot(const LeaderSnapshot& snapshot);
 
 class VirtualStructure {
  public:
@@ -74,7 +94,8 @@ class VirtualStructure {
   /// Leaders' position, velocity and acceleration at the current state.
   LeaderSnapshot Snapshot() const;
 
-  /// Advances the VS by dt with one classical RK4 step (inputs are functions of time).
+  /// Advances the VS by dt with one classical RK4 step (inputs are functions of time; the
+  /// altitude, whose rate depends on time only, is integrated apart with the same stages).
   /// Throws std::runtime_error if kVl2Speed becomes infeasible (v2 < |v1|).
   void Step(double dt);
 
@@ -93,11 +114,13 @@ class VirtualStructure {
     double psi_dot, speed_dot, omega;
   };
   Rates RatesAt(const VirtualStructureState& s) const;
+  VerticalKinematics VerticalAt(const VirtualStructureState& s) const;
   double FrameAccel(const VirtualStructureState& s, const Rates& rates) const;
 
   VirtualStructureParams params_;
   VirtualStructureState state_;
   double profile_origin_ = 0.0;  ///< time at which the current profiles start
+  double climb_origin_ = 0.0;    ///< time at which the climb profile starts (not re-based)
 };
 
 /// The chapter II run (Table I, docs/math.md section 7): VL1 a unicycle at speed 1 from

@@ -6,6 +6,9 @@ Usage:  scripts/plot_run.py RUN_DIR
 Reads RUN_DIR/{agents.csv, leaders.csv, summary.json} and writes
 RUN_DIR/trajectories.png (x-y paths and formation snapshots) and
 RUN_DIR/errors.png (|e_l|, |e_theta|, pos_err per agent, log scale).
+3D runs (summary.json "model": "3d"): trajectories.png is the top view (x-y),
+side.png the side view (t-z and horizontal distance travelled vs z), errors.png
+|E_x|, |E_y|, |E_z| and pos_err per agent, log scale.
 
 Importable: plot_run(run_dir, extra_artists=None) returns the written paths;
 load_run(run_dir) returns the parsed data for reuse by other plotters.
@@ -24,6 +27,9 @@ import numpy as np  # noqa: E402
 AGENT_COLS = ["t", "agent", "x", "y", "theta", "v", "omega", "u",
               "e_l", "e_theta", "pos_err"]          # 'mode' is not needed
 LEADER_COLS = ["t", "vl1_x", "vl1_y", "vl2_x", "vl2_y"]
+AGENT_COLS_3D = ["t", "agent", "x", "y", "z", "theta", "phi", "v", "omega",
+                 "tau", "u", "ex", "ey", "ez", "pos_err"]
+LEADER_COLS_3D = LEADER_COLS + ["vl1_z", "vl2_z"]
 SUMMARY_KEYS = ["scenario", "tolerance", "formation_changes"]
 LOG_FLOOR = 1e-12       # zeros are clipped to this on the log-scale plots
 MAX_ROWS = 12           # above this many agents the error plot is overlaid
@@ -87,8 +93,11 @@ def load_run(run_dir):
         raise RunDataError(f"{spath}: malformed tolerance/formation_changes:"
                            f" {e!r}") from None
 
-    a = _read_csv(os.path.join(run_dir, "agents.csv"), AGENT_COLS)
-    leaders = _read_csv(os.path.join(run_dir, "leaders.csv"), LEADER_COLS)
+    three_d = summary.get("model", "2d") == "3d"
+    a = _read_csv(os.path.join(run_dir, "agents.csv"),
+                  AGENT_COLS_3D if three_d else AGENT_COLS)
+    leaders = _read_csv(os.path.join(run_dir, "leaders.csv"),
+                        LEADER_COLS_3D if three_d else LEADER_COLS)
     ids = np.unique(a["agent"]).astype(int)
     agents = {}
     for i in ids:
@@ -96,7 +105,7 @@ def load_run(run_dir):
         agents[i] = {c: v[m] for c, v in a.items()}
     return {"summary": summary, "scenario": str(summary["scenario"]),
             "tolerance": tol, "changes": changes, "leaders": leaders,
-            "agents": agents, "ids": list(ids)}
+            "agents": agents, "ids": list(ids), "three_d": three_d}
 
 
 def _colors(n):
@@ -143,7 +152,7 @@ def plot_trajectories(data, out, extra_artists=None):
     ax.set_aspect("equal", adjustable="datalim")
     ax.set_xlabel("x (m)")
     ax.set_ylabel("y (m)")
-    ax.set_title(data["scenario"])
+    ax.set_title(data["scenario"] + (" (top view)" if data.get("three_d") else ""))
     ax.grid(True, lw=0.3, alpha=0.5)
     ax.legend(loc="upper left", bbox_to_anchor=(1.02, 1.0), fontsize=8,
               frameon=False)
@@ -152,14 +161,55 @@ def plot_trajectories(data, out, extra_artists=None):
     plt.close(fig)
 
 
+def plot_side(data, out):
+    """3D runs: altitude over time, and altitude over the horizontal distance
+    each agent (and VL1) has travelled: the climb seen from the side."""
+    ids, n = data["ids"], len(data["ids"])
+    fig, (ax_t, ax_s) = plt.subplots(1, 2, figsize=(13, 5))
+    L = data["leaders"]
+
+    def travelled(x, y):
+        return np.concatenate(([0.0], np.cumsum(np.hypot(np.diff(x), np.diff(y)))))
+
+    for i, c in zip(ids, _colors(n)):
+        ag = data["agents"][i]
+        label = f"agent {i}" if n <= MAX_ROWS else None
+        ax_t.plot(ag["t"], ag["z"], "-", color=c, lw=0.9, label=label)
+        ax_s.plot(travelled(ag["x"], ag["y"]), ag["z"], "-", color=c, lw=0.9)
+    ax_t.plot(L["t"], L["vl1_z"], "--", color="red", lw=1.2, label="VL1 (= VL2) altitude")
+    ax_s.plot(travelled(L["vl1_x"], L["vl1_y"]), L["vl1_z"], "--", color="red", lw=1.2)
+    for t, form in data["changes"]:
+        if t > 0:
+            ax_t.axvline(t, color="0.4", ls="--", lw=0.8)
+            ax_t.text(t, 1.0, f" {form}", transform=ax_t.get_xaxis_transform(),
+                      va="bottom", ha="left", fontsize=7, color="0.3")
+    ax_t.set_xlabel("t (s)")
+    ax_t.set_ylabel("z (m)")
+    ax_t.set_title("side view: altitude over time")
+    ax_s.set_xlabel("horizontal distance travelled (m)")
+    ax_s.set_ylabel("z (m)")
+    ax_s.set_title("side view: altitude along the path")
+    for ax in (ax_t, ax_s):
+        ax.grid(True, lw=0.3, alpha=0.5)
+    ax_t.legend(loc="upper left", fontsize=7, frameon=False)
+    fig.suptitle(data["scenario"], fontsize=11)
+    fig.tight_layout()
+    fig.savefig(out, dpi=120)
+    plt.close(fig)
+
+
 def plot_errors(data, out):
     ids, n = data["ids"], len(data["ids"])
     overlay = n > MAX_ROWS
     rows = 1 if overlay else n
-    fig, axes = plt.subplots(rows, 3, sharex=True, squeeze=False,
-                             figsize=(12, 2.4 if overlay else 1.1 * n + 0.9))
-    cols = (("e_l", "|e_l| (m$^2$)"), ("e_theta", "|e_theta| (rad)"),
-            ("pos_err", "pos_err (m)"))
+    if data.get("three_d"):
+        cols = (("ex", "|E_x| (m)"), ("ey", "|E_y| (m)"), ("ez", "|E_z| (m)"),
+                ("pos_err", "pos_err = |E| (m)"))
+    else:
+        cols = (("e_l", "|e_l| (m$^2$)"), ("e_theta", "|e_theta| (rad)"),
+                ("pos_err", "pos_err (m)"))
+    fig, axes = plt.subplots(rows, len(cols), sharex=True, squeeze=False,
+                             figsize=(4 * len(cols), 2.4 if overlay else 1.1 * n + 0.9))
     reshapes = [(t, f) for t, f in data["changes"] if t > 0]
     for r, (i, c) in enumerate(zip(ids, _colors(n))):
         ag = data["agents"][i]
@@ -170,7 +220,7 @@ def plot_errors(data, out):
         if not overlay:
             row[0].set_ylabel(f"agent {i}", fontsize=9)
     for r, row in enumerate(axes):
-        row[2].axhline(data["tolerance"], color="k", ls=":", lw=1.0)
+        row[len(cols) - 1].axhline(data["tolerance"], color="k", ls=":", lw=1.0)
         for ax in row:
             ax.tick_params(which="both", labelsize=7)
             ax.grid(True, which="major", lw=0.3, alpha=0.5)
@@ -203,6 +253,10 @@ def plot_run(run_dir, extra_artists=None):
     err = os.path.join(run_dir, "errors.png")
     plot_trajectories(data, traj, extra_artists)
     plot_errors(data, err)
+    if data.get("three_d"):
+        side = os.path.join(run_dir, "side.png")
+        plot_side(data, side)
+        return [traj, side, err]
     return [traj, err]
 
 

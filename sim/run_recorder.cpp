@@ -39,15 +39,21 @@ nlohmann::json TimeOrNull(double t) {
 RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario)
     : dir_(dir),
       scenario_(scenario),
-      settle_(static_cast<int>(scenario.agents.size()), scenario.tolerance),
-      last_(scenario.agents.size()) {
+      settle_(static_cast<int>(scenario.AgentCount()), scenario.tolerance),
+      last_(scenario.model == AgentModel::k2D ? scenario.AgentCount() : 0),
+      last_3d_(scenario.model == AgentModel::k3D ? scenario.AgentCount() : 0) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
   agents_ = OpenForWrite(dir + "/agents.csv");
   leaders_ = OpenForWrite(dir + "/leaders.csv");
-  std::fputs("t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n", agents_);
-  std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
+  if (scenario.model == AgentModel::k3D) {
+    std::fputs("t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode\n", agents_);
+    std::fputs("t,vl1_x,vl1_y,vl1_z,vl2_x,vl2_y,vl2_z,frame_angle,path_heading,speed\n", leaders_);
+  } else {
+    std::fputs("t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n", agents_);
+    std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
+  }
 }
 
 RunRecorder::~RunRecorder() {
@@ -66,6 +72,14 @@ void RunRecorder::BeginFormation(double t, const Formation& formation) {
 
 void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
   if (!ShouldWrite(tick)) return;
+  if (scenario_.model == AgentModel::k3D) {
+    // Both leaders fly at the VS altitude.
+    const double z = s.vertical.z;
+    std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+                 s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), z, s.leaders.vl2.p.x(),
+                 s.leaders.vl2.p.y(), z, s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
+    return;
+  }
   std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
                s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(), s.leaders.vl2.p.y(),
                s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
@@ -84,6 +98,23 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a) {
                mode.c_str());
 }
 
+void RunRecorder::RecordAgent3D(long tick, double t, const AgentSample3D& a) {
+  const int index = a.id - 1;
+  settle_.Observe(index, t, a.control.pos_err);
+  last_3d_[static_cast<std::size_t>(index)] = a;
+  if (!ShouldWrite(tick)) return;
+  const std::string mode =
+      std::string(ControlMode3DName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
+  const Unicycle3DState& z = a.state;
+  const Unicycle3DInput& in = a.control.input;
+  const Eigen::Vector3d& e = a.control.E;
+  std::fprintf(agents_,
+               "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+               "%.17g,%s\n",
+               t, a.id, z.x, z.y, z.z, z.theta, z.phi, z.v, in.omega, in.tau, in.u, e.x(), e.y(),
+               e.z(), a.control.pos_err, mode.c_str());
+}
+
 RunSummary RunRecorder::Finish(double wall_time_s) {
   std::fclose(agents_);
   std::fclose(leaders_);
@@ -93,8 +124,11 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
   summary.scenario = scenario_.name;
   summary.wall_time_s = wall_time_s;
   summary.all_settled = true;
+  summary.model = scenario_.model;
+  const bool three_d = scenario_.model == AgentModel::k3D;
   nlohmann::json j;
   j["scenario"] = scenario_.name;
+  j["model"] = AgentModelName(scenario_.model);
   j["dt"] = scenario_.dt;
   j["duration"] = scenario_.duration;
   j["tolerance"] = scenario_.tolerance;
@@ -105,17 +139,24 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
     j["formation_changes"].push_back({{"t", t}, {"formation", f.name}});
     nlohmann::json slots = nlohmann::json::array();
     for (std::size_t i = 0; i < f.slots.size(); ++i) {
-      slots.push_back({{"id", i + 1}, {"d", f.slots[i].d}, {"alpha", f.slots[i].alpha}});
+      nlohmann::json slot = {{"id", i + 1}, {"d", f.slots[i].d}, {"alpha", f.slots[i].alpha}};
+      if (three_d) slot["z"] = f.slots[i].z;
+      slots.push_back(slot);
     }
     j["slots"][f.name] = slots;
   }
   j["agents"] = nlohmann::json::array();
-  for (std::size_t i = 0; i < last_.size(); ++i) {
+  for (std::size_t i = 0; i < scenario_.AgentCount(); ++i) {
     AgentSummary a;
     a.id = static_cast<int>(i) + 1;
-    a.final_e_l = last_[i].control.errors.e_l;
-    a.final_e_theta = last_[i].control.errors.e_theta;
-    a.final_pos_err = last_[i].control.pos_err;
+    if (three_d) {
+      a.final_E = last_3d_[i].control.E;
+      a.final_pos_err = last_3d_[i].control.pos_err;
+    } else {
+      a.final_e_l = last_[i].control.errors.e_l;
+      a.final_e_theta = last_[i].control.errors.e_theta;
+      a.final_pos_err = last_[i].control.pos_err;
+    }
     a.settle_time = settle_.SettleTime(static_cast<int>(i));
     summary.max_final_pos_err = std::max(summary.max_final_pos_err, a.final_pos_err);
     summary.all_settled = summary.all_settled && a.settle_time != SettleTracker::kNever;
@@ -124,12 +165,17 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
     for (const auto& s : settle_.segments()) {
       seg.push_back({{"start", s.start}, {"settle_time", TimeOrNull(s.settle_time[i])}});
     }
-    j["agents"].push_back({{"id", a.id},
-                           {"final_e_l", a.final_e_l},
-                           {"final_e_theta", a.final_e_theta},
-                           {"final_pos_err", a.final_pos_err},
-                           {"settle_time", TimeOrNull(a.settle_time)},
-                           {"segments", seg}});
+    nlohmann::json row = {{"id", a.id}};
+    if (three_d) {
+      row["final_E"] = {a.final_E.x(), a.final_E.y(), a.final_E.z()};
+    } else {
+      row["final_e_l"] = a.final_e_l;
+      row["final_e_theta"] = a.final_e_theta;
+    }
+    row["final_pos_err"] = a.final_pos_err;
+    row["settle_time"] = TimeOrNull(a.settle_time);
+    row["segments"] = seg;
+    j["agents"].push_back(row);
   }
   j["max_final_pos_err"] = summary.max_final_pos_err;
   j["all_settled"] = summary.all_settled;
@@ -144,8 +190,14 @@ std::string FormatRunSummary(const RunSummary& s, double tolerance) {
   std::ostringstream os;
   os << "scenario " << s.scenario << ": " << s.agents.size() << " agents, wall time "
      << s.wall_time_s << " s\n";
-  os << "  agent   final pos_err [m]   final e_l [m^2]   final e_theta [rad]   settled (<"
-     << tolerance << " m) at\n";
+  const bool three_d = s.model == AgentModel::k3D;
+  if (three_d) {
+    os << "  agent   final pos_err [m]   final E [m] (x, y, z)                  settled (<"
+       << tolerance << " m) at\n";
+  } else {
+    os << "  agent   final pos_err [m]   final e_l [m^2]   final e_theta [rad]   settled (<"
+       << tolerance << " m) at\n";
+  }
   char line[160];
   for (const auto& a : s.agents) {
     char settled[32];
@@ -154,8 +206,13 @@ std::string FormatRunSummary(const RunSummary& s, double tolerance) {
     } else {
       std::snprintf(settled, sizeof settled, "%.2f s", a.settle_time);
     }
-    std::snprintf(line, sizeof line, "  %5d   %17.3e   %15.3e   %19.3e   %s\n", a.id,
-                  a.final_pos_err, a.final_e_l, a.final_e_theta, settled);
+    if (three_d) {
+      std::snprintf(line, sizeof line, "  %5d   %17.3e   %11.3e %11.3e %11.3e       %s\n", a.id,
+                    a.final_pos_err, a.final_E.x(), a.final_E.y(), a.final_E.z(), settled);
+    } else {
+      std::snprintf(line, sizeof line, "  %5d   %17.3e   %15.3e   %19.3e   %s\n", a.id,
+                    a.final_pos_err, a.final_e_l, a.final_e_theta, settled);
+    }
     os << line;
   }
   os << (s.all_settled ? "  all agents settled within " : "  not all agents settled within ")

@@ -19,6 +19,7 @@ struct AgentSummary {
   double final_e_l = 0.0;
   double final_e_theta = 0.0;
   double final_pos_err = 0.0;
+  Eigen::Vector3d final_E = Eigen::Vector3d::Zero();  ///< 3D runs: r - r*, m
   double settle_time = SettleTracker::kNever;
 };
 
@@ -28,6 +29,7 @@ struct RunSummary {
   std::vector<AgentSummary> agents;
   double max_final_pos_err = 0.0;
   bool all_settled = false;
+  AgentModel model = AgentModel::k2D;
 };
 
 class RunRecorder {
@@ -44,6 +46,9 @@ class RunRecorder {
   /// Every tick; rows are written every scenario.record_every ticks and at the last one.
   void RecordLeaders(long tick, double t, const LeaderSnapshot& leaders);
   void RecordAgent(long tick, double t, const AgentSample& sample);
+  /// 3D runs: agents.csv has the columns t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,
+  /// pos_err,mode (and leaders.csv the leaders' z).
+  void RecordAgent3D(long tick, double t, const AgentSample3D& sample);
   /// Writes summary.json and closes the files.
   RunSummary Finish(double wall_time_s);
 
@@ -56,6 +61,7 @@ class RunRecorder {
   std::FILE* leaders_ = nullptr;
   SettleTracker settle_;
   std::vector<AgentSample> last_;
+  std::vector<AgentSample3D> last_3d_;
   std::vector<std::pair<double, Formation>> formations_;
 };
 

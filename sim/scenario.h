@@ -6,8 +6,10 @@
 #include <vector>
 
 #include "agent/formation_controller.h"
+#include "agent/formation_controller3d.h"
 #include "agent/input_disturbance.h"
 #include "agent/unicycle.h"
+#include "agent/unicycle3d.h"
 #include "coordinator/formation.h"
 #include "leader/virtual_structure.h"
 
@@ -24,15 +26,24 @@ struct Scenario {
   double duration = 10.0;   ///< s
   int record_every = 1;     ///< write one row per agent every this many ticks
   double tolerance = 1e-3;  ///< pos_err threshold for the settle time, m
+  /// 2D: `agents` and `controller` are used; 3D: `agents_3d` and `controller_3d` (and
+  /// `agents` stays empty).
+  AgentModel model = AgentModel::k2D;
   ControllerOptions controller;
+  ControllerOptions3D controller_3d;
   /// What the plants execute beyond the commands (zero: the nominal plant).
   InputDisturbance disturbance;
   VirtualStructureParams leader;
   VirtualStructureState leader_initial;
-  std::vector<UnicycleState> agents;      ///< agent i (1-based) is agents[i-1]
-  Formation formation;                    ///< the formation at t = 0
-  std::vector<FormationChange> reshapes;  ///< strictly increasing t in (0, duration)
+  std::vector<UnicycleState> agents;       ///< 2D: agent i (1-based) is agents[i-1]
+  std::vector<Unicycle3DState> agents_3d;  ///< 3D: agent i (1-based) is agents_3d[i-1]
+  Formation formation;                     ///< the formation at t = 0
+  std::vector<FormationChange> reshapes;   ///< strictly increasing t in (0, duration)
 
+  /// Number of agents of the run's model.
+  std::size_t AgentCount() const {
+    return model == AgentModel::k3D ? agents_3d.size() : agents.size();
+  }
   long TickCount() const;       ///< number of steps: llround(duration / dt)
   long TickOf(double t) const;  ///< llround(t / dt)
 };

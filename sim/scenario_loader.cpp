@@ -221,19 +221,66 @@ void ReportFormationErrors(Diagnostics& diag, const YAML::Node& near,
   for (const auto& e : errors) diag.Report(near, e);
 }
 
+// One slot of a formation file: {d, alpha} in 2D; {d, alpha, z} or {b: [x, y, z]} in 3D.
+std::optional<Slot> ReadSlot(Diagnostics& diag, const YAML::Node& node, const std::string& key,
+                             AgentModel model) {
+  MapReader s(diag, node, key);
+  if (!s.valid()) return std::nullopt;
+  const std::size_t before = diag.count();
+  Slot slot;
+  if (model == AgentModel::k2D) {
+    for (const char* k3 : {"z", "b"}) {
+      if (s.Has(k3)) diag.Report(s.Child(k3), s.Key(k3) + ": only for model 3d (this run is 2d)");
+    }
+    slot.d = s.Number("d", std::nullopt, Rule::kPositive);
+    slot.alpha = s.Angle("alpha", std::nullopt);
+  } else if (s.Has("b")) {
+    for (const char* polar : {"d", "alpha", "z"}) {
+      if (s.Has(polar)) {
+        diag.Report(s.Child(polar), s.Key(polar) + ": give either b or {d, alpha, z}, not both");
+      }
+    }
+    const YAML::Node b = s.Child("b");
+    if (!b.IsSequence() || b.size() != 3) {
+      diag.Report(b, s.Key("b") + " = " + MapReader::Text(b) + ": must be [x, y, z]");
+      return std::nullopt;
+    }
+    double v[3];
+    for (std::size_t i = 0; i < 3; ++i) {
+      v[i] = MapReader::CheckNumber(diag, b[i], s.Key("b") + "[" + std::to_string(i) + "]",
+                                    Rule::kFinite, false);
+    }
+    slot.d = std::hypot(v[0], v[1]);
+    slot.alpha = slot.d > 0.0 ? std::atan2(v[1], v[0]) : 0.0;
+    slot.z = v[2];
+  } else {
+    slot.d = s.Number("d", std::nullopt, Rule::kNonNegative);
+    slot.alpha = s.Angle("alpha", slot.d == 0.0 ? std::optional<double>(0.0) : std::nullopt);
+    slot.z = s.Number("z", 0.0, Rule::kFinite);
+  }
+  if (diag.count() != before) return std::nullopt;
+  return slot;
+}
+
 // formation: NAME | {name, slots: [...]} | {shape: polygon, radius, phase}
+//            | 3D: {shape: two_ring, radius, height, phase} | {shape: octahedron, radius}
 std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node,
-                                       const std::string& path, int agent_count) {
+                                       const std::string& path, int agent_count, AgentModel model) {
   if (node.IsScalar()) {
-    auto f = BuiltinFormation(node.Scalar(), agent_count);
+    std::string why;
+    auto f = BuiltinFormation(node.Scalar(), agent_count, model, &why);
     if (!f) {
+      if (!why.empty()) {
+        diag.Report(node, path + " = " + node.Scalar() + ": " + why);
+        return std::nullopt;
+      }
       std::string names;
-      for (const auto& n : BuiltinFormationNames()) names += (names.empty() ? "" : ", ") + n;
+      for (const auto& n : BuiltinFormationNames(model)) names += (names.empty() ? "" : ", ") + n;
       diag.Report(node, path + " = " + node.Scalar() + ": unknown formation (built-in: " + names +
                             "; or a mapping with slots)");
       return std::nullopt;
     }
-    ReportFormationErrors(diag, node, ValidateFormation(*f, agent_count, path));
+    ReportFormationErrors(diag, node, ValidateFormation(*f, agent_count, path, model));
     return f;
   }
   MapReader map(diag, node, path);
@@ -241,40 +288,62 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
   Formation f;
   if (map.Has("shape")) {
     const std::string shape = map.String("shape", std::nullopt);
-    if (shape != "polygon") {
+    const bool three_d = model == AgentModel::k3D;
+    if (shape != "polygon" && !(three_d && (shape == "two_ring" || shape == "octahedron"))) {
       diag.Report(map.Child("shape"),
-                  map.Key("shape") + " = " + shape + ": unknown shape (known: polygon)");
+                  map.Key("shape") + " = " + shape +
+                      (three_d ? ": unknown shape (known: polygon, two_ring, octahedron)"
+                       : shape == "two_ring" || shape == "octahedron"
+                           ? ": a 3D shape: only for model 3d (this run is 2d)"
+                           : ": unknown shape (known: polygon)"));
       return std::nullopt;
     }
+    const std::size_t before = diag.count();
     const double radius = map.Number("radius", 10.0, Rule::kPositive);
-    const double phase = map.Angle("phase", 0.0);
-    f = RegularPolygonFormation(agent_count, radius, phase);
-    f.name = map.String("name", std::string("polygon"));
+    if (shape == "octahedron") {
+      f = OctahedronFormation(radius);
+    } else if (shape == "two_ring") {
+      const double height = map.Number("height", 5.0, Rule::kNonNegative);
+      const double phase = map.Angle("phase", 0.0);
+      if (agent_count < 4 || agent_count % 2 != 0) {
+        diag.Report(map.Child("shape"), map.Key("shape") +
+                                            " = two_ring: needs an even agent "
+                                            "count >= 4 (the run has " +
+                                            std::to_string(agent_count) + ")");
+        return std::nullopt;
+      }
+      f = TwoRingFormation(agent_count, radius, height, phase);
+    } else {
+      const double phase = map.Angle("phase", 0.0);
+      f = RegularPolygonFormation(agent_count, radius, phase);
+    }
+    f.name = map.String("name", shape);
+    if (diag.count() != before) return std::nullopt;
   } else {
     f.name = map.String("name", std::nullopt);
     const YAML::Node slots = map.Child("slots");
+    const char* what = model == AgentModel::k3D ? "a list of {d, alpha, z} or {b: [x, y, z]}"
+                                                : "a list of {d, alpha}";
     if (!slots) {
-      map.Missing("slots", "a list of {d, alpha}");
+      map.Missing("slots", what);
       return std::nullopt;
     }
     if (!slots.IsSequence()) {
-      diag.Report(slots, map.Key("slots") + ": must be a list of {d, alpha}");
+      diag.Report(slots, map.Key("slots") + ": must be " + what);
       return std::nullopt;
     }
     // Per-slot values are checked here, where their line and text are known; the rules
     // between slots (distinct points, count) are ValidateFormation's.
     const std::size_t before = diag.count();
     for (std::size_t i = 0; i < slots.size(); ++i) {
-      MapReader s(diag, slots[i], map.Key("slots") + "[" + std::to_string(i) + "]");
-      if (!s.valid()) continue;
-      Slot slot;
-      slot.d = s.Number("d", std::nullopt, Rule::kPositive);
-      slot.alpha = s.Angle("alpha", std::nullopt);
-      f.slots.push_back(slot);
+      if (auto slot =
+              ReadSlot(diag, slots[i], map.Key("slots") + "[" + std::to_string(i) + "]", model)) {
+        f.slots.push_back(*slot);
+      }
     }
     if (diag.count() != before) return std::nullopt;
   }
-  const std::vector<std::string> errors = ValidateFormation(f, agent_count, path);
+  const std::vector<std::string> errors = ValidateFormation(f, agent_count, path, model);
   ReportFormationErrors(diag, node, errors);
   if (!errors.empty()) return std::nullopt;
   return f;
@@ -322,6 +391,16 @@ void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
   sc->leader.vl2_distance = m.Number("vl2_distance", std::nullopt, Rule::kPositive);
   sc->leader.path_rate = ReadSinusoid(diag, m, "path_rate");
   sc->leader.speed_rate = ReadSinusoid(diag, m, "speed_rate");
+  if (sc->model == AgentModel::k3D) {
+    sc->leader_initial.altitude = m.Number("altitude", 0.0, Rule::kFinite);
+    sc->leader.climb_rate = ReadSinusoid(diag, m, "climb_rate");
+  } else {
+    for (const char* key : {"altitude", "climb_rate"}) {
+      if (m.Has(key)) {
+        diag.Report(m.Child(key), m.Key(key) + ": only for model 3d (this run is 2d)");
+      }
+    }
+  }
 
   const YAML::Node frame = m.Child("frame");
   if (!frame) {
@@ -364,11 +443,73 @@ void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
   }
 }
 
-void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
+// controller (3D): {gains_3d: {j: [3], k: [3]}, limits: {omega_max, tau_max, u_max, v_min,
+// v_max}, singular_speed, fallback_accel_max, fallback_brake_gain}. The 2D-only keys are
+// refused by name (they would otherwise be silently meaningless).
+void ReadController3D(Diagnostics& diag, MapReader& m, ControllerOptions3D* c) {
+  for (const char* key :
+       {"gains", "standstill", "robust", "singular_distance", "fallback_omega_max"}) {
+    if (m.Has(key)) {
+      diag.Report(m.Child(key), m.Key(key) + ": only for model 2d (3D runs use gains_3d)");
+    }
+  }
+  if (const YAML::Node g = m.Child("gains_3d")) {
+    MapReader gains(diag, g, "controller.gains_3d");
+    if (gains.valid()) {
+      for (const char* name : {"j", "k"}) {
+        Eigen::Vector3d& v = std::string(name) == "j" ? c->gains.j : c->gains.k;
+        const YAML::Node n = gains.Child(name);
+        if (!n) {
+          gains.Missing(name, "[x, y, z] of gains > 0");
+          continue;
+        }
+        if (!n.IsSequence() || n.size() != 3) {
+          diag.Report(n, gains.Key(name) + " = " + MapReader::Text(n) +
+                             ": must be [x, y, z] (one gain per axis)");
+          continue;
+        }
+        for (std::size_t i = 0; i < 3; ++i) {
+          v(static_cast<Eigen::Index>(i)) = MapReader::CheckNumber(
+              diag, n[i], gains.Key(name) + "[" + std::to_string(i) + "]", Rule::kPositive, false);
+        }
+      }
+    }
+  }
+  c->singular_speed = m.Number("singular_speed", c->singular_speed, Rule::kPositive);
+  c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
+  c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+  if (const YAML::Node lim = m.Child("limits")) {
+    MapReader l(diag, lim, "controller.limits");
+    if (l.valid()) {
+      InputLimits3D& o = c->limits;
+      const std::size_t before = diag.count();
+      if (l.Has("omega_max")) o.omega_max = l.Number("omega_max", std::nullopt, Rule::kPositive);
+      if (l.Has("tau_max")) o.tau_max = l.Number("tau_max", std::nullopt, Rule::kPositive);
+      if (l.Has("u_max")) o.u_max = l.Number("u_max", std::nullopt, Rule::kPositive);
+      if (l.Has("v_min")) o.v_min = l.Number("v_min", std::nullopt, Rule::kFinite);
+      if (l.Has("v_max")) o.v_max = l.Number("v_max", std::nullopt, Rule::kFinite);
+      if (diag.count() == before && !(o.v_min < o.v_max)) {
+        diag.Report(l.Child("v_max"),
+                    "controller.limits.v_max = " + MapReader::Text(l.Child("v_max")) +
+                        ": must exceed v_min");
+      }
+    }
+  }
+}
+
+void ReadController(Diagnostics& diag, MapReader& root, Scenario* sc) {
   const YAML::Node node = root.Child("controller");
   if (!node) return;  // the paper's defaults
   MapReader m(diag, node, "controller");
   if (!m.valid()) return;
+  if (sc->model == AgentModel::k3D) {
+    ReadController3D(diag, m, &sc->controller_3d);
+    return;
+  }
+  ControllerOptions* c = &sc->controller;
+  if (m.Has("gains_3d")) {
+    diag.Report(m.Child("gains_3d"), "controller.gains_3d: only for model 3d (this run is 2d)");
+  }
   if (const YAML::Node g = m.Child("gains")) {
     MapReader gains(diag, g, "controller.gains");
     for (const char* channel : {"distance", "angle"}) {
@@ -401,6 +542,10 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
       if (l.Has("u_max")) o.u_max = l.Number("u_max", std::nullopt, Rule::kPositive);
       if (l.Has("v_min")) o.v_min = l.Number("v_min", std::nullopt, Rule::kFinite);
       if (l.Has("v_max")) o.v_max = l.Number("v_max", std::nullopt, Rule::kFinite);
+      if (l.Has("tau_max")) {
+        diag.Report(l.Child("tau_max"),
+                    "controller.limits.tau_max: only for model 3d (a 2D agent has no climb rate)");
+      }
       if (diag.count() == before && !(o.v_min < o.v_max)) {
         diag.Report(l.Child("v_max"),
                     "controller.limits.v_max = " + MapReader::Text(l.Child("v_max")) +
@@ -480,6 +625,10 @@ void ReadController(Diagnostics& diag, MapReader& root, ControllerOptions* c) {
 void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
   const YAML::Node node = root.Child("disturbance");
   if (!node) return;
+  if (sc->model == AgentModel::k3D) {
+    diag.Report(node, "disturbance: only for model 2d (the 3D plant has no disturbance model)");
+    return;
+  }
   MapReader m(diag, node, "disturbance");
   if (!m.valid()) return;
   InputDisturbance& d = sc->disturbance;
@@ -518,7 +667,14 @@ void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_cou
     root.Missing("agents", "a list of {x, y, theta, v} or {generate: {...}}");
     return;
   }
+  const bool three_d = sc->model == AgentModel::k3D;
   if (agents.IsMap() && agents["generate"]) {
+    if (three_d) {
+      diag.Report(agents["generate"],
+                  "agents.generate: only for model 2d (list the 3D agents as {x, y, z, theta, "
+                  "phi, v})");
+      return;
+    }
     MapReader outer(diag, agents, "agents");
     MapReader g(diag, outer.Child("generate"), "agents.generate");
     if (!g.valid()) return;
@@ -557,7 +713,9 @@ void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_cou
     return;
   }
   if (!agents.IsSequence() || agents.size() == 0) {
-    diag.Report(agents, "agents = " + MapReader::Text(agents) + rule);
+    diag.Report(agents,
+                "agents = " + MapReader::Text(agents) +
+                    (three_d ? ": must be a non-empty list of {x, y, z, theta, phi, v}" : rule));
     return;
   }
   if (agent_count && static_cast<std::size_t>(*agent_count) != agents.size()) {
@@ -566,7 +724,25 @@ void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_cou
                             " were asked for (-n); use agents.generate to vary the count");
     return;
   }
-  for (std::size_t i = 0; i < agents.size(); ++i) {
+  for (std::size_t i = 0; i < agents.size() && three_d; ++i) {
+    MapReader a(diag, agents[i], "agents[" + std::to_string(i) + "]");
+    if (!a.valid()) continue;
+    Unicycle3DState z;
+    z.x = a.Number("x", std::nullopt, Rule::kFinite);
+    z.y = a.Number("y", std::nullopt, Rule::kFinite);
+    z.z = a.Number("z", std::nullopt, Rule::kFinite);
+    z.theta = a.Angle("theta", std::nullopt);
+    const std::size_t before = diag.count();
+    z.phi = a.Angle("phi", 0.0);
+    // |phi| = pi/2 is the climb singularity of eq. 2.13 (det A = v^2 cos(phi)).
+    if (diag.count() == before && !(std::abs(z.phi) < kPi / 2)) {
+      diag.Report(a.Child("phi"), a.Key("phi") + " = " + MapReader::Text(a.Child("phi")) +
+                                      ": must lie in (-pi/2, pi/2) (the climb angle)");
+    }
+    z.v = a.Number("v", std::nullopt, Rule::kFinite);
+    sc->agents_3d.push_back(z);
+  }
+  for (std::size_t i = 0; i < agents.size() && !three_d; ++i) {
     MapReader a(diag, agents[i], "agents[" + std::to_string(i) + "]");
     if (!a.valid()) continue;
     UnicycleState z;
@@ -583,6 +759,13 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
   MapReader root(diag, doc, "");
   if (!root.valid()) diag.ThrowIfAny();
   sc.name = root.String("name", std::nullopt);
+  // The model decides which keys the other sections accept: read it first.
+  const std::string model = root.String("model", std::string("2d"));
+  if (model == "3d") {
+    sc.model = AgentModel::k3D;
+  } else if (model != "2d") {
+    diag.Report(root.Child("model"), "model = " + model + ": must be 2d or 3d");
+  }
   const std::size_t before_times = diag.count();
   sc.dt = root.Number("dt", 0.01, Rule::kPositive);
   sc.duration = root.Number("duration", std::nullopt, Rule::kPositive);
@@ -600,7 +783,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
     diag.Report(root.Child("duration"), "duration / dt = " + std::to_string(sc.duration / sc.dt) +
                                             ": must be at most 1e9 ticks");
   }
-  ReadController(diag, root, &sc.controller);
+  ReadController(diag, root, &sc);
   ReadDisturbance(diag, root, &sc);
   // The redesign's guarantee (V' <= -|chi|^2 outside the layer) holds only if rho bounds
   // the disturbance; a smaller rho is a configuration error, not a tuning choice.
@@ -614,18 +797,20 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
   }
   ReadLeader(diag, root, &sc);
   ReadAgents(diag, root, agent_count, &sc);
-  const int n = static_cast<int>(sc.agents.size());
+  const int n = static_cast<int>(sc.AgentCount());
 
   const YAML::Node formation = root.Child("formation");
   if (!formation) {
     root.Missing("formation", "a formation name or {name, slots}");
   } else if (n > 0) {
-    if (auto f = ReadFormation(diag, formation, "formation", n)) sc.formation = *f;
+    if (auto f = ReadFormation(diag, formation, "formation", n, sc.model)) sc.formation = *f;
   }
 
   // Guidance the agents cannot follow under their speed limits is refused here: a slot at
   // distance d moves at up to |v_VS| + d |Omega| (math.md section 2).
-  if (diag.ok() && std::isfinite(sc.controller.limits.v_max) && !sc.formation.slots.empty()) {
+  const double v_max =
+      sc.model == AgentModel::k3D ? sc.controller_3d.limits.v_max : sc.controller.limits.v_max;
+  if (diag.ok() && std::isfinite(v_max) && !sc.formation.slots.empty()) {
     double d_max = 0.0;
     for (const Slot& s : sc.formation.slots) d_max = std::max(d_max, s.d);
     for (const auto& r : sc.reshapes) {
@@ -646,14 +831,20 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
                                             : std::abs(a.amplitude) * sc.duration;
     const double speed_max =
         std::abs(sc.leader_initial.speed) + std::abs(a.offset) * sc.duration + swing;
-    const double needed = speed_max + d_max * omega_max;
-    if (needed > sc.controller.limits.v_max) {
+    // 3D: the climb adds at most |offset| + |amplitude| (an upper bound of the norm).
+    const double climb_max = std::abs(p.climb_rate.offset) + std::abs(p.climb_rate.amplitude);
+    const double needed = speed_max + d_max * omega_max + climb_max;
+    if (needed > v_max) {
       const YAML::Node v_max_node = root.Child("controller")["limits"]["v_max"];
-      diag.Report(v_max_node, "controller.limits.v_max = " + MapReader::Text(v_max_node) +
-                                  ": infeasible guidance: the slots need up to " +
-                                  std::to_string(needed) + " m/s (|v_VS| " +
-                                  std::to_string(speed_max) + " + d " + std::to_string(d_max) +
-                                  " m x |Omega| " + std::to_string(omega_max) + " rad/s)");
+      diag.Report(v_max_node,
+                  "controller.limits.v_max = " + MapReader::Text(v_max_node) +
+                      ": infeasible guidance: the slots need up to " + std::to_string(needed) +
+                      " m/s (|v_VS| " + std::to_string(speed_max) + " + d " +
+                      std::to_string(d_max) + " m x |Omega| " + std::to_string(omega_max) +
+                      " rad/s" +
+                      (climb_max > 0.0 ? " + |climb| " + std::to_string(climb_max) + " m/s"
+                                       : std::string()) +
+                      ")");
     }
   }
 
@@ -686,7 +877,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
         if (!f) {
           r.Missing("formation", "a formation name or {name, slots}");
         } else if (n > 0) {
-          if (auto parsed = ReadFormation(diag, f, key + ".formation", n)) {
+          if (auto parsed = ReadFormation(diag, f, key + ".formation", n, sc.model)) {
             change.formation = *parsed;
             sc.reshapes.push_back(change);
           }
@@ -775,17 +966,18 @@ Scenario LoadScenarioFile(const std::string& path, std::optional<int> agent_coun
   return ParseScenario(ReadFile(path), path, agent_count);
 }
 
-Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count) {
+Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count,
+                         AgentModel model) {
   Diagnostics diag(source);
   const YAML::Node doc = LoadYaml(diag, yaml_text);
-  std::optional<Formation> f = ReadFormation(diag, doc, "formation", agent_count);
+  std::optional<Formation> f = ReadFormation(diag, doc, "formation", agent_count, model);
   diag.ThrowIfAny();
   if (!f) throw ConfigError({source + ": no formation"});
   return *f;
 }
 
-Formation LoadFormationFile(const std::string& path, int agent_count) {
-  return ParseFormation(ReadFile(path), path, agent_count);
+Formation LoadFormationFile(const std::string& path, int agent_count, AgentModel model) {
+  return ParseFormation(ReadFile(path), path, agent_count, model);
 }
 
 }  // namespace swarm

@@ -34,10 +34,13 @@ Scenario LoadScenarioFile(const std::string& path, std::optional<int> agent_coun
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
                        std::optional<int> agent_count = std::nullopt);
 
-/// Loads a formation file ({name: ..., slots: [{d: ..., alpha: ...}, ...]}) or a
-/// built-in name, validated for `agent_count` agents. Throws ConfigError.
-Formation LoadFormationFile(const std::string& path, int agent_count);
-Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count);
+/// Loads a formation file ({name: ..., slots: [{d: ..., alpha: ...}, ...]}; 3D slots may
+/// also be {d, alpha, z} or {b: [x, y, z]}) or a built-in name, validated for
+/// `agent_count` agents of `model`. Throws ConfigError.
+Formation LoadFormationFile(const std::string& path, int agent_count,
+                            AgentModel model = AgentModel::k2D);
+Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count,
+                         AgentModel model = AgentModel::k2D);
 
 /// Parses an angle: a number, or "pi", "pi/2", "-5pi/6", "5*pi/6", "0.25pi".
 /// Returns false when the text is none of those.

@@ -46,6 +46,9 @@ int Run(int argc, char** argv) {
       recorder.RecordLeaders(tick, t, s);
     };
     observer.on_agent = [&](const swarm::AgentSample& s) { recorder.RecordAgent(tick, t, s); };
+    observer.on_agent_3d = [&](const swarm::AgentSample3D& s) {
+      recorder.RecordAgent3D(tick, t, s);
+    };
     sim.Tick(observer);
   }
   const double wall =
@@ -58,7 +61,9 @@ int Run(int argc, char** argv) {
       return 1;
     }
     if (!quiet)
-      std::cout << "  plots: " << out_dir << "/trajectories.png, " << out_dir << "/errors.png\n";
+      std::cout << "  plots: " << out_dir << "/trajectories.png, "
+                << (scenario.model == swarm::AgentModel::k3D ? out_dir + "/side.png, " : "")
+                << out_dir << "/errors.png\n";
   }
   if (!quiet) std::cout << "  output: " << out_dir << "/{agents.csv,leaders.csv,summary.json}\n";
   return 0;

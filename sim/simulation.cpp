@@ -30,10 +30,22 @@ double SettleTracker::SettleTime(int index) const {
 }
 
 Simulation::Simulation(const Scenario& scenario)
-    : scenario_(scenario), vs_(scenario.leader, scenario.leader_initial), states_(scenario.agents) {
-  if (scenario.formation.slots.size() != scenario.agents.size()) {
+    : scenario_(scenario),
+      vs_(scenario.leader, scenario.leader_initial),
+      states_(scenario.agents),
+      states_3d_(scenario.agents_3d) {
+  if (scenario.formation.slots.size() != scenario.AgentCount()) {
     throw std::invalid_argument("Simulation: slot count != agent count");
   }
+  if (scenario.model == AgentModel::k3D) {
+    if (!scenario.agents.empty()) throw std::invalid_argument("Simulation: 2D agents in a 3D run");
+    controllers_3d_.reserve(states_3d_.size());
+    for (const Slot& slot : scenario.formation.slots) {
+      controllers_3d_.emplace_back(scenario.controller_3d, SlotVector3D(slot));
+    }
+    return;
+  }
+  if (!scenario.agents_3d.empty()) throw std::invalid_argument("Simulation: 3D agents in a 2D run");
   controllers_.reserve(states_.size());
   for (const Slot& slot : scenario.formation.slots) {
     controllers_.emplace_back(scenario.controller, slot);
@@ -48,6 +60,20 @@ const Formation& Simulation::formation() const {
 
 void Simulation::ApplyFormation(const Formation& formation) {
   for (std::size_t i = 0; i < controllers_.size(); ++i) controllers_[i].SetSlot(formation.slots[i]);
+  for (std::size_t i = 0; i < controllers_3d_.size(); ++i) {
+    controllers_3d_[i].SetSlot(SlotVector3D(formation.slots[i]));
+  }
+}
+
+void Simulation::TickAgents3D(const LeaderSnapshot& snap, bool last, const TickObserver& observer) {
+  const LeaderGeometry3D geometry = ComputeLeaderGeometry3D(Leaders3DFromSnapshot(snap));
+  for (std::size_t i = 0; i < states_3d_.size(); ++i) {
+    const ControlOutput3D out = controllers_3d_[i].Compute(states_3d_[i], geometry);
+    if (observer.on_agent_3d) {
+      observer.on_agent_3d(AgentSample3D{static_cast<int>(i) + 1, states_3d_[i], out});
+    }
+    if (!last) states_3d_[i] = StepUnicycle3DRk4(states_3d_[i], out.input, scenario_.dt);
+  }
 }
 
 void Simulation::Tick(const TickObserver& observer) {
@@ -59,8 +85,14 @@ void Simulation::Tick(const TickObserver& observer) {
   }
   const LeaderSnapshot snap = vs_.Snapshot();
   if (observer.on_leaders) observer.on_leaders(snap);
-  const LeaderGeometry geometry = ComputeLeaderGeometry(snap.leaders);
   const bool last = tick_ == scenario_.TickCount();
+  if (scenario_.model == AgentModel::k3D) {
+    TickAgents3D(snap, last, observer);
+    if (!last) vs_.Step(scenario_.dt);
+    ++tick_;
+    return;
+  }
+  const LeaderGeometry geometry = ComputeLeaderGeometry(snap.leaders);
   for (std::size_t i = 0; i < states_.size(); ++i) {
     const ControlOutput out = controllers_[i].Compute(states_[i], geometry);
     if (observer.on_agent) observer.on_agent(AgentSample{static_cast<int>(i) + 1, states_[i], out});

@@ -11,7 +11,9 @@
 #include <vector>
 
 #include "agent/formation_controller.h"
+#include "agent/formation_controller3d.h"
 #include "agent/unicycle.h"
+#include "agent/unicycle3d.h"
 #include "leader/virtual_structure.h"
 #include "sim/scenario.h"
 
@@ -22,6 +24,13 @@ struct AgentSample {
   int id = 0;  ///< 1-based
   UnicycleState state;
   ControlOutput control;
+};
+
+/// A 3D agent's row at one tick.
+struct AgentSample3D {
+  int id = 0;  ///< 1-based
+  Unicycle3DState state;
+  ControlOutput3D control;
 };
 
 /// Settle times: per agent, the first time after which pos_err stayed below the
@@ -67,21 +76,26 @@ class Simulation {
     /// A formation change takes effect at this tick (before its samples).
     std::function<void(const Formation&)> on_formation;
     std::function<void(const LeaderSnapshot&)> on_leaders;
-    std::function<void(const AgentSample&)> on_agent;
+    std::function<void(const AgentSample&)> on_agent;       ///< 2D runs
+    std::function<void(const AgentSample3D&)> on_agent_3d;  ///< 3D runs
   };
 
   /// Runs one tick. The last tick (k = TickCount) evaluates and reports but does not step.
   void Tick(const TickObserver& observer = {});
 
   const std::vector<UnicycleState>& states() const { return states_; }
+  const std::vector<Unicycle3DState>& states_3d() const { return states_3d_; }
 
  private:
   void ApplyFormation(const Formation& formation);
+  void TickAgents3D(const LeaderSnapshot& snap, bool last, const TickObserver& observer);
 
   Scenario scenario_;
   VirtualStructure vs_;
   std::vector<UnicycleState> states_;
   std::vector<FormationController2D> controllers_;
+  std::vector<Unicycle3DState> states_3d_;
+  std::vector<FormationController3D> controllers_3d_;
   long tick_ = 0;
   int formation_index_ = -1;
 };
