@@ -54,4 +54,50 @@ AgentTickReport AgentCore::Brake(double t, double dt) {
   return report;
 }
 
+AgentCore3D::AgentCore3D(int id, const Unicycle3DState& initial, const ControllerOptions3D& options)
+    : id_(id), state_(initial), options_(options) {}
+
+void AgentCore3D::OfferSlot(const SlotAssignment& a) {
+  if (!a.slot_b.allFinite()) {
+    throw std::invalid_argument("AgentCore3D::OfferSlot: slot_b must be finite");
+  }
+  if (current_epoch_ && a.epoch < *current_epoch_) return;
+  slots_[a.epoch] = a;
+}
+
+bool AgentCore3D::HasSlotFor(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
+
+AgentTickReport3D AgentCore3D::Step(std::uint32_t epoch, const VirtualLeaders3D& leaders,
+                                    double dt) {
+  const auto it = slots_.find(epoch);
+  if (it == slots_.end()) throw std::logic_error("AgentCore3D::Step: no slot for the epoch");
+  if (!controller_) {
+    controller_.emplace(options_, it->second.slot_b);
+  } else if (current_epoch_ != epoch) {
+    controller_->SetSlot(it->second.slot_b);
+  }
+  if (current_epoch_ != epoch) {
+    current_epoch_ = epoch;
+    slots_.erase(slots_.begin(), it);
+  }
+  AgentTickReport3D report;
+  report.epoch = epoch;
+  report.state = state_;
+  report.control = controller_->Compute(state_, ComputeLeaderGeometry3D(leaders));
+  state_ = StepUnicycle3DRk4(state_, report.control.input, dt);
+  return report;
+}
+
+AgentTickReport3D AgentCore3D::Brake(double dt) {
+  // An invalid leader geometry selects the controller's no-leaders fallback; before any
+  // slot the controller is built on a zero slot (the fallback does not use it).
+  if (!controller_) controller_.emplace(options_, Eigen::Vector3d::Zero());
+  AgentTickReport3D report;
+  report.epoch = current_epoch_.value_or(0);
+  report.state = state_;
+  report.control = controller_->Compute(state_, LeaderGeometry3D{});
+  state_ = StepUnicycle3DRk4(state_, report.control.input, dt);
+  return report;
+}
+
 }  // namespace swarm

@@ -10,8 +10,10 @@
 #include <string>
 
 #include "agent/formation_controller.h"
+#include "agent/formation_controller3d.h"
 #include "agent/input_disturbance.h"
 #include "agent/unicycle.h"
+#include "agent/unicycle3d.h"
 #include "agent/virtual_leaders.h"
 
 namespace swarm {
@@ -21,6 +23,8 @@ struct SlotAssignment {
   std::uint32_t epoch = 0;
   std::string formation;
   Slot slot;
+  /// The slot vector in frame B that a 3D agent tracks (as received: FormationSlot.slot_b).
+  Eigen::Vector3d slot_b = Eigen::Vector3d::Zero();
 };
 
 /// What the agent reports for one tick: its state before the step and the control it
@@ -65,6 +69,44 @@ class AgentCore {
   ControllerOptions options_;
   InputDisturbance disturbance_;
   std::optional<FormationController2D> controller_;
+  std::optional<std::uint32_t> current_epoch_;
+  std::map<std::uint32_t, SlotAssignment> slots_;
+};
+
+/// What a 3D agent reports for one tick.
+struct AgentTickReport3D {
+  std::uint32_t epoch = 0;
+  Unicycle3DState state;
+  ControlOutput3D control;
+};
+
+/// AgentCore for the 3D unicycle (eq. 2.10) and FormationController3D: the same epoch
+/// bookkeeping, the slot taken as the vector slot_b in frame B. No input disturbance (the
+/// scenario loader refuses one for 3D runs).
+class AgentCore3D {
+ public:
+  AgentCore3D(int id, const Unicycle3DState& initial, const ControllerOptions3D& options);
+
+  int id() const { return id_; }
+  const Unicycle3DState& state() const { return state_; }
+
+  /// As AgentCore::OfferSlot; throws std::invalid_argument for a slot_b that is not finite.
+  void OfferSlot(const SlotAssignment& assignment);
+  bool HasSlotFor(std::uint32_t epoch) const;
+  std::optional<std::uint32_t> current_epoch() const { return current_epoch_; }
+
+  /// One step against the 3D leaders with the slot of `epoch`; requires HasSlotFor(epoch).
+  AgentTickReport3D Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double dt);
+
+  /// No usable leader: the no-leaders fallback of FormationController3D (braking along the
+  /// velocity), reported as kNoLeaders.
+  AgentTickReport3D Brake(double dt);
+
+ private:
+  int id_;
+  Unicycle3DState state_;
+  ControllerOptions3D options_;
+  std::optional<FormationController3D> controller_;
   std::optional<std::uint32_t> current_epoch_;
   std::map<std::uint32_t, SlotAssignment> slots_;
 };

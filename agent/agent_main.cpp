@@ -1,6 +1,8 @@
 // swarm-agent: one robot as its own process. Reads the leaders (LeaderState) and only
 // its own slot (FormationSlot filtered to its id), steps its plant with the control law
-// of agent/, publishes its AgentState. It never reads another agent's state.
+// of agent/, publishes its AgentState. It never reads another agent's state. `--model 3d`
+// (a 3D scenario) runs the 3D unicycle with FormationController3D: the slot is
+// FormationSlot.slot_b, the leaders carry z.
 
 #include <algorithm>
 #include <cmath>
@@ -31,7 +33,8 @@ struct Counters {
 
 class AgentProcess {
  public:
-  AgentProcess(const shell::RunOptions& options, int id, const std::string& latency_log)
+  AgentProcess(const shell::RunOptions& options, int id, const std::string& latency_log,
+               const std::string& model)
       : options_(options),
         id_(static_cast<std::uint32_t>(id)),
         latency_log_(latency_log),
@@ -45,12 +48,20 @@ class AgentProcess {
         slot_reader_(slot_topic_, dds::SlotQos()),
         state_writer_(state_topic_, dds::AgentStateQos(options.Clock())),
         waitset_(participant_) {
-    if (id < 1 || static_cast<std::size_t>(id) > scenario_.agents.size()) {
-      throw std::invalid_argument("--id " + std::to_string(id) + ": the scenario has agents 1.." +
-                                  std::to_string(scenario_.agents.size()));
+    if (!model.empty() && model != AgentModelName(scenario_.model)) {
+      throw std::invalid_argument("--model " + model + ": the scenario " + options.scenario +
+                                  " is model " + AgentModelName(scenario_.model));
     }
-    core_.emplace(id, scenario_.agents[static_cast<std::size_t>(id - 1)], scenario_.controller,
-                  scenario_.disturbance);
+    if (id < 1 || static_cast<std::size_t>(id) > scenario_.AgentCount()) {
+      throw std::invalid_argument("--id " + std::to_string(id) + ": the scenario has agents 1.." +
+                                  std::to_string(scenario_.AgentCount()));
+    }
+    const auto index = static_cast<std::size_t>(id - 1);
+    if (scenario_.model == AgentModel::k3D) {
+      core_3d_.emplace(id, scenario_.agents_3d[index], scenario_.controller_3d);
+    } else {
+      core_.emplace(id, scenario_.agents[index], scenario_.controller, scenario_.disturbance);
+    }
     signals_.WakeOnSignal(stop_guard_);
     waitset_.Attach(leader_reader_);
     waitset_.Attach(slot_reader_);
@@ -72,12 +83,16 @@ class AgentProcess {
   void TakeSlots() {
     slot_reader_.Take(slot_buffer_);
     for (const auto& s : slot_buffer_) {
-      if (auto why = wire::ValidateSlot(s, id_)) {
+      if (auto why = wire::ValidateSlot(s, id_, scenario_.model)) {
         ++counters_.bad_slot;
         std::fprintf(stderr, "swarm-agent %u: dropped slot: %s\n", id_, why->c_str());
         continue;
       }
-      core_->OfferSlot(wire::SlotFromWire(s));
+      if (core_3d_) {
+        core_3d_->OfferSlot(wire::SlotFromWire(s));
+      } else {
+        core_->OfferSlot(wire::SlotFromWire(s));
+      }
     }
   }
 
@@ -88,9 +103,9 @@ class AgentProcess {
     const std::int64_t now = shell::MonotonicNs();
     for (const auto& s : leader_buffer_) {
       std::optional<std::string> why = wire::ValidateLeaderState(s);
-      if (!why && core_->current_epoch() && s.epoch < *core_->current_epoch()) {
+      if (!why && CurrentEpoch() && s.epoch < *CurrentEpoch()) {
         why = "epoch " + std::to_string(s.epoch) + " is older than the epoch in force (" +
-              std::to_string(*core_->current_epoch()) + ")";
+              std::to_string(*CurrentEpoch()) + ")";
       }
       if (why) {
         ++counters_.bad_leader;
@@ -103,8 +118,36 @@ class AgentProcess {
     }
   }
 
-  void Publish(std::uint64_t tick, double t, const AgentTickReport& report) {
-    state_writer_.Write(wire::AgentStateToWire(id_, tick, t, report));
+  // The two plants behind one interface: the loops below are the same for both.
+  std::optional<std::uint32_t> CurrentEpoch() const {
+    return core_3d_ ? core_3d_->current_epoch() : core_->current_epoch();
+  }
+  bool HasSlotFor(std::uint32_t epoch) const {
+    return core_3d_ ? core_3d_->HasSlotFor(epoch) : core_->HasSlotFor(epoch);
+  }
+  // One control step against the leader sample `s` extrapolated by `tau` (0 in lockstep);
+  // returns the AgentState of the step.
+  swarm_AgentState StepWith(std::uint32_t epoch, const swarm_LeaderState& s, double tau,
+                            std::uint64_t tick, double t, double dt) {
+    if (core_3d_) {
+      const VirtualLeaders3D leaders = wire::Leaders3DFromWire(s);
+      return wire::AgentStateToWire(
+          id_, tick, t,
+          core_3d_->Step(epoch, tau == 0.0 ? leaders : wire::ExtrapolateLeaders3D(leaders, tau),
+                         dt));
+    }
+    const VirtualLeaders leaders = wire::LeadersFromWire(s);
+    return wire::AgentStateToWire(
+        id_, tick, t,
+        core_->Step(epoch, tau == 0.0 ? leaders : wire::ExtrapolateLeaders(leaders, tau), t, dt));
+  }
+  swarm_AgentState BrakeWith(std::uint64_t tick, double t, double dt) {
+    if (core_3d_) return wire::AgentStateToWire(id_, tick, t, core_3d_->Brake(dt));
+    return wire::AgentStateToWire(id_, tick, t, core_->Brake(t, dt));
+  }
+
+  void Publish(const swarm_AgentState& state) {
+    state_writer_.Write(state);
     ++counters_.published;
     last_publish_ns_ = shell::MonotonicNs();
   }
@@ -144,10 +187,9 @@ class AgentProcess {
           pending.push_back(s);
         }
       }
-      while (!pending.empty() && core_->HasSlotFor(pending.front().epoch)) {
+      while (!pending.empty() && HasSlotFor(pending.front().epoch)) {
         const swarm_LeaderState& s = pending.front();
-        const AgentTickReport r = core_->Step(s.epoch, wire::LeadersFromWire(s), s.t, scenario_.dt);
-        Publish(s.tick, s.t, r);
+        Publish(StepWith(s.epoch, s, 0.0, s.tick, s.t, scenario_.dt));
         latencies_.push_back(shell::MonotonicNs() - s.stamp_ns);
         if (s.stop) {
           state_writer_.WaitForAcks(DDS_SECS(2));
@@ -196,16 +238,16 @@ class AgentProcess {
       next += period;
       if (next < t_now) next = t_now + period;  // overran: skip, do not burst
 
-      AgentTickReport r;
+      swarm_AgentState r{};
       double t = 0.0;
       const bool leader_fresh =
           latest && static_cast<double>(t_now - latest_received) * 1e-9 < kLeaderTimeout;
       std::optional<std::uint32_t> epoch;
       if (leader_fresh) {
-        if (core_->HasSlotFor(latest->epoch)) {
+        if (HasSlotFor(latest->epoch)) {
           epoch = latest->epoch;
-        } else if (core_->current_epoch()) {
-          epoch = core_->current_epoch();  // the new slot is on its way: keep the old one
+        } else if (CurrentEpoch()) {
+          epoch = CurrentEpoch();  // the new slot is on its way: keep the old one
         }
       }
       if (epoch) {
@@ -214,19 +256,21 @@ class AgentProcess {
         // The robot's own control loop runs at the scenario's dt between messages (the
         // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
         // control period, not of the message period.
-        const VirtualLeaders leaders = wire::LeadersFromWire(*latest);
         const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
         const double h = dt / substeps;
-        r = core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau), t, h);
+        r = StepWith(*epoch, *latest, tau, tick, t, h);
         for (int i = 1; i < substeps; ++i) {
-          core_->Step(*epoch, wire::ExtrapolateLeaders(leaders, tau + i * h), t + i * h, h);
+          StepWith(*epoch, *latest, tau + i * h, tick, t + i * h, h);
         }
       } else {
         t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
-        r = core_->Brake(t, dt);
+        r = BrakeWith(tick, t, dt);
       }
       // Nothing to report before the first leader sample: the errors are undefined.
-      if (latest) Publish(tick++, t, r);
+      if (latest) {
+        Publish(r);
+        ++tick;
+      }
       if (stop_seen) {
         state_writer_.WaitForAcks(DDS_SECS(2));
         return 0;
@@ -267,7 +311,8 @@ class AgentProcess {
   dds::Reader<swarm_FormationSlot> slot_reader_;
   dds::Writer<swarm_AgentState> state_writer_;
   dds::WaitSet waitset_;
-  std::optional<AgentCore> core_;
+  std::optional<AgentCore> core_;       // 2D runs
+  std::optional<AgentCore3D> core_3d_;  // 3D runs
   std::vector<swarm_LeaderState> leader_buffer_;
   std::vector<swarm_FormationSlot> slot_buffer_;
   std::vector<std::int64_t> latencies_;
@@ -284,7 +329,12 @@ int main(int argc, char** argv) {
     swarm::shell::RunOptions options;
     int id = 0;
     std::string latency_log;
+    std::string model;
     swarm::shell::AddRunOptions(app, options);
+    app.add_option("--model", model,
+                   "2d or 3d: the plant and control law; must match the scenario's model "
+                   "(default: the scenario's)")
+        ->check(CLI::IsMember({"2d", "3d"}));
     app.add_option("--id", id, "agent id, 1..N")->required()->check(CLI::PositiveNumber);
     app.add_option("--latency-log", latency_log,
                    "write leader->agent latencies (ns) here (default: "
@@ -297,7 +347,7 @@ int main(int argc, char** argv) {
     if (const char* dir = std::getenv("SWARM_LATENCY_DIR"); latency_log.empty() && dir && *dir) {
       latency_log = std::string(dir) + "/agent-" + std::to_string(id) + ".latency";
     }
-    swarm::AgentProcess process(options, id, latency_log);
+    swarm::AgentProcess process(options, id, latency_log, model);
     return process.Run();
   });
 }

@@ -63,7 +63,7 @@ class DdsRecorder {
   void AddAgent(const wire::AgentObservation& o) {
     if (lockstep_) {
       auto& row = agents_[o.tick];
-      if (row.empty()) row.resize(scenario_.agents.size());
+      if (row.empty()) row.resize(scenario_.AgentCount());
       row[o.id - 1] = o;
       Flush();
     } else {
@@ -100,10 +100,7 @@ class DdsRecorder {
       const auto tick = static_cast<long>(next_tick_);
       BeginEpochIfChanged(l->second.epoch, l->second.t);
       recorder_.RecordLeaders(tick, l->second.t, l->second.snapshot);
-      for (const auto& o : a->second) {
-        recorder_.RecordAgent(tick, l->second.t,
-                              AgentSample{static_cast<int>(o->id), o->state, o->control});
-      }
+      for (const auto& o : a->second) Record(tick, l->second.t, *o);
       leaders_.erase(l);
       agents_.erase(a);
       ++next_tick_;
@@ -121,7 +118,16 @@ class DdsRecorder {
         BeginEpochIfChanged(l.epoch, l.t);
         recorder_.RecordLeaders(0, l.t, l.snapshot);
       }
-      recorder_.RecordAgent(0, o.t, AgentSample{static_cast<int>(o.id), o.state, o.control});
+      Record(0, o.t, o);
+    }
+  }
+
+  void Record(long tick, double t, const wire::AgentObservation& o) {
+    if (scenario_.model == AgentModel::k3D) {
+      recorder_.RecordAgent3D(tick, t,
+                              AgentSample3D{static_cast<int>(o.id), o.state_3d, o.control_3d});
+    } else {
+      recorder_.RecordAgent(tick, t, AgentSample{static_cast<int>(o.id), o.state, o.control});
     }
   }
 
@@ -161,7 +167,7 @@ class Coordinator {
         run_dir_(run_dir),
         manual_reshapes_(manual),
         scenario_(shell::LoadRunScenario(options)),
-        n_(static_cast<int>(scenario_.agents.size())),
+        n_(static_cast<int>(scenario_.AgentCount())),
         monitor_(n_, kAgentLeaseNs),
         participant_(shell::ResolveDomain(options.domain), "swarm-coordinator"),
         stop_guard_(participant_),
@@ -237,15 +243,20 @@ class Coordinator {
     const std::int64_t now = shell::MonotonicNs();
     state_reader_.Take(state_buffer_, 1024);
     for (const auto& s : state_buffer_) {
-      if (auto why = wire::ValidateAgentState(s, static_cast<std::uint32_t>(n_))) {
+      if (auto why = wire::ValidateAgentState(s, static_cast<std::uint32_t>(n_), scenario_.model)) {
         ++bad_samples_;
         if (bad_samples_ <= 10)
           std::fprintf(stderr, "swarm-coordinator: dropped: %s\n", why->c_str());
         continue;
       }
-      const wire::AgentObservation o = wire::AgentStateFromWire(s);
-      monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control.pos_err,
-                       o.control.errors.e_l, o.control.errors.e_theta, o.control.mode);
+      const wire::AgentObservation o = wire::AgentStateFromWire(s, scenario_.model);
+      if (scenario_.model == AgentModel::k3D) {
+        monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control_3d.pos_err,
+                         o.control.errors.e_l, o.control.errors.e_theta, o.control_3d.mode);
+      } else {
+        monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control.pos_err,
+                         o.control.errors.e_l, o.control.errors.e_theta, o.control.mode);
+      }
       if (recorder_) recorder_->AddAgent(o);
     }
   }
@@ -331,21 +342,23 @@ class Coordinator {
     const bool is_file = c.values[0] == 1.0;
     if (is_file) {
       try {
-        f = ParseFormation(c.text, "reshape file", n_);
+        f = ParseFormation(c.text, "reshape file", n_, scenario_.model);
       } catch (const ConfigError& e) {
         return refuse(e.what());
       }
     } else {
-      const auto builtin = BuiltinFormation(c.text, n_);
+      std::string why;
+      const auto builtin = BuiltinFormation(c.text, n_, scenario_.model, &why);
+      if (!builtin && !why.empty()) return refuse("formation '" + c.text + "': " + why);
       if (!builtin) {
         std::string names;
-        for (const auto& name : BuiltinFormationNames())
+        for (const auto& name : BuiltinFormationNames(scenario_.model))
           names += (names.empty() ? "" : ", ") + name;
         return refuse("unknown formation '" + c.text + "' (built-in: " + names +
                       "; or a YAML file with slots)");
       }
       f = *builtin;
-      const auto errors = ValidateFormation(f, n_, c.text);
+      const auto errors = ValidateFormation(f, n_, c.text, scenario_.model);
       if (!errors.empty()) {
         std::string all;
         for (const auto& e : errors) all += (all.empty() ? "" : "; ") + e;
@@ -461,6 +474,7 @@ class Coordinator {
     const std::int64_t now = shell::MonotonicNs();
     nlohmann::json j;
     j["agent_count"] = n_;
+    j["model"] = AgentModelName(scenario_.model);
     j["alive"] = monitor_.AliveCount(now);
     if (last_leader_) {
       const auto f = formations_.find(last_leader_->epoch);
@@ -483,7 +497,7 @@ class Coordinator {
         row["pos_err"] = a.pos_err;
         row["e_l"] = a.e_l;
         row["e_theta"] = a.e_theta;
-        row["mode"] = std::string(ControlModeName(a.mode));
+        row["mode"] = a.ModeName();
       }
       j["agents"].push_back(row);
     }
@@ -519,14 +533,19 @@ class Coordinator {
     }
     os << "agents alive: " << j["alive"].get<int>() << " of " << j["agent_count"].get<int>()
        << "\n";
-    os << "   id  alive  pos_err [m]   e_l [m^2]     e_theta [rad]  mode        tick\n";
+    // 3D agents report |E_xy| and E_z in the e_l / e_theta columns (docs/processes.md).
+    if (j.contains("model") && j["model"] == "3d") {
+      os << "   id  alive  pos_err [m]   |E_xy| [m]    E_z [m]        mode        tick\n";
+    } else {
+      os << "   id  alive  pos_err [m]   e_l [m^2]     e_theta [rad]  mode        tick\n";
+    }
     char line[200];
     for (const auto& a : j["agents"]) {
       if (!a.contains("pos_err")) {
         std::snprintf(line, sizeof line, "%5d  %-5s  never seen\n", a["id"].get<int>(),
                       a["alive"].get<bool>() ? "yes" : "no");
       } else {
-        std::snprintf(line, sizeof line, "%5d  %-5s  %12.3e  %12.3e  %13.3e  %-10s  %llu\n",
+        std::snprintf(line, sizeof line, "%5d  %-5s  %12.3e  %12.3e  %13.3e  %-14s  %llu\n",
                       a["id"].get<int>(), a["alive"].get<bool>() ? "yes" : "no",
                       a["pos_err"].get<double>(), a["e_l"].get<double>(),
                       a["e_theta"].get<double>(), a["mode"].get<std::string>().c_str(),
@@ -682,7 +701,10 @@ int Main(int argc, char** argv) {
   std::int64_t at_tick = -1;
   CLI::App* reshape =
       app.add_subcommand("reshape", "change the formation (built-in name or YAML file)");
-  reshape->add_option("formation", target, "hexagon, line, triangle, polygon, or a file")
+  reshape
+      ->add_option("formation", target,
+                   "hexagon, line, triangle, polygon (3D runs: also octahedron, two_ring), "
+                   "or a file")
       ->required();
   reshape->add_option("--at-tick", at_tick, "lockstep: the leader tick the change lands on")
       ->check(CLI::NonNegativeNumber);

@@ -26,6 +26,16 @@ void SwarmMonitor::Observe(int id, std::int64_t now_ns, std::uint64_t tick, std:
   a.mode = mode;
 }
 
+void SwarmMonitor::Observe(int id, std::int64_t now_ns, std::uint64_t tick, std::uint32_t epoch,
+                           double pos_err, double e_l, double e_theta, ControlMode3D mode) {
+  Observe(id, now_ns, tick, epoch, pos_err, e_l, e_theta, ControlMode::kFeedbackLinearization);
+  agents_[static_cast<std::size_t>(id - 1)].mode_3d = mode;
+}
+
+std::string AgentHealth::ModeName() const {
+  return std::string(mode_3d ? ControlMode3DName(*mode_3d) : ControlModeName(mode));
+}
+
 bool SwarmMonitor::Alive(int id, std::int64_t now_ns) const {
   const AgentHealth& a = agents_.at(static_cast<std::size_t>(id - 1));
   return a.seen && now_ns - a.last_seen_ns <= lease_ns_;
@@ -60,7 +70,7 @@ std::string SwarmMonitor::FormatTable(std::int64_t now_ns) const {
       std::snprintf(line, sizeof line, "%5d  %-5s   %-12s  %-12s  %-13s  %-10s  never\n", a.id,
                     "no", "-", "-", "-", "-");
     } else {
-      const std::string mode(ControlModeName(a.mode));
+      const std::string mode = a.ModeName();
       std::snprintf(line, sizeof line, "%5d  %-5s   %12.3e  %12.3e  %13.3e  %-10s  %.1f s ago\n",
                     a.id, Alive(a.id, now_ns) ? "yes" : "no", a.pos_err, a.e_l, a.e_theta,
                     mode.c_str(), static_cast<double>(now_ns - a.last_seen_ns) * 1e-9);

@@ -4,10 +4,12 @@
 // latest errors and controller mode. Middleware-free; the shell feeds it.
 
 #include <cstdint>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "agent/formation_controller.h"
+#include "agent/formation_controller3d.h"
 
 namespace swarm {
 
@@ -21,6 +23,9 @@ struct AgentHealth {
   double e_l = 0.0;
   double e_theta = 0.0;
   ControlMode mode = ControlMode::kFeedbackLinearization;
+  std::optional<ControlMode3D> mode_3d;  ///< set for the agents of a 3D run (then `mode` is unused)
+  /// The mode's name, of whichever law the agent runs.
+  std::string ModeName() const;
 };
 
 class SwarmMonitor {
@@ -31,6 +36,9 @@ class SwarmMonitor {
   /// Records agent `id`'s sample (ids 1..agent_count; throws std::out_of_range else).
   void Observe(int id, std::int64_t now_ns, std::uint64_t tick, std::uint32_t epoch, double pos_err,
                double e_l, double e_theta, ControlMode mode);
+  /// The same for a 3D agent (e_l, e_theta: what its AgentState carries, |E_xy| and E_z).
+  void Observe(int id, std::int64_t now_ns, std::uint64_t tick, std::uint32_t epoch, double pos_err,
+               double e_l, double e_theta, ControlMode3D mode);
 
   bool Alive(int id, std::int64_t now_ns) const;
   int AliveCount(std::int64_t now_ns) const;

@@ -9,13 +9,14 @@
 namespace swarm::wire {
 namespace {
 
-void Put(double (&dst)[3], const Eigen::Vector2d& v) {
+void Put(double (&dst)[3], const Eigen::Vector2d& v, double z) {
   dst[0] = v.x();
   dst[1] = v.y();
-  dst[2] = 0.0;
+  dst[2] = z;
 }
 
 Eigen::Vector2d Get(const double (&src)[3]) { return {src[0], src[1]}; }
+Eigen::Vector3d Get3(const double (&src)[3]) { return {src[0], src[1], src[2]}; }
 
 bool Finite(const double (&v)[3]) {
   return std::isfinite(v[0]) && std::isfinite(v[1]) && std::isfinite(v[2]);
@@ -32,12 +33,13 @@ swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snap, std::uint64_t ti
   s.epoch = epoch;
   s.run_clock = run_clock;
   s.stamp_ns = stamp_ns;
-  Put(s.vl1_p, snap.leaders.vl1.p);
-  Put(s.vl1_v, snap.leaders.vl1.v);
-  Put(s.vl1_a, snap.leaders.vl1.a);
-  Put(s.vl2_p, snap.leaders.vl2.p);
-  Put(s.vl2_v, snap.leaders.vl2.v);
-  Put(s.vl2_a, snap.leaders.vl2.a);
+  const VerticalKinematics& z = snap.vertical;
+  Put(s.vl1_p, snap.leaders.vl1.p, z.z);
+  Put(s.vl1_v, snap.leaders.vl1.v, z.z_dot);
+  Put(s.vl1_a, snap.leaders.vl1.a, z.z_ddot);
+  Put(s.vl2_p, snap.leaders.vl2.p, z.z);
+  Put(s.vl2_v, snap.leaders.vl2.v, z.z_dot);
+  Put(s.vl2_a, snap.leaders.vl2.a, z.z_ddot);
   s.frame_angle = snap.vs.frame_angle;
   s.frame_rate = snap.frame_rate;
   s.frame_accel = snap.frame_accel;
@@ -70,6 +72,20 @@ VirtualLeaders LeadersFromWire(const swarm_LeaderState& s) {
   return l;
 }
 
+VirtualLeaders3D Leaders3DFromWire(const swarm_LeaderState& s) {
+  VirtualLeaders3D l;
+  l.vl1 = {Get3(s.vl1_p), Get3(s.vl1_v), Get3(s.vl1_a)};
+  l.vl2 = {Get3(s.vl2_p), Get3(s.vl2_v), Get3(s.vl2_a)};
+  return l;
+}
+
+VirtualLeaders3D ExtrapolateLeaders3D(const VirtualLeaders3D& l, double tau) {
+  auto move = [tau](const PointKinematics3D& k) {
+    return PointKinematics3D{k.p + tau * k.v + 0.5 * tau * tau * k.a, k.v + tau * k.a, k.a};
+  };
+  return {move(l.vl1), move(l.vl2)};
+}
+
 VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& l, double tau) {
   auto move = [tau](const PointKinematics& k) {
     return PointKinematics{k.p + tau * k.v + 0.5 * tau * tau * k.a, k.v + tau * k.a, k.a};
@@ -87,6 +103,8 @@ LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s) {
   snap.vs.speed = s.speed;
   snap.frame_rate = s.frame_rate;
   snap.frame_accel = s.frame_accel;
+  snap.vertical = {s.vl1_p[2], s.vl1_v[2], s.vl1_a[2]};
+  snap.vs.altitude = s.vl1_p[2];
   return snap;
 }
 
@@ -101,9 +119,10 @@ swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
   dds::CopyBounded(s.formation, formation, "FormationSlot.formation");
   s.d = slot.d;
   s.alpha = slot.alpha;
-  s.slot_b[0] = slot.d * std::cos(slot.alpha);
-  s.slot_b[1] = slot.d * std::sin(slot.alpha);
-  s.slot_b[2] = 0.0;
+  const Eigen::Vector3d b = SlotVector3D(slot);
+  s.slot_b[0] = b.x();
+  s.slot_b[1] = b.y();
+  s.slot_b[2] = b.z();
   s.gains[0] = gains.distance.lambda;
   s.gains[1] = gains.distance.gamma;
   s.gains[2] = gains.angle.lambda;
@@ -112,12 +131,18 @@ swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
   return s;
 }
 
-std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id) {
+std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id,
+                                        AgentModel model) {
   if (s.agent_id != own_id) {
     return "FormationSlot for agent " + std::to_string(s.agent_id) + " reached agent " +
            std::to_string(own_id);
   }
-  if (!std::isfinite(s.d) || s.d <= 0.0) return "FormationSlot.d must be finite and > 0";
+  if (model == AgentModel::k3D) {
+    if (!Finite(s.slot_b)) return "FormationSlot.slot_b must be finite";
+    if (!std::isfinite(s.d) || s.d < 0.0) return "FormationSlot.d must be finite and >= 0";
+  } else if (!std::isfinite(s.d) || s.d <= 0.0) {
+    return "FormationSlot.d must be finite and > 0";
+  }
   if (!std::isfinite(s.alpha)) return "FormationSlot.alpha must be finite";
   for (double g : s.gains) {
     if (!std::isfinite(g) || g <= 0.0) return "FormationSlot.gains must be finite and > 0";
@@ -129,7 +154,8 @@ SlotAssignment SlotFromWire(const swarm_FormationSlot& s) {
   SlotAssignment a;
   a.epoch = s.epoch;
   a.formation = std::string(dds::BoundedView(s.formation));
-  a.slot = {s.d, s.alpha};
+  a.slot = {s.d, s.alpha, s.slot_b[2]};
+  a.slot_b = Get3(s.slot_b);
   return a;
 }
 
@@ -157,8 +183,37 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
   return s;
 }
 
-std::optional<std::string> ValidateAgentState(const swarm_AgentState& s,
-                                              std::uint32_t agent_count) {
+swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const AgentTickReport3D& r) {
+  swarm_AgentState s{};
+  s.agent_id = agent_id;
+  s.tick = tick;
+  s.t = t;
+  s.epoch = r.epoch;
+  s.p[0] = r.state.x;
+  s.p[1] = r.state.y;
+  s.p[2] = r.state.z;
+  s.theta = r.state.theta;
+  s.phi = r.state.phi;
+  s.v = r.state.v;
+  s.omega = r.control.input.omega;
+  s.tau = r.control.input.tau;
+  s.u = r.control.input.u;
+  const Eigen::Vector3d& e = r.control.E;
+  s.e[0] = e.x();
+  s.e[1] = e.y();
+  s.e[2] = e.z();
+  s.e_l = std::hypot(e.x(), e.y());
+  s.e_theta = e.z();
+  s.pos_err = r.control.pos_err;
+  s.mode = static_cast<std::uint8_t>(r.control.mode);
+  s.saturated = r.control.saturated;
+  s.detected = false;
+  return s;
+}
+
+std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count,
+                                              AgentModel model) {
   if (s.agent_id < 1 || s.agent_id > agent_count) {
     return "AgentState from unknown agent id " + std::to_string(s.agent_id);
   }
@@ -170,6 +225,16 @@ std::optional<std::string> ValidateAgentState(const swarm_AgentState& s,
   if (!std::isfinite(s.e_l) || !std::isfinite(s.e_theta) || !std::isfinite(s.pos_err)) {
     return "AgentState of agent " + std::to_string(s.agent_id) + ": errors are not finite";
   }
+  if (model == AgentModel::k3D) {
+    if (!std::isfinite(s.phi) || !std::isfinite(s.tau) || !Finite(s.e)) {
+      return "AgentState of agent " + std::to_string(s.agent_id) + ": 3D state is not finite";
+    }
+    if (!ControlMode3DFromValue(s.mode)) {
+      return "AgentState of agent " + std::to_string(s.agent_id) + ": unknown 3D mode " +
+             std::to_string(s.mode);
+    }
+    return std::nullopt;
+  }
   if (!ControlModeFromValue(s.mode)) {
     return "AgentState of agent " + std::to_string(s.agent_id) + ": unknown mode " +
            std::to_string(s.mode);
@@ -177,12 +242,25 @@ std::optional<std::string> ValidateAgentState(const swarm_AgentState& s,
   return std::nullopt;
 }
 
-AgentObservation AgentStateFromWire(const swarm_AgentState& s) {
+AgentObservation AgentStateFromWire(const swarm_AgentState& s, AgentModel model) {
   AgentObservation o;
   o.id = s.agent_id;
   o.tick = s.tick;
   o.t = s.t;
   o.epoch = s.epoch;
+  if (model == AgentModel::k3D) {
+    o.state_3d = {s.p[0], s.p[1], s.p[2], s.theta, s.phi, s.v};
+    o.control_3d.input = {s.omega, s.tau, s.u};
+    o.control_3d.E = Get3(s.e);
+    o.control_3d.pos_err = s.pos_err;
+    o.control_3d.mode = *ControlMode3DFromValue(s.mode);
+    o.control_3d.saturated = s.saturated;
+    // The status table's columns (see AgentStateToWire for 3D).
+    o.control.errors.e_l = s.e_l;
+    o.control.errors.e_theta = s.e_theta;
+    o.control.pos_err = s.pos_err;
+    return o;
+  }
   o.state = {s.p[0], s.p[1], s.theta, s.v};
   o.control.input = {s.omega, s.u};
   o.control.errors.e_l = s.e_l;

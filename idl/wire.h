@@ -19,34 +19,51 @@ inline constexpr std::uint32_t kMaxAgents = 100000;
 
 // LeaderState -------------------------------------------------------------------------
 
+/// 2D and 3D runs alike: the z components of the leaders' p, v, a carry the common
+/// vertical motion (snapshot.vertical; 0 in 2D runs), which 2D agents ignore.
 swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snapshot, std::uint64_t tick, double t,
                                     std::uint32_t epoch, std::uint8_t run_clock, bool stop,
                                     std::int64_t stamp_ns);
 /// Why the sample is unusable (non-finite field, unknown clock), or nullopt.
 std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s);
 VirtualLeaders LeadersFromWire(const swarm_LeaderState& s);
+/// The leaders with their z components, for 3D agents.
+VirtualLeaders3D Leaders3DFromWire(const swarm_LeaderState& s);
 /// The leaders `tau` seconds after the sample, at constant acceleration (realtime agents
 /// extrapolate the freshest sample to now).
 VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& leaders, double tau);
+VirtualLeaders3D ExtrapolateLeaders3D(const VirtualLeaders3D& leaders, double tau);
 /// The snapshot part the recorder writes (positions, frame angle, path heading, speed).
 LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s);
 
 // FormationSlot -----------------------------------------------------------------------
 
+/// slot_b = SlotVector3D(slot) = (d cos alpha, d sin alpha, z) for every slot, so a 3D
+/// agent tracks the same vector as swarm-sim. `gains` are the 2D law's (agents take
+/// theirs from the scenario; the field is informational).
 swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
                                const std::string& formation, const Slot& slot,
                                const FormationGains& gains);
-/// Checks finiteness, d > 0, gains > 0, and that the key is `own_id`.
-std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id);
+/// Checks that the key is `own_id`, gains > 0 and finiteness; 2D: d > 0 and alpha finite;
+/// 3D: slot_b finite, d >= 0 and alpha finite.
+std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id,
+                                        AgentModel model = AgentModel::k2D);
 SlotAssignment SlotFromWire(const swarm_FormationSlot& s);
 
 // AgentState --------------------------------------------------------------------------
 
 swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
                                   const AgentTickReport& report);
-/// Checks finiteness, the id range 1..agent_count and the mode value.
-std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count);
-/// The sample as the recorder and monitor use it.
+/// A 3D agent's state: p[3], theta, phi, v, omega, tau, u, e[3] = E, pos_err = |E|, mode =
+/// ControlMode3D; e_l = |E_xy| and e_theta = E_z (for status tables).
+swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const AgentTickReport3D& report);
+/// Checks finiteness, the id range 1..agent_count and the mode value (ControlMode for 2D,
+/// ControlMode3D for 3D runs).
+std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count,
+                                              AgentModel model = AgentModel::k2D);
+/// The sample as the recorder and monitor use it: `state`/`control` in 2D runs,
+/// `state_3d`/`control_3d` in 3D runs.
 struct AgentObservation {
   std::uint32_t id = 0;
   std::uint64_t tick = 0;
@@ -54,8 +71,11 @@ struct AgentObservation {
   std::uint32_t epoch = 0;
   UnicycleState state;
   ControlOutput control;
+  Unicycle3DState state_3d;
+  ControlOutput3D control_3d;
 };
-AgentObservation AgentStateFromWire(const swarm_AgentState& s);
+/// Requires a sample that passed ValidateAgentState for the same model.
+AgentObservation AgentStateFromWire(const swarm_AgentState& s, AgentModel model = AgentModel::k2D);
 
 // Command / CommandAck ----------------------------------------------------------------
 

@@ -41,7 +41,7 @@ class LeaderProcess {
         command_reader_(command_topic_, dds::CommandQos()),
         ack_writer_(ack_topic_, dds::CommandQos()),
         waitset_(participant_),
-        agent_ticks_(scenario_.agents.size(), -1) {
+        agent_ticks_(scenario_.AgentCount(), -1) {
     signals_.WakeOnSignal(stop_guard_);
     // Only a lockstep leader reads AgentState (the ticks, for pacing): a second reader of
     // it would double the agents' traffic in realtime for nothing.
@@ -59,7 +59,7 @@ class LeaderProcess {
   }
 
   int Run() {
-    const auto n = static_cast<std::uint32_t>(scenario_.agents.size());
+    const auto n = static_cast<std::uint32_t>(scenario_.AgentCount());
     // Every agent and the coordinator must be listening before tick 0 goes out.
     const auto deadline = shell::MonotonicNs() + static_cast<std::int64_t>(start_timeout_ * 1e9);
     while (leader_writer_.PublicationMatchedCount() < n + 1) {
