@@ -765,6 +765,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
     sc.model = AgentModel::k3D;
   } else if (model != "2d") {
     diag.Report(root.Child("model"), "model = " + model + ": must be 2d or 3d");
+    diag.ThrowIfAny();  // every other section's keys depend on the model
   }
   const std::size_t before_times = diag.count();
   sc.dt = root.Number("dt", 0.01, Rule::kPositive);

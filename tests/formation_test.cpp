@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <string>
@@ -269,6 +270,82 @@ TEST(ValidateFormation, WherePrefixesEveryMessage) {
                 "apart); slots must be distinct",
                 "reshapes[1].formation.slots: has 3 slots for 4 agents; the slot count must "
                 "equal the agent count"}));
+}
+
+// ---------------------------------------------------------------- 3D formations
+
+TEST(Formation3D, SlotVectorIsThe2DPointWithAltitude) {
+  const Slot s{10, kPi / 3, 2};
+  const Eigen::Vector3d b = SlotVector3D(s);
+  EXPECT_NEAR(b.x(), PointOf(s).x(), kTol);
+  EXPECT_NEAR(b.y(), PointOf(s).y(), kTol);
+  EXPECT_EQ(b.z(), 2);
+}
+
+TEST(Formation3D, OctahedronIsSixVerticesAtTheRadius) {
+  const Formation f = OctahedronFormation(7);
+  ASSERT_EQ(f.slots.size(), 6u);
+  const std::vector<Eigen::Vector3d> expected = {{7, 0, 0},  {0, 7, 0}, {-7, 0, 0},
+                                                 {0, -7, 0}, {0, 0, 7}, {0, 0, -7}};
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_LT((SlotVector3D(f.slots[i]) - expected[i]).norm(), 1e-12) << "slot " << i;
+  }
+  // Every edge of a regular octahedron is r sqrt(2); opposite vertices are 2r apart.
+  for (std::size_t i = 0; i < 6; ++i) {
+    for (std::size_t j = i + 1; j < 6; ++j) {
+      const double dist = (SlotVector3D(f.slots[i]) - SlotVector3D(f.slots[j])).norm();
+      const bool opposite = (i < 4 && j < 4 && j - i == 2) || (i == 4 && j == 5);
+      EXPECT_NEAR(dist, opposite ? 14.0 : 7.0 * std::sqrt(2.0), 1e-12) << i << "-" << j;
+    }
+  }
+  EXPECT_TRUE(ValidateFormation(f, 6, "formation", AgentModel::k3D).empty());
+}
+
+TEST(Formation3D, TwoRingHasTwoStaggeredRings) {
+  const Formation f = TwoRingFormation(8, 10, 3);
+  ASSERT_EQ(f.slots.size(), 8u);
+  for (std::size_t i = 0; i < 8; ++i) {
+    EXPECT_EQ(f.slots[i].d, 10);
+    EXPECT_EQ(f.slots[i].z, i < 4 ? -3.0 : 3.0);
+  }
+  EXPECT_NEAR(f.slots[1].alpha - f.slots[0].alpha, kPi / 2, kTol);
+  EXPECT_NEAR(f.slots[4].alpha - f.slots[0].alpha, kPi / 4, kTol);  // half a spacing
+  EXPECT_TRUE(ValidateFormation(f, 8, "formation", AgentModel::k3D).empty());
+}
+
+TEST(Formation3D, BuiltinsByModelAndCount) {
+  std::string why;
+  EXPECT_TRUE(BuiltinFormation("octahedron", 6, AgentModel::k3D, &why).has_value());
+  EXPECT_EQ(BuiltinFormation("two_ring", 10, AgentModel::k3D, &why)->slots.size(), 10u);
+  EXPECT_FALSE(BuiltinFormation("two_ring", 5, AgentModel::k3D, &why).has_value());
+  EXPECT_EQ(why, "needs an even agent count >= 4 (the run has 5)");
+  EXPECT_FALSE(BuiltinFormation("octahedron", 6, AgentModel::k2D, &why).has_value());
+  EXPECT_EQ(why, "a 3D formation: only for model 3d");
+  EXPECT_FALSE(BuiltinFormation("pentagram", 6, AgentModel::k3D, &why).has_value());
+  EXPECT_EQ(why, "");
+  EXPECT_TRUE(BuiltinFormation("hexagon", 6, AgentModel::k3D).has_value());  // flat is fine
+  const auto names = BuiltinFormationNames(AgentModel::k3D);
+  EXPECT_NE(std::find(names.begin(), names.end(), "two_ring"), names.end());
+  const auto names_2d = BuiltinFormationNames();
+  EXPECT_EQ(std::find(names_2d.begin(), names_2d.end(), "two_ring"), names_2d.end());
+}
+
+TEST(Formation3D, Rules) {
+  // 2D: an altitude offset is refused; 3D: d = 0 is fine, coincident points are not.
+  const Formation flat_with_z{"f", {{10, 0, 1}}};
+  EXPECT_EQ(ValidateFormation(flat_with_z, 1),
+            (std::vector<std::string>{
+                "formation.slots[0].z = 1: must be 0 in a 2D run (altitude offsets need model: "
+                "3d)"}));
+  EXPECT_TRUE(ValidateFormation(flat_with_z, 1, "formation", AgentModel::k3D).empty());
+  const Formation above{"f", {{0, 0, 5}, {0, 2, 5}}};
+  const auto errors = ValidateFormation(above, 2, "formation", AgentModel::k3D);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("slots[0] and slots[1]: are at the same point"), std::string::npos);
+  const Formation bad{"f", {{-1, 0, 0}, {1, 0, std::numeric_limits<double>::quiet_NaN()}}};
+  EXPECT_EQ(ValidateFormation(bad, 2, "formation", AgentModel::k3D),
+            (std::vector<std::string>{"formation.slots[0].d = -1: must be finite and >= 0",
+                                      "formation.slots[1].z = nan: must be finite"}));
 }
 
 }  // namespace

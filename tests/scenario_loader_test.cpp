@@ -69,6 +69,16 @@ Msgs ErrorsOf(const std::string& yaml, const std::string& source = "mini.yaml") 
   return {};
 }
 
+Msgs FormationErrorsOf3D(const std::string& yaml, int agent_count) {
+  try {
+    ParseFormation(yaml, "f.yaml", agent_count, AgentModel::k3D);
+  } catch (const ConfigError& e) {
+    return e.messages();
+  }
+  ADD_FAILURE() << "no ConfigError for:\n" << yaml;
+  return {};
+}
+
 Msgs FormationErrorsOf(const std::string& yaml, int agent_count) {
   try {
     ParseFormation(yaml, "f.yaml", agent_count);
@@ -967,6 +977,200 @@ TEST(ScenarioLoaderRules, RobustAndDisturbanceKeysAreChecked) {
   EXPECT_EQ(sc.disturbance.seed, 5u);
   EXPECT_DOUBLE_EQ(sc.disturbance.u.Bound(), 0.6);
   EXPECT_TRUE(sc.disturbance.omega.Zero());
+}
+
+}  // namespace
+}  // namespace swarm
+
+namespace swarm {
+namespace {
+
+// ---- 3D runs (model: 3d) ---------------------------------------------------------------
+
+// A valid 3D scenario. Line numbers matter:
+//  1 name  2 model  3 dt  4 duration  5 controller  6 gains_3d  7 limits  8 leader
+//  9 position  10 altitude  11 path_heading  12 speed  13 vl2_distance  14 climb_rate
+//  15 frame  16 agents  17-22 agent 0..5  23 formation
+const std::string k3D =
+    "name: mini3d\n"
+    "model: 3d\n"
+    "dt: 0.01\n"
+    "duration: 10\n"
+    "controller:\n"
+    "  gains_3d: {j: [0.8, 0.8, 0.9], k: [0.6, 0.6, 0.7]}\n"
+    "  limits: {tau_max: 2}\n"
+    "leader:\n"
+    "  position: [0, 0]\n"
+    "  altitude: 3\n"
+    "  path_heading: 0\n"
+    "  speed: 2\n"
+    "  vl2_distance: 10\n"
+    "  climb_rate: {offset: 0.5, amplitude: 0.1, frequency: 0.2}\n"
+    "  frame: {mode: rate, rate: 0.1}\n"
+    "agents:\n"
+    "  - {x: 10, y: 0, z: 0, theta: 0, phi: 0.1, v: 2}\n"
+    "  - {x: 0, y: 10, z: 1, theta: pi/2, v: 2}\n"
+    "  - {x: -10, y: 0, z: 2, theta: 0, v: 2}\n"
+    "  - {x: 0, y: -10, z: 3, theta: 0, v: 2}\n"
+    "  - {x: 0, y: 0, z: 12, theta: 0, v: 2}\n"
+    "  - {x: 0, y: 0, z: -8, theta: 0, v: 2}\n"
+    "formation: octahedron\n";
+
+TEST(ScenarioLoader3D, ValidScenarioLoadsEveryKey) {
+  const Scenario sc = ParseScenario(k3D, "mini3d.yaml");
+  EXPECT_EQ(sc.model, AgentModel::k3D);
+  EXPECT_TRUE(sc.agents.empty());
+  ASSERT_EQ(sc.agents_3d.size(), 6u);
+  EXPECT_EQ(sc.AgentCount(), 6u);
+  EXPECT_DOUBLE_EQ(sc.agents_3d[1].z, 1.0);
+  EXPECT_DOUBLE_EQ(sc.agents_3d[0].phi, 0.1);
+  EXPECT_DOUBLE_EQ(sc.agents_3d[1].phi, 0.0);  // phi defaults to 0
+  EXPECT_DOUBLE_EQ(sc.controller_3d.gains.j.z(), 0.9);
+  EXPECT_DOUBLE_EQ(sc.controller_3d.gains.k.x(), 0.6);
+  EXPECT_DOUBLE_EQ(sc.controller_3d.limits.tau_max, 2.0);
+  EXPECT_DOUBLE_EQ(sc.leader_initial.altitude, 3.0);
+  EXPECT_DOUBLE_EQ(sc.leader.climb_rate.offset, 0.5);
+  EXPECT_DOUBLE_EQ(sc.leader.climb_rate.amplitude, 0.1);
+  ASSERT_EQ(sc.formation.slots.size(), 6u);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[4].z, 10.0);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[4].d, 0.0);
+}
+
+TEST(ScenarioLoader3D, ModeDefaultsTo2dAndMustBeKnown) {
+  EXPECT_EQ(ParseScenario(kMini, "mini.yaml").model, AgentModel::k2D);
+  EXPECT_EQ(ErrorsOf(With(k3D, "model: 3d", "model: 4d"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:2:8: model = 4d: must be 2d or 3d"}));
+}
+
+TEST(ScenarioLoader3D, GainsMustBeThreePositiveNumbers) {
+  EXPECT_EQ(ErrorsOf(With(k3D, "j: [0.8, 0.8, 0.9]", "j: [0.8, -1, 0.9]"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:6:23: controller.gains_3d.j[1] = -1: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "j: [0.8, 0.8, 0.9]", "j: [0.8, 0.8]"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:6:17: controller.gains_3d.j = [...]: must be [x, y, z] (one gain "
+                  "per axis)"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "k: [0.6, 0.6, 0.7]", "k: [0.6, .nan, 0.7]"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:6:43: controller.gains_3d.k[1] = .nan: must be finite"}));
+}
+
+TEST(ScenarioLoader3D, TauMaxMustBePositiveAndIs3dOnly) {
+  EXPECT_EQ(ErrorsOf(With(k3D, "tau_max: 2", "tau_max: 0"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:7:21: controller.limits.tau_max = 0: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "controller:\n", "controller:\n  limits: {tau_max: 1}\n")),
+            (Msgs{"mini.yaml:7:21: controller.limits.tau_max: only for model 3d (a 2D agent has "
+                  "no climb rate)"}));
+}
+
+TEST(ScenarioLoader3D, TwoDOnlyKeysAreRefusedIn3d) {
+  EXPECT_EQ(ErrorsOf(With(k3D, "controller:\n",
+                          "controller:\n  gains: {distance: {lambda: 1, gamma: 2}}\n"),
+                     "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:6:10: controller.gains: only for model 2d (3D runs use gains_3d)"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "controller:\n", "controller:\n  standstill: {enabled: true}\n"),
+                     "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:6:15: controller.standstill: only for model 2d (3D runs use "
+                  "gains_3d)"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "formation: octahedron\n",
+                          "formation: octahedron\ndisturbance: {seed: 1}\n"),
+                     "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:24:14: disturbance: only for model 2d (the 3D plant has no "
+                  "disturbance model)"}));
+}
+
+TEST(ScenarioLoader3D, ThreeDKeysAreRefusedIn2d) {
+  EXPECT_EQ(ErrorsOf(With(kMini, "  speed: 1\n", "  speed: 1\n  climb_rate: 0.5\n")),
+            (Msgs{"mini.yaml:14:15: leader.climb_rate: only for model 3d (this run is 2d)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "  speed: 1\n", "  speed: 1\n  altitude: 5\n")),
+            (Msgs{"mini.yaml:14:13: leader.altitude: only for model 3d (this run is 2d)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "controller:\n", "controller:\n  gains_3d: {j: [1, 1, 1]}\n")),
+            (Msgs{"mini.yaml:7:13: controller.gains_3d: only for model 3d (this run is 2d)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: octahedron")),
+            (Msgs{"mini.yaml:21:12: formation = octahedron: a 3D formation: only for model 3d"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon",
+                          "formation: {name: f, slots: [{d: 1, alpha: 0, z: 1}, {d: 2, alpha: 0}, "
+                          "{d: 3, alpha: 0}]}")),
+            (Msgs{"mini.yaml:21:50: formation.slots[0].z: only for model 3d (this run is 2d)"}));
+}
+
+TEST(ScenarioLoader3D, AgentValuesAreChecked) {
+  EXPECT_EQ(ErrorsOf(With(k3D, "{x: 0, y: 10, z: 1,", "{x: 0, y: 10, z: .inf,"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:18:22: agents[1].z = .inf: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "phi: 0.1", "phi: pi/2"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:17:40: agents[0].phi = pi/2: must lie in (-pi/2, pi/2) (the climb "
+                  "angle)"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "{x: -10, y: 0, z: 2,", "{x: -10, y: 0,"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:19:5: agents[2].z: is required (a number)"}));
+  EXPECT_EQ(ErrorsOf(With(k3D,
+                          "agents:\n  - {x: 10, y: 0, z: 0, theta: 0, phi: 0.1, v: 2}\n"
+                          "  - {x: 0, y: 10, z: 1, theta: pi/2, v: 2}\n"
+                          "  - {x: -10, y: 0, z: 2, theta: 0, v: 2}\n"
+                          "  - {x: 0, y: -10, z: 3, theta: 0, v: 2}\n"
+                          "  - {x: 0, y: 0, z: 12, theta: 0, v: 2}\n"
+                          "  - {x: 0, y: 0, z: -8, theta: 0, v: 2}\n",
+                          "agents: {generate: {count: 6, radius: 5, speed: 1}}\n"),
+                     "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:16:20: agents.generate: only for model 2d (list the 3D agents as "
+                  "{x, y, z, theta, phi, v})"}));
+}
+
+TEST(ScenarioLoader3D, LeaderAltitudeAndClimbMustBeFinite) {
+  EXPECT_EQ(ErrorsOf(With(k3D, "altitude: 3", "altitude: .nan"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:10:13: leader.altitude = .nan: must be finite"}));
+  EXPECT_EQ(ErrorsOf(With(k3D, "offset: 0.5", "offset: x"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:14:24: leader.climb_rate.offset = x: must be a number"}));
+}
+
+TEST(ScenarioLoader3D, SlotsAsVectorsOrPolarWithAltitude) {
+  const Scenario sc = ParseScenario(
+      With(k3D, "formation: octahedron",
+           "formation:\n  name: mixed\n  slots:\n    - {b: [10, 0, 0]}\n    - {b: [0, 10, 0]}\n"
+           "    - {d: 10, alpha: pi, z: 0}\n    - {d: 10, alpha: -pi/2}\n    - {d: 0, z: 10}\n"
+           "    - {b: [0, 0, -10]}\n"),
+      "mini3d.yaml");
+  ASSERT_EQ(sc.formation.slots.size(), 6u);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[1].d, 10.0);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[1].alpha, kPi / 2);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[4].z, 10.0);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[5].d, 0.0);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[5].z, -10.0);
+}
+
+TEST(ScenarioLoader3D, SlotRulesIn3d) {
+  EXPECT_EQ(FormationErrorsOf3D("name: f\nslots:\n  - {b: [1, 2]}\n  - {d: 1, alpha: 0}\n", 2),
+            (Msgs{"f.yaml:3:9: formation.slots[0].b = [...]: must be [x, y, z]"}));
+  EXPECT_EQ(FormationErrorsOf3D("name: f\nslots:\n  - {b: [1, 0, 0], d: 1}\n  - {d: 2}\n", 2),
+            (Msgs{"f.yaml:3:23: formation.slots[0].d: give either b or {d, alpha, z}, not both",
+                  "f.yaml:4:5: formation.slots[1].alpha: is required (an angle)"}));
+  EXPECT_EQ(FormationErrorsOf3D("name: f\nslots:\n  - {d: -1, alpha: 0}\n  - {d: 0, z: .nan}\n", 2),
+            (Msgs{"f.yaml:3:9: formation.slots[0].d = -1: must be >= 0",
+                  "f.yaml:4:15: formation.slots[1].z = .nan: must be finite"}));
+  // b coinciding with another slot (d = 0 is fine, a coincident point is not).
+  const Msgs coincident =
+      FormationErrorsOf3D("name: f\nslots:\n  - {b: [0, 0, 5]}\n  - {d: 0, alpha: 1, z: 5}\n", 2);
+  ASSERT_EQ(coincident.size(), 1u);
+  EXPECT_NE(coincident[0].find("formation.slots[0] and slots[1]: are at the same point"),
+            std::string::npos)
+      << coincident[0];
+}
+
+TEST(ScenarioLoader3D, TwoRingNeedsAnEvenCount) {
+  EXPECT_EQ(ErrorsOf(With(With(k3D, "formation: octahedron", "formation: two_ring"),
+                          "  - {x: 0, y: 0, z: -8, theta: 0, v: 2}\n", ""),
+                     "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:22:12: formation = two_ring: needs an even agent count >= 4 (the "
+                  "run has 5)"}));
+  const Scenario sc = ParseScenario(
+      With(k3D, "formation: octahedron", "formation: {shape: two_ring, radius: 8, height: 2}"),
+      "mini3d.yaml");
+  EXPECT_EQ(sc.formation.name, "two_ring");
+  EXPECT_DOUBLE_EQ(sc.formation.slots[0].z, -2.0);
+  EXPECT_DOUBLE_EQ(sc.formation.slots[3].z, 2.0);
+}
+
+TEST(ScenarioLoader3D, ShippedClimbingScenariosLoad) {
+  for (const char* name : {"climbing_two_ring.yaml", "climbing_octahedron_short.yaml"}) {
+    const Scenario sc = LoadScenarioFile(kConfigDir + name);
+    EXPECT_EQ(sc.model, AgentModel::k3D) << name;
+  }
 }
 
 }  // namespace

@@ -176,3 +176,103 @@ TEST(SimulationTest, TableOneConvergesUnderInputLimits) {
 
 }  // namespace
 }  // namespace swarm
+
+namespace swarm {
+namespace {
+
+struct Trace3D {
+  std::vector<double> t;
+  std::vector<std::vector<AgentSample3D>> samples;  // [tick][agent]
+};
+
+Trace3D RunScenario3D(const Scenario& scenario) {
+  Simulation sim(scenario);
+  Trace3D tr;
+  while (!sim.done()) {
+    tr.t.push_back(sim.time());
+    tr.samples.emplace_back(scenario.AgentCount());
+    Simulation::TickObserver obs;
+    obs.on_agent = [](const AgentSample&) { ADD_FAILURE() << "a 2D sample in a 3D run"; };
+    obs.on_agent_3d = [&](const AgentSample3D& s) {
+      tr.samples.back()[static_cast<std::size_t>(s.id - 1)] = s;
+    };
+    sim.Tick(obs);
+  }
+  return tr;
+}
+
+TEST(Simulation3DTest, ClimbingTwoRingConvergesBelowOneMillimetre) {
+  const Scenario sc = Load("climbing_two_ring.yaml");
+  ASSERT_EQ(sc.model, AgentModel::k3D);
+  const Trace3D tr = RunScenario3D(sc);
+  const auto& last = tr.samples.back();
+  ASSERT_EQ(last.size(), 8u);
+  for (const AgentSample3D& s : last) {
+    EXPECT_LT(s.control.pos_err, 1e-3) << "agent " << s.id;
+    EXPECT_EQ(s.control.mode, ControlMode3D::kFeedbackLinearization) << "agent " << s.id;
+  }
+  // Still below the tolerance over the last 20 s, not only at the end.
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    if (tr.t[k] < 40.0) continue;
+    for (const AgentSample3D& s : tr.samples[k]) {
+      ASSERT_LT(s.control.pos_err, 1e-3) << "agent " << s.id << " at t = " << tr.t[k];
+    }
+  }
+  // The formation climbs with the leaders: the upper ring ends 5 m above VL1 (z = 30 m at
+  // 0.5 m/s for 60 s), the lower ring 5 m below.
+  EXPECT_NEAR(last[0].state.z, 30.0 - 5.0, 1e-3);
+  EXPECT_NEAR(last[7].state.z, 30.0 + 5.0, 1e-3);
+}
+
+TEST(Simulation3DTest, ErrorFollowsTheDesignedLinearDynamicsInFeedbackLinearization) {
+  Scenario sc = Load("climbing_two_ring.yaml");
+  // Distinct per-axis poles, so a mixed-up axis would show.
+  sc.controller_3d.gains.j = {0.8, 0.5, 1.1};
+  sc.controller_3d.gains.k = {0.6, 0.3, 0.9};
+  sc.duration = 12.0;
+  const Trace3D tr = RunScenario3D(sc);
+  const std::size_t k0 = 1000;  // t = 1 s
+  for (std::size_t i = 0; i < sc.AgentCount(); ++i) {
+    const ControlOutput3D& c0 = tr.samples[k0][i].control;
+    ASSERT_EQ(c0.mode, ControlMode3D::kFeedbackLinearization);
+    double worst = 0.0;
+    for (std::size_t k = k0; k < tr.t.size(); ++k) {
+      const ControlOutput3D& c = tr.samples[k][i].control;
+      ASSERT_EQ(c.mode, ControlMode3D::kFeedbackLinearization) << "t = " << tr.t[k];
+      const Eigen::Vector3d predicted =
+          ClosedLoopError3D(sc.controller_3d.gains, c0.E, c0.E_dot, tr.t[k] - tr.t[k0]);
+      worst = std::max(worst, (c.E - predicted).norm());
+    }
+    // The held input over dt = 1 ms perturbs the designed dynamics by O(dt): allow 1e-3
+    // of the initial error, far below what a wrong pole or axis would give.
+    EXPECT_LT(worst, 1e-3 * c0.E.norm()) << "agent " << i + 1;
+  }
+}
+
+TEST(Simulation3DTest, FlatThreeDRunMatchesTheTwoDSlotPoints) {
+  // A 3D run with z = 0 slots and no climb tracks the 2D slot points r_v1 + d h(phi_v +
+  // alpha): b = (d cos alpha, d sin alpha, 0) is the same point.
+  Scenario sc = Load("climbing_two_ring.yaml");
+  sc.leader.climb_rate = Sinusoid{};
+  sc.formation = RegularPolygonFormation(8, 10.0);
+  sc.duration = 40.0;
+  Simulation sim(sc);
+  std::vector<AgentSample3D> last(8);
+  LeaderSnapshot snap;
+  while (!sim.done()) {
+    Simulation::TickObserver obs;
+    obs.on_leaders = [&](const LeaderSnapshot& s) { snap = s; };
+    obs.on_agent_3d = [&](const AgentSample3D& s) { last[static_cast<std::size_t>(s.id - 1)] = s; };
+    sim.Tick(obs);
+  }
+  const LeaderGeometry g = ComputeLeaderGeometry(snap.leaders);
+  for (std::size_t i = 0; i < 8; ++i) {
+    const Eigen::Vector2d p2 = SlotPosition(g, sc.formation.slots[i]);
+    EXPECT_NEAR(last[i].state.x, p2.x(), 1e-3);
+    EXPECT_NEAR(last[i].state.y, p2.y(), 1e-3);
+    EXPECT_NEAR(last[i].state.z, 0.0, 1e-3);
+  }
+}
+
+}  // namespace
+}  // namespace swarm

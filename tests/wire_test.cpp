@@ -93,5 +93,97 @@ TEST(WireTest, AgentStateIsValidatedForIdValuesAndMode) {
   EXPECT_EQ(o.tick, 11u);
 }
 
+TEST(WireTest, LeaderZRoundTrip) {
+  LeaderSnapshot snap;
+  snap.leaders.vl1 = {{1, 2}, {0, 1}, {0.1, 0}};
+  snap.leaders.vl2 = {{11, 2}, {0, 2}, {0, 0.2}};
+  snap.vertical = {4.5, 0.5, -0.02};
+  const swarm_LeaderState s =
+      LeaderStateToWire(snap, 1, 0.01, 0, swarm_RUN_CLOCK_LOCKSTEP, false, 0);
+  EXPECT_EQ(s.vl1_p[2], 4.5);
+  EXPECT_EQ(s.vl2_v[2], 0.5);
+  EXPECT_EQ(s.vl2_a[2], -0.02);
+  const VirtualLeaders3D l = Leaders3DFromWire(s);
+  EXPECT_EQ(l.vl1.p, Eigen::Vector3d(1, 2, 4.5));
+  EXPECT_EQ(l.vl2.v, Eigen::Vector3d(0, 2, 0.5));
+  EXPECT_EQ(l.vl1.a, Eigen::Vector3d(0.1, 0, -0.02));
+  // A 2D agent sees the horizontal part only.
+  EXPECT_EQ(LeadersFromWire(s).vl1.p, Eigen::Vector2d(1, 2));
+  const LeaderSnapshot back = SnapshotFromWire(s);
+  EXPECT_EQ(back.vertical.z, 4.5);
+  EXPECT_EQ(back.vertical.z_dot, 0.5);
+  EXPECT_EQ(back.vertical.z_ddot, -0.02);
+  // The recorder's view equals the leader's (lockstep byte-identity relies on it).
+  EXPECT_EQ(Leaders3DFromSnapshot(back).vl2.p, Leaders3DFromSnapshot(snap).vl2.p);
+  swarm_LeaderState bad = s;
+  bad.vl2_a[2] = kNaN;
+  EXPECT_TRUE(ValidateLeaderState(bad).has_value());
+}
+
+TEST(WireTest, SlotVectorRoundTripAndNaNRejectedIn3D) {
+  const Slot slot{10, 0.5, -3};
+  const swarm_FormationSlot s = SlotToWire(2, 4, "two_ring", slot, FormationGains{});
+  EXPECT_EQ(s.slot_b[0], 10 * std::cos(0.5));
+  EXPECT_EQ(s.slot_b[1], 10 * std::sin(0.5));
+  EXPECT_EQ(s.slot_b[2], -3);
+  EXPECT_FALSE(ValidateSlot(s, 2, AgentModel::k3D).has_value());
+  const SlotAssignment a = SlotFromWire(s);
+  EXPECT_EQ(a.slot_b, SlotVector3D(slot));
+  EXPECT_EQ(a.slot.z, -3);
+  for (int i = 0; i < 3; ++i) {
+    swarm_FormationSlot bad = s;
+    bad.slot_b[i] = kNaN;
+    EXPECT_EQ(ValidateSlot(bad, 2, AgentModel::k3D).value(), "FormationSlot.slot_b must be finite");
+    bad.slot_b[i] = std::numeric_limits<double>::infinity();
+    EXPECT_EQ(ValidateSlot(bad, 2, AgentModel::k3D).value(), "FormationSlot.slot_b must be finite");
+  }
+  // d = 0 (straight above VL1) is a 3D slot, not a 2D one.
+  const swarm_FormationSlot above = SlotToWire(2, 4, "octahedron", {0, 0, 10}, FormationGains{});
+  EXPECT_FALSE(ValidateSlot(above, 2, AgentModel::k3D).has_value());
+  EXPECT_EQ(ValidateSlot(above, 2).value(), "FormationSlot.d must be finite and > 0");
+  // The core refuses a non-finite vector too, should a caller skip the validation.
+  AgentCore3D core(2, {}, ControllerOptions3D{});
+  SlotAssignment nan_slot = a;
+  nan_slot.slot_b.z() = kNaN;
+  EXPECT_THROW(core.OfferSlot(nan_slot), std::invalid_argument);
+}
+
+TEST(WireTest, AgentState3DRoundTripAndValidation) {
+  AgentTickReport3D r;
+  r.epoch = 3;
+  r.state = {1, 2, 3, 0.5, 0.1, 2};
+  r.control.input = {0.2, -0.3, 0.4};
+  r.control.E = {0.3, -0.4, 1.2};
+  r.control.pos_err = r.control.E.norm();
+  r.control.mode = ControlMode3D::kClimbSingular;
+  r.control.saturated = true;
+  const swarm_AgentState s = AgentStateToWire(2, 11, 0.11, r);
+  EXPECT_FALSE(ValidateAgentState(s, 6, AgentModel::k3D).has_value());
+  EXPECT_EQ(s.p[2], 3);
+  EXPECT_EQ(s.phi, 0.1);
+  EXPECT_EQ(s.tau, -0.3);
+  EXPECT_DOUBLE_EQ(s.e_l, 0.5);  // |E_xy|
+  EXPECT_EQ(s.e_theta, 1.2);     // E_z
+  const AgentObservation o = AgentStateFromWire(s, AgentModel::k3D);
+  EXPECT_EQ(o.state_3d.z, 3);
+  EXPECT_EQ(o.state_3d.phi, 0.1);
+  EXPECT_EQ(o.control_3d.input.tau, -0.3);
+  EXPECT_EQ(o.control_3d.E, r.control.E);
+  EXPECT_EQ(o.control_3d.pos_err, r.control.pos_err);
+  EXPECT_EQ(o.control_3d.mode, ControlMode3D::kClimbSingular);
+  EXPECT_TRUE(o.control_3d.saturated);
+  swarm_AgentState bad = s;
+  bad.e[1] = kNaN;
+  EXPECT_EQ(ValidateAgentState(bad, 6, AgentModel::k3D).value(),
+            "AgentState of agent 2: 3D state is not finite");
+  bad = s;
+  bad.tau = kNaN;
+  EXPECT_TRUE(ValidateAgentState(bad, 6, AgentModel::k3D).has_value());
+  bad = s;
+  bad.mode = 4;  // valid in 2D (ControlMode), not a ControlMode3D
+  EXPECT_EQ(ValidateAgentState(bad, 6, AgentModel::k3D).value(),
+            "AgentState of agent 2: unknown 3D mode 4");
+}
+
 }  // namespace
 }  // namespace swarm::wire

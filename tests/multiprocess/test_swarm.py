@@ -138,6 +138,75 @@ class LockstepTest(unittest.TestCase):
                          ["hexagon", "line", "triangle"])
 
 
+def compare_recordings(test, run_dir, sim_dir):
+    """agents.csv and leaders.csv of the process run equal swarm-sim's byte for byte."""
+    for name in ("agents.csv", "leaders.csv"):
+        with open(os.path.join(run_dir, name), "rb") as f:
+            dds = f.read()
+        with open(os.path.join(sim_dir, name), "rb") as f:
+            sim = f.read()
+        test.assertGreater(len(sim), 0, name)
+        if dds != sim:
+            dds_rows = dds.decode().splitlines()
+            sim_rows = sim.decode().splitlines()
+            first = next((i for i, (a, b) in enumerate(zip(dds_rows, sim_rows)) if a != b),
+                         min(len(dds_rows), len(sim_rows)))
+            test.fail("%s differs from swarm-sim's from line %d (%d vs %d lines):\n"
+                      "  processes: %s\n  swarm-sim: %s"
+                      % (name, first + 1, len(dds_rows), len(sim_rows),
+                         dds_rows[first] if first < len(dds_rows) else "<end>",
+                         sim_rows[first] if first < len(sim_rows) else "<end>"))
+
+
+class Lockstep3DTest(unittest.TestCase):
+    """3D agents as processes: the climbing octahedron (6 agents, 15 s at dt = 0.01 s, a
+    scheduled reshape to two_ring at 8 s) run by scripts/swarm in lockstep (agents get
+    --model 3d) records the same agents.csv/leaders.csv as swarm-sim, byte for byte; an
+    agent started with the wrong --model refuses to run."""
+
+    SCENARIO = os.path.join(CONFIG, "climbing_octahedron_short.yaml")
+
+    def test_climbing_octahedron_equals_simulation(self):
+        run = Run(self, self.SCENARIO, ["--clock", "lockstep"], domain_for(5))
+        try:
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
+                            "the run did not finish")
+        finally:
+            run.down()
+        with open(os.path.join(run.run_dir, "agent-1.log")) as f:
+            log = f.read()
+        self.assertIn("0 bad slots", log)
+        sim_dir = os.path.join(run.dir, "sim")
+        subprocess.run([SIM, self.SCENARIO, "--out", sim_dir, "--no-plots", "-q"], check=True,
+                       timeout=60)
+        compare_recordings(self, run.run_dir, sim_dir)
+        with open(os.path.join(run.run_dir, "agents.csv")) as f:
+            self.assertEqual(f.readline().strip(),
+                             "t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode")
+        with open(os.path.join(run.run_dir, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual(summary["model"], "3d")
+        self.assertEqual([c["formation"] for c in summary["formation_changes"]],
+                         ["octahedron", "two_ring"])
+        for png in ("trajectories.png", "side.png", "errors.png"):
+            self.assertTrue(os.path.isfile(os.path.join(run.run_dir, png)), png)
+        with open(os.path.join(run.run_dir, "status.txt")) as f:
+            self.assertIn("|E_xy| [m]", f.read())
+
+    def test_wrong_model_is_refused(self):
+        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(6)),
+                   CYCLONEDDS_URI="file://" + os.path.join(CONFIG, "cyclonedds.xml"))
+        agent = os.path.join(BUILD, "agent", "swarm-agent")
+        out = subprocess.run([agent, "--scenario", self.SCENARIO, "--id", "1", "--model", "2d"],
+                             env=env, capture_output=True, text=True, timeout=30)
+        self.assertNotEqual(out.returncode, 0)
+        self.assertIn("--model 2d: the scenario", out.stderr)
+        self.assertIn("is model 3d", out.stderr)
+        out = subprocess.run([agent, "--scenario", self.SCENARIO, "--id", "1", "--model", "4d"],
+                             env=env, capture_output=True, text=True, timeout=30)
+        self.assertNotEqual(out.returncode, 0)
+
+
 class RealtimeTest(unittest.TestCase):
     """30 agent processes in a 30-gon at 20 Hz on the 2-core machine converge below
     0.05 m; status lists 30 alive; swarm down leaves nothing behind."""
