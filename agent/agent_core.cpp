@@ -50,6 +50,8 @@ AgentTickReport AgentCore::Brake(double t, double dt) {
   report.state = state_;
   report.control.mode = ControlMode::kNoLeaders;
   report.control.input = BrakingInput(state_, options_);
+  // A UAV cannot brake below v_min: the robot's limits bind here too.
+  report.control.saturated = ApplyInputLimits(options_.limits, state_, report.control.input);
   state_ = StepUnicycleRk4(state_, Executed(report.control.input, t), dt);
   return report;
 }

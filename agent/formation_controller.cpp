@@ -115,16 +115,19 @@ void FormationController2D::SetSlot(const Slot& slot) {
 ControlOutput FormationController2D::Compute(const UnicycleState& z,
                                              const LeaderGeometry& leaders) {
   ControlOutput out = ComputeUnlimited(z, leaders);
-  const InputLimits& l = options_.limits;
-  if (l.Unlimited()) return out;
-  const UnicycleInput wanted = out.input;
+  out.saturated = ApplyInputLimits(options_.limits, z, out.input);
+  return out;
+}
+
+bool ApplyInputLimits(const InputLimits& l, const UnicycleState& z, UnicycleInput& input) {
+  if (l.Unlimited()) return false;
+  const UnicycleInput wanted = input;
   double u_hi = l.u_max, u_lo = -l.u_max;
   if (std::isfinite(l.v_max)) u_hi = std::min(u_hi, l.speed_limit_gain * (l.v_max - z.v));
   if (std::isfinite(l.v_min)) u_lo = std::max(u_lo, l.speed_limit_gain * (l.v_min - z.v));
-  out.input.u = u_lo <= u_hi ? std::clamp(out.input.u, u_lo, u_hi) : u_hi;
-  out.input.omega = std::clamp(out.input.omega, -l.omega_max, l.omega_max);
-  out.saturated = out.input.u != wanted.u || out.input.omega != wanted.omega;
-  return out;
+  input.u = u_lo <= u_hi ? std::clamp(input.u, u_lo, u_hi) : u_hi;
+  input.omega = std::clamp(input.omega, -l.omega_max, l.omega_max);
+  return input.u != wanted.u || input.omega != wanted.omega;
 }
 
 ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,

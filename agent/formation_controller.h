@@ -142,6 +142,9 @@ class FormationController2D {
   bool polar_active_ = false;
 };
 
+/// Clamps `input` to the limits at state z (see InputLimits); true when it changed it.
+bool ApplyInputLimits(const InputLimits& limits, const UnicycleState& z, UnicycleInput& input);
+
 /// Braking along the heading: omega = 0, u = -fallback_brake_gain v, clamped to
 /// fallback_accel_max. Used when there is no usable reference.
 UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& options);

@@ -86,6 +86,20 @@ class LeaderProcess {
       ServiceCommands(0);
     }
     const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
+    // Surveillance: the target's first state fixes where VL1 starts; the clock starts
+    // after it (else realtime ticks would fall due while waiting and then burst).
+    while (target_reader_ &&
+           !(lockstep ? target_ticks_.count(0) != 0 : latest_target_.has_value())) {
+      if (signals_.StopRequested()) return 0;
+      if (shell::MonotonicNs() > deadline) {
+        std::fprintf(stderr, "swarm-leader: no target state after %.0f s; giving up\n",
+                     start_timeout_);
+        return 1;
+      }
+      waitset_.Wait(DDS_MSECS(50));
+      ServiceCommands(0);
+      TakeTargets(lockstep);
+    }
     const double dt = lockstep ? scenario_.dt : 1.0 / options_.rate_hz;
     const std::int64_t last = std::llround(scenario_.duration / dt);
     const std::int64_t period_ns = std::llround(dt * 1e9);
@@ -116,7 +130,7 @@ class LeaderProcess {
         } else {
           const std::int64_t due = start_ns + k * period_ns;
           if (now >= due && (!target_reader_ || latest_target_)) break;
-          wait_ns = std::min<std::int64_t>(due - now, DDS_MSECS(100));
+          wait_ns = now < due ? std::min<std::int64_t>(due - now, DDS_MSECS(100)) : DDS_MSECS(5);
         }
         waitset_.Wait(wait_ns);
       }

@@ -49,9 +49,10 @@ int Run(int argc, char** argv) {
   if (describe) {
     // The launcher's one source of truth about a scenario (scripts/swarm up).
     nlohmann::json j = {{"name", scenario.name},
-                        {"agents", scenario.agents.size()},
+                        {"agents", scenario.AgentCount()},
                         {"dt", scenario.dt},
                         {"duration", scenario.duration},
+                        {"model", scenario.model == swarm::AgentModel::k3D ? "3d" : "2d"},
                         {"target", scenario.surveillance.enabled}};
     if (scenario.surveillance.enabled) {
       const swarm::SurveillanceSetup& sv = scenario.surveillance;

@@ -55,5 +55,19 @@ TEST(AgentCoreTest, BrakesWithoutLeaders) {
   EXPECT_EQ(core.Brake(0.0, 0.01).control.mode, ControlMode::kNoLeaders);
 }
 
+TEST(AgentCoreTest, BrakingRespectsTheSpeedBand) {
+  // A UAV (v_min = 7) without leaders slows to v_min, never below (it cannot hover).
+  ControllerOptions o;
+  o.limits.v_min = 7.0;
+  o.limits.v_max = 13.0;
+  AgentCore core(1, {0, 0, 0, 10}, o);
+  for (int k = 0; k < 1000; ++k) {
+    const AgentTickReport r = core.Brake(0.0, 0.01);
+    ASSERT_GE(r.state.v, 7.0 - 1e-12) << "tick " << k;
+  }
+  EXPECT_NEAR(core.state().v, 7.0, 1e-6);
+  EXPECT_TRUE(core.Brake(0.0, 0.01).control.saturated);
+}
+
 }  // namespace
 }  // namespace swarm

@@ -8,6 +8,7 @@ process of the run survives. Run one: test_swarm.py LockstepTest
 import csv
 import json
 import os
+import shutil
 import subprocess
 import sys
 import tempfile
@@ -46,7 +47,8 @@ class Run:
 
     def pids(self):
         p = self.info["pids"]
-        return [p["coordinator"], p["leader"]] + list(p["agents"].values())
+        return ([p["coordinator"], p["leader"]] + ([p["target"]] if p.get("target") else [])
+                + list(p["agents"].values()))
 
     def cli(self, *args, timeout=20):
         return subprocess.run([COORDINATOR] + list(args), env=self.env, capture_output=True,
@@ -205,6 +207,74 @@ class Lockstep3DTest(unittest.TestCase):
         out = subprocess.run([agent, "--scenario", self.SCENARIO, "--id", "1", "--model", "4d"],
                              env=env, capture_output=True, text=True, timeout=30)
         self.assertNotEqual(out.returncode, 0)
+
+
+class SurveillanceTest(unittest.TestCase):
+    """Chapter IV as processes: swarm-target publishes the ground target, the leader puts
+    VL1 on it, scripts/swarm spawns the planner's N* agents, the recorder measures
+    coverage. Lockstep equals swarm-sim byte for byte; realtime keeps the target seen."""
+
+    def load_summary(self, run):
+        with open(os.path.join(run.run_dir, "summary.json")) as f:
+            return json.load(f)["surveillance"]
+
+    def test_fig17_lockstep_equals_simulation_and_covers(self):
+        scenario = os.path.join(CONFIG, "surveillance_fig17.yaml")
+        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(7))
+        try:
+            self.assertEqual(len(run.info["pids"]["agents"]), 3)  # N_II* = ceil(2.99889)
+            self.assertTrue(run.info["pids"].get("target"), "no target process")
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
+                            "the run did not finish")
+        finally:
+            run.down()
+        sim_dir = os.path.join(run.dir, "sim")
+        subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
+                       timeout=60)
+        compare_recordings(self, run.run_dir, sim_dir)
+        sv = self.load_summary(run)
+        self.assertEqual(sv["case"], "II")
+        self.assertEqual(sv["coverage"], 1.0)
+        self.assertEqual(sv["speed_breach_ticks"], 0)
+        self.assertTrue(os.path.isfile(os.path.join(run.run_dir, "surveillance.png")))
+        with open(os.path.join(run.run_dir, "target.log")) as f:
+            self.assertIn("0 bad leader samples", f.read())
+
+    def test_fig16_naive_count_leaves_gaps(self):
+        scenario = os.path.join(CONFIG, "surveillance_fig16_naive.yaml")
+        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(8))
+        try:
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
+                            "the run did not finish")
+        finally:
+            run.down()
+        sv = self.load_summary(run)
+        self.assertEqual(sv["agents"], 4)
+        self.assertLess(sv["coverage"], 0.9)
+        self.assertGreater(sv["longest_gap_s"], 0.5)
+
+    def test_fig16_realtime_keeps_the_target_seen(self):
+        # Fig. 16 shortened to 20 s, on the wall clock at 50 Hz.
+        with open(os.path.join(CONFIG, "surveillance_fig16.yaml")) as f:
+            text = f.read().replace("duration: 60", "duration: 20")
+        folder = tempfile.mkdtemp(prefix="swarm-test-")
+        self.addCleanup(shutil.rmtree, folder, True)
+        scenario = os.path.join(folder, "fig16_short.yaml")
+        with open(scenario, "w") as f:
+            f.write(text)
+        run = Run(self, scenario, ["--clock", "realtime", "--rate", "50"], domain_for(9))
+        try:
+            self.assertEqual(len(run.info["pids"]["agents"]), 6)  # N_I* = 6
+            run.wait_for(lambda s: s["leader"] is not None, 60, "the leader")
+            out = run.cli("guide", "--speed", "1", "--omega", "0", "--timeout", "10")
+            self.assertNotEqual(out.returncode, 0, "guide must be refused: the target drives")
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
+                            "the run did not finish")
+        finally:
+            run.down()
+        sv = self.load_summary(run)
+        self.assertGreaterEqual(sv["coverage"], 0.98)
+        self.assertEqual(sv["speed_breach_ticks"], 0)
 
 
 class RealtimeTest(unittest.TestCase):
