@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <optional>
@@ -794,7 +795,9 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
     for (const Slot& slot : sc->formation.slots) {
       const SlotMotion mo = MotionOnSlot(s.target.position, s.target.heading, s.target.speed,
                                          frame_angle, slot.alpha, s.radius, s.frame_rate);
-      sc->agents.push_back(UnicycleState{mo.position.x(), mo.position.y(), mo.heading, mo.speed});
+      // In the band a slot may ask for less than V_min: the UAV starts there at V_min.
+      sc->agents.push_back(UnicycleState{mo.position.x(), mo.position.y(), mo.heading,
+                                         std::clamp(mo.speed, s.v_min, s.v_max)});
     }
   }
 }

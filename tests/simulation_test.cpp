@@ -174,6 +174,33 @@ TEST(SimulationTest, TableOneConvergesUnderInputLimits) {
   EXPECT_LT(worst_late, 1e-3);
 }
 
+// Issue #4: agents starting at v = 0 (FL singular, the polar law takes over) never
+// command omega or u beyond their limits, and still gather into the formation.
+TEST(SimulationTest, AgentsFromRestNeverCommandBeyondTheirLimits) {
+  Scenario sc = Load("stationary_hexagon.yaml");
+  sc.controller.limits.omega_max = 0.5;
+  sc.controller.limits.u_max = 0.3;
+  sc.controller.limits.v_min = -1.0;
+  sc.controller.limits.v_max = 1.0;
+  Simulation sim(sc);
+  bool saturated = false;
+  double final_err = 0.0;
+  while (!sim.done()) {
+    Simulation::TickObserver obs;
+    obs.on_agent = [&](const AgentSample& s) {
+      ASSERT_LE(std::abs(s.control.input.omega), 0.5) << "agent " << s.id << " t " << sim.time();
+      ASSERT_LE(std::abs(s.control.input.u), 0.3) << "agent " << s.id << " t " << sim.time();
+      ASSERT_LE(std::abs(s.state.v), 1.0 + 1e-9) << "agent " << s.id << " t " << sim.time();
+      saturated = saturated || s.control.saturated;
+      if (sim.tick() == sc.TickCount()) final_err = std::max(final_err, s.control.pos_err);
+    };
+    sim.Tick(obs);
+  }
+  EXPECT_TRUE(saturated);
+  // Slower than unlimited, but it gets there: every agent within tolerance after 120 s.
+  EXPECT_LT(final_err, sc.tolerance);
+}
+
 }  // namespace
 }  // namespace swarm
 

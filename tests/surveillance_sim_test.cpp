@@ -76,6 +76,17 @@ TEST(SurveillanceSimTest, Fig17SpinningBackwardsLosesTheTarget) {
   EXPECT_EQ(s.speed_breach_ticks, 0);  // the speeds are fine; the sensors look away
 }
 
+TEST(SurveillanceSimTest, TheBandFlownWithAnExplicitCountCoversWithGapsInsideTheSpeedBand) {
+  const Scenario sc = Load("surveillance_band.yaml");
+  EXPECT_EQ(sc.surveillance.planned_case, SurveillanceCase::kBand);
+  ASSERT_EQ(sc.agents.size(), 4u);
+  const SurveillanceSummary s = Fly(sc);
+  EXPECT_GT(s.coverage, 0.8);
+  EXPECT_LT(s.coverage, 1.0);
+  EXPECT_GT(s.longest_gap_s, 0.1);
+  EXPECT_EQ(s.speed_breach_ticks, 0);  // slots slower than V_min are left, not obeyed
+}
+
 const std::string kBase =
     "name: s\ndt: 0.01\nduration: 1\n"
     "surveillance:\n"

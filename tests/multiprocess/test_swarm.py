@@ -277,6 +277,31 @@ class SurveillanceTest(unittest.TestCase):
         self.assertEqual(sv["speed_breach_ticks"], 0)
 
 
+class DisturbedLockstepTest(unittest.TestCase):
+    """The disturbed Table I run with the Lyapunov-redesign term (config/table1_robust.yaml,
+    shortened to 8 s) as processes: each agent process draws its own seeded disturbance
+    and adds the robust term, and the recording equals swarm-sim's byte for byte."""
+
+    def test_robust_run_equals_simulation(self):
+        with open(os.path.join(CONFIG, "table1_robust.yaml")) as f:
+            text = f.read().replace("duration: 60", "duration: 8")
+        folder = tempfile.mkdtemp(prefix="swarm-test-")
+        self.addCleanup(shutil.rmtree, folder, True)
+        scenario = os.path.join(folder, "table1_robust_short.yaml")
+        with open(scenario, "w") as f:
+            f.write(text)
+        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(11))
+        try:
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
+                            "the run did not finish")
+        finally:
+            run.down()
+        sim_dir = os.path.join(run.dir, "sim")
+        subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
+                       timeout=60)
+        compare_recordings(self, run.run_dir, sim_dir)
+
+
 class RealtimeTest(unittest.TestCase):
     """30 agent processes in a 30-gon at 20 Hz on the 2-core machine converge below
     0.05 m; status lists 30 alive; swarm down leaves nothing behind."""
