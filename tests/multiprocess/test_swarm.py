@@ -277,29 +277,38 @@ class SurveillanceTest(unittest.TestCase):
         self.assertEqual(sv["speed_breach_ticks"], 0)
 
 
-class DisturbedLockstepTest(unittest.TestCase):
-    """The disturbed Table I run with the Lyapunov-redesign term (config/table1_robust.yaml,
-    shortened to 8 s) as processes: each agent process draws its own seeded disturbance
-    and adds the robust term, and the recording equals swarm-sim's byte for byte."""
+class FeatureLockstepTest(unittest.TestCase):
+    """Issue #4's features as processes, each scenario shortened: the disturbed run with
+    the Lyapunov-redesign term (each agent process draws its own seeded disturbance and
+    adds the robust term), the standstill (polar) controller from rest, input limits, and
+    the Fig. 8/9 guidance. Each recording equals swarm-sim's byte for byte."""
 
-    def test_robust_run_equals_simulation(self):
-        with open(os.path.join(CONFIG, "table1_robust.yaml")) as f:
-            text = f.read().replace("duration: 60", "duration: 8")
+    CASES = (("table1_robust.yaml", "duration: 60", "duration: 8"),
+             ("stationary_hexagon.yaml", "duration: 120", "duration: 15"),
+             ("table1_hexagon_limited.yaml", "duration: 60", "duration: 6"),
+             ("fig9_rotation.yaml", "duration: 60", "duration: 6"))
+
+    def test_feature_runs_equal_simulation(self):
         folder = tempfile.mkdtemp(prefix="swarm-test-")
         self.addCleanup(shutil.rmtree, folder, True)
-        scenario = os.path.join(folder, "table1_robust_short.yaml")
-        with open(scenario, "w") as f:
-            f.write(text)
-        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(11))
-        try:
-            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
-                            "the run did not finish")
-        finally:
-            run.down()
-        sim_dir = os.path.join(run.dir, "sim")
-        subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
-                       timeout=60)
-        compare_recordings(self, run.run_dir, sim_dir)
+        for k, (name, old, new) in enumerate(self.CASES):
+            with self.subTest(scenario=name):
+                with open(os.path.join(CONFIG, name)) as f:
+                    text = f.read()
+                self.assertIn(old, text)
+                scenario = os.path.join(folder, name)
+                with open(scenario, "w") as f:
+                    f.write(text.replace(old, new))
+                run = Run(self, scenario, ["--clock", "lockstep"], domain_for(11 + k))
+                try:
+                    self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
+                                    "the run did not finish")
+                finally:
+                    run.down()
+                sim_dir = os.path.join(run.dir, "sim")
+                subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"],
+                               check=True, timeout=60)
+                compare_recordings(self, run.run_dir, sim_dir)
 
 
 class RealtimeTest(unittest.TestCase):
