@@ -13,28 +13,36 @@ UnicycleInput AgentCore::Executed(const UnicycleInput& command, double t) const 
   return disturbance_.Zero() ? command : Disturbed(command, DisturbanceAt(disturbance_, id_, t));
 }
 
+void EpochSlots::Offer(const SlotAssignment& a) {
+  if (current_ && a.epoch < *current_) return;
+  slots_[a.epoch] = a;
+}
+
+EpochSlots::Activation EpochSlots::Activate(std::uint32_t epoch) {
+  const auto it = slots_.find(epoch);
+  if (it == slots_.end()) throw std::logic_error("EpochSlots::Activate: no slot for the epoch");
+  const bool changed = current_ != epoch;
+  if (changed) {
+    current_ = epoch;
+    slots_.erase(slots_.begin(), it);  // older epochs can never be needed again
+  }
+  return {it->second, changed};
+}
+
 void AgentCore::OfferSlot(const SlotAssignment& a) {
   if (!std::isfinite(a.slot.d) || a.slot.d <= 0.0 || !std::isfinite(a.slot.alpha)) {
     throw std::invalid_argument("AgentCore::OfferSlot: slot must be finite with d > 0");
   }
-  if (current_epoch_ && a.epoch < *current_epoch_) return;
-  slots_[a.epoch] = a;
+  slots_.Offer(a);
 }
-
-bool AgentCore::HasSlotFor(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
 
 AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leaders, double t,
                                 double dt) {
-  const auto it = slots_.find(epoch);
-  if (it == slots_.end()) throw std::logic_error("AgentCore::Step: no slot for the epoch");
+  const EpochSlots::Activation in_force = slots_.Activate(epoch);
   if (!controller_) {
-    controller_.emplace(options_, it->second.slot);
-  } else if (current_epoch_ != epoch) {
-    controller_->SetSlot(it->second.slot);
-  }
-  if (current_epoch_ != epoch) {
-    current_epoch_ = epoch;
-    slots_.erase(slots_.begin(), it);  // older epochs can never be needed again
+    controller_.emplace(options_, in_force.assignment.slot);
+  } else if (in_force.changed) {
+    controller_->SetSlot(in_force.assignment.slot);
   }
   AgentTickReport report;
   report.epoch = epoch;
@@ -46,7 +54,7 @@ AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leade
 
 AgentTickReport AgentCore::Brake(double t, double dt) {
   AgentTickReport report;
-  report.epoch = current_epoch_.value_or(0);
+  report.epoch = slots_.current().value_or(0);
   report.state = state_;
   report.control.mode = ControlMode::kNoLeaders;
   report.control.input = BrakingInput(state_, options_);
@@ -63,24 +71,16 @@ void AgentCore3D::OfferSlot(const SlotAssignment& a) {
   if (!a.slot_b.allFinite()) {
     throw std::invalid_argument("AgentCore3D::OfferSlot: slot_b must be finite");
   }
-  if (current_epoch_ && a.epoch < *current_epoch_) return;
-  slots_[a.epoch] = a;
+  slots_.Offer(a);
 }
-
-bool AgentCore3D::HasSlotFor(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
 
 AgentTickReport3D AgentCore3D::Step(std::uint32_t epoch, const VirtualLeaders3D& leaders,
                                     double dt) {
-  const auto it = slots_.find(epoch);
-  if (it == slots_.end()) throw std::logic_error("AgentCore3D::Step: no slot for the epoch");
+  const EpochSlots::Activation in_force = slots_.Activate(epoch);
   if (!controller_) {
-    controller_.emplace(options_, it->second.slot_b);
-  } else if (current_epoch_ != epoch) {
-    controller_->SetSlot(it->second.slot_b);
-  }
-  if (current_epoch_ != epoch) {
-    current_epoch_ = epoch;
-    slots_.erase(slots_.begin(), it);
+    controller_.emplace(options_, in_force.assignment.slot_b);
+  } else if (in_force.changed) {
+    controller_->SetSlot(in_force.assignment.slot_b);
   }
   AgentTickReport3D report;
   report.epoch = epoch;
@@ -95,7 +95,7 @@ AgentTickReport3D AgentCore3D::Brake(double dt) {
   // slot the controller is built on a zero slot (the fallback does not use it).
   if (!controller_) controller_.emplace(options_, Eigen::Vector3d::Zero());
   AgentTickReport3D report;
-  report.epoch = current_epoch_.value_or(0);
+  report.epoch = slots_.current().value_or(0);
   report.state = state_;
   report.control = controller_->Compute(state_, LeaderGeometry3D{});
   state_ = StepUnicycle3DRk4(state_, report.control.input, dt);

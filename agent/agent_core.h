@@ -27,6 +27,27 @@ struct SlotAssignment {
   Eigen::Vector3d slot_b = Eigen::Vector3d::Zero();
 };
 
+/// The slots an agent holds per formation epoch: newer epochs may arrive ahead of the
+/// leader naming them; once an epoch is in force, older ones can never be needed again.
+class EpochSlots {
+ public:
+  /// Stores the assignment for its epoch (a newer one for the same epoch replaces it);
+  /// epochs older than the one in force are ignored.
+  void Offer(const SlotAssignment& assignment);
+  bool Has(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
+  std::optional<std::uint32_t> current() const { return current_; }
+  /// Puts `epoch` in force (requires Has(epoch)); `changed` is true when it was not.
+  struct Activation {
+    const SlotAssignment& assignment;
+    bool changed;
+  };
+  Activation Activate(std::uint32_t epoch);
+
+ private:
+  std::optional<std::uint32_t> current_;
+  std::map<std::uint32_t, SlotAssignment> slots_;
+};
+
 /// What the agent reports for one tick: its state before the step and the control it
 /// applied over the step.
 struct AgentTickReport {
@@ -50,9 +71,9 @@ class AgentCore {
   /// Epochs older than the one in force are ignored. Throws std::invalid_argument for a
   /// slot that is not finite with d > 0 (the shell validates first).
   void OfferSlot(const SlotAssignment& assignment);
-  bool HasSlotFor(std::uint32_t epoch) const;
+  bool HasSlotFor(std::uint32_t epoch) const { return slots_.Has(epoch); }
   /// Epoch the controller currently tracks (nullopt before the first tick).
-  std::optional<std::uint32_t> current_epoch() const { return current_epoch_; }
+  std::optional<std::uint32_t> current_epoch() const { return slots_.current(); }
 
   /// One step at run time t: evaluates the law on the current state against `leaders`
   /// with the slot of `epoch` (switching slot if the epoch changed), then advances the
@@ -71,8 +92,7 @@ class AgentCore {
   ControllerOptions options_;
   InputDisturbance disturbance_;
   std::optional<FormationController2D> controller_;
-  std::optional<std::uint32_t> current_epoch_;
-  std::map<std::uint32_t, SlotAssignment> slots_;
+  EpochSlots slots_;
 };
 
 /// What a 3D agent reports for one tick.
@@ -94,8 +114,8 @@ class AgentCore3D {
 
   /// As AgentCore::OfferSlot; throws std::invalid_argument for a slot_b that is not finite.
   void OfferSlot(const SlotAssignment& assignment);
-  bool HasSlotFor(std::uint32_t epoch) const;
-  std::optional<std::uint32_t> current_epoch() const { return current_epoch_; }
+  bool HasSlotFor(std::uint32_t epoch) const { return slots_.Has(epoch); }
+  std::optional<std::uint32_t> current_epoch() const { return slots_.current(); }
 
   /// One step against the 3D leaders with the slot of `epoch`; requires HasSlotFor(epoch).
   AgentTickReport3D Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double dt);
@@ -109,8 +129,7 @@ class AgentCore3D {
   Unicycle3DState state_;
   ControllerOptions3D options_;
   std::optional<FormationController3D> controller_;
-  std::optional<std::uint32_t> current_epoch_;
-  std::map<std::uint32_t, SlotAssignment> slots_;
+  EpochSlots slots_;
 };
 
 }  // namespace swarm

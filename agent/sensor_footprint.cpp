@@ -2,20 +2,11 @@
 
 #include <cmath>
 #include <limits>
-#include <sstream>
 #include <stdexcept>
 
+#include "agent/number_text.h"
+
 namespace swarm {
-namespace {
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
-
-}  // namespace
 
 std::vector<std::string> ValidateSensorParams(const SensorParams& sensor,
                                               const std::string& where) {
@@ -23,19 +14,20 @@ std::vector<std::string> ValidateSensorParams(const SensorParams& sensor,
   // A footprint of 2 pi or more is a full annulus: every bearing is seen and the angular
   // reasoning of eq. 4.6 (|beta| <= gamma/2 with beta in (-pi, pi]) no longer separates.
   if (!std::isfinite(sensor.gamma) || sensor.gamma <= 0.0 || sensor.gamma >= kTwoPi) {
-    errors.push_back(where + ".gamma = " + Num(sensor.gamma) + ": must be in (0, 2 pi)");
+    errors.push_back(where + ".gamma = " + NumberText(sensor.gamma) + ": must be in (0, 2 pi)");
   }
   if (!std::isfinite(sensor.l_min) || sensor.l_min < 0.0) {
-    errors.push_back(where + ".l_min = " + Num(sensor.l_min) + ": must be finite and >= 0");
+    errors.push_back(where + ".l_min = " + NumberText(sensor.l_min) + ": must be finite and >= 0");
   }
   if (!std::isfinite(sensor.l_max) || sensor.l_max <= 0.0) {
-    errors.push_back(where + ".l_max = " + Num(sensor.l_max) + ": must be finite and > 0");
+    errors.push_back(where + ".l_max = " + NumberText(sensor.l_max) + ": must be finite and > 0");
   } else if (std::isfinite(sensor.l_min) && sensor.l_max <= sensor.l_min) {
-    errors.push_back(where + ".l_max = " + Num(sensor.l_max) + ": must be > l_min (" +
-                     Num(sensor.l_min) + ")");
+    errors.push_back(where + ".l_max = " + NumberText(sensor.l_max) + ": must be > l_min (" +
+                     NumberText(sensor.l_min) + ")");
   }
   if (!std::isfinite(sensor.mount_angle)) {
-    errors.push_back(where + ".mount_angle = " + Num(sensor.mount_angle) + ": must be finite");
+    errors.push_back(where + ".mount_angle = " + NumberText(sensor.mount_angle) +
+                     ": must be finite");
   }
   return errors;
 }
@@ -77,15 +69,16 @@ std::vector<Eigen::Vector2d> FootprintPolygon(const Eigen::Vector2d& agent_posit
 
 CoverageTracker::CoverageTracker(double dt) : dt_(dt) {
   if (!std::isfinite(dt) || dt <= 0.0) {
-    throw std::invalid_argument("CoverageTracker: dt = " + Num(dt) + ": must be finite and > 0");
+    throw std::invalid_argument("CoverageTracker: dt = " + NumberText(dt) +
+                                ": must be finite and > 0");
   }
 }
 
 void CoverageTracker::Observe(double t, bool seen_by_any) {
   if (!std::isfinite(t) || (ticks_ > 0 && t <= last_t_)) {
-    throw std::invalid_argument("CoverageTracker::Observe: t = " + Num(t) +
+    throw std::invalid_argument("CoverageTracker::Observe: t = " + NumberText(t) +
                                 ": must be finite and later than the previous tick (" +
-                                Num(last_t_) + ")");
+                                NumberText(last_t_) + ")");
   }
   last_t_ = t;
   ++ticks_;

@@ -1,21 +1,14 @@
 #include "coordinator/formation.h"
 
 #include <cmath>
-#include <sstream>
 
 #include "agent/geometry.h"
+#include "agent/number_text.h"
 
 namespace swarm {
 namespace {
 
 constexpr double kCoincidentSlotDistance = 1e-6;  // m
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 }  // namespace
 
@@ -115,21 +108,21 @@ std::vector<std::string> ValidateFormation(const Formation& formation, int agent
     const Slot& s = slots[i];
     bool ok = true;
     if (three_d && (!std::isfinite(s.d) || s.d < 0.0)) {
-      errors.push_back(key + ".d = " + Num(s.d) + ": must be finite and >= 0");
+      errors.push_back(key + ".d = " + NumberText(s.d) + ": must be finite and >= 0");
       ok = false;
     } else if (!three_d && (!std::isfinite(s.d) || s.d <= 0.0)) {
-      errors.push_back(key + ".d = " + Num(s.d) + ": must be finite and > 0");
+      errors.push_back(key + ".d = " + NumberText(s.d) + ": must be finite and > 0");
       ok = false;
     }
     if (!std::isfinite(s.alpha)) {
-      errors.push_back(key + ".alpha = " + Num(s.alpha) + ": must be finite");
+      errors.push_back(key + ".alpha = " + NumberText(s.alpha) + ": must be finite");
       ok = false;
     }
     if (three_d && !std::isfinite(s.z)) {
-      errors.push_back(key + ".z = " + Num(s.z) + ": must be finite");
+      errors.push_back(key + ".z = " + NumberText(s.z) + ": must be finite");
       ok = false;
     } else if (!three_d && s.z != 0.0) {
-      errors.push_back(key + ".z = " + Num(s.z) +
+      errors.push_back(key + ".z = " + NumberText(s.z) +
                        ": must be 0 in a 2D run (altitude offsets need model: 3d)");
       ok = false;
     }
@@ -141,7 +134,7 @@ std::vector<std::string> ValidateFormation(const Formation& formation, int agent
       const double dist = (SlotVector3D(slots[i]) - SlotVector3D(slots[j])).norm();
       if (dist < kCoincidentSlotDistance) {
         errors.push_back(where + ".slots[" + std::to_string(i) + "] and slots[" +
-                         std::to_string(j) + "]: are at the same point (" + Num(dist) +
+                         std::to_string(j) + "]: are at the same point (" + NumberText(dist) +
                          " m apart); slots must be distinct");
       }
     }

@@ -7,6 +7,8 @@
 #include <tuple>
 #include <utility>
 
+#include "agent/number_text.h"
+
 namespace swarm {
 namespace {
 
@@ -14,13 +16,6 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // Arcs that touch in exact arithmetic (e.g. Theta' = 0 with N = 2 pi / gamma) meet only up
 // to rounding; a gap this narrow is not a gap a target could hide in.
 constexpr double kGapTolerance = 1e-12;  // rad
-
-std::string Num(double v) {
-  std::ostringstream os;
-  os.precision(17);
-  os << v;
-  return os.str();
-}
 
 // Short numbers for explanations read by people (the plan's fields keep full precision).
 std::string Short(double v) {
@@ -203,44 +198,47 @@ std::vector<std::string> ValidateSurveillanceInputs(const SurveillanceInputs& in
   std::vector<std::string> errors;
   const std::string w = where + ".";
   if (!std::isfinite(in.v_min) || in.v_min <= 0.0) {
-    errors.push_back(w + "v_min = " + Num(in.v_min) +
+    errors.push_back(w + "v_min = " + NumberText(in.v_min) +
                      ": must be finite and > 0 (a UAV cannot stop or fly backward)");
   }
   if (!std::isfinite(in.v_max)) {
-    errors.push_back(w + "v_max = " + Num(in.v_max) + ": must be finite");
+    errors.push_back(w + "v_max = " + NumberText(in.v_max) + ": must be finite");
   } else if (std::isfinite(in.v_min) && in.v_max <= in.v_min) {
-    errors.push_back(w + "v_max = " + Num(in.v_max) + ": must be > v_min (" + Num(in.v_min) + ")");
+    errors.push_back(w + "v_max = " + NumberText(in.v_max) + ": must be > v_min (" +
+                     NumberText(in.v_min) + ")");
   }
   // Up to 2 pi, beta in (-pi, pi] separates seen from unseen; a 2 pi footprint sees every
   // bearing and needs no planning (one UAV).
   if (!std::isfinite(in.gamma) || in.gamma <= 0.0 || in.gamma >= kTwoPi) {
-    errors.push_back(w + "gamma = " + Num(in.gamma) + ": must be in (0, 2 pi) rad");
+    errors.push_back(w + "gamma = " + NumberText(in.gamma) + ": must be in (0, 2 pi) rad");
   }
   if (!std::isfinite(in.v_target) || in.v_target < 0.0) {
-    errors.push_back(w + "v_target = " + Num(in.v_target) + ": must be finite and >= 0");
+    errors.push_back(w + "v_target = " + NumberText(in.v_target) + ": must be finite and >= 0");
   }
   if (!std::isfinite(in.l_min) || in.l_min < 0.0) {
-    errors.push_back(w + "l_min = " + Num(in.l_min) + ": must be finite and >= 0");
+    errors.push_back(w + "l_min = " + NumberText(in.l_min) + ": must be finite and >= 0");
   }
   if (!std::isfinite(in.l_max)) {
-    errors.push_back(w + "l_max = " + Num(in.l_max) + ": must be finite");
+    errors.push_back(w + "l_max = " + NumberText(in.l_max) + ": must be finite");
   } else if (std::isfinite(in.l_min) && in.l_max <= in.l_min) {
-    errors.push_back(w + "l_max = " + Num(in.l_max) + ": must be > l_min (" + Num(in.l_min) + ")");
+    errors.push_back(w + "l_max = " + NumberText(in.l_max) + ": must be > l_min (" +
+                     NumberText(in.l_min) + ")");
   }
   if (in.radius) {
     const double d = *in.radius;
     if (!std::isfinite(d) || d <= 0.0) {
-      errors.push_back(w + "radius = " + Num(d) + ": must be finite and > 0");
+      errors.push_back(w + "radius = " + NumberText(d) + ": must be finite and > 0");
     } else if (d < in.l_min || d > in.l_max) {
-      errors.push_back(w + "radius = " + Num(d) + ": must lie in [l_min, l_max] = [" +
-                       Num(in.l_min) + ", " + Num(in.l_max) +
+      errors.push_back(w + "radius = " + NumberText(d) + ": must lie in [l_min, l_max] = [" +
+                       NumberText(in.l_min) + ", " + NumberText(in.l_max) +
                        "] or the target leaves the sensor's range");
     }
   } else if (std::isfinite(in.l_max) && in.l_max <= 0.0) {
-    errors.push_back(w + "l_max = " + Num(in.l_max) + ": must be > 0 (the radius is its midpoint)");
+    errors.push_back(w + "l_max = " + NumberText(in.l_max) +
+                     ": must be > 0 (the radius is its midpoint)");
   }
   if (in.alpha_1 && !std::isfinite(*in.alpha_1)) {
-    errors.push_back(w + "alpha_1 = " + Num(*in.alpha_1) + ": must be finite");
+    errors.push_back(w + "alpha_1 = " + NumberText(*in.alpha_1) + ": must be finite");
   }
   return errors;
 }
