@@ -24,9 +24,13 @@
 //   |(e_c, e_c')| <= sqrt(c* / (q_c lambda_min(P_c0)))   per channel  (RobustUltimateBound)
 //
 // math.md section 5 takes Q = I (q_l = q_t = 1). The weights exist because the channels'
-// units differ (e_l in m^2, e_theta in rad) and so do their input gains: |[C, B]| ~ 2 rho_i v
-// but |[CC, BB]| ~ v / rho_i, so with Q = I the term barely acts on e_theta. Raising q_t
+// units differ (e_l in m^2, e_theta in rad) and so do their input gains: |[C, B]| ~
+// 2 rho_i sqrt(v^2 + 1) but |[CC, BB]| ~ sqrt(v^2 + 1) / rho_i, so with Q = I the term
+// barely acts on e_theta. Raising q_t
 // tightens the e_theta bound by 1/sqrt(q_t).
+//
+// The bound assumes the feedback-linearizing law is in force and the input limits do not
+// clip its output (clipping breaks chi' = H chi + Bm (du + delta)).
 //
 // The layer makes du continuous in chi, which is what removes the chattering of the pure
 // unit-vector law. Inside the layer du is linear feedback with gain about

@@ -293,7 +293,20 @@ std::optional<std::string> ValidateTargetState(const swarm_TargetState& s) {
       !std::isfinite(s.omega) || !std::isfinite(s.omega_dot)) {
     return "TargetState of tick " + std::to_string(s.tick) + ": not finite";
   }
-  if (s.speed < 0.0) return "TargetState of tick " + std::to_string(s.tick) + ": speed < 0";
+  // Plausibility, so that no finite but absurd value (1e308 rad/s) can overflow the
+  // leader's extrapolation: a ground target is not faster than the guidance limits.
+  if (s.speed < 0.0 || s.speed > kMaxTargetSpeed) {
+    return "TargetState of tick " + std::to_string(s.tick) + ": speed " + std::to_string(s.speed) +
+           " outside [0, " + std::to_string(kMaxTargetSpeed) + "] m/s";
+  }
+  if (std::abs(s.omega) > kMaxTargetTurnRate || std::abs(s.omega_dot) > kMaxTargetTurnAccel) {
+    return "TargetState of tick " + std::to_string(s.tick) + ": |omega| > " +
+           std::to_string(kMaxTargetTurnRate) + " rad/s or |omega'| > " +
+           std::to_string(kMaxTargetTurnAccel) + " rad/s^2";
+  }
+  if (std::abs(s.p[0]) > 1e9 || std::abs(s.p[1]) > 1e9 || std::abs(s.p[2]) > 1e9) {
+    return "TargetState of tick " + std::to_string(s.tick) + ": position beyond 1e9 m";
+  }
   return std::nullopt;
 }
 
@@ -319,8 +332,9 @@ TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
   } else {
     e.position += (o.speed / o.omega) * (HeadingPerp(o.heading) - HeadingPerp(o.heading + turn));
   }
+  // One consistent constant-omega arc: omega_dot is not applied (over the few periods a
+  // sample is extrapolated its effect is second order).
   e.heading = o.heading + turn;
-  e.omega = o.omega + o.omega_dot * tau;
   e.t = o.t + tau;
   e.stamp_ns = o.stamp_ns + static_cast<std::int64_t>(std::llround(tau * 1e9));
   return e;

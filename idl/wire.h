@@ -91,11 +91,16 @@ struct TargetObservation {
   double omega_dot = 0.0;
   std::int64_t stamp_ns = 0;
 };
+/// Plausibility bounds of a target sample (ValidateTargetState).
+inline constexpr double kMaxTargetSpeed = 1000.0;      ///< m/s
+inline constexpr double kMaxTargetTurnRate = 100.0;    ///< rad/s
+inline constexpr double kMaxTargetTurnAccel = 1000.0;  ///< rad/s^2
 swarm_TargetState TargetStateToWire(const TargetObservation& o);
-/// Why the sample is unusable (non-finite field, negative speed), or nullopt.
+/// Why the sample is unusable (non-finite, or beyond the plausibility bounds), or nullopt.
 std::optional<std::string> ValidateTargetState(const swarm_TargetState& s);
 TargetObservation TargetStateFromWire(const swarm_TargetState& s);
-/// The target `tau` seconds later, along its arc at constant speed and turn rate.
+/// The target `tau` seconds later, along its arc at constant speed and turn rate
+/// (omega_dot is not applied). Requires |tau| small enough that stamp_ns stays in range.
 TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 
 // Command / CommandAck ----------------------------------------------------------------

@@ -129,7 +129,7 @@ class LeaderProcess {
           }
         } else {
           const std::int64_t due = start_ns + k * period_ns;
-          if (now >= due && (!target_reader_ || latest_target_)) break;
+          if (now >= due) break;
           wait_ns = now < due ? std::min<std::int64_t>(due - now, DDS_MSECS(100)) : DDS_MSECS(5);
         }
         waitset_.Wait(wait_ns);
@@ -183,7 +183,9 @@ class LeaderProcess {
       const wire::TargetObservation o = wire::TargetStateFromWire(s);
       if (lockstep) {
         target_ticks_[static_cast<std::int64_t>(o.tick)] = o;
-      } else if (!latest_target_ || o.stamp_ns >= latest_target_->stamp_ns) {
+      } else if (!latest_target_ || o.tick >= latest_target_->tick) {
+        // By tick, not by stamp: one sample stamped in the future must not hide the
+        // later ones.
         latest_target_ = o;
       }
     }
@@ -200,13 +202,17 @@ class LeaderProcess {
       o = it->second;
       target_ticks_.erase(target_ticks_.begin(), std::next(it));
     } else {
-      if (!latest_target_) return;
       const double age = static_cast<double>(due_ns - latest_target_->stamp_ns) * 1e-9;
-      if (age > 1.0 && due_ns - last_stale_warning_ns_ > DDS_SECS(5)) {
+      if (std::abs(age) > 1.0 && due_ns - last_stale_warning_ns_ > DDS_SECS(5)) {
         last_stale_warning_ns_ = due_ns;
         std::fprintf(stderr, "swarm-leader: the target's latest sample is %.1f s old\n", age);
       }
-      o = wire::ExtrapolateTarget(*latest_target_, age);
+      // Tick 0 is the target held at its start until this clock began: it describes t = 0
+      // whatever its stamp. Otherwise extrapolate by the age, clamped to [0, 2 s] (a
+      // sample from the future, or one silent for long, is not projected far).
+      o = latest_target_->tick == 0
+              ? *latest_target_
+              : wire::ExtrapolateTarget(*latest_target_, std::clamp(age, 0.0, 2.0));
     }
     vs_.SetPathState(o.position, o.heading, o.speed);
   }

@@ -60,8 +60,8 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
     std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
   }
   if (scenario.surveillance.enabled) {
-    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()),
-                   coverage_dt.value_or(scenario.dt));
+    coverage_dt_ = coverage_dt.value_or(scenario.dt);
+    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_);
   }
 }
 
@@ -102,6 +102,12 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long co
     const long group = coverage_tick >= 0 ? coverage_tick : tick;
     if (group != tally_tick_) {
       tally_->EndTick();
+      // Coverage ticks no agent reported (stalled realtime agents) are ticks nobody saw
+      // the target in: count them, or a stall would shorten the gaps.
+      for (long g = tally_tick_ + 1; tally_tick_ >= 0 && g < group; ++g) {
+        tally_->BeginTick(static_cast<double>(g) * coverage_dt_);
+        tally_->EndTick();
+      }
       tally_->BeginTick(t);
       tally_tick_ = group;
     }
@@ -110,15 +116,12 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long co
   if (!ShouldWrite(tick)) return;
   const std::string mode =
       std::string(ControlModeName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
-  std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s\n", t,
+  // Surveillance runs end the row with the detection flag.
+  const char* detected = !tally_ ? "" : a.detected ? ",1" : ",0";
+  std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s%s\n", t,
                a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
                a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta, a.control.pos_err,
-               mode.c_str());
-  if (tally_) {
-    // The row above ended with the mode; close it with the detection flag.
-    std::fseek(agents_, -1, SEEK_CUR);
-    std::fprintf(agents_, ",%d\n", a.detected ? 1 : 0);
-  }
+               mode.c_str(), detected);
 }
 
 void RunRecorder::RecordAgent3D(long tick, double t, const AgentSample3D& a) {

@@ -84,6 +84,7 @@ class RunRecorder {
   std::vector<std::pair<double, Formation>> formations_;
   std::optional<SurveillanceTally> tally_;
   long tally_tick_ = -1;
+  double coverage_dt_ = 0.0;
 };
 
 /// Human summary of a run for stdout.

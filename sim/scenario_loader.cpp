@@ -11,6 +11,7 @@
 #include <sstream>
 
 #include "agent/geometry.h"
+#include "agent/number_text.h"
 #include "coordinator/surveillance_planner.h"
 
 namespace swarm {
@@ -753,6 +754,19 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
                           std::to_string(*agent_count) + " were asked for (-n)");
     return;
   }
+  // A planned formation flies the plan's Theta' range: outside it the speeds may still
+  // fit, but N* no longer covers (case II with Theta' < 0 sees nothing, Fig. 17). An
+  // explicit count is the way to fly a counter-example on purpose.
+  if (!count &&
+      (s.frame_rate < s.theta_rate_min - 1e-12 || s.frame_rate > s.theta_rate_max + 1e-12)) {
+    diag.Report(m.Child("frame_rate"),
+                "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
+                    ": must lie in the plan's range [" + NumberText(s.theta_rate_min) + ", " +
+                    NumberText(s.theta_rate_max) + "] rad/s (case " +
+                    SurveillanceCaseName(s.planned_case) + ", N* = " + std::to_string(s.n_star) +
+                    "), or give an explicit count");
+    return;
+  }
   // Every slot's speed, |v_t h(th_t) + w hp(.)| in [|v_t - |w||, v_t + |w|] (eq. 4.9),
   // must be flyable: this is the infeasible-guidance rule of the planar runs.
   const double w = std::abs(s.frame_rate) * s.radius;
@@ -765,9 +779,9 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
   if ((!band_run && need_lo < s.v_min - 1e-12) || need_hi > s.v_max + 1e-12) {
     diag.Report(m.Child("frame_rate"),
                 "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
-                    ": infeasible: the slots need speeds in [" + std::to_string(need_lo) + ", " +
-                    std::to_string(need_hi) + "] m/s, outside the UAVs' [" +
-                    std::to_string(s.v_min) + ", " + std::to_string(s.v_max) + "]");
+                    ": infeasible: the slots need speeds in [" + NumberText(need_lo) + ", " +
+                    NumberText(need_hi) + "] m/s, outside the UAVs' [" + NumberText(s.v_min) +
+                    ", " + NumberText(s.v_max) + "]");
     return;
   }
 
@@ -975,7 +989,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
     const YAML::Node rho_node = root.Child("controller")["robust"]["rho"];
     diag.Report(rho_node, "controller.robust.rho = " + MapReader::Text(rho_node) +
                               ": must be >= the disturbance bound " +
-                              std::to_string(sc.disturbance.NormBound()) +
+                              NumberText(sc.disturbance.NormBound()) +
                               " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u bound^2))");
   }
   const bool surveillance = root.Has("surveillance");
@@ -986,7 +1000,8 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
   }
   if (surveillance) {
     ReadSurveillance(diag, root, agent_count, &sc);
-    if (root.Has("agents")) {
+    // Without slots (the section was refused) an agents list has nothing to match.
+    if (root.Has("agents") && !sc.formation.slots.empty()) {
       ReadAgents(diag, root, static_cast<int>(sc.formation.slots.size()), &sc);
     }
   } else {

@@ -87,6 +87,23 @@ TEST(SurveillanceSimTest, TheBandFlownWithAnExplicitCountCoversWithGapsInsideThe
   EXPECT_EQ(s.speed_breach_ticks, 0);  // slots slower than V_min are left, not obeyed
 }
 
+// Realtime recordings tally coverage per leader period by sample time: a period no agent
+// reported (a stall) counts as unseen, not as skipped.
+TEST(SurveillanceSimTest, RecorderCountsUnreportedPeriodsAsGaps) {
+  Scenario sc = Load("surveillance_fig17.yaml");
+  const fs::path dir = fs::temp_directory_path() / ("swarm-gap-" + std::to_string(::getpid()));
+  RunRecorder rec(dir.string(), sc, 0.05);
+  rec.BeginFormation(0.0, sc.formation);
+  AgentSample a{1, sc.agents[0], {}, true};
+  for (long bucket : {0L, 1L, 4L, 5L}) {  // periods 2 and 3 missing
+    rec.RecordAgent(0, 0.05 * static_cast<double>(bucket) + 0.01, a, bucket);
+  }
+  const SurveillanceSummary s = rec.Finish(0.0).surveillance;
+  fs::remove_all(dir);
+  EXPECT_DOUBLE_EQ(s.coverage, 4.0 / 6.0);
+  EXPECT_NEAR(s.longest_gap_s, 0.1, 1e-12);
+}
+
 const std::string kBase =
     "name: s\ndt: 0.01\nduration: 1\n"
     "surveillance:\n"
@@ -136,13 +153,24 @@ TEST(SurveillanceLoaderTest, RefusesWhatTheTargetOrThePlannerDecides) {
 TEST(SurveillanceLoaderTest, InfeasibleFrameRateAndTheBandAreRefusedWithTheReason) {
   std::string fast = kBase;
   fast.replace(fast.find("frame_rate: -0.3"), 16, "frame_rate: -0.5");
+  ExpectOne(ErrorsOf(fast + "  count: 6\n"),
+            "surveillance.frame_rate = -0.5: infeasible: the slots need speeds in [5, 15] m/s, "
+            "outside the UAVs' [7, 13]");
+  // With count: plan the plan's own range rules first.
   ExpectOne(ErrorsOf(fast),
-            "surveillance.frame_rate = -0.5: infeasible: the slots need speeds in "
-            "[5.000000, 15.000000]");
+            "surveillance.frame_rate = -0.5: must lie in the plan's range "
+            "[-0.29999999999999999, 0.29999999999999999] rad/s (case I, N* = 6)");
+  // Fig. 17 spun backwards: the speeds fit, but N* covers only for Theta' > 0.
+  std::string backwards = kBase;
+  backwards.replace(backwards.find("speed: 10"), 9, "speed: 2.5");
+  backwards.replace(backwards.find("gamma: pi/2"), 11, "gamma: 0.4");
+  backwards.replace(backwards.find("frame_rate: -0.3"), 16, "frame_rate: -1");
+  ExpectOne(ErrorsOf(backwards), "must lie in the plan's range");
+  EXPECT_NO_THROW(ParseScenario(backwards + "  count: 3\n  spacing: half\n", "s.yaml"));
   std::string band = kBase;
   band.replace(band.find("speed: 10"), 9, "speed: 5");
   band.replace(band.find("frame_rate: -0.3"), 16, "frame_rate: 0.1");
-  const auto m = ErrorsOf(band);
+  const auto m = ErrorsOf(band + "agents: [{x: 0, y: 0, theta: 0, v: 8}]\n");
   ExpectOne(m, "surveillance.count = plan: no plan for these inputs");
   EXPECT_NE(m[0].find("band"), std::string::npos) << m[0];
   // An explicit count flies the band anyway (with gaps, measured, not refused).

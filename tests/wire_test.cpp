@@ -9,6 +9,7 @@ namespace swarm::wire {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+constexpr double kPiForTest = 3.14159265358979323846;
 
 swarm_LeaderState GoodLeader() {
   LeaderSnapshot snap;
@@ -183,6 +184,48 @@ TEST(WireTest, AgentState3DRoundTripAndValidation) {
   bad.mode = 4;  // valid in 2D (ControlMode), not a ControlMode3D
   EXPECT_EQ(ValidateAgentState(bad, 6, AgentModel::k3D).value(),
             "AgentState of agent 2: unknown 3D mode 4");
+}
+
+TEST(WireTest, TargetStateRoundTripAndPlausibility) {
+  TargetObservation o;
+  o.tick = 5;
+  o.t = 0.05;
+  o.position = {3, -4};
+  o.heading = 0.7;
+  o.speed = 10;
+  o.omega = 1.2;
+  o.omega_dot = -0.3;
+  o.stamp_ns = 99;
+  swarm_TargetState s = TargetStateToWire(o);
+  EXPECT_FALSE(ValidateTargetState(s));
+  const TargetObservation back = TargetStateFromWire(s);
+  EXPECT_EQ(back.position, o.position);
+  EXPECT_EQ(back.omega_dot, o.omega_dot);
+  EXPECT_EQ(back.stamp_ns, 99);
+  for (auto bad :
+       {+[](swarm_TargetState& x) { x.omega = kNaN; }, +[](swarm_TargetState& x) { x.speed = -1; },
+        +[](swarm_TargetState& x) { x.speed = 1e6; },
+        +[](swarm_TargetState& x) { x.omega = 1e308; },
+        +[](swarm_TargetState& x) { x.omega_dot = 1e300; },
+        +[](swarm_TargetState& x) { x.p[0] = 1e300; }}) {
+    swarm_TargetState x = s;
+    bad(x);
+    EXPECT_TRUE(ValidateTargetState(x));
+  }
+}
+
+TEST(WireTest, TargetExtrapolationFollowsTheArc) {
+  TargetObservation o;
+  o.position = {0, 0};
+  o.heading = 0;
+  o.speed = 2;
+  o.omega = 0.5;  // a circle of radius 4 about (0, 4)
+  const TargetObservation half = ExtrapolateTarget(o, kPiForTest / 0.5);
+  EXPECT_NEAR(half.position.x(), 0.0, 1e-12);
+  EXPECT_NEAR(half.position.y(), 8.0, 1e-12);
+  EXPECT_NEAR(half.heading, kPiForTest, 1e-12);
+  o.omega = 0.0;  // a line
+  EXPECT_NEAR(ExtrapolateTarget(o, 1.5).position.x(), 3.0, 1e-12);
 }
 
 }  // namespace

@@ -267,7 +267,8 @@ class SurveillanceTest(unittest.TestCase):
             self.assertEqual(len(run.info["pids"]["agents"]), 6)  # N_I* = 6
             run.wait_for(lambda s: s["leader"] is not None, 60, "the leader")
             out = run.cli("guide", "--speed", "1", "--omega", "0", "--timeout", "10")
-            self.assertNotEqual(out.returncode, 0, "guide must be refused: the target drives")
+            self.assertEqual(out.returncode, 1, out.stdout + out.stderr)
+            self.assertIn("the target drives the formation", out.stderr)
             self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
                             "the run did not finish")
         finally:
