@@ -135,7 +135,9 @@ class LeaderProcess {
         waitset_.Wait(wait_ns);
       }
       const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
-      if (target_reader_) RideTarget(k, lockstep, start_ns + k * period_ns);
+      if (target_reader_) {
+        RideTarget(k, lockstep, start_ns + k * period_ns, static_cast<double>(k) * dt);
+      }
       const LeaderSnapshot snap = vs_.Snapshot();
       const double t = static_cast<double>(k) * dt;
       // Realtime: the stamp is the instant the state describes (tick k is due then), not
@@ -194,7 +196,7 @@ class LeaderProcess {
   // VL1 = the target: lockstep takes the target's tick k (the same arithmetic as the
   // in-process path, so the run reproduces swarm-sim); realtime extrapolates the freshest
   // sample to the instant tick k describes.
-  void RideTarget(std::int64_t k, bool lockstep, std::int64_t due_ns) {
+  void RideTarget(std::int64_t k, bool lockstep, std::int64_t due_ns, double t) {
     wire::TargetObservation o;
     if (lockstep) {
       const auto it = target_ticks_.find(k);
@@ -208,11 +210,11 @@ class LeaderProcess {
         std::fprintf(stderr, "swarm-leader: the target's latest sample is %.1f s old\n", age);
       }
       // Tick 0 is the target held at its start until this clock began: it describes t = 0
-      // whatever its stamp. Otherwise extrapolate by the age, clamped to [0, 2 s] (a
-      // sample from the future, or one silent for long, is not projected far).
-      o = latest_target_->tick == 0
-              ? *latest_target_
-              : wire::ExtrapolateTarget(*latest_target_, std::clamp(age, 0.0, 2.0));
+      // whatever its stamp, so its age at tick k is t. Otherwise extrapolate by the age.
+      // Either way clamped to [0, 2 s]: a sample from the future, or one silent for long,
+      // is not projected far.
+      const double since = latest_target_->tick == 0 ? t : age;
+      o = wire::ExtrapolateTarget(*latest_target_, std::clamp(since, 0.0, 2.0));
     }
     vs_.SetPathState(o.position, o.heading, o.speed);
   }
