@@ -82,7 +82,14 @@ class Run:
     def down(self):
         out = subprocess.run([SWARM, "down", "--run-dir", self.run_dir], env=self.env,
                              capture_output=True, text=True, timeout=120)
+        # A process that has been told to go may still be tearing down its memory (its
+        # cmdline is already empty, so `swarm down` counts it gone; ASan processes take
+        # seconds): only one still there after a bounded wait survived.
+        deadline = time.monotonic() + 15
         survivors = [p for p in self.pids() if alive(p)]
+        while survivors and time.monotonic() < deadline:
+            time.sleep(0.2)
+            survivors = [p for p in survivors if alive(p)]
         self.test.assertEqual(survivors, [], "processes survived swarm down: %s" % survivors)
         self.test.assertEqual(out.returncode, 0, out.stdout + out.stderr)
 
