@@ -160,8 +160,12 @@ SlotAssignment SlotFromWire(const swarm_FormationSlot& s) {
   return a;
 }
 
-swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
-                                  const AgentTickReport& r) {
+namespace {
+
+// The fields a 2D and a 3D agent fill alike (both reports have the same shape there).
+template <class Report>
+swarm_AgentState CommonAgentState(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const Report& r) {
   swarm_AgentState s{};
   s.agent_id = agent_id;
   s.tick = tick;
@@ -169,46 +173,39 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
   s.epoch = r.epoch;
   s.p[0] = r.state.x;
   s.p[1] = r.state.y;
-  s.p[2] = 0.0;
   s.theta = r.state.theta;
-  s.phi = 0.0;
   s.v = r.state.v;
   s.omega = r.control.input.omega;
   s.u = r.control.input.u;
-  s.e_l = r.control.errors.e_l;
-  s.e_theta = r.control.errors.e_theta;
   s.pos_err = r.control.pos_err;
   s.mode = static_cast<std::uint8_t>(r.control.mode);
   s.saturated = r.control.saturated;
+  return s;
+}
+
+}  // namespace
+
+swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const AgentTickReport& r) {
+  swarm_AgentState s = CommonAgentState(agent_id, tick, t, r);  // z, phi, tau, e[] stay 0
+  s.e_l = r.control.errors.e_l;
+  s.e_theta = r.control.errors.e_theta;
   s.detected = r.detected;
   return s;
 }
 
 swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
                                   const AgentTickReport3D& r) {
-  swarm_AgentState s{};
-  s.agent_id = agent_id;
-  s.tick = tick;
-  s.t = t;
-  s.epoch = r.epoch;
-  s.p[0] = r.state.x;
-  s.p[1] = r.state.y;
+  swarm_AgentState s = CommonAgentState(agent_id, tick, t, r);
   s.p[2] = r.state.z;
-  s.theta = r.state.theta;
   s.phi = r.state.phi;
-  s.v = r.state.v;
-  s.omega = r.control.input.omega;
   s.tau = r.control.input.tau;
-  s.u = r.control.input.u;
   const Eigen::Vector3d& e = r.control.E;
   s.e[0] = e.x();
   s.e[1] = e.y();
   s.e[2] = e.z();
   s.e_l = std::hypot(e.x(), e.y());
   s.e_theta = e.z();
-  s.pos_err = r.control.pos_err;
-  s.mode = static_cast<std::uint8_t>(r.control.mode);
-  s.saturated = r.control.saturated;
   s.detected = false;
   return s;
 }

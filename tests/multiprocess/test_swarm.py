@@ -167,6 +167,28 @@ def compare_recordings(test, run_dir, sim_dir):
                          sim_rows[first] if first < len(sim_rows) else "<end>"))
 
 
+
+def equals_simulation(test, run, scenario):
+    """Runs swarm-sim on the scenario and checks the process run's recording equals it."""
+    sim_dir = os.path.join(run.dir, "sim")
+    subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
+                   timeout=60)
+    compare_recordings(test, run.run_dir, sim_dir)
+
+
+def shortened(test, name, old, new):
+    """A copy of config/NAME with `old` (which must occur) replaced by `new`, in a folder
+    removed when the test ends."""
+    with open(os.path.join(CONFIG, name)) as f:
+        text = f.read()
+    test.assertIn(old, text)
+    folder = tempfile.mkdtemp(prefix="swarm-test-")
+    test.addCleanup(shutil.rmtree, folder, True)
+    path = os.path.join(folder, name)
+    with open(path, "w") as f:
+        f.write(text.replace(old, new))
+    return path
+
 class Lockstep3DTest(unittest.TestCase):
     """3D agents as processes: the climbing octahedron (6 agents, 15 s at dt = 0.01 s, a
     scheduled reshape to two_ring at 8 s) run by scripts/swarm in lockstep (agents get
@@ -185,10 +207,7 @@ class Lockstep3DTest(unittest.TestCase):
         with open(os.path.join(run.run_dir, "agent-1.log")) as f:
             log = f.read()
         self.assertIn("0 bad slots", log)
-        sim_dir = os.path.join(run.dir, "sim")
-        subprocess.run([SIM, self.SCENARIO, "--out", sim_dir, "--no-plots", "-q"], check=True,
-                       timeout=60)
-        compare_recordings(self, run.run_dir, sim_dir)
+        equals_simulation(self, run, self.SCENARIO)
         with open(os.path.join(run.run_dir, "agents.csv")) as f:
             self.assertEqual(f.readline().strip(),
                              "t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode")
@@ -235,10 +254,7 @@ class SurveillanceTest(unittest.TestCase):
                             "the run did not finish")
         finally:
             run.down()
-        sim_dir = os.path.join(run.dir, "sim")
-        subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
-                       timeout=60)
-        compare_recordings(self, run.run_dir, sim_dir)
+        equals_simulation(self, run, scenario)
         sv = self.load_summary(run)
         self.assertEqual(sv["case"], "II")
         self.assertEqual(sv["coverage"], 1.0)
@@ -262,13 +278,7 @@ class SurveillanceTest(unittest.TestCase):
 
     def test_fig16_realtime_keeps_the_target_seen(self):
         # Fig. 16 shortened to 20 s, on the wall clock at 50 Hz.
-        with open(os.path.join(CONFIG, "surveillance_fig16.yaml")) as f:
-            text = f.read().replace("duration: 60", "duration: 20")
-        folder = tempfile.mkdtemp(prefix="swarm-test-")
-        self.addCleanup(shutil.rmtree, folder, True)
-        scenario = os.path.join(folder, "fig16_short.yaml")
-        with open(scenario, "w") as f:
-            f.write(text)
+        scenario = shortened(self, "surveillance_fig16.yaml", "duration: 60", "duration: 20")
         run = Run(self, scenario, ["--clock", "realtime", "--rate", "50"], domain_for(9))
         try:
             self.assertEqual(len(run.info["pids"]["agents"]), 6)  # N_I* = 6
@@ -297,26 +307,16 @@ class FeatureLockstepTest(unittest.TestCase):
              ("fig9_rotation.yaml", "duration: 60", "duration: 6"))
 
     def test_feature_runs_equal_simulation(self):
-        folder = tempfile.mkdtemp(prefix="swarm-test-")
-        self.addCleanup(shutil.rmtree, folder, True)
         for k, (name, old, new) in enumerate(self.CASES):
             with self.subTest(scenario=name):
-                with open(os.path.join(CONFIG, name)) as f:
-                    text = f.read()
-                self.assertIn(old, text)
-                scenario = os.path.join(folder, name)
-                with open(scenario, "w") as f:
-                    f.write(text.replace(old, new))
+                scenario = shortened(self, name, old, new)
                 run = Run(self, scenario, ["--clock", "lockstep"], domain_for(11 + k))
                 try:
                     self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
                                     "the run did not finish")
                 finally:
                     run.down()
-                sim_dir = os.path.join(run.dir, "sim")
-                subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"],
-                               check=True, timeout=60)
-                compare_recordings(self, run.run_dir, sim_dir)
+                equals_simulation(self, run, scenario)
 
 
 class RealtimeTest(unittest.TestCase):
