@@ -11,6 +11,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <vector>
 
 #include "agent/agent_core.h"
@@ -39,7 +40,8 @@ class AgentProcess {
         id_(static_cast<std::uint32_t>(id)),
         latency_log_(latency_log),
         scenario_(shell::LoadRunScenario(options)),
-        participant_(shell::ResolveDomain(options.domain), "swarm-agent " + std::to_string(id)),
+        domain_(shell::OpenDomain(dds::ProcessRole::kAgent, options)),
+        participant_(domain_.Id(), "swarm-agent " + std::to_string(id)),
         stop_guard_(participant_),
         leader_topic_(participant_),
         slot_topic_(participant_, dds::AgentIdFilter{id_}),
@@ -47,7 +49,8 @@ class AgentProcess {
         leader_reader_(leader_topic_, dds::LeaderStateQos(options.Clock())),
         slot_reader_(slot_topic_, dds::SlotQos()),
         state_writer_(state_topic_, dds::AgentStateQos(options.Clock())),
-        waitset_(participant_) {
+        waitset_(participant_),
+        participant_counter_(participant_) {
     if (!model.empty() && model != AgentModelName(scenario_.model)) {
       throw std::invalid_argument("--model " + model + ": the scenario " + options.scenario +
                                   " is model " + AgentModelName(scenario_.model));
@@ -147,7 +150,16 @@ class AgentProcess {
     return wire::AgentStateToWire(id_, tick, t, core_->Brake(t, dt));
   }
 
-  void Publish(const swarm_AgentState& state) {
+  void Publish(swarm_AgentState state) {
+    // Discovery as this process sees it, counted at most once a second (a read of the
+    // built-in topic's cache; star discovery keeps it at 2: leader and coordinator).
+    const std::int64_t now = shell::MonotonicNs();
+    if (now - participants_counted_ns_ > DDS_SECS(1)) {
+      participants_ = static_cast<std::uint16_t>(std::min<std::uint32_t>(
+          participant_counter_.RemoteAlive(), std::numeric_limits<std::uint16_t>::max()));
+      participants_counted_ns_ = now;
+    }
+    state.participants = participants_;
     state_writer_.Write(state);
     ++counters_.published;
     last_publish_ns_ = shell::MonotonicNs();
@@ -191,7 +203,7 @@ class AgentProcess {
       while (!pending.empty() && HasSlotFor(pending.front().epoch)) {
         const swarm_LeaderState& s = pending.front();
         Publish(StepWith(s.epoch, s, 0.0, s.tick, s.t, scenario_.dt));
-        latencies_.push_back(shell::MonotonicNs() - s.stamp_ns);
+        NoteLatency(s, shell::MonotonicNs());
         if (s.stop) {
           state_writer_.WaitForAcks(DDS_SECS(2));
           return 0;
@@ -224,7 +236,7 @@ class AgentProcess {
       fresh.clear();
       TakeLeaders(fresh);
       for (const auto& [s, received] : fresh) {
-        latencies_.push_back(received - s.stamp_ns);
+        NoteLatency(s, received);
         if (!latest || s.tick >= latest->tick) {
           latest = s;
           latest_received = received;
@@ -280,6 +292,19 @@ class AgentProcess {
     return 0;
   }
 
+  // One leader sample taken at `taken_ns`: its tick, when, and how old it was by the
+  // leader's write time (transport) and by the instant it describes (due time).
+  struct LatencySample {
+    std::uint64_t tick;
+    std::int64_t taken_ns;
+    std::int64_t transport_ns;
+    std::int64_t due_ns;
+  };
+  void NoteLatency(const swarm_LeaderState& s, std::int64_t taken_ns) {
+    latency_samples_.push_back({s.tick, taken_ns, taken_ns - s.sent_ns, taken_ns - s.stamp_ns});
+    latencies_.push_back(taken_ns - s.sent_ns);
+  }
+
   void ReportLatency() {
     if (latencies_.empty()) return;
     std::vector<std::int64_t> sorted = latencies_;
@@ -293,8 +318,12 @@ class AgentProcess {
         stderr, "swarm-agent %u: leader->agent latency median %.1f us, p99 %.1f us (%zu samples)\n",
         id_, at(0.5), at(0.99), sorted.size());
     if (!latency_log_.empty()) {
+      // One line per sample: tick, take time (CLOCK_MONOTONIC ns), transport latency and
+      // age since the due time (ns). scripts/bench_swarm windows them by the take time.
       std::ofstream out(latency_log_);
-      for (std::int64_t l : latencies_) out << l << '\n';
+      for (const LatencySample& l : latency_samples_) {
+        out << l.tick << ' ' << l.taken_ns << ' ' << l.transport_ns << ' ' << l.due_ns << '\n';
+      }
     }
   }
 
@@ -309,6 +338,7 @@ class AgentProcess {
   std::string latency_log_;
   Scenario scenario_;
   dds::SignalWatcher signals_;
+  dds::Domain domain_;
   dds::Participant participant_;
   dds::GuardCondition stop_guard_;
   dds::Topic<swarm_LeaderState> leader_topic_;
@@ -318,11 +348,15 @@ class AgentProcess {
   dds::Reader<swarm_FormationSlot> slot_reader_;
   dds::Writer<swarm_AgentState> state_writer_;
   dds::WaitSet waitset_;
+  dds::ParticipantCounter participant_counter_;
+  std::uint16_t participants_ = 0;
+  std::int64_t participants_counted_ns_ = 0;
   std::optional<AgentCore> core_;       // 2D runs
   std::optional<AgentCore3D> core_3d_;  // 3D runs
   std::vector<swarm_LeaderState> leader_buffer_;
   std::vector<swarm_FormationSlot> slot_buffer_;
-  std::vector<std::int64_t> latencies_;
+  std::vector<std::int64_t> latencies_;  // transport latencies (ns), for the exit report
+  std::vector<LatencySample> latency_samples_;
   std::int64_t last_publish_ns_ = 0;
   Counters counters_;
 };

@@ -179,7 +179,8 @@ class Coordinator {
         scenario_(shell::LoadRunScenario(options)),
         n_(static_cast<int>(scenario_.AgentCount())),
         monitor_(n_, kAgentLeaseNs),
-        participant_(shell::ResolveDomain(options.domain), "swarm-coordinator"),
+        domain_(shell::OpenDomain(dds::ProcessRole::kCoordinator, options)),
+        participant_(domain_.Id(), "swarm-coordinator"),
         stop_guard_(participant_),
         slot_topic_(participant_),
         state_topic_(participant_),
@@ -269,6 +270,7 @@ class Coordinator {
         monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control.pos_err,
                          o.control.errors.e_l, o.control.errors.e_theta, o.control.mode);
       }
+      monitor_.ObserveParticipants(static_cast<int>(o.id), s.participants);
       if (recorder_) recorder_->AddAgent(o);
     }
   }
@@ -303,6 +305,11 @@ class Coordinator {
     });
     for (const auto& a : acks_) {
       leader_requests_.erase(a.request_id);
+      if (const auto relay = guide_relays_.find(a.request_id); relay != guide_relays_.end()) {
+        Answer(relay->second.request_id, relay->second.client_id, a.accepted,
+               a.accepted ? "" : "leader: " + a.reason, "");
+        guide_relays_.erase(relay);
+      }
       // (The leader's answer to leader-stop needs no action: its stop sample ends the loop
       // and Finish answers the CLI.)
       if (pending_ && a.request_id == pending_->leader_request) {
@@ -318,7 +325,9 @@ class Coordinator {
       if (c.client_id != client_id_) commands_.push_back(wire::CommandFromWire(c));
     });
     for (const CommandRequest& c : commands_) {
-      if (c.verb != "reshape" && c.verb != "status" && c.verb != "stop") continue;  // not ours
+      if (c.verb != "reshape" && c.verb != "status" && c.verb != "stop" && c.verb != "guide") {
+        continue;  // not ours
+      }
       switch (ledger_.Check(c.client_id, c.request_id)) {
         case CommandLedger::Seen::kPending:
           continue;  // a resend of a request in progress
@@ -334,6 +343,11 @@ class Coordinator {
         Reshape(c);
       } else if (c.verb == "status") {
         Answer(c.request_id, c.client_id, true, "", StatusJson().dump());
+      } else if (c.verb == "guide") {
+        // CLI clients discover only the coordinator (star discovery): it relays guide to
+        // the leader and answers with the leader's verdict.
+        guide_relays_[SendToLeader("leader-guide", "",
+                                   {c.values[0], c.values[1], c.values[2], c.values[3]})] = c;
       } else if (c.verb == "stop") {
         stop_client_ = c;
         SendToLeader("leader-stop", "", {0, 0, 0, 0});
@@ -510,6 +524,7 @@ class Coordinator {
         row["e_l"] = a.e_l;
         row["e_theta"] = a.e_theta;
         row["mode"] = a.ModeName();
+        row["participants"] = a.participants;
       }
       j["agents"].push_back(row);
     }
@@ -582,6 +597,7 @@ class Coordinator {
   int n_;
   SwarmMonitor monitor_;
   dds::SignalWatcher signals_;
+  dds::Domain domain_;
   dds::Participant participant_;
   dds::GuardCondition stop_guard_;
   dds::Topic<swarm_FormationSlot> slot_topic_;
@@ -614,18 +630,21 @@ class Coordinator {
   std::vector<AckCopy> acks_;
   CommandLedger ledger_;
   std::map<std::uint64_t, LeaderRequest> leader_requests_;
+  std::map<std::uint64_t, CommandRequest> guide_relays_;  ///< our leader request -> client's
 };
 
 // ---- CLI client ----
 struct ClientOptions {
   std::optional<std::uint32_t> domain;
+  std::optional<std::string> discovery;
   double timeout_s = 5.0;
 };
 
 // Sends one command and waits for its acknowledgement. Returns the exit status.
 int SendCommand(const ClientOptions& o, const std::string& verb, const std::string& text,
                 std::array<double, 4> values, bool json_out) {
-  dds::Participant participant(shell::ResolveDomain(o.domain));
+  const dds::Domain domain = shell::OpenDomain(dds::ProcessRole::kClient, o.domain, o.discovery);
+  dds::Participant participant(domain.Id());
   dds::Topic<swarm_Command> command_topic(participant);
   dds::Topic<swarm_CommandAck> ack_topic(participant);
   dds::Writer<swarm_Command> writer(command_topic, dds::CommandQos());
@@ -634,7 +653,7 @@ int SendCommand(const ClientOptions& o, const std::string& verb, const std::stri
   waitset.Attach(reader);
   const auto timeout = static_cast<dds_duration_t>(o.timeout_s * 1e9);
   const std::int64_t deadline = shell::MonotonicNs() + timeout;
-  // The coordinator (and, for guide, the leader) must be listening before we speak.
+  // The coordinator must be listening before we speak (it relays guide to the leader).
   if (!writer.WaitForReaders(1, timeout) ||
       !reader.WaitForWriters(1, deadline - shell::MonotonicNs())) {
     std::fprintf(stderr,
@@ -945,7 +964,7 @@ int Main(int argc, char** argv) {
                 "do not carry out the scenario's reshapes (the CLI will)");
 
   auto add_client = [&](CLI::App* sub) {
-    shell::AddDomainOption(*sub, client.domain);
+    shell::AddDomainOption(*sub, client.domain, client.discovery);
     sub->add_option("--timeout", client.timeout_s, "s to wait for the coordinator")
         ->check(CLI::Range(0.1, 600.0));
   };
@@ -987,6 +1006,18 @@ int Main(int argc, char** argv) {
   plan->add_flag("--verify", plan_args.verify,
                  "search the smallest N that covers every phase and print it beside N*");
 
+  std::string config_role;
+  std::optional<std::uint32_t> config_domain;
+  std::optional<std::string> config_discovery;
+  CLI::App* dds_config = app.add_subcommand(
+      "dds-config",
+      "print the Cyclone DDS configuration a process of ROLE uses (idl/discovery.h); exit 2 "
+      "if the domain's ports would collide");
+  dds_config->add_option("role", config_role, "coordinator, leader, target, agent or client")
+      ->required()
+      ->check(CLI::IsMember({"coordinator", "leader", "target", "agent", "client"}));
+  shell::AddDomainOption(*dds_config, config_domain, config_discovery);
+
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
@@ -994,6 +1025,17 @@ int Main(int argc, char** argv) {
     return code != 0 && plan->parsed() ? 2 : code;  // plan-surveillance: bad arguments exit 2
   }
   if (*plan) return PlanSurveillanceCommand(plan_args);
+  if (*dds_config) {
+    const std::uint32_t domain = shell::ResolveDomain(config_domain);
+    const dds::DiscoveryMode mode = shell::ResolveDiscovery(config_discovery);
+    if (auto why = dds::CheckDomain(domain, mode, dds::EphemeralPortRange())) {
+      std::fprintf(stderr, "swarm-coordinator dds-config: %s\n", why->c_str());
+      return 2;
+    }
+    std::cout << dds::CycloneConfigXml(domain, mode,
+                                       dds::ParseProcessRole(config_role, "role"));
+    return 0;
+  }
   if (*run) {
     Coordinator coordinator(run_options, run_dir, manual);
     return coordinator.Run();

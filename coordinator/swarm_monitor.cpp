@@ -32,6 +32,13 @@ void SwarmMonitor::Observe(int id, std::int64_t now_ns, std::uint64_t tick, std:
   agents_[static_cast<std::size_t>(id - 1)].mode_3d = mode;
 }
 
+void SwarmMonitor::ObserveParticipants(int id, int participants) {
+  if (id < 1 || id > static_cast<int>(agents_.size())) {
+    throw std::out_of_range("SwarmMonitor: unknown agent id " + std::to_string(id));
+  }
+  agents_[static_cast<std::size_t>(id - 1)].participants = participants;
+}
+
 std::string AgentHealth::ModeName() const {
   return std::string(mode_3d ? ControlMode3DName(*mode_3d) : ControlModeName(mode));
 }

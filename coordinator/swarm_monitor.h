@@ -24,6 +24,8 @@ struct AgentHealth {
   double e_theta = 0.0;
   ControlMode mode = ControlMode::kFeedbackLinearization;
   std::optional<ControlMode3D> mode_3d;  ///< set for the agents of a 3D run (then `mode` is unused)
+  /// Remote DDS participants the agent's process reports having discovered (star: 2).
+  int participants = 0;
   /// The mode's name, of whichever law the agent runs.
   std::string ModeName() const;
 };
@@ -39,6 +41,9 @@ class SwarmMonitor {
   /// The same for a 3D agent (e_l, e_theta: what its AgentState carries, |E_xy| and E_z).
   void Observe(int id, std::int64_t now_ns, std::uint64_t tick, std::uint32_t epoch, double pos_err,
                double e_l, double e_theta, ControlMode3D mode);
+
+  /// Records how many participants agent `id` reports having discovered.
+  void ObserveParticipants(int id, int participants);
 
   bool Alive(int id, std::int64_t now_ns) const;
   int AliveCount(std::int64_t now_ns) const;

@@ -14,6 +14,12 @@ add_dependencies(swarm_idl swarm_idl_gen_generate)
 target_include_directories(swarm_idl SYSTEM PUBLIC ${_swarm_idl_includes})
 target_link_libraries(swarm_idl PUBLIC CycloneDDS::ddsc)
 
+# Who discovers whom: the Cyclone configuration per (domain, discovery mode, role). Pure C++,
+# so its tests need no DDS.
+add_library(swarm_discovery STATIC discovery.cpp)
+target_include_directories(swarm_discovery PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarm_discovery PRIVATE swarm_warnings)
+
 add_library(swarm_dds STATIC dds.cpp)
 target_include_directories(swarm_dds PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_dds
@@ -29,5 +35,6 @@ target_compile_definitions(swarm_dds PRIVATE
 add_library(swarm_shell STATIC wire.cpp shell.cpp)
 target_include_directories(swarm_shell PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_shell
-  PUBLIC swarm_dds swarm_agent_lib swarm_leader_lib swarm_scenario_loader CLI11::CLI11
+  PUBLIC swarm_dds swarm_discovery swarm_agent_lib swarm_leader_lib swarm_scenario_loader
+         CLI11::CLI11
   PRIVATE swarm_warnings)

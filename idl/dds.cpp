@@ -10,6 +10,7 @@
 #include <charconv>
 #include <csignal>
 #include <cstdio>
+#include <cstring>
 #include <cstdlib>
 #include <iterator>
 #include <mutex>
@@ -204,6 +205,47 @@ dds_entity_t CreateParticipant(uint32_t domain_id, const std::string& identity) 
   return dds_create_participant(domain_id, qos.get(), nullptr);
 }
 }  // namespace
+
+namespace {
+dds_entity_t CreateDomain(uint32_t domain_id, const std::string& config) {
+  if (domain_id > kMaxDomainId) {
+    throw std::invalid_argument("domain id = " + std::to_string(domain_id) +
+                                ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
+                                "]");
+  }
+  return dds_create_domain(domain_id, config.c_str());
+}
+}  // namespace
+
+Domain::Domain(uint32_t domain_id, const std::string& config)
+    : Entity(CreateDomain(domain_id, config), "dds_create_domain"), domain_id_(domain_id) {}
+
+ParticipantCounter::ParticipantCounter(const Participant& participant)
+    : Entity(dds_create_reader(participant.Handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr,
+                               nullptr),
+             "dds_create_reader(DCPSParticipant)") {
+  Check(dds_get_guid(participant.Handle(), &own_), "dds_get_guid");
+}
+
+uint32_t ParticipantCounter::RemoteAlive() {
+  constexpr uint32_t kBatch = 2048;  // more than any run has participants
+  loans_.assign(kBatch, nullptr);
+  infos_.resize(kBatch);
+  uint32_t alive = 0;
+  // read, not take: the cache keeps one sample per participant; count the alive instances.
+  const dds_return_t n = Check(
+      dds_read_mask(Handle(), loans_.data(), infos_.data(), kBatch, kBatch,
+                    DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE),
+      "dds_read_mask(DCPSParticipant)");
+  for (dds_return_t i = 0; i < n; ++i) {
+    if (!infos_[static_cast<std::size_t>(i)].valid_data) continue;
+    const auto* p = static_cast<const dds_builtintopic_participant_t*>(
+        loans_[static_cast<std::size_t>(i)]);
+    if (std::memcmp(p->key.v, own_.v, sizeof own_.v) != 0) ++alive;
+  }
+  if (n > 0) Check(dds_return_loan(Handle(), loans_.data(), n), "dds_return_loan");
+  return alive;
+}
 
 Participant::Participant(uint32_t domain_id, const std::string& identity)
     : Entity(CreateParticipant(domain_id, identity), "dds_create_participant"),

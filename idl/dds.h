@@ -116,6 +116,22 @@ class Entity {
   dds_entity_t handle_ = 0;
 };
 
+/// A domain created with an explicit configuration (dds_create_domain), so a process can
+/// pick its own discovery set-up (idl/discovery.h) instead of the one CYCLONEDDS_URI
+/// names. Create it before any Participant of `domain_id` (they then join it) and declare
+/// it before them: deleting the domain deletes its participants.
+class Domain : public Entity {
+ public:
+  /// `config`: what CYCLONEDDS_URI could hold (XML fragments and file:// URIs, comma
+  /// separated; later ones override earlier ones). Throws DdsError if Cyclone refuses it
+  /// (e.g. a fixed participant index whose port is taken: DDS_RETCODE_ERROR).
+  Domain(uint32_t domain_id, const std::string& config);
+  uint32_t Id() const noexcept { return domain_id_; }
+
+ private:
+  uint32_t domain_id_;
+};
+
 class Participant : public Entity {
  public:
   /// dds_create_participant on `domain_id` (checked against kMaxDomainId). A non-empty
@@ -432,6 +448,20 @@ class Reader : public Entity {
  private:
   std::shared_ptr<const uint32_t> filter_arg_;  // the topic filter's argument, if any
   dds_entity_t data_condition_;                 // child of the reader: deleted with it
+  std::vector<void*> loans_;
+  std::vector<dds_sample_info_t> infos_;
+};
+
+/// Counts the other participants this process's participant has discovered, through the
+/// DCPSParticipant built-in topic (what discovery itself knows, not a guess from matches).
+class ParticipantCounter : public Entity {
+ public:
+  explicit ParticipantCounter(const Participant& participant);
+  /// Remote participants currently alive (the own participant not counted).
+  uint32_t RemoteAlive();
+
+ private:
+  dds_guid_t own_{};
   std::vector<void*> loans_;
   std::vector<dds_sample_info_t> infos_;
 };

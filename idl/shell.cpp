@@ -2,6 +2,7 @@
 
 #include <time.h>
 
+#include <cstdlib>
 #include <iostream>
 
 #include "sim/scenario_loader.h"
@@ -20,17 +21,62 @@ void AddRunOptions(CLI::App& app, RunOptions& o) {
       ->check(CLI::IsMember({"lockstep", "realtime"}));
   app.add_option("--rate", o.rate_hz, "loop rate of the realtime clock, Hz")
       ->check(CLI::Range(0.1, 10000.0));
-  AddDomainOption(app, o.domain);
+  AddDomainOption(app, o.domain, o.discovery);
 }
 
-void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain) {
+void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain,
+                     std::optional<std::string>& discovery) {
   app.add_option("--domain", domain, "DDS domain id (default: $SWARM_DOMAIN, else 0)")
       ->check(CLI::Range(0u, dds::kMaxDomainId));
+  app.add_option("--discovery", discovery,
+                 "star (agents discover only the leader and the coordinator) or mesh "
+                 "(all-to-all multicast); default: $SWARM_DISCOVERY, else star")
+      ->check(CLI::IsMember({"star", "mesh"}));
 }
 
 std::uint32_t ResolveDomain(const std::optional<std::uint32_t>& domain) {
-  const std::uint32_t from_env = dds::ConfigureFromEnvironment(0);
-  return domain.value_or(from_env);
+  return domain ? *domain : dds::DomainIdFromEnvironment(0);
+}
+
+dds::DiscoveryMode ResolveDiscovery(const std::optional<std::string>& discovery) {
+  if (discovery) return dds::ParseDiscoveryMode(*discovery, "--discovery");
+  const char* env = std::getenv("SWARM_DISCOVERY");
+  if (env != nullptr && *env != '\0') return dds::ParseDiscoveryMode(env, "SWARM_DISCOVERY");
+  return dds::DiscoveryMode::kStar;
+}
+
+std::string DdsConfigFor(dds::ProcessRole role, std::uint32_t domain, dds::DiscoveryMode mode) {
+  if (auto why = dds::CheckDomain(domain, mode, dds::EphemeralPortRange())) {
+    throw std::invalid_argument(*why);
+  }
+  std::string config = dds::CycloneConfigXml(domain, mode, role);
+  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+    config += ",";
+    config += uri;
+  }
+  return config;
+}
+
+dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>& domain,
+                       const std::optional<std::string>& discovery) {
+  const std::uint32_t id = ResolveDomain(domain);
+  const dds::DiscoveryMode mode = ResolveDiscovery(discovery);
+  try {
+    return dds::Domain(id, DdsConfigFor(role, id, mode));
+  } catch (const dds::DdsError& e) {
+    // The usual cause: a hub's fixed port is held (a second coordinator/leader in the
+    // domain, or a stale one).
+    const auto index = dds::HubIndex(role);
+    throw std::runtime_error(
+        std::string(e.what()) + ": cannot open DDS domain " + std::to_string(id) + " (" +
+        std::string(dds::DiscoveryModeName(mode)) + " discovery, role " +
+        std::string(dds::ProcessRoleName(role)) + ")" +
+        (index && mode == dds::DiscoveryMode::kStar
+             ? "; its fixed discovery port " +
+                   std::to_string(dds::UnicastDiscoveryPort(id, *index)) +
+                   " may be in use: is another run on this domain?"
+             : ""));
+  }
 }
 
 Scenario LoadRunScenario(const RunOptions& options) {

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "idl/dds.h"
+#include "idl/discovery.h"
 #include "sim/scenario.h"
 
 namespace swarm::shell {
@@ -19,18 +20,37 @@ struct RunOptions {
   std::string clock = "lockstep";  ///< "lockstep" or "realtime"
   double rate_hz = 20.0;           ///< realtime loop rate
   std::optional<std::uint32_t> domain;
+  std::optional<std::string> discovery;  ///< "star" or "mesh"; default $SWARM_DISCOVERY, star
 
   dds::RunClock Clock() const;
 };
 
-/// Adds --scenario, -n, --clock, --rate, --domain to `app`.
+/// Adds --scenario, -n, --clock, --rate, --domain, --discovery to `app`.
 void AddRunOptions(CLI::App& app, RunOptions& options);
-/// Adds --domain only (CLI clients).
-void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain);
+/// Adds --domain and --discovery only (CLI clients).
+void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain,
+                     std::optional<std::string>& discovery);
 
-/// Points Cyclone at the loopback config if CYCLONEDDS_URI is unset, and returns the
-/// domain: --domain, else $SWARM_DOMAIN, else 0. Throws std::invalid_argument on a bad id.
+/// The domain: --domain, else $SWARM_DOMAIN, else 0. Throws std::invalid_argument on a bad
+/// id.
 std::uint32_t ResolveDomain(const std::optional<std::uint32_t>& domain);
+/// The discovery mode: --discovery, else $SWARM_DISCOVERY, else star. Throws
+/// std::invalid_argument on an unknown name.
+dds::DiscoveryMode ResolveDiscovery(const std::optional<std::string>& discovery);
+
+/// The Cyclone configuration text a process of `role` uses: the generated XML of
+/// idl/discovery.h, followed by $CYCLONEDDS_URI if that is set (so a user's additions,
+/// e.g. <Tracing>, apply on top). Throws std::invalid_argument naming the domain and the
+/// rule if the domain's ports would collide (dds::CheckDomain).
+std::string DdsConfigFor(dds::ProcessRole role, std::uint32_t domain, dds::DiscoveryMode mode);
+
+/// Creates the process's DDS domain with DdsConfigFor(role, ...); participants of the
+/// process are then created on Domain::Id().
+dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>& domain,
+                       const std::optional<std::string>& discovery);
+inline dds::Domain OpenDomain(dds::ProcessRole role, const RunOptions& options) {
+  return OpenDomain(role, options.domain, options.discovery);
+}
 
 /// Loads the scenario with the -n override; throws ConfigError.
 Scenario LoadRunScenario(const RunOptions& options);

@@ -33,7 +33,8 @@ class LeaderProcess {
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
         vs_(scenario_.leader, scenario_.leader_initial),
-        participant_(shell::ResolveDomain(options.domain), "swarm-leader"),
+        domain_(shell::OpenDomain(dds::ProcessRole::kLeader, options)),
+        participant_(domain_.Id(), "swarm-leader"),
         stop_guard_(participant_),
         leader_topic_(participant_),
         state_topic_(participant_),
@@ -143,9 +144,11 @@ class LeaderProcess {
       // Realtime: the stamp is the instant the state describes (tick k is due then), not
       // when it went out, so agents extrapolate it by its true age, publish delay included.
       const std::int64_t stamp = lockstep ? shell::MonotonicNs() : start_ns + k * period_ns;
-      leader_writer_.Write(
+      swarm_LeaderState sample =
           wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
-                                  static_cast<std::uint8_t>(options_.Clock()), stop, stamp));
+                                  static_cast<std::uint8_t>(options_.Clock()), stop, stamp);
+      sample.sent_ns = shell::MonotonicNs();
+      leader_writer_.Write(sample);
       next_tick_ = k + 1;
       if (stop) break;
       vs_.Step(dt);
@@ -237,7 +240,8 @@ class LeaderProcess {
       commands_.push_back(wire::CommandFromWire(c));
     });
     for (const CommandRequest& c : commands_) {
-      if (c.verb != "epoch" && c.verb != "guide" && c.verb != "leader-stop") continue;
+      // The coordinator's requests (a CLI's guide reaches us relayed as leader-guide).
+      if (c.verb != "epoch" && c.verb != "leader-guide" && c.verb != "leader-stop") continue;
       // At most once: a resend gets the first answer (CommandLedger).
       const CommandLedger::Seen seen = ledger_.Check(c.client_id, c.request_id);
       if (seen == CommandLedger::Seen::kAnswered) {
@@ -257,7 +261,7 @@ class LeaderProcess {
         const auto why = schedule_.Request(static_cast<std::uint32_t>(e),
                                            static_cast<std::int64_t>(tick), next_tick);
         Ack(c, !why, why.value_or(""));
-      } else if (c.verb == "guide") {
+      } else if (c.verb == "leader-guide") {
         Guide(c);
       } else if (c.verb == "leader-stop") {
         stop_requested_ = true;
@@ -297,6 +301,7 @@ class LeaderProcess {
   VirtualStructure vs_;
   EpochSchedule schedule_;
   dds::SignalWatcher signals_;
+  dds::Domain domain_;
   dds::Participant participant_;
   dds::GuardCondition stop_guard_;
   dds::Topic<swarm_LeaderState> leader_topic_;

@@ -29,7 +29,8 @@ class TargetProcess {
         window_(window),
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
-        participant_(shell::ResolveDomain(options.domain), "swarm-target"),
+        domain_(shell::OpenDomain(dds::ProcessRole::kTarget, options)),
+        participant_(domain_.Id(), "swarm-target"),
         stop_guard_(participant_),
         target_topic_(participant_),
         leader_topic_(participant_),
@@ -140,6 +141,7 @@ class TargetProcess {
   Scenario scenario_;
   std::optional<VirtualStructure> vs_;
   dds::SignalWatcher signals_;
+  dds::Domain domain_;
   dds::Participant participant_;
   dds::GuardCondition stop_guard_;
   dds::Topic<swarm_TargetState> target_topic_;
