@@ -216,40 +216,43 @@ class AgentProcess {
     return 0;
   }
 
-  // Realtime: a fixed-rate loop on the wall clock with the freshest leader sample,
-  // extrapolated to now; braking when the leader is silent.
+  // Realtime: the agent steps when a leader sample arrives, so each tick costs one
+  // wake-up and uses the sample at its freshest; if none arrives within kFallbackPeriods
+  // periods it steps on its own clock (the leaders extrapolated, then braking once they
+  // have been silent for kLeaderTimeout). Measured on 2 cores (scripts/bench_swarm): a
+  // fixed-rate timer beside the samples cost a second wake-up per tick.
   int RunRealtime() {
+    constexpr std::int64_t kFallbackPeriods_x2 = 3;  // 1.5 periods
     const std::int64_t period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
-    std::int64_t next = shell::MonotonicNs();
-    std::int64_t last_step = next - period;
+    const std::int64_t fallback = period * kFallbackPeriods_x2 / 2;
+    std::int64_t last_step = shell::MonotonicNs() - period;
     std::optional<swarm_LeaderState> latest;
     std::int64_t latest_received = 0;
     std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh;
     std::uint64_t tick = 0;
     bool stop_seen = false;
     while (!signals_.StopRequested()) {
+      const std::int64_t due = last_step + fallback;
       const std::int64_t now = shell::MonotonicNs();
-      if (now < next) {
-        waitset_.Wait(std::min<std::int64_t>(next - now, DDS_MSECS(200)));
-      }
+      if (now < due) waitset_.Wait(std::min<std::int64_t>(due - now, DDS_MSECS(200)));
       TakeSlots();
       fresh.clear();
       TakeLeaders(fresh);
+      bool newer = false;
       for (const auto& [s, received] : fresh) {
         NoteLatency(s, received);
-        if (!latest || s.tick >= latest->tick) {
+        if (!latest || s.tick > latest->tick) {
           latest = s;
           latest_received = received;
+          newer = true;
         }
         stop_seen = stop_seen || s.stop;
       }
       const std::int64_t t_now = shell::MonotonicNs();
-      if (t_now < next) continue;
+      if (!newer && !stop_seen && t_now < due) continue;  // a slot or a signal woke us
       const double dt = std::clamp(static_cast<double>(t_now - last_step) * 1e-9, 0.0,
                                    5.0 * static_cast<double>(period) * 1e-9);
       last_step = t_now;
-      next += period;
-      if (next < t_now) next = t_now + period;  // overran: skip, do not burst
 
       swarm_AgentState r{};
       double t = 0.0;

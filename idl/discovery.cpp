@@ -33,6 +33,14 @@ std::string Seconds(double s) {
   return buf;
 }
 
+// The first hub port of `domain` inside `ephemeral`, if any (star discovery).
+std::optional<int> EphemeralHubPort(std::uint32_t domain, PortRange ephemeral) {
+  for (int port : HubPorts(domain)) {
+    if (ephemeral.Contains(port)) return port;
+  }
+  return std::nullopt;
+}
+
 }  // namespace
 
 std::string_view DiscoveryModeName(DiscoveryMode mode) noexcept {
@@ -126,16 +134,14 @@ std::optional<std::string> CheckDomain(std::uint32_t domain, DiscoveryMode mode,
   if (mode == DiscoveryMode::kMesh) return std::nullopt;
   // Star: the hubs' fixed ports must not be in the range the kernel hands out to every
   // spoke socket (ours and everybody else's), or a hub may find its port already taken.
-  for (int port : HubPorts(domain)) {
-    if (ephemeral.Contains(port)) {
-      return name + ": star discovery binds the hubs (coordinator, leader, target) to fixed " +
-             "ports " + std::to_string(HubPorts(domain).front()) + ".." +
-             std::to_string(HubPorts(domain).back()) + ", and port " + std::to_string(port) +
-             " lies in the kernel's ephemeral port range " + std::to_string(ephemeral.first) +
-             ".." + std::to_string(ephemeral.last) +
-             " (/proc/sys/net/ipv4/ip_local_port_range), from which any process's socket may " +
-             "already hold it; star domains usable here: " + UsableDomains(mode, ephemeral);
-    }
+  if (const auto port = EphemeralHubPort(domain, ephemeral)) {
+    return name + ": star discovery binds the hubs (coordinator, leader, target) to fixed " +
+           "ports " + std::to_string(HubPorts(domain).front()) + ".." +
+           std::to_string(HubPorts(domain).back()) + ", and port " + std::to_string(*port) +
+           " lies in the kernel's ephemeral port range " + std::to_string(ephemeral.first) +
+           ".." + std::to_string(ephemeral.last) +
+           " (/proc/sys/net/ipv4/ip_local_port_range), from which any process's socket may " +
+           "already hold it; star domains usable here: " + UsableDomains(mode, ephemeral);
   }
   return std::nullopt;
 }
@@ -149,7 +155,7 @@ std::string UsableDomains(DiscoveryMode mode, PortRange ephemeral) {
     run_start.reset();
   };
   for (std::uint32_t d = 0; d <= kMaxDomain; ++d) {
-    const bool ok = !CheckDomain(d, mode, ephemeral).has_value();
+    const bool ok = mode == DiscoveryMode::kMesh || !EphemeralHubPort(d, ephemeral);
     if (ok && !run_start) run_start = d;
     if (!ok && run_start) close(d - 1);
   }

@@ -26,3 +26,7 @@ endif()
 # The ground target of surveillance runs as its own process (publishes TargetState).
 add_executable(swarm-target target_main.cpp)
 target_link_libraries(swarm-target PRIVATE swarm_shell swarm_warnings)
+
+# The DDS floor of scripts/bench_swarm: one LeaderState publisher, N subscriber processes.
+add_executable(swarm-dds-probe dds_probe.cpp)
+target_link_libraries(swarm-dds-probe PRIVATE swarm_shell swarm_warnings)

@@ -60,6 +60,9 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
   const int domain = 200 + static_cast<int>(getpid() % 30);
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("CYCLONEDDS_URI", "file://" SWARM_SOURCE_DIR "/config/cyclonedds.xml", 1);
+  // An outside observer sees who subscribes to what only with all-to-all discovery; star
+  // discovery has its own test (tests/multiprocess/test_swarm.py DiscoveryTest).
+  setenv("SWARM_DISCOVERY", "mesh", 1);
   const std::string scenario = SWARM_SOURCE_DIR "/config/table1_hexagon.yaml";
   std::vector<pid_t> pids = {Spawn({SWARM_COORDINATOR_EXE, "run", "--scenario", scenario}),
                              Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1"}),

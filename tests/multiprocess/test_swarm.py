@@ -36,8 +36,8 @@ class Run:
         self.domain = domain
         self.dir = tempfile.mkdtemp(prefix="swarm-test-")
         self.run_dir = os.path.join(self.dir, "run")
-        self.env = dict(os.environ, SWARM_DOMAIN=str(domain), SWARM_RUNS_DIR=self.dir,
-                        CYCLONEDDS_URI="file://" + os.path.join(CONFIG, "cyclonedds.xml"))
+        self.env = dict(os.environ, SWARM_DOMAIN=str(domain), SWARM_RUNS_DIR=self.dir)
+        self.env.pop("CYCLONEDDS_URI", None)  # each process generates its own config
         cmd = [SWARM, "up", "--scenario", scenario, "--run-dir", self.run_dir,
                "--domain", str(domain), "--detach"] + extra
         out = subprocess.run(cmd, env=self.env, capture_output=True, text=True, timeout=60)
@@ -222,8 +222,7 @@ class Lockstep3DTest(unittest.TestCase):
             self.assertIn("|E_xy| [m]", f.read())
 
     def test_wrong_model_is_refused(self):
-        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(6)),
-                   CYCLONEDDS_URI="file://" + os.path.join(CONFIG, "cyclonedds.xml"))
+        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(6)))
         agent = os.path.join(BUILD, "agent", "swarm-agent")
         out = subprocess.run([agent, "--scenario", self.SCENARIO, "--id", "1", "--model", "2d"],
                              env=env, capture_output=True, text=True, timeout=30)
@@ -398,8 +397,7 @@ class CliErrorTest(unittest.TestCase):
             run.down()
 
     def test_no_coordinator(self):
-        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(4)),
-                   CYCLONEDDS_URI="file://" + os.path.join(CONFIG, "cyclonedds.xml"))
+        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(4)))
         start = time.monotonic()
         out = subprocess.run([COORDINATOR, "status", "--timeout", "1"], env=env,
                              capture_output=True, text=True, timeout=30)

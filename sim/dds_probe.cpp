@@ -1,0 +1,145 @@
+// swarm-dds-probe: the DDS floor of scripts/bench_swarm. One publisher and N subscriber
+// processes move LeaderState samples at the swarm's rate with the swarm's QoS and the
+// Cyclone config of the swarm's roles (the publisher is configured as the leader, each
+// subscriber as an agent), and nothing else: no control law, no AgentState, no slots.
+// What its subscribers measure (take time - write time) is what DDS and the OS can do
+// for N processes on this host, beside which the agents' latency is judged.
+//
+//   swarm-dds-probe pub --rate 20 --duration 30 [--domain D] [--discovery star|mesh]
+//   swarm-dds-probe sub --out FILE [--domain D] [--discovery star|mesh]
+//
+// A subscriber runs until SIGTERM/SIGINT or the publisher's stop sample, then writes one
+// line per sample to FILE: tick, take time (CLOCK_MONOTONIC ns), latency (ns).
+
+#include <cstdio>
+#include <fstream>
+#include <string>
+#include <vector>
+
+#include "idl/dds.h"
+#include "idl/shell.h"
+
+namespace swarm {
+namespace {
+
+struct ProbeOptions {
+  std::optional<std::uint32_t> domain;
+  std::optional<std::string> discovery;
+  double rate_hz = 20.0;
+  double duration_s = 30.0;
+  int subscribers = 0;
+  double match_timeout_s = 120.0;
+  std::string out;
+};
+
+int Publish(const ProbeOptions& o) {
+  dds::SignalWatcher signals;
+  const dds::Domain domain = shell::OpenDomain(dds::ProcessRole::kLeader, o.domain, o.discovery);
+  dds::Participant participant(domain.Id(), "swarm-dds-probe pub");
+  dds::Topic<swarm_LeaderState> topic(participant);
+  dds::Writer<swarm_LeaderState> writer(topic, dds::LeaderStateQos(dds::RunClock::kRealtime));
+  dds::GuardCondition stop(participant);
+  signals.WakeOnSignal(stop);
+  dds::WaitSet waitset(participant);
+  waitset.Attach(stop);
+  // Like the leader: the clock starts once every subscriber is matched.
+  const std::int64_t match_deadline =
+      shell::MonotonicNs() + static_cast<std::int64_t>(o.match_timeout_s * 1e9);
+  while (writer.PublicationMatchedCount() < static_cast<std::uint32_t>(o.subscribers)) {
+    if (signals.StopRequested()) return 0;
+    if (shell::MonotonicNs() > match_deadline) {
+      std::fprintf(stderr, "swarm-dds-probe pub: %u of %d subscribers matched; giving up\n",
+                   writer.PublicationMatchedCount(), o.subscribers);
+      return 1;
+    }
+    waitset.Wait(DDS_MSECS(50));
+  }
+  const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
+  const auto last = static_cast<std::uint64_t>(o.duration_s * o.rate_hz);
+  const std::int64_t start = shell::MonotonicNs();
+  for (std::uint64_t k = 0; k <= last && !signals.StopRequested(); ++k) {
+    const std::int64_t due = start + static_cast<std::int64_t>(k) * period;
+    for (std::int64_t now = shell::MonotonicNs(); now < due && !signals.StopRequested();
+         now = shell::MonotonicNs()) {
+      waitset.Wait(due - now);
+    }
+    swarm_LeaderState s{};
+    s.tick = k;
+    s.t = static_cast<double>(k) / o.rate_hz;
+    s.run_clock = swarm_RUN_CLOCK_REALTIME;
+    s.stop = k == last;
+    s.stamp_ns = due;
+    s.sent_ns = shell::MonotonicNs();
+    writer.Write(s);
+  }
+  std::fprintf(stderr, "swarm-dds-probe pub: published %llu samples\n",
+               static_cast<unsigned long long>(last + 1));
+  return 0;
+}
+
+int Subscribe(const ProbeOptions& o) {
+  dds::SignalWatcher signals;
+  const dds::Domain domain = shell::OpenDomain(dds::ProcessRole::kAgent, o.domain, o.discovery);
+  dds::Participant participant(domain.Id(), "swarm-dds-probe sub");
+  dds::Topic<swarm_LeaderState> topic(participant);
+  dds::Reader<swarm_LeaderState> reader(topic, dds::LeaderStateQos(dds::RunClock::kRealtime));
+  dds::GuardCondition stop(participant);
+  signals.WakeOnSignal(stop);
+  dds::WaitSet waitset(participant);
+  waitset.Attach(reader);
+  waitset.Attach(stop);
+  struct Sample {
+    std::uint64_t tick;
+    std::int64_t taken_ns;
+    std::int64_t latency_ns;
+  };
+  std::vector<Sample> samples;
+  samples.reserve(1 << 16);
+  std::vector<swarm_LeaderState> buffer;
+  bool done = false;
+  while (!done && !signals.StopRequested()) {
+    waitset.Wait(DDS_SECS(1));
+    reader.Take(buffer);
+    const std::int64_t now = shell::MonotonicNs();
+    for (const auto& s : buffer) {
+      samples.push_back({s.tick, now, now - s.sent_ns});
+      done = done || s.stop;
+    }
+  }
+  std::ofstream out(o.out);
+  for (const Sample& s : samples) out << s.tick << ' ' << s.taken_ns << ' ' << s.latency_ns << '\n';
+  if (!out) {
+    std::fprintf(stderr, "swarm-dds-probe sub: cannot write %s\n", o.out.c_str());
+    return 1;
+  }
+  return 0;
+}
+
+}  // namespace
+}  // namespace swarm
+
+int main(int argc, char** argv) {
+  return swarm::shell::RunMain("swarm-dds-probe", [&] {
+    CLI::App app{"swarm-dds-probe: one publisher, N subscribers, LeaderState at the swarm's rate"};
+    app.require_subcommand(1);
+    swarm::ProbeOptions o;
+    CLI::App* pub = app.add_subcommand("pub", "publish LeaderState samples");
+    swarm::shell::AddDomainOption(*pub, o.domain, o.discovery);
+    pub->add_option("--rate", o.rate_hz, "Hz")->check(CLI::Range(0.1, 10000.0));
+    pub->add_option("--duration", o.duration_s, "s of publishing")->check(CLI::Range(0.1, 3600.0));
+    pub->add_option("--subscribers", o.subscribers, "wait for this many subscribers first")
+        ->check(CLI::NonNegativeNumber);
+    pub->add_option("--match-timeout", o.match_timeout_s, "s to wait for them")
+        ->check(CLI::Range(0.1, 3600.0));
+    CLI::App* sub = app.add_subcommand("sub", "take samples, write their latencies at exit");
+    swarm::shell::AddDomainOption(*sub, o.domain, o.discovery);
+    sub->add_option("--out", o.out, "latency file")->required();
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      const int code = app.exit(e);
+      return code == 0 ? 0 : 2;
+    }
+    return *pub ? swarm::Publish(o) : swarm::Subscribe(o);
+  });
+}
