@@ -50,9 +50,11 @@ std::string DdsConfigFor(dds::ProcessRole role, std::uint32_t domain, dds::Disco
     throw std::invalid_argument(*why);
   }
   std::string config = dds::CycloneConfigXml(domain, mode, role);
-  if (const char* uri = std::getenv("CYCLONEDDS_URI"); uri != nullptr && *uri != '\0') {
+  // Not CYCLONEDDS_URI: a whole second config (as the old loopback file was) would select
+  // lo twice and Cyclone refuses that; additions are fragments such as <Tracing>.
+  if (const char* extra = std::getenv("SWARM_DDS_CONFIG_EXTRA"); extra != nullptr && *extra) {
     config += ",";
-    config += uri;
+    config += extra;
   }
   return config;
 }

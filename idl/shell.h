@@ -39,9 +39,10 @@ std::uint32_t ResolveDomain(const std::optional<std::uint32_t>& domain);
 dds::DiscoveryMode ResolveDiscovery(const std::optional<std::string>& discovery);
 
 /// The Cyclone configuration text a process of `role` uses: the generated XML of
-/// idl/discovery.h, followed by $CYCLONEDDS_URI if that is set (so a user's additions,
-/// e.g. <Tracing>, apply on top). Throws std::invalid_argument naming the domain and the
-/// rule if the domain's ports would collide (dds::CheckDomain).
+/// idl/discovery.h, followed by $SWARM_DDS_CONFIG_EXTRA if that is set (XML fragments or
+/// file:// URIs applied on top, e.g. <Tracing>). CYCLONEDDS_URI is not used. Throws
+/// std::invalid_argument naming the domain and the rule if the domain's ports would
+/// collide (dds::CheckDomain).
 std::string DdsConfigFor(dds::ProcessRole role, std::uint32_t domain, dds::DiscoveryMode mode);
 
 /// Creates the process's DDS domain with DdsConfigFor(role, ...); participants of the
