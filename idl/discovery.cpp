@@ -198,7 +198,18 @@ std::string CycloneConfigXml(std::uint32_t domain, DiscoveryMode mode, ProcessRo
       << "      <SPDPInterval>" << Seconds(0.8 * kLeaseDurationS) << "</SPDPInterval>\n";
   }
   x << "      <LeaseDuration>" << Seconds(kLeaseDurationS) << "</LeaseDuration>\n"
-    << "    </Discovery>\n"
+    << "    </Discovery>\n";
+  if (!hub) {
+    // A spoke has one peer set and little traffic: one receive thread serves all its
+    // sockets (one thread fewer per agent; the hubs keep one per socket for their load).
+    x << "    <Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>\n";
+  } else if (star) {
+    // A hub takes every spoke's traffic, in bursts (all agents answer one leader tick):
+    // the largest socket buffer the host allows (net.core.rmem_max), so bursts queue
+    // instead of being dropped.
+    x << "    <Internal><SocketReceiveBufferSize min=\"default\" max=\"4 MiB\"/></Internal>\n";
+  }
+  x
     << "  </Domain>\n"
     << "</CycloneDDS>\n";
   return x.str();

@@ -26,9 +26,9 @@
 // Mesh discovery is the previous all-to-all configuration (multicast SPDP, every process
 // a proxy of every other), kept selectable so the contrast can be measured in one run.
 //
-// Other process-cost settings (both modes; measured in scripts/bench_swarm, see
-// docs/processes.md): one receive thread instead of one per socket, a 2 MB receive buffer
-// pool for spokes, and discovery leases of kLeaseDurationS.
+// Other settings (measured in scripts/bench_swarm, see docs/processes.md): spokes use one
+// receive thread for all their sockets, star hubs ask for socket receive buffers up to
+// 4 MiB, and every participant has a discovery lease of kLeaseDurationS.
 
 #include <cstdint>
 #include <optional>

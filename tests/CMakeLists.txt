@@ -48,7 +48,7 @@ set_tests_properties(multiprocess.topology PROPERTIES LABELS multiprocess TIMEOU
 
 # The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
 # per test class, run serially so one run's processes do not starve another's.
-foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest CliErrorTest SurveillanceTest FeatureLockstepTest)
+foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest)
   add_test(NAME multiprocess.${mp_case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
   set_tests_properties(multiprocess.${mp_case} PROPERTIES

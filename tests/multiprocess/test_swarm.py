@@ -37,6 +37,8 @@ class Run:
         self.dir = tempfile.mkdtemp(prefix="swarm-test-")
         self.run_dir = os.path.join(self.dir, "run")
         self.env = dict(os.environ, SWARM_DOMAIN=str(domain), SWARM_RUNS_DIR=self.dir)
+        if "--discovery" in extra:   # the CLI must use the run's discovery mode
+            self.env["SWARM_DISCOVERY"] = extra[extra.index("--discovery") + 1]
         self.env.pop("CYCLONEDDS_URI", None)  # each process generates its own config
         cmd = [SWARM, "up", "--scenario", scenario, "--run-dir", self.run_dir,
                "--domain", str(domain), "--detach"] + extra
@@ -319,24 +321,105 @@ class FeatureLockstepTest(unittest.TestCase):
 
 
 class RealtimeTest(unittest.TestCase):
-    """30 agent processes in a 30-gon at 20 Hz on the 2-core machine converge below
-    0.05 m; status lists 30 alive; swarm down leaves nothing behind."""
+    """100 agent processes in a 100-gon at 20 Hz on the 2-core machine (star discovery)
+    converge below 0.05 m; status lists 100 alive; swarm down leaves nothing behind."""
 
-    def test_thirty_agents_converge(self):
+    def test_hundred_agents_converge(self):
         run = Run(self, os.path.join(CONFIG, "polygon30.yaml"),
-                  ["--clock", "realtime", "--rate", "20"], domain_for(2))
+                  ["-n", "100", "--clock", "realtime", "--rate", "20"], domain_for(2))
         try:
             status = run.wait_for(
-                lambda s: s["alive"] == 30 and all(
+                lambda s: s["alive"] == 100 and all(
                     a.get("pos_err", 1e9) < 0.05 for a in s["agents"]),
-                90, "30 agents alive below 0.05 m")
-            self.assertEqual(status["alive"], 30)
-            self.assertEqual(len(status["agents"]), 30)
+                180, "100 agents alive below 0.05 m")
+            self.assertEqual(status["alive"], 100)
+            self.assertEqual(len(status["agents"]), 100)
             table = run.cli("status")
             self.assertEqual(table.returncode, 0, table.stderr)
-            self.assertIn("agents alive: 30 of 30", table.stdout)
+            self.assertIn("agents alive: 100 of 100", table.stdout)
         finally:
             run.down()
+
+
+class DiscoveryTest(unittest.TestCase):
+    """Star discovery as the processes see it: every agent reports (AgentState.participants,
+    counted from DDS's own DCPSParticipant cache) exactly the leader and the coordinator;
+    two runs at once on two domains never see each other; mesh shows the contrast; a
+    domain whose fixed ports would collide is refused before anything starts."""
+
+    def assert_star(self, run, n):
+        status = run.wait_for(
+            lambda s: s["alive"] == n and all(a.get("participants") == 2 for a in s["agents"]),
+            120, "%d agents alive, each having discovered exactly 2 participants" % n)
+        self.assertEqual(status["agent_count"], n)
+        self.assertEqual(status["bad_samples"], 0, "samples from another run arrived")
+        # Held, not a passing moment: a second look a few seconds later.
+        time.sleep(3)
+        status = run.status()
+        self.assertIsNotNone(status)
+        self.assertEqual(sorted({a.get("participants") for a in status["agents"]}), [2])
+        self.assertEqual(status["bad_samples"], 0)
+
+    def test_two_star_runs_agents_discover_only_their_hubs(self):
+        big = Run(self, os.path.join(CONFIG, "polygon30.yaml"),
+                  ["--clock", "realtime", "--rate", "20", "--discovery", "star"], domain_for(7))
+        try:
+            small = Run(self, os.path.join(CONFIG, "polygon30.yaml"),
+                        ["-n", "7", "--clock", "realtime", "--rate", "20"], domain_for(8))
+            try:
+                self.assertEqual(small.info["discovery"], "star")   # the default
+                self.assert_star(big, 30)
+                self.assert_star(small, 7)
+                for run in (big, small):
+                    with open(os.path.join(run.run_dir, "dds", "agent.xml")) as f:
+                        xml = f.read()
+                    self.assertEqual(xml.count("<Peer "), 2, xml)
+            finally:
+                small.down()
+        finally:
+            big.down()
+
+    def test_mesh_agents_discover_everyone(self):
+        run = Run(self, os.path.join(CONFIG, "polygon30.yaml"),
+                  ["-n", "8", "--clock", "realtime", "--rate", "20", "--discovery", "mesh"],
+                  domain_for(9))
+        try:
+            # 7 other agents + leader + coordinator (+ the status CLI itself while it asks)
+            status = run.wait_for(
+                lambda s: s["alive"] == 8 and all(a.get("participants", 0) >= 9
+                                                  for a in s["agents"]),
+                60, "8 mesh agents each having discovered all 9 other processes")
+            self.assertEqual(status["alive"], 8)
+        finally:
+            run.down()
+
+    def test_colliding_domain_is_refused(self):
+        folder = tempfile.mkdtemp(prefix="swarm-test-")
+        self.addCleanup(shutil.rmtree, folder, True)
+        env = dict(os.environ, SWARM_RUNS_DIR=folder)
+        # Domain 150: the hubs' fixed ports 44910..44915 are in the kernel's ephemeral range.
+        out = subprocess.run([SWARM, "up", "--scenario", os.path.join(CONFIG, "polygon30.yaml"),
+                              "--domain", "150", "--discovery", "star", "--detach",
+                              "--run-dir", os.path.join(folder, "run")],
+                             env=env, capture_output=True, text=True, timeout=60)
+        self.assertEqual(out.returncode, 2, out.stdout + out.stderr)
+        self.assertIn("domain 150", out.stderr)
+        self.assertIn("ephemeral port range", out.stderr)
+        self.assertIn("star domains usable here: 0..", out.stderr)
+        self.assertFalse(os.path.exists(os.path.join(folder, "run", "run.json")),
+                         "a refused domain must start nothing")
+        # The processes refuse it themselves too (one clear line, exit 1, nothing crashes).
+        agent = subprocess.run([os.path.join(BUILD, "agent", "swarm-agent"), "--scenario",
+                                os.path.join(CONFIG, "polygon30.yaml"), "--id", "1",
+                                "--domain", "150", "--discovery", "star"],
+                               capture_output=True, text=True, timeout=30)
+        self.assertEqual(agent.returncode, 1, agent.stderr)
+        self.assertIn("ephemeral port range", agent.stderr)
+        # Mesh binds no fixed port: the same domain is fine there.
+        cfg = subprocess.run([COORDINATOR, "dds-config", "agent", "--domain", "150",
+                              "--discovery", "mesh"], capture_output=True, text=True, timeout=30)
+        self.assertEqual(cfg.returncode, 0, cfg.stderr)
+        self.assertIn("<AllowMulticast>true</AllowMulticast>", cfg.stdout)
 
 
 class CliErrorTest(unittest.TestCase):
