@@ -4,6 +4,8 @@
 // (a 3D scenario) runs the 3D unicycle with FormationController3D: the slot is
 // FormationSlot.slot_b, the leaders carry z.
 
+#include <malloc.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -12,6 +14,8 @@
 #include <fstream>
 #include <iostream>
 #include <limits>
+#include <mutex>
+#include <stdexcept>
 #include <vector>
 
 #include "agent/agent_core.h"
@@ -216,83 +220,99 @@ class AgentProcess {
     return 0;
   }
 
-  // Realtime: the agent steps when a leader sample arrives, so each tick costs one
-  // wake-up and uses the sample at its freshest; if none arrives within kFallbackPeriods
-  // periods it steps on its own clock (the leaders extrapolated, then braking once they
-  // have been silent for kLeaderTimeout). Measured on 2 cores (scripts/bench_swarm): a
-  // fixed-rate timer beside the samples cost a second wake-up per tick.
+  // Realtime: the agent steps when a leader sample arrives, on Cyclone's receive thread
+  // (a data-available listener), so a tick costs one wake-up of one thread and uses the
+  // sample at its freshest. Measured on 2 cores (scripts/bench_swarm, docs/processes.md):
+  // the hand-offs between threads, not the control law, were most of an agent's CPU. The
+  // main thread handles slots and signals, and steps on the agent's own clock when no
+  // sample has come for 1.5 periods (the leaders extrapolated, then braking once they
+  // have been silent for kLeaderTimeout).
   int RunRealtime() {
-    constexpr std::int64_t kFallbackPeriods_x2 = 3;  // 1.5 periods
-    const std::int64_t period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
-    const std::int64_t fallback = period * kFallbackPeriods_x2 / 2;
-    std::int64_t last_step = shell::MonotonicNs() - period;
-    std::optional<swarm_LeaderState> latest;
-    std::int64_t latest_received = 0;
-    std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh;
-    std::uint64_t tick = 0;
-    bool stop_seen = false;
-    while (!signals_.StopRequested()) {
-      const std::int64_t due = last_step + fallback;
-      const std::int64_t now = shell::MonotonicNs();
-      if (now < due) waitset_.Wait(std::min<std::int64_t>(due - now, DDS_MSECS(200)));
-      TakeSlots();
-      fresh.clear();
-      TakeLeaders(fresh);
-      bool newer = false;
-      for (const auto& [s, received] : fresh) {
-        NoteLatency(s, received);
-        if (!latest || s.tick > latest->tick) {
-          latest = s;
-          latest_received = received;
-          newer = true;
+    rt_.period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
+    rt_.fallback = rt_.period * 3 / 2;
+    rt_.last_step = shell::MonotonicNs() - rt_.period;
+    // The listener takes the leader's samples; the main thread only wakes for slots, a
+    // signal, the end of the run or a silent leader.
+    waitset_.DetachHandle(leader_reader_.DataCondition());
+    const std::int64_t idle_wait = std::max<std::int64_t>(rt_.fallback, DDS_MSECS(250));
+    {
+      dds::DataAvailableListener listener(leader_reader_.Handle(), [this] { OnLeaderData(); });
+      while (!signals_.StopRequested()) {
+        waitset_.Wait(idle_wait);
+        if (listener.Failed()) {
+          throw std::runtime_error("leader sample handling failed: " + listener.FailureMessage());
         }
-        stop_seen = stop_seen || s.stop;
+        std::lock_guard<std::mutex> lock(rt_mutex_);
+        if (rt_.stop_seen) break;
+        TakeSlots();
+        const std::int64_t now = shell::MonotonicNs();
+        if (now - rt_.last_step >= rt_.fallback) StepRealtime(now);
       }
-      const std::int64_t t_now = shell::MonotonicNs();
-      if (!newer && !stop_seen && t_now < due) continue;  // a slot or a signal woke us
-      const double dt = std::clamp(static_cast<double>(t_now - last_step) * 1e-9, 0.0,
-                                   5.0 * static_cast<double>(period) * 1e-9);
-      last_step = t_now;
+    }  // the listener is detached here (waits for a call in progress)
+    if (rt_.stop_seen) state_writer_.WaitForAcks(DDS_SECS(2));
+    return 0;
+  }
 
-      swarm_AgentState r{};
-      double t = 0.0;
-      const bool leader_fresh =
-          latest && static_cast<double>(t_now - latest_received) * 1e-9 < kLeaderTimeout;
-      std::optional<std::uint32_t> epoch;
-      if (leader_fresh) {
-        if (HasSlotFor(latest->epoch)) {
-          epoch = latest->epoch;
-        } else if (CurrentEpoch()) {
-          epoch = CurrentEpoch();  // the new slot is on its way: keep the old one
-        }
+  // On the receive thread: the leader's new samples, then one step to now.
+  void OnLeaderData() {
+    std::lock_guard<std::mutex> lock(rt_mutex_);
+    if (rt_.stop_seen) return;
+    fresh_.clear();
+    TakeLeaders(fresh_);
+    bool newer = false;
+    for (const auto& [s, received] : fresh_) {
+      NoteLatency(s, received);
+      if (!rt_.latest || s.tick > rt_.latest->tick) {
+        rt_.latest = s;
+        rt_.latest_received = received;
+        newer = true;
       }
-      if (epoch) {
-        const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
-        t = latest->t + tau;
-        // The robot's own control loop runs at the scenario's dt between messages (the
-        // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
-        // control period, not of the message period.
-        const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
-        const double h = dt / substeps;
-        r = StepWith(*epoch, *latest, tau, tick, t, h);
-        for (int i = 1; i < substeps; ++i) {
-          StepWith(*epoch, *latest, tau + i * h, tick, t + i * h, h);
-        }
-      } else {
-        t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
-        r = BrakeWith(tick, t, dt);
-      }
-      // Nothing to report before the first leader sample: the errors are undefined.
-      if (latest) {
-        Publish(r);
-        ++tick;
-      }
-      if (stop_seen) {
-        state_writer_.WaitForAcks(DDS_SECS(2));
-        return 0;
+      rt_.stop_seen = rt_.stop_seen || s.stop;
+    }
+    if (!newer && !rt_.stop_seen) return;
+    StepRealtime(shell::MonotonicNs());
+    if (rt_.stop_seen) stop_guard_.Trigger();  // the main thread waits for acks and exits
+  }
+
+  // One realtime step from the last one to `t_now` (call with rt_mutex_ held).
+  void StepRealtime(std::int64_t t_now) {
+    const double dt = std::clamp(static_cast<double>(t_now - rt_.last_step) * 1e-9, 0.0,
+                                 5.0 * static_cast<double>(rt_.period) * 1e-9);
+    rt_.last_step = t_now;
+    const std::optional<swarm_LeaderState>& latest = rt_.latest;
+    swarm_AgentState r{};
+    double t = 0.0;
+    const bool leader_fresh =
+        latest && static_cast<double>(t_now - rt_.latest_received) * 1e-9 < kLeaderTimeout;
+    std::optional<std::uint32_t> epoch;
+    if (leader_fresh) {
+      if (HasSlotFor(latest->epoch)) {
+        epoch = latest->epoch;
+      } else if (CurrentEpoch()) {
+        epoch = CurrentEpoch();  // the new slot is on its way: keep the old one
       }
     }
-    return 0;
+    if (epoch) {
+      const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
+      t = latest->t + tau;
+      // The robot's own control loop runs at the scenario's dt between messages (the
+      // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
+      // control period, not of the message period.
+      const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
+      const double h = dt / substeps;
+      r = StepWith(*epoch, *latest, tau, rt_.tick, t, h);
+      for (int i = 1; i < substeps; ++i) {
+        StepWith(*epoch, *latest, tau + i * h, rt_.tick, t + i * h, h);
+      }
+    } else {
+      t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
+      r = BrakeWith(rt_.tick, t, dt);
+    }
+    // Nothing to report before the first leader sample: the errors are undefined.
+    if (latest) {
+      Publish(r);
+      ++rt_.tick;
+    }
   }
 
   // One leader sample taken at `taken_ns`: its tick, when, and how old it was by the
@@ -358,6 +378,19 @@ class AgentProcess {
   std::optional<AgentCore3D> core_3d_;  // 3D runs
   std::vector<swarm_LeaderState> leader_buffer_;
   std::vector<swarm_FormationSlot> slot_buffer_;
+  // Realtime loop state, shared by the listener (receive thread) and the main thread.
+  struct RealtimeState {
+    std::int64_t period = 0;
+    std::int64_t fallback = 0;
+    std::int64_t last_step = 0;
+    std::optional<swarm_LeaderState> latest;
+    std::int64_t latest_received = 0;
+    std::uint64_t tick = 0;
+    bool stop_seen = false;
+  };
+  std::mutex rt_mutex_;
+  RealtimeState rt_;
+  std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh_;
   std::vector<std::int64_t> latencies_;  // transport latencies (ns), for the exit report
   std::vector<LatencySample> latency_samples_;
   std::int64_t last_publish_ns_ = 0;
@@ -368,6 +401,9 @@ class AgentProcess {
 }  // namespace swarm
 
 int main(int argc, char** argv) {
+  // One malloc arena: the control step runs on Cyclone's receive thread (RunRealtime), and
+  // glibc would give that thread an arena of its own (measured: +0.9 MB RSS per agent).
+  mallopt(M_ARENA_MAX, 1);
   return swarm::shell::RunMain("swarm-agent", [&] {
     CLI::App app{"swarm-agent: one robot of the swarm"};
     swarm::shell::RunOptions options;

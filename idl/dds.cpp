@@ -220,6 +220,42 @@ dds_entity_t CreateDomain(uint32_t domain_id, const std::string& config) {
 Domain::Domain(uint32_t domain_id, const std::string& config)
     : Entity(CreateDomain(domain_id, config), "dds_create_domain"), domain_id_(domain_id) {}
 
+DataAvailableListener::DataAvailableListener(dds_entity_t reader, std::function<void()> fn)
+    : reader_(reader), fn_(std::move(fn)) {
+  listener_ = dds_create_listener(this);
+  if (listener_ == nullptr) throw std::bad_alloc();
+  dds_lset_data_available(listener_, &DataAvailableListener::OnDataAvailable);
+  const dds_return_t rc = dds_set_listener(reader_, listener_);
+  if (rc < 0) {
+    dds_delete_listener(listener_);
+    throw DdsError("dds_set_listener", rc);
+  }
+}
+
+DataAvailableListener::~DataAvailableListener() {
+  // Blocks until a callback in progress has returned; the reader may already be gone.
+  (void)dds_set_listener(reader_, nullptr);
+  dds_delete_listener(listener_);
+}
+
+void DataAvailableListener::OnDataAvailable(dds_entity_t /*reader*/, void* arg) {
+  auto* self = static_cast<DataAvailableListener*>(arg);
+  try {
+    self->fn_();
+  } catch (const std::exception& e) {
+    std::lock_guard<std::mutex> lock(self->failure_mutex_);
+    if (!self->failed_.exchange(true)) self->failure_ = e.what();
+  } catch (...) {
+    std::lock_guard<std::mutex> lock(self->failure_mutex_);
+    if (!self->failed_.exchange(true)) self->failure_ = "unknown exception";
+  }
+}
+
+std::string DataAvailableListener::FailureMessage() const {
+  std::lock_guard<std::mutex> lock(failure_mutex_);
+  return failure_;
+}
+
 ParticipantCounter::ParticipantCounter(const Participant& participant)
     : Entity(dds_create_reader(participant.Handle(), DDS_BUILTIN_TOPIC_DCPSPARTICIPANT, nullptr,
                                nullptr),
@@ -383,7 +419,12 @@ Qos SlotQos() {
 }
 
 Qos AgentStateQos(RunClock clock) {
-  if (clock == RunClock::kRealtime) return AgentStateQos();
+  if (clock == RunClock::kRealtime) {
+    // Best effort, the freshest sample: see dds.h for what was measured.
+    Qos qos = BaseQos();
+    qos.BestEffort().Volatile().KeepLast(1).LivelinessManualByTopic(kLivelinessLease);
+    return qos;
+  }
   Qos qos = LockstepStreamQos();
   qos.LivelinessManualByTopic(kLivelinessLease);
   return qos;

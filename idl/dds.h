@@ -18,8 +18,11 @@
 #include <dds/dds.h>
 
 #include <cstddef>
+#include <atomic>
 #include <cstdint>
+#include <functional>
 #include <memory>
+#include <mutex>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -239,8 +242,14 @@ Qos SlotQos();
 /// writing (e.g. waiting for a lockstep tick) must call Writer::AssertLiveliness(), or the
 /// coordinator sees it as lost.
 Qos AgentStateQos();
-/// AgentState for a run's clock: realtime as AgentStateQos(); lockstep
-/// LockstepStreamQos() with the same manual-by-topic liveliness.
+/// AgentState for a run's clock. Lockstep: LockstepStreamQos() with the same manual-by-topic
+/// liveliness (every tick reaches the recorder: the run must be reproducible). Realtime:
+/// best effort, keep-last 1, manual-by-topic liveliness: the coordinator's monitor needs
+/// each agent's freshest state, and on loopback a sample is lost only when the reader's
+/// socket overflows, where reliable repair makes the overload worse. Measured with the
+/// agent stepping on the receive thread (scripts/bench_swarm, 20 Hz, N = 100): reliable
+/// 0.222 % of a core and 10.0 MB RSS per agent, best effort 0.172 % and 8.9 MB (the
+/// reliable writer's acknowledgements and heartbeats wake the event thread every tick).
 Qos AgentStateQos(RunClock clock);
 /// Command and CommandAck: reliable, volatile, keep-last kCommandDepth.
 Qos CommandQos();
@@ -450,6 +459,34 @@ class Reader : public Entity {
   dds_entity_t data_condition_;                 // child of the reader: deleted with it
   std::vector<void*> loans_;
   std::vector<dds_sample_info_t> infos_;
+};
+
+/// Runs `fn` on Cyclone's receive thread whenever `reader` has new data (a data-available
+/// listener): the reader's samples are handled where they arrive, with no hand-off to
+/// another thread (measured: that hand-off, not the work, is most of a 20 Hz process's
+/// CPU). `fn` must be quick and must not block; an exception it throws is caught and kept
+/// (Failed(), FailureMessage()): it cannot cross the C library. Not movable (Cyclone holds
+/// its address). Destroy it before its reader: the destructor detaches the listener and
+/// waits for a running call to finish.
+class DataAvailableListener {
+ public:
+  DataAvailableListener(dds_entity_t reader, std::function<void()> fn);
+  ~DataAvailableListener();
+  DataAvailableListener(const DataAvailableListener&) = delete;
+  DataAvailableListener& operator=(const DataAvailableListener&) = delete;
+
+  bool Failed() const noexcept { return failed_.load(); }
+  /// The first exception's message (valid once Failed()).
+  std::string FailureMessage() const;
+
+ private:
+  static void OnDataAvailable(dds_entity_t reader, void* arg);
+  dds_entity_t reader_;
+  std::function<void()> fn_;
+  dds_listener_t* listener_ = nullptr;
+  std::atomic<bool> failed_{false};
+  mutable std::mutex failure_mutex_;
+  std::string failure_;
 };
 
 /// Counts the other participants this process's participant has discovered, through the

@@ -71,7 +71,9 @@ class LeaderProcess {
     const auto n = static_cast<std::uint32_t>(scenario_.AgentCount());
     // Every agent and the coordinator (and the target) must be listening before tick 0.
     const std::uint32_t readers = n + 1 + (target_reader_ ? 1 : 0);
-    const auto deadline = shell::MonotonicNs() + static_cast<std::int64_t>(start_timeout_ * 1e9);
+    const std::int64_t wait_start = shell::MonotonicNs();
+    const auto deadline = wait_start + static_cast<std::int64_t>(start_timeout_ * 1e9);
+    std::int64_t last_progress = wait_start;
     while (leader_writer_.PublicationMatchedCount() < readers ||
            (target_reader_ && target_reader_->SubscriptionMatchedCount() < 1)) {
       if (signals_.StopRequested()) return 0;
@@ -83,9 +85,16 @@ class LeaderProcess {
                      target_reader_ ? " + target" : "", start_timeout_);
         return 1;
       }
+      if (shell::MonotonicNs() - last_progress > DDS_SECS(5)) {
+        last_progress = shell::MonotonicNs();
+        std::fprintf(stderr, "swarm-leader: %u of %u readers matched\n",
+                     leader_writer_.PublicationMatchedCount(), readers);
+      }
       waitset_.Wait(DDS_MSECS(50));
       ServiceCommands(0);
     }
+    std::fprintf(stderr, "swarm-leader: all %u readers matched after %.2f s; tick 0 goes out\n",
+                 readers, static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9);
     const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
     // Surveillance: the target's first state fixes where VL1 starts; the clock starts
     // after it (else realtime ticks would fall due while waiting and then burst).
