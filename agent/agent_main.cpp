@@ -28,6 +28,9 @@ namespace {
 
 constexpr double kLeaderTimeout = 1.0;  // s without a leader sample: brake (realtime)
 constexpr std::int64_t kLivelinessAssertNs = 250'000'000;
+constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, leader streaming
+// Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
+constexpr std::size_t kMaxLatencySamples = 1 << 16;
 
 struct Counters {
   long bad_leader = 0;
@@ -234,11 +237,14 @@ class AgentProcess {
     // The listener takes the leader's samples; the main thread only wakes for slots, a
     // signal, the end of the run or a silent leader.
     waitset_.DetachHandle(leader_reader_.DataCondition());
-    const std::int64_t idle_wait = std::max<std::int64_t>(rt_.fallback, DDS_MSECS(250));
+    // While samples flow the main thread looks in every kIdleCheck only; once the leader
+    // has been silent for 1.5 periods it steps every 1.5 periods until samples return.
+    const std::int64_t idle_wait = std::max<std::int64_t>(rt_.fallback, kIdleCheckNs);
+    std::int64_t wait = idle_wait;
     {
       dds::DataAvailableListener listener(leader_reader_.Handle(), [this] { OnLeaderData(); });
       while (!signals_.StopRequested()) {
-        waitset_.Wait(idle_wait);
+        waitset_.Wait(wait);
         if (listener.Failed()) {
           throw std::runtime_error("leader sample handling failed: " + listener.FailureMessage());
         }
@@ -246,7 +252,12 @@ class AgentProcess {
         if (rt_.stop_seen) break;
         TakeSlots();
         const std::int64_t now = shell::MonotonicNs();
-        if (now - rt_.last_step >= rt_.fallback) StepRealtime(now);
+        if (now - rt_.last_step >= rt_.fallback) {
+          StepRealtime(now);
+          wait = rt_.fallback;
+        } else {
+          wait = idle_wait;
+        }
       }
     }  // the listener is detached here (waits for a call in progress)
     if (rt_.stop_seen) state_writer_.WaitForAcks(DDS_SECS(2));
@@ -276,8 +287,11 @@ class AgentProcess {
 
   // One realtime step from the last one to `t_now` (call with rt_mutex_ held).
   void StepRealtime(std::int64_t t_now) {
-    const double dt = std::clamp(static_cast<double>(t_now - rt_.last_step) * 1e-9, 0.0,
-                                 5.0 * static_cast<double>(rt_.period) * 1e-9);
+    // Capped so one late step cannot integrate a long gap in one go, but never below what
+    // the main thread may leave between steps when the leader falls silent (kIdleCheckNs).
+    const double max_dt =
+        static_cast<double>(std::max<std::int64_t>(5 * rt_.period, 2 * kIdleCheckNs)) * 1e-9;
+    const double dt = std::clamp(static_cast<double>(t_now - rt_.last_step) * 1e-9, 0.0, max_dt);
     rt_.last_step = t_now;
     const std::optional<swarm_LeaderState>& latest = rt_.latest;
     swarm_AgentState r{};
@@ -324,8 +338,17 @@ class AgentProcess {
     std::int64_t due_ns;
   };
   void NoteLatency(const swarm_LeaderState& s, std::int64_t taken_ns) {
-    latency_samples_.push_back({s.tick, taken_ns, taken_ns - s.sent_ns, taken_ns - s.stamp_ns});
-    latencies_.push_back(taken_ns - s.sent_ns);
+    // Every sample only when a latency log was asked for (the benchmark); the exit report
+    // keeps the latest kMaxLatencySamples.
+    if (!latency_log_.empty()) {
+      latency_samples_.push_back({s.tick, taken_ns, taken_ns - s.sent_ns, taken_ns - s.stamp_ns});
+    }
+    if (latencies_.size() < kMaxLatencySamples) {
+      latencies_.push_back(taken_ns - s.sent_ns);
+    } else {
+      latencies_[latency_count_ % kMaxLatencySamples] = taken_ns - s.sent_ns;
+    }
+    ++latency_count_;
   }
 
   void ReportLatency() {
@@ -393,6 +416,7 @@ class AgentProcess {
   std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh_;
   std::vector<std::int64_t> latencies_;  // transport latencies (ns), for the exit report
   std::vector<LatencySample> latency_samples_;
+  std::size_t latency_count_ = 0;
   std::int64_t last_publish_ns_ = 0;
   Counters counters_;
 };

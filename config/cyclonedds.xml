@@ -1,9 +1,15 @@
 <?xml version="1.0" encoding="UTF-8"?>
 <!--
-  Cyclone DDS 0.10 configuration for swarmform: every process on one host, all traffic on
-  the loopback interface. Selected through CYCLONEDDS_URI=file://<this file>; the
-  swarm::dds layer (idl/dds.h, ConfigureFromEnvironment) sets that when it is unset,
-  because without a config Cyclone ranks eth0 above lo and would use it.
+  Cyclone DDS 0.10 loopback configuration with all-to-all (multicast) discovery, for tools
+  (ddsperf) and the in-process DDS tests (tests/dds_test.cpp), selected through
+  CYCLONEDDS_URI=file://<this file>; the swarm::dds layer (idl/dds.h,
+  ConfigureFromEnvironment) sets that when it is unset, because without a config Cyclone
+  ranks eth0 above lo and would use it.
+
+  The swarm's own processes do not read this file: each generates its config from
+  (domain, discovery, role) in idl/discovery.cpp (star discovery by default; `--discovery
+  mesh` is the equivalent of this file). The notes below are the measurements that led
+  to these mesh settings.
 
   The domain id is not fixed here (id="any"): each process passes its own, from
   SWARM_DOMAIN (0..232), so concurrent runs and tests stay apart.

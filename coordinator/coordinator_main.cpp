@@ -1032,8 +1032,8 @@ int Main(int argc, char** argv) {
       std::fprintf(stderr, "swarm-coordinator dds-config: %s\n", why->c_str());
       return 2;
     }
-    std::cout << dds::CycloneConfigXml(domain, mode,
-                                       dds::ParseProcessRole(config_role, "role"));
+    // Exactly what a process of the role hands to Cyclone ($SWARM_DDS_CONFIG_EXTRA too).
+    std::cout << shell::DdsConfigFor(dds::ParseProcessRole(config_role, "role"), domain, mode);
     return 0;
   }
   if (*run) {

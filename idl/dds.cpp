@@ -264,15 +264,22 @@ ParticipantCounter::ParticipantCounter(const Participant& participant)
 }
 
 uint32_t ParticipantCounter::RemoteAlive() {
-  constexpr uint32_t kBatch = 2048;  // more than any run has participants
-  loans_.assign(kBatch, nullptr);
-  infos_.resize(kBatch);
-  uint32_t alive = 0;
   // read, not take: the cache keeps one sample per participant; count the alive instances.
-  const dds_return_t n = Check(
-      dds_read_mask(Handle(), loans_.data(), infos_.data(), kBatch, kBatch,
-                    DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE),
-      "dds_read_mask(DCPSParticipant)");
+  // The buffers start small (a star agent sees 2) and double while a read fills them.
+  if (loans_.empty()) loans_.resize(8);
+  dds_return_t n = 0;
+  while (true) {
+    const auto batch = static_cast<uint32_t>(loans_.size());
+    std::fill(loans_.begin(), loans_.end(), nullptr);
+    infos_.resize(batch);
+    n = Check(dds_read_mask(Handle(), loans_.data(), infos_.data(), batch, batch,
+                            DDS_ANY_SAMPLE_STATE | DDS_ANY_VIEW_STATE | DDS_ALIVE_INSTANCE_STATE),
+              "dds_read_mask(DCPSParticipant)");
+    if (static_cast<uint32_t>(n) < batch || batch >= (1u << 16)) break;
+    if (n > 0) Check(dds_return_loan(Handle(), loans_.data(), n), "dds_return_loan");
+    loans_.resize(2 * loans_.size());
+  }
+  uint32_t alive = 0;
   for (dds_return_t i = 0; i < n; ++i) {
     if (!infos_[static_cast<std::size_t>(i)].valid_data) continue;
     const auto* p = static_cast<const dds_builtintopic_participant_t*>(

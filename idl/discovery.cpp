@@ -33,9 +33,18 @@ std::string Seconds(double s) {
   return buf;
 }
 
-// The first hub port of `domain` inside `ephemeral`, if any (star discovery).
-std::optional<int> EphemeralHubPort(std::uint32_t domain, PortRange ephemeral) {
-  for (int port : HubPorts(domain)) {
+// The fixed ports a mode binds in `domain`: star, the hubs' unicast ports; mesh, the
+// multicast discovery and data ports every process binds (shared, SO_REUSEADDR).
+std::vector<int> FixedPorts(std::uint32_t domain, DiscoveryMode mode) {
+  if (mode == DiscoveryMode::kStar) return HubPorts(domain);
+  const int base = kPortBase + kDomainGain * static_cast<int>(domain);
+  return {base + kMulticastDiscoveryOffset, base + kMulticastDataOffset};
+}
+
+// The first fixed port of `domain` inside `ephemeral`, if any.
+std::optional<int> EphemeralFixedPort(std::uint32_t domain, DiscoveryMode mode,
+                                      PortRange ephemeral) {
+  for (int port : FixedPorts(domain, mode)) {
     if (ephemeral.Contains(port)) return port;
   }
   return std::nullopt;
@@ -131,17 +140,20 @@ std::optional<std::string> CheckDomain(std::uint32_t domain, DiscoveryMode mode,
     return name + ": DDSI maps a domain to UDP ports 7400 + 250 x domain + ..., which must " +
            "stay below 65536: use 0.." + std::to_string(kMaxDomain);
   }
-  if (mode == DiscoveryMode::kMesh) return std::nullopt;
-  // Star: the hubs' fixed ports must not be in the range the kernel hands out to every
-  // spoke socket (ours and everybody else's), or a hub may find its port already taken.
-  if (const auto port = EphemeralHubPort(domain, ephemeral)) {
-    return name + ": star discovery binds the hubs (coordinator, leader, target) to fixed " +
-           "ports " + std::to_string(HubPorts(domain).front()) + ".." +
-           std::to_string(HubPorts(domain).back()) + ", and port " + std::to_string(*port) +
-           " lies in the kernel's ephemeral port range " + std::to_string(ephemeral.first) +
-           ".." + std::to_string(ephemeral.last) +
+  // The fixed ports must not be in the range the kernel hands out to every ephemeral
+  // socket (every spoke's, and everybody else's), or one may already be taken.
+  if (const auto port = EphemeralFixedPort(domain, mode, ephemeral)) {
+    const std::vector<int> ports = FixedPorts(domain, mode);
+    const bool star = mode == DiscoveryMode::kStar;
+    return name + ": " + std::string(DiscoveryModeName(mode)) + " discovery binds fixed ports " +
+           std::to_string(ports.front()) + ".." + std::to_string(ports.back()) +
+           (star ? " (the hubs: coordinator, leader, target)"
+                 : " (the multicast ports every process binds)") +
+           ", and port " + std::to_string(*port) + " lies in the kernel's ephemeral port range " +
+           std::to_string(ephemeral.first) + ".." + std::to_string(ephemeral.last) +
            " (/proc/sys/net/ipv4/ip_local_port_range), from which any process's socket may " +
-           "already hold it; star domains usable here: " + UsableDomains(mode, ephemeral);
+           "already hold it; " + std::string(DiscoveryModeName(mode)) +
+           " domains usable here: " + UsableDomains(mode, ephemeral);
   }
   return std::nullopt;
 }
@@ -155,7 +167,7 @@ std::string UsableDomains(DiscoveryMode mode, PortRange ephemeral) {
     run_start.reset();
   };
   for (std::uint32_t d = 0; d <= kMaxDomain; ++d) {
-    const bool ok = mode == DiscoveryMode::kMesh || !EphemeralHubPort(d, ephemeral);
+    const bool ok = !EphemeralFixedPort(d, mode, ephemeral);
     if (ok && !run_start) run_start = d;
     if (!ok && run_start) close(d - 1);
   }

@@ -19,10 +19,11 @@
 //   - The hubs list each other as Peers: whichever starts later finds the others at once.
 //     Spokes must start after the hubs they name (the launcher does), else their first
 //     announcement goes nowhere and is only repeated at kSpokeSpdpInterval.
-//   - Fixed ports can collide in two ways, both refused by CheckDomain: with the next
-//     domain's ports (they cannot with 3 hub indices and the default gains), and with the
-//     kernel's ephemeral port range, from which every spoke's sockets (of any run) are
-//     drawn: a hub port inside it may already be held by another process's socket.
+//   - Fixed ports can collide in two ways: with the next domain's ports (they cannot with
+//     3 hub indices and the default gains), and with the kernel's ephemeral port range,
+//     from which every spoke's sockets (of any run) are drawn: a fixed port inside it may
+//     already be held by another process's socket. CheckDomain refuses those domains, for
+//     mesh discovery too (its multicast ports 7400 + 250 d and + 1 are fixed as well).
 // Mesh discovery is the previous all-to-all configuration (multicast SPDP, every process
 // a proxy of every other), kept selectable so the contrast can be measured in one run.
 //
@@ -90,7 +91,8 @@ struct PortRange {
 PortRange EphemeralPortRange();
 
 /// Why `domain` cannot be used with `mode` on this host, or nullopt if it can. Every
-/// fixed port the mode binds must be <= 65535 and, in star mode, outside `ephemeral`.
+/// fixed port the mode binds (star: the hubs'; mesh: the multicast ports) must be <= 65535
+/// and outside `ephemeral`.
 /// The message names the domain, the ports and the rule, and the usable domains.
 std::optional<std::string> CheckDomain(std::uint32_t domain, DiscoveryMode mode,
                                        PortRange ephemeral);

@@ -13,6 +13,7 @@
 
 #include <cstdio>
 #include <fstream>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -54,6 +55,7 @@ int Publish(const ProbeOptions& o) {
     }
     waitset.Wait(DDS_MSECS(50));
   }
+  std::fprintf(stderr, "swarm-dds-probe pub: all %d subscribers matched\n", o.subscribers);
   const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
   const auto last = static_cast<std::uint64_t>(o.duration_s * o.rate_hz);
   const std::int64_t start = shell::MonotonicNs();
@@ -86,7 +88,6 @@ int Subscribe(const ProbeOptions& o) {
   dds::GuardCondition stop(participant);
   signals.WakeOnSignal(stop);
   dds::WaitSet waitset(participant);
-  waitset.Attach(reader);
   waitset.Attach(stop);
   struct Sample {
     std::uint64_t tick;
@@ -96,14 +97,24 @@ int Subscribe(const ProbeOptions& o) {
   std::vector<Sample> samples;
   samples.reserve(1 << 16);
   std::vector<swarm_LeaderState> buffer;
+  std::mutex mutex;
   bool done = false;
-  while (!done && !signals.StopRequested()) {
-    waitset.Wait(DDS_SECS(1));
-    reader.Take(buffer);
-    const std::int64_t now = shell::MonotonicNs();
-    for (const auto& s : buffer) {
-      samples.push_back({s.tick, now, now - s.sent_ns});
-      done = done || s.stop;
+  {
+    // Taken on the receive thread, as swarm-agent does in realtime: no thread hand-off.
+    dds::DataAvailableListener listener(reader.Handle(), [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      reader.Take(buffer);
+      const std::int64_t now = shell::MonotonicNs();
+      for (const auto& s : buffer) {
+        samples.push_back({s.tick, now, now - s.sent_ns});
+        done = done || s.stop;
+      }
+      if (done) stop.Trigger();
+    });
+    while (!signals.StopRequested()) {
+      waitset.Wait(DDS_SECS(1));
+      std::lock_guard<std::mutex> lock(mutex);
+      if (done) break;
     }
   }
   std::ofstream out(o.out);

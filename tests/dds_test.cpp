@@ -13,9 +13,13 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <mutex>
+#include <stdexcept>
 #include <string>
+#include <thread>
 #include <vector>
 
 extern char** environ;
@@ -632,6 +636,70 @@ TEST(TransientLocal, LateReaderGetsLatestSlotOfItsOwnKey) {
 
 // ---------------------------------------------------------------------------------------
 // Waiting
+
+TEST(Qos, RealtimeAgentStateIsBestEffortFreshest) {
+  const Qos q = AgentStateQos(RunClock::kRealtime);
+  dds_reliability_kind_t reliability{};
+  dds_duration_t blocking = 0;
+  ASSERT_TRUE(dds_qget_reliability(q.Get(), &reliability, &blocking));
+  EXPECT_EQ(reliability, DDS_RELIABILITY_BEST_EFFORT);
+  dds_history_kind_t history{};
+  int32_t depth = 0;
+  ASSERT_TRUE(dds_qget_history(q.Get(), &history, &depth));
+  EXPECT_EQ(history, DDS_HISTORY_KEEP_LAST);
+  EXPECT_EQ(depth, 1);
+  dds_liveliness_kind_t liveliness{};
+  dds_duration_t lease = 0;
+  ASSERT_TRUE(dds_qget_liveliness(q.Get(), &liveliness, &lease));
+  EXPECT_EQ(liveliness, DDS_LIVELINESS_MANUAL_BY_TOPIC);
+}
+
+// A domain created with an explicit config hosts the participants of its id; the
+// participant counter sees the other participant (not itself); a data-available listener
+// runs on new data and keeps, rather than propagates, what its callback throws.
+TEST(Domain, ListenerAndParticipantCounter) {
+  const uint32_t id = TestDomain();
+  const Domain domain(id, std::string("file://") + DefaultCycloneConfigPath());
+  EXPECT_EQ(domain.Id(), id);
+  const Participant a(domain.Id(), "counter a");
+  const Participant b(domain.Id(), "counter b");
+  ParticipantCounter counter(a);
+  const auto until = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  uint32_t seen = 0;
+  while ((seen = counter.RemoteAlive()) < 1 && std::chrono::steady_clock::now() < until) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  EXPECT_GE(seen, 1u);  // b (and any other test's participant in the domain), never a
+
+  const Topic<swarm_LeaderState> topic(a, TopicName("listener"));
+  Writer<swarm_LeaderState> writer(topic, StreamQos(Delivery::kReliable));
+  Reader<swarm_LeaderState> reader(topic, StreamQos(Delivery::kReliable));
+  ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
+  std::mutex mutex;
+  std::vector<uint64_t> ticks;
+  {
+    DataAvailableListener listener(reader.Handle(), [&] {
+      std::lock_guard<std::mutex> lock(mutex);
+      std::vector<swarm_LeaderState> got;
+      reader.Take(got);
+      for (const auto& s : got) ticks.push_back(s.tick);
+      if (ticks.size() >= 3) throw std::runtime_error("enough");
+    });
+    for (uint64_t k = 1; k <= 3; ++k) {
+      swarm_LeaderState s{};
+      s.tick = k;
+      writer.Write(s);
+    }
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+    while (!listener.Failed() && std::chrono::steady_clock::now() < deadline) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    EXPECT_TRUE(listener.Failed());
+    EXPECT_EQ(listener.FailureMessage(), "enough");
+  }
+  std::lock_guard<std::mutex> lock(mutex);
+  EXPECT_EQ(ticks, (std::vector<uint64_t>{1, 2, 3}));
+}
 
 TEST(WaitSet, TimesOutAndWakesOnGuard) {
   const Participant participant(TestDomain());

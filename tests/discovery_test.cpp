@@ -78,11 +78,21 @@ TEST(Discovery, StarRefusesDomainsWhoseHubPortsAreEphemeral) {
   EXPECT_NE(why->find("domain 102"), std::string::npos) << *why;
   EXPECT_NE(why->find("ephemeral port range 32768..60999"), std::string::npos) << *why;
   EXPECT_NE(why->find("usable here: 0..101"), std::string::npos) << *why;
-  // Mesh binds no fixed port: any DDSI domain.
-  EXPECT_FALSE(CheckDomain(150, DiscoveryMode::kMesh, kLinuxDefault));
   // Above the last ephemeral port, star works again.
   EXPECT_FALSE(CheckDomain(232, DiscoveryMode::kStar, kLinuxDefault));
   EXPECT_EQ(UsableDomains(DiscoveryMode::kStar, kLinuxDefault), "0..101, 215..232");
+}
+
+TEST(Discovery, MeshRefusesDomainsWhoseMulticastPortsAreEphemeral) {
+  // Mesh binds 7400 + 250 d (SPDP multicast) and + 1 (data multicast) in every process.
+  EXPECT_FALSE(CheckDomain(101, DiscoveryMode::kMesh, kLinuxDefault));  // 32650, 32651
+  const auto why = CheckDomain(150, DiscoveryMode::kMesh, kLinuxDefault);  // 44900
+  ASSERT_TRUE(why);
+  EXPECT_NE(why->find("mesh discovery binds fixed ports 44900..44901"), std::string::npos)
+      << *why;
+  EXPECT_EQ(UsableDomains(DiscoveryMode::kMesh, kLinuxDefault), "0..101, 215..232");
+  // A host with a narrower ephemeral range leaves more domains.
+  EXPECT_EQ(UsableDomains(DiscoveryMode::kMesh, PortRange{50000, 60999}), "0..170, 215..232");
 }
 
 TEST(Discovery, RefusesDomainsBeyondThePortSpace) {

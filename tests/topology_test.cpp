@@ -57,7 +57,8 @@ int Stop(pid_t pid) {
 }
 
 TEST(Topology, AgentsNeverSubscribeToAgentState) {
-  const int domain = 200 + static_cast<int>(getpid() % 30);
+  // 215..232: mesh domains whose fixed ports lie above the ephemeral range (idl/discovery.h).
+  const int domain = 215 + static_cast<int>(getpid() % 18);
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("CYCLONEDDS_URI", "file://" SWARM_SOURCE_DIR "/config/cyclonedds.xml", 1);
   // An outside observer sees who subscribes to what only with all-to-all discovery; star

@@ -397,13 +397,19 @@ class DiscoveryTest(unittest.TestCase):
         folder = tempfile.mkdtemp(prefix="swarm-test-")
         self.addCleanup(shutil.rmtree, folder, True)
         env = dict(os.environ, SWARM_RUNS_DIR=folder)
-        # Domain 150: the hubs' fixed ports 44910..44915 are in the kernel's ephemeral range.
+        # A domain whose fixed ports (7400 + 250 d + 0..15) lie inside this host's ephemeral
+        # port range, where another process's socket may hold them.
+        with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
+            first, last = (int(v) for v in f.read().split())
+        domain = -(-(first - 7400) // 250)      # ceil: the first domain above `first`
+        self.assertLessEqual(7400 + 250 * domain + 15, last, "ephemeral range too narrow")
+        self.assertLessEqual(domain, 232)
         out = subprocess.run([SWARM, "up", "--scenario", os.path.join(CONFIG, "polygon30.yaml"),
-                              "--domain", "150", "--discovery", "star", "--detach",
+                              "--domain", str(domain), "--discovery", "star", "--detach",
                               "--run-dir", os.path.join(folder, "run")],
                              env=env, capture_output=True, text=True, timeout=60)
         self.assertEqual(out.returncode, 2, out.stdout + out.stderr)
-        self.assertIn("domain 150", out.stderr)
+        self.assertIn("domain %d" % domain, out.stderr)
         self.assertIn("ephemeral port range", out.stderr)
         self.assertIn("star domains usable here: 0..", out.stderr)
         self.assertFalse(os.path.exists(os.path.join(folder, "run", "run.json")),
@@ -411,12 +417,17 @@ class DiscoveryTest(unittest.TestCase):
         # The processes refuse it themselves too (one clear line, exit 1, nothing crashes).
         agent = subprocess.run([os.path.join(BUILD, "agent", "swarm-agent"), "--scenario",
                                 os.path.join(CONFIG, "polygon30.yaml"), "--id", "1",
-                                "--domain", "150", "--discovery", "star"],
+                                "--domain", str(domain), "--discovery", "star"],
                                capture_output=True, text=True, timeout=30)
         self.assertEqual(agent.returncode, 1, agent.stderr)
         self.assertIn("ephemeral port range", agent.stderr)
-        # Mesh binds no fixed port: the same domain is fine there.
-        cfg = subprocess.run([COORDINATOR, "dds-config", "agent", "--domain", "150",
+        # Mesh binds fixed multicast ports (7400 + 250 d, + 1): refused there too ...
+        cfg = subprocess.run([COORDINATOR, "dds-config", "agent", "--domain", str(domain),
+                              "--discovery", "mesh"], capture_output=True, text=True, timeout=30)
+        self.assertEqual(cfg.returncode, 2, cfg.stdout + cfg.stderr)
+        self.assertIn("mesh discovery binds fixed ports", cfg.stderr)
+        # ... and a good domain gives a config.
+        cfg = subprocess.run([COORDINATOR, "dds-config", "agent", "--domain", "42",
                               "--discovery", "mesh"], capture_output=True, text=True, timeout=30)
         self.assertEqual(cfg.returncode, 0, cfg.stderr)
         self.assertIn("<AllowMulticast>true</AllowMulticast>", cfg.stdout)
