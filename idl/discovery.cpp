@@ -12,7 +12,8 @@ namespace {
 constexpr ProcessRole kAllRoles[] = {ProcessRole::kCoordinator, ProcessRole::kLeader,
                                      ProcessRole::kTarget, ProcessRole::kAgent,
                                      ProcessRole::kClient};
-constexpr std::uint32_t kMaxDomain = 232;  // 7400 + 250 * 232 + ... stays below 65536
+constexpr std::uint32_t kMaxDomain = 232;
+constexpr const char* kHeartbeatInterval = "1 s";  // 7400 + 250 * 232 + ... stays below 65536
 
 // The fixed ports a hub binds: unicast discovery and unicast data.
 std::vector<int> HubPorts(std::uint32_t domain) {
@@ -211,15 +212,28 @@ std::string CycloneConfigXml(std::uint32_t domain, DiscoveryMode mode, ProcessRo
   }
   x << "      <LeaseDuration>" << Seconds(kLeaseDurationS) << "</LeaseDuration>\n"
     << "    </Discovery>\n";
-  if (!hub) {
-    // A spoke has one peer set and little traffic: one receive thread serves all its
-    // sockets (one thread fewer per agent; the hubs keep one per socket for their load).
-    x << "    <Internal><MultipleReceiveThreads>false</MultipleReceiveThreads></Internal>\n";
-  } else if (star) {
-    // A hub takes every spoke's traffic, in bursts (all agents answer one leader tick):
-    // the largest socket buffer the host allows (net.core.rmem_max), so bursts queue
-    // instead of being dropped.
-    x << "    <Internal><SocketReceiveBufferSize min=\"default\" max=\"4 MiB\"/></Internal>\n";
+  if (star) {
+    x << "    <Internal>\n";
+    if (hub) {
+      // A hub takes every spoke's traffic, in bursts (all agents answer one leader tick,
+      // hundreds start at once): the largest socket buffer the host allows
+      // (net.core.rmem_max), so bursts queue instead of being dropped.
+      x << "      <SocketReceiveBufferSize min=\"default\" max=\"4 MiB\"/>\n";
+    } else {
+      // A spoke has one peer set and little traffic: one receive thread serves all its
+      // sockets (one thread fewer per agent).
+      x << "      <MultipleReceiveThreads>false</MultipleReceiveThreads>\n";
+    }
+    // A reliable writer with unacknowledged data heartbeats every matched reader at this
+    // interval, and each answers. For a hub's discovery writers every newly started agent
+    // is unacknowledged data, so at the default 100 ms a start of N agents made O(N^2)
+    // heartbeat/acknack traffic: at N = 500 the hubs' discovery sockets dropped ~100 000
+    // datagrams and matching took 16 s after the leader started; at 1 s it took 7.3 s
+    // (the spawn itself 6.6 s). First transmissions do not wait for it; repairs of a lost
+    // datagram do (rare on loopback); lockstep runs took the same time (9.5 s, Table I).
+    x << "      <HeartbeatInterval min=\"20 ms\" minsched=\"20 ms\" max=\"8 s\">" << kHeartbeatInterval
+      << "</HeartbeatInterval>\n"
+      << "    </Internal>\n";
   }
   x
     << "  </Domain>\n"
