@@ -10,8 +10,8 @@
 #include <charconv>
 #include <csignal>
 #include <cstdio>
-#include <cstring>
 #include <cstdlib>
+#include <cstring>
 #include <iterator>
 #include <mutex>
 #include <new>
@@ -191,12 +191,16 @@ void Entity::Delete() noexcept {
 }
 
 namespace {
-dds_entity_t CreateParticipant(uint32_t domain_id, const std::string& identity) {
+void CheckDomainId(uint32_t domain_id) {
   if (domain_id > kMaxDomainId) {
     throw std::invalid_argument("domain id = " + std::to_string(domain_id) +
                                 ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
                                 "]");
   }
+}
+
+dds_entity_t CreateParticipant(uint32_t domain_id, const std::string& identity) {
+  CheckDomainId(domain_id);
   if (identity.empty()) return dds_create_participant(domain_id, nullptr, nullptr);
   std::unique_ptr<dds_qos_t, void (*)(dds_qos_t*)> qos(dds_create_qos(), &dds_delete_qos);
   if (!qos) throw std::bad_alloc();
@@ -204,15 +208,9 @@ dds_entity_t CreateParticipant(uint32_t domain_id, const std::string& identity) 
   dds_qset_userdata(qos.get(), identity.data(), identity.size());
   return dds_create_participant(domain_id, qos.get(), nullptr);
 }
-}  // namespace
 
-namespace {
 dds_entity_t CreateDomain(uint32_t domain_id, const std::string& config) {
-  if (domain_id > kMaxDomainId) {
-    throw std::invalid_argument("domain id = " + std::to_string(domain_id) +
-                                ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
-                                "]");
-  }
+  CheckDomainId(domain_id);
   return dds_create_domain(domain_id, config.c_str());
 }
 }  // namespace
@@ -282,8 +280,8 @@ uint32_t ParticipantCounter::RemoteAlive() {
   uint32_t alive = 0;
   for (dds_return_t i = 0; i < n; ++i) {
     if (!infos_[static_cast<std::size_t>(i)].valid_data) continue;
-    const auto* p = static_cast<const dds_builtintopic_participant_t*>(
-        loans_[static_cast<std::size_t>(i)]);
+    const auto* p =
+        static_cast<const dds_builtintopic_participant_t*>(loans_[static_cast<std::size_t>(i)]);
     if (std::memcmp(p->key.v, own_.v, sizeof own_.v) != 0) ++alive;
   }
   if (n > 0) Check(dds_return_loan(Handle(), loans_.data(), n), "dds_return_loan");

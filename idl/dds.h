@@ -17,8 +17,8 @@
 
 #include <dds/dds.h>
 
-#include <cstddef>
 #include <atomic>
+#include <cstddef>
 #include <cstdint>
 #include <functional>
 #include <memory>

@@ -231,12 +231,11 @@ std::string CycloneConfigXml(std::uint32_t domain, DiscoveryMode mode, ProcessRo
     // datagrams and matching took 16 s after the leader started; at 1 s it took 7.3 s
     // (the spawn itself 6.6 s). First transmissions do not wait for it; repairs of a lost
     // datagram do (rare on loopback); lockstep runs took the same time (9.5 s, Table I).
-    x << "      <HeartbeatInterval min=\"20 ms\" minsched=\"20 ms\" max=\"8 s\">" << kHeartbeatInterval
-      << "</HeartbeatInterval>\n"
+    x << "      <HeartbeatInterval min=\"20 ms\" minsched=\"20 ms\" max=\"8 s\">"
+      << kHeartbeatInterval << "</HeartbeatInterval>\n"
       << "    </Internal>\n";
   }
-  x
-    << "  </Domain>\n"
+  x << "  </Domain>\n"
     << "</CycloneDDS>\n";
   return x.str();
 }

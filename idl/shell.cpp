@@ -69,15 +69,14 @@ dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>
     // The usual cause: a hub's fixed port is held (a second coordinator/leader in the
     // domain, or a stale one).
     const auto index = dds::HubIndex(role);
-    throw std::runtime_error(
-        std::string(e.what()) + ": cannot open DDS domain " + std::to_string(id) + " (" +
-        std::string(dds::DiscoveryModeName(mode)) + " discovery, role " +
-        std::string(dds::ProcessRoleName(role)) + ")" +
-        (index && mode == dds::DiscoveryMode::kStar
-             ? "; its fixed discovery port " +
-                   std::to_string(dds::UnicastDiscoveryPort(id, *index)) +
-                   " may be in use: is another run on this domain?"
-             : ""));
+    throw std::runtime_error(std::string(e.what()) + ": cannot open DDS domain " +
+                             std::to_string(id) + " (" + std::string(dds::DiscoveryModeName(mode)) +
+                             " discovery, role " + std::string(dds::ProcessRoleName(role)) + ")" +
+                             (index && mode == dds::DiscoveryMode::kStar
+                                  ? "; its fixed discovery port " +
+                                        std::to_string(dds::UnicastDiscoveryPort(id, *index)) +
+                                        " may be in use: is another run on this domain?"
+                                  : ""));
   }
 }
 

@@ -72,7 +72,7 @@ TEST(Discovery, MeshIsMulticastAllToAll) {
 
 TEST(Discovery, StarRefusesDomainsWhoseHubPortsAreEphemeral) {
   EXPECT_FALSE(CheckDomain(0, DiscoveryMode::kStar, kLinuxDefault));
-  EXPECT_FALSE(CheckDomain(101, DiscoveryMode::kStar, kLinuxDefault));  // 32660..32665
+  EXPECT_FALSE(CheckDomain(101, DiscoveryMode::kStar, kLinuxDefault));     // 32660..32665
   const auto why = CheckDomain(102, DiscoveryMode::kStar, kLinuxDefault);  // 32910..
   ASSERT_TRUE(why);
   EXPECT_NE(why->find("domain 102"), std::string::npos) << *why;
@@ -85,11 +85,10 @@ TEST(Discovery, StarRefusesDomainsWhoseHubPortsAreEphemeral) {
 
 TEST(Discovery, MeshRefusesDomainsWhoseMulticastPortsAreEphemeral) {
   // Mesh binds 7400 + 250 d (SPDP multicast) and + 1 (data multicast) in every process.
-  EXPECT_FALSE(CheckDomain(101, DiscoveryMode::kMesh, kLinuxDefault));  // 32650, 32651
+  EXPECT_FALSE(CheckDomain(101, DiscoveryMode::kMesh, kLinuxDefault));     // 32650, 32651
   const auto why = CheckDomain(150, DiscoveryMode::kMesh, kLinuxDefault);  // 44900
   ASSERT_TRUE(why);
-  EXPECT_NE(why->find("mesh discovery binds fixed ports 44900..44901"), std::string::npos)
-      << *why;
+  EXPECT_NE(why->find("mesh discovery binds fixed ports 44900..44901"), std::string::npos) << *why;
   EXPECT_EQ(UsableDomains(DiscoveryMode::kMesh, kLinuxDefault), "0..101, 215..232");
   // A host with a narrower ephemeral range leaves more domains.
   EXPECT_EQ(UsableDomains(DiscoveryMode::kMesh, PortRange{50000, 60999}), "0..170, 215..232");
