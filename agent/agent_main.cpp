@@ -307,15 +307,11 @@ class AgentProcess {
       }
     }
     if (epoch) {
-      // The step integrates the plant over [t_now - dt, t_now], the interval since the last
-      // one. The robot's own control loop runs at the scenario's dt inside it, each
-      // sub-step against the leaders extrapolated to the sub-step's own start (so the
-      // plant and the leaders share one clock; leaders taken at t_now would have the agent
-      // chase the formation one period ahead). The report is the first sub-step's: the
-      // state at t_now - dt and its errors, stamped with that time.
-      const double tau_end = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
-      const double tau = tau_end - dt;
+      const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
       t = latest->t + tau;
+      // The robot's own control loop runs at the scenario's dt between messages (the
+      // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
+      // control period, not of the message period.
       const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
       const double h = dt / substeps;
       r = StepWith(*epoch, *latest, tau, rt_.tick, t, h);
