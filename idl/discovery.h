@@ -27,9 +27,11 @@
 // Mesh discovery is the previous all-to-all configuration (multicast SPDP, every process
 // a proxy of every other), kept selectable so the contrast can be measured in one run.
 //
-// Other settings (measured in scripts/bench_swarm, see docs/processes.md): spokes use one
-// receive thread for all their sockets, star hubs ask for socket receive buffers up to
-// 4 MiB, and every participant has a discovery lease of kLeaseDurationS.
+// Other star settings (measured in scripts/bench_swarm, see docs/processes.md): spokes use
+// one receive thread for all their sockets, hubs ask for socket receive buffers up to
+// 4 MiB, and reliable writers heartbeat at 1 s (at 100 ms a start of N agents made O(N^2)
+// heartbeat traffic into the hubs). Every participant has a discovery lease of
+// kLeaseDurationS. Mesh keeps the earlier all-to-all settings unchanged, for comparison.
 
 #include <cstdint>
 #include <optional>
