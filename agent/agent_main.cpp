@@ -169,7 +169,7 @@ class AgentProcess {
     state.participants = participants_;
     state_writer_.Write(state);
     ++counters_.published;
-    last_publish_ns_ = shell::MonotonicNs();
+    last_publish_ns_ = now;
   }
 
   void KeepAlive() {

@@ -1028,12 +1028,14 @@ int Main(int argc, char** argv) {
   if (*dds_config) {
     const std::uint32_t domain = shell::ResolveDomain(config_domain);
     const dds::DiscoveryMode mode = shell::ResolveDiscovery(config_discovery);
-    if (auto why = dds::CheckDomain(domain, mode, dds::EphemeralPortRange())) {
-      std::fprintf(stderr, "swarm-coordinator dds-config: %s\n", why->c_str());
+    // Exactly what a process of the role hands to Cyclone ($SWARM_DDS_CONFIG_EXTRA too);
+    // DdsConfigFor refuses a domain whose ports would collide (a usage error: exit 2).
+    try {
+      std::cout << shell::DdsConfigFor(dds::ParseProcessRole(config_role, "role"), domain, mode);
+    } catch (const std::invalid_argument& e) {
+      std::fprintf(stderr, "swarm-coordinator dds-config: %s\n", e.what());
       return 2;
     }
-    // Exactly what a process of the role hands to Cyclone ($SWARM_DDS_CONFIG_EXTRA too).
-    std::cout << shell::DdsConfigFor(dds::ParseProcessRole(config_role, "role"), domain, mode);
     return 0;
   }
   if (*run) {

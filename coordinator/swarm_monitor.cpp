@@ -10,12 +10,16 @@ SwarmMonitor::SwarmMonitor(int agent_count, std::int64_t lease_ns)
   for (int i = 0; i < agent_count; ++i) agents_[static_cast<std::size_t>(i)].id = i + 1;
 }
 
-void SwarmMonitor::Observe(int id, std::int64_t now_ns, std::uint64_t tick, std::uint32_t epoch,
-                           double pos_err, double e_l, double e_theta, ControlMode mode) {
+AgentHealth& SwarmMonitor::Agent(int id) {
   if (id < 1 || id > static_cast<int>(agents_.size())) {
     throw std::out_of_range("SwarmMonitor: unknown agent id " + std::to_string(id));
   }
-  AgentHealth& a = agents_[static_cast<std::size_t>(id - 1)];
+  return agents_[static_cast<std::size_t>(id - 1)];
+}
+
+void SwarmMonitor::Observe(int id, std::int64_t now_ns, std::uint64_t tick, std::uint32_t epoch,
+                           double pos_err, double e_l, double e_theta, ControlMode mode) {
+  AgentHealth& a = Agent(id);
   a.seen = true;
   a.last_seen_ns = now_ns;
   a.tick = tick;
@@ -33,10 +37,7 @@ void SwarmMonitor::Observe(int id, std::int64_t now_ns, std::uint64_t tick, std:
 }
 
 void SwarmMonitor::ObserveParticipants(int id, int participants) {
-  if (id < 1 || id > static_cast<int>(agents_.size())) {
-    throw std::out_of_range("SwarmMonitor: unknown agent id " + std::to_string(id));
-  }
-  agents_[static_cast<std::size_t>(id - 1)].participants = participants;
+  Agent(id).participants = participants;
 }
 
 std::string AgentHealth::ModeName() const {

@@ -58,6 +58,9 @@ class SwarmMonitor {
   std::string FormatTable(std::int64_t now_ns) const;
 
  private:
+  /// Agent `id` (1..agent_count); throws std::out_of_range else.
+  AgentHealth& Agent(int id);
+
   std::int64_t lease_ns_;
   std::vector<AgentHealth> agents_;
 };

@@ -33,16 +33,30 @@ struct ProbeOptions {
   std::string out;
 };
 
-int Publish(const ProbeOptions& o) {
+// What both ends share: the domain in the role's config, the LeaderState topic, and a
+// waitset woken by SIGINT/SIGTERM. Members in destruction order (participant last).
+struct ProbeSession {
+  ProbeSession(dds::ProcessRole role, const ProbeOptions& o, const std::string& identity)
+      : domain(shell::OpenDomain(role, o.domain, o.discovery)),
+        participant(domain.Id(), identity),
+        topic(participant),
+        stop(participant),
+        waitset(participant) {
+    signals.WakeOnSignal(stop);
+    waitset.Attach(stop);
+  }
   dds::SignalWatcher signals;
-  const dds::Domain domain = shell::OpenDomain(dds::ProcessRole::kLeader, o.domain, o.discovery);
-  dds::Participant participant(domain.Id(), "swarm-dds-probe pub");
-  dds::Topic<swarm_LeaderState> topic(participant);
+  dds::Domain domain;
+  dds::Participant participant;
+  dds::Topic<swarm_LeaderState> topic;
+  dds::GuardCondition stop;
+  dds::WaitSet waitset;
+};
+
+int Publish(const ProbeOptions& o) {
+  ProbeSession session(dds::ProcessRole::kLeader, o, "swarm-dds-probe pub");
+  auto& [signals, domain, participant, topic, stop, waitset] = session;
   dds::Writer<swarm_LeaderState> writer(topic, dds::LeaderStateQos(dds::RunClock::kRealtime));
-  dds::GuardCondition stop(participant);
-  signals.WakeOnSignal(stop);
-  dds::WaitSet waitset(participant);
-  waitset.Attach(stop);
   // Like the leader: the clock starts once every subscriber is matched.
   const std::int64_t match_deadline =
       shell::MonotonicNs() + static_cast<std::int64_t>(o.match_timeout_s * 1e9);
@@ -80,15 +94,9 @@ int Publish(const ProbeOptions& o) {
 }
 
 int Subscribe(const ProbeOptions& o) {
-  dds::SignalWatcher signals;
-  const dds::Domain domain = shell::OpenDomain(dds::ProcessRole::kAgent, o.domain, o.discovery);
-  dds::Participant participant(domain.Id(), "swarm-dds-probe sub");
-  dds::Topic<swarm_LeaderState> topic(participant);
+  ProbeSession session(dds::ProcessRole::kAgent, o, "swarm-dds-probe sub");
+  auto& [signals, domain, participant, topic, stop, waitset] = session;
   dds::Reader<swarm_LeaderState> reader(topic, dds::LeaderStateQos(dds::RunClock::kRealtime));
-  dds::GuardCondition stop(participant);
-  signals.WakeOnSignal(stop);
-  dds::WaitSet waitset(participant);
-  waitset.Attach(stop);
   struct Sample {
     std::uint64_t tick;
     std::int64_t taken_ns;
