@@ -40,13 +40,16 @@ find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CycloneDDS REQUIRED)
 
-# Sources include each other from the repository root ("agent/unicycle.h").
+# Sources include each other from the repository root ("agent/control/unicycle.h").
 set(SWARM_INCLUDE_ROOT ${PROJECT_SOURCE_DIR})
 
-add_subdirectory(idl)
+# Layer 0 (math, Eigen only), layer 1 (scenario model and loader; middleware), layer 2
+# (process support, in-process runner, record), layer 3 (processes): docs/design.md.
 add_subdirectory(agent)
 add_subdirectory(leader)
 add_subdirectory(coordinator)
+add_subdirectory(config)
+add_subdirectory(idl)
 add_subdirectory(sim)
 
 if(SWARM_BUILD_TESTS)

@@ -1,19 +1,20 @@
-# The agent's control law: models, formation errors, controllers. Links only Eigen.
-add_library(swarm_agent_lib STATIC
-  unicycle.cpp
-  virtual_leaders.cpp
-  formation_errors.cpp
-  formation_controller.cpp
-  agent_core.cpp
-  polar_controller.cpp
-  sensor_footprint.cpp
-  unicycle3d.cpp
-  formation_controller3d.cpp
-  input_disturbance.cpp
-  robust_redesign.cpp)
-target_include_directories(swarm_agent_lib PUBLIC ${SWARM_INCLUDE_ROOT})
-target_link_libraries(swarm_agent_lib PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
+# agent/control/: the agent's control law (models, formation errors, controllers, the agent
+# core both runners step). Layer 0: Eigen only, no DDS, no YAML.
+add_library(swarm_agent_control STATIC
+  control/unicycle.cpp
+  control/unicycle3d.cpp
+  control/virtual_leaders.cpp
+  control/formation_errors.cpp
+  control/formation_controller.cpp
+  control/formation_controller3d.cpp
+  control/polar_controller.cpp
+  control/robust_redesign.cpp
+  control/input_disturbance.cpp
+  control/sensor_footprint.cpp
+  control/agent_core.cpp)
+target_include_directories(swarm_agent_control PUBLIC ${SWARM_INCLUDE_ROOT})
+target_link_libraries(swarm_agent_control PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
 
-# The process shell: one robot on DDS.
-add_executable(swarm-agent agent_main.cpp)
-target_link_libraries(swarm-agent PRIVATE swarm_shell swarm_warnings)
+# agent/process/: the process shell, one robot on DDS (layer 3).
+add_executable(swarm-agent process/agent_main.cpp)
+target_link_libraries(swarm-agent PRIVATE swarm_shell swarm_wire swarm_warnings)

@@ -1,7 +1,7 @@
 # config/table1_disturbed.yaml with the Lyapunov-redesign term (eq. 3.6-3.12, math.md
 # section 5): rho bounds the disturbance norm (sqrt(0.07^2 + 0.25^2) = 0.26 <= 0.3), the
 # epsilon boundary layer keeps the input continuous (no chattering), and the angle weight
-# balances the two channels' units (agent/robust_redesign.h). Final pos_err ~1e-3 m
+# balances the two channels' units (agent/control/robust_redesign.h). Final pos_err ~1e-3 m
 # instead of 0.2-0.6 m.
 name: table1_robust
 dt: 0.001   # control period; the held input biases pos_err by O(dt): 7e-4 m at 0.01 s, 7e-5 m here

@@ -30,11 +30,17 @@ target_link_libraries(swarm_dds
 target_compile_definitions(swarm_dds PRIVATE
   SWARM_CYCLONEDDS_XML="${PROJECT_SOURCE_DIR}/config/cyclonedds.xml")
 
-# Conversions and validation between IDL samples and library types, and what the process
-# shells share (run options, catch-once main).
-add_library(swarm_shell STATIC wire.cpp shell.cpp)
+# Conversions and validation between IDL samples and the layer-0 types.
+add_library(swarm_wire STATIC wire.cpp)
+target_include_directories(swarm_wire PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarm_wire
+  PUBLIC swarm_dds swarm_agent_control swarm_leader_structure
+  PRIVATE swarm_warnings)
+
+# What the process shells share (layer 2): run options, opening the domain, loading the
+# scenario, the catch-once main.
+add_library(swarm_shell STATIC shell.cpp)
 target_include_directories(swarm_shell PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_shell
-  PUBLIC swarm_dds swarm_discovery swarm_agent_lib swarm_leader_lib swarm_scenario_loader
-         CLI11::CLI11
+  PUBLIC swarm_dds swarm_discovery swarm_scenario_loader CLI11::CLI11
   PRIVATE swarm_warnings)

@@ -5,7 +5,7 @@
 #include <cstdlib>
 #include <iostream>
 
-#include "sim/scenario_loader.h"
+#include "config/scenario/scenario_loader.h"
 
 namespace swarm::shell {
 

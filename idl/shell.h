@@ -10,7 +10,7 @@
 
 #include "idl/dds.h"
 #include "idl/discovery.h"
-#include "sim/scenario.h"
+#include "config/scenario/scenario.h"
 
 namespace swarm::shell {
 

@@ -4,7 +4,7 @@
 #include <cmath>
 #include <cstring>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 #include "idl/dds.h"
 
 namespace swarm::wire {

@@ -7,9 +7,9 @@
 #include <optional>
 #include <string>
 
-#include "agent/agent_core.h"
-#include "agent/virtual_leaders.h"
-#include "leader/virtual_structure.h"
+#include "agent/control/agent_core.h"
+#include "agent/control/virtual_leaders.h"
+#include "leader/structure/virtual_structure.h"
 #include "swarm.h"
 
 namespace swarm::wire {

@@ -1,10 +1,10 @@
-#include "agent/agent_core.h"
+#include "agent/control/agent_core.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 
 namespace swarm {
 namespace {

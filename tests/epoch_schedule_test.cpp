@@ -1,4 +1,4 @@
-#include "leader/epoch_schedule.h"
+#include "leader/structure/epoch_schedule.h"
 
 #include <gtest/gtest.h>
 

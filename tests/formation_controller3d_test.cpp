@@ -1,4 +1,4 @@
-#include "agent/formation_controller3d.h"
+#include "agent/control/formation_controller3d.h"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <stdexcept>
 #include <string>
 
-#include "agent/geometry.h"
-#include "agent/unicycle3d.h"
+#include "agent/control/geometry.h"
+#include "agent/control/unicycle3d.h"
 
 namespace swarm {
 namespace {

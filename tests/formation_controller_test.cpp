@@ -1,11 +1,11 @@
-#include "agent/formation_controller.h"
+#include "agent/control/formation_controller.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "agent/geometry.h"
-#include "leader/virtual_structure.h"
+#include "agent/control/geometry.h"
+#include "leader/structure/virtual_structure.h"
 
 namespace swarm {
 namespace {

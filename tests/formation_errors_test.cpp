@@ -1,11 +1,11 @@
-#include "agent/formation_errors.h"
+#include "agent/control/formation_errors.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 
 namespace swarm {
 namespace {

@@ -1,4 +1,4 @@
-#include "coordinator/formation.h"
+#include "coordinator/plan/formation.h"
 
 #include <gtest/gtest.h>
 
@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 
 namespace swarm {
 namespace {

@@ -1,11 +1,11 @@
-#include "agent/polar_controller.h"
+#include "agent/control/polar_controller.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <random>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 
 namespace swarm {
 namespace {

@@ -1,8 +1,8 @@
-// The Lyapunov redesign (agent/robust_redesign.h) and the input disturbances it faces
-// (agent/input_disturbance.h): the algebra of the term, its derived bound, and the
+// The Lyapunov redesign (agent/control/robust_redesign.h) and the input disturbances it faces
+// (agent/control/input_disturbance.h): the algebra of the term, its derived bound, and the
 // disturbed Table I run with and without it.
 
-#include "agent/robust_redesign.h"
+#include "agent/control/robust_redesign.h"
 
 #include <gtest/gtest.h>
 
@@ -13,10 +13,10 @@
 #include <string>
 #include <vector>
 
-#include "agent/formation_controller.h"
-#include "agent/input_disturbance.h"
-#include "sim/scenario_loader.h"
-#include "sim/simulation.h"
+#include "agent/control/formation_controller.h"
+#include "agent/control/input_disturbance.h"
+#include "config/scenario/scenario_loader.h"
+#include "sim/runner/simulation.h"
 
 namespace swarm {
 namespace {

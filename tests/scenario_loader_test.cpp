@@ -1,4 +1,4 @@
-#include "sim/scenario_loader.h"
+#include "config/scenario/scenario_loader.h"
 
 #include <gtest/gtest.h>
 #include <stdlib.h>  // mkdtemp
@@ -9,7 +9,7 @@
 #include <string>
 #include <vector>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 
 namespace swarm {
 namespace {

@@ -1,12 +1,12 @@
-#include "sim/simulation.h"
+#include "sim/runner/simulation.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <vector>
 
-#include "agent/geometry.h"
-#include "sim/scenario_loader.h"
+#include "agent/control/geometry.h"
+#include "config/scenario/scenario_loader.h"
 
 namespace swarm {
 namespace {

@@ -1,4 +1,4 @@
-#include "coordinator/surveillance_planner.h"
+#include "coordinator/plan/surveillance_planner.h"
 
 #include <gtest/gtest.h>
 
@@ -8,8 +8,8 @@
 #include <string>
 #include <vector>
 
-#include "agent/geometry.h"
-#include "agent/sensor_footprint.h"
+#include "agent/control/geometry.h"
+#include "agent/control/sensor_footprint.h"
 
 namespace swarm {
 namespace {

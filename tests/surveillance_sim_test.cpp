@@ -8,9 +8,9 @@
 #include <filesystem>
 #include <string>
 
-#include "sim/run_recorder.h"
-#include "sim/scenario_loader.h"
-#include "sim/simulation.h"
+#include "sim/record/run_recorder.h"
+#include "config/scenario/scenario_loader.h"
+#include "sim/runner/simulation.h"
 
 namespace swarm {
 namespace {

@@ -1,4 +1,4 @@
-#include "coordinator/swarm_monitor.h"
+#include "coordinator/plan/swarm_monitor.h"
 
 #include <gtest/gtest.h>
 

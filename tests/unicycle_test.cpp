@@ -1,4 +1,4 @@
-#include "agent/unicycle.h"
+#include "agent/control/unicycle.h"
 
 #include <gtest/gtest.h>
 

@@ -1,10 +1,10 @@
-#include "leader/virtual_structure.h"
+#include "leader/structure/virtual_structure.h"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "agent/geometry.h"
+#include "agent/control/geometry.h"
 
 namespace swarm {
 namespace {

@@ -1,0 +1,156 @@
+#pragma once
+// The feedback-linearizing formation controller of eq. (2.9) for the 2D unicycle with
+// acceleration, in the corrected closed form of docs/math.md section 1:
+//
+//   F = -(g_l + l_l) e_l' - g_l l_l e_l - D
+//   G = -(g_t + l_t) e_th' - g_t l_t e_th - DD
+//   a* = F/(2 rho2) r + G [-r_y, r_x]        (the agent acceleration that realises both)
+//   u = a*.h(theta),   omega = a*.hp(theta) / v
+//
+// which gives e'' + (g + l) e' + g l e = 0 on each channel. det[[C,B],[CC,BB]] = -2 v, so
+// the law is singular only at v = 0 (and at rho = 0, where e_theta is undefined). Those
+// cases are detected and reported through ControlMode, with a bounded fallback, never a
+// division by zero.
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "agent/control/formation_errors.h"
+#include "agent/control/polar_controller.h"
+#include "agent/control/robust_redesign.h"
+#include "agent/control/unicycle.h"
+#include "agent/control/virtual_leaders.h"
+
+namespace swarm {
+
+/// Gains of one error channel: e'' + (gamma + lambda) e' + gamma lambda e = 0, so the
+/// channel's poles are -gamma and -lambda. Both must be > 0.
+struct ChannelGains {
+  double lambda = 0.5;
+  double gamma = 0.4;
+};
+
+/// Gains of both channels; the defaults are the paper's (lambda = 0.5, gamma = 0.4).
+struct FormationGains {
+  ChannelGains distance;  ///< e_l channel
+  ChannelGains angle;     ///< e_theta channel
+};
+
+/// The standstill (polar) controller and the hysteresis that switches to it: the agent
+/// enters polar mode when |v| < enter_speed (or it sits on VL1) and leaves it only when
+/// both its speed and its slot's speed exceed exit_speed, so it cannot chatter between the
+/// two laws, and a slot at rest is held by the polar law.
+struct StandstillOptions {
+  bool enabled = true;
+  PolarGains gains;
+  double enter_speed = 0.02;  ///< m/s
+  double exit_speed = 0.1;    ///< m/s, > enter_speed
+};
+
+/// What the robot can do. Every law's output is clamped to |omega| <= omega_max and
+/// |u| <= u_max, and the speed is kept in [v_min, v_max] by limiting u to
+/// speed_limit_gain (v_max - v) from above and speed_limit_gain (v_min - v) from below (an
+/// exponential approach, so a sampled loop with dt * gain < 1 never crosses the bound).
+/// Defaults: unlimited.
+struct InputLimits {
+  double omega_max = std::numeric_limits<double>::infinity();  ///< rad/s
+  double u_max = std::numeric_limits<double>::infinity();      ///< m/s^2
+  double v_min = -std::numeric_limits<double>::infinity();     ///< m/s
+  double v_max = std::numeric_limits<double>::infinity();      ///< m/s
+  double speed_limit_gain = 10.0;                              ///< 1/s
+
+  bool Unlimited() const {
+    return std::isinf(omega_max) && std::isinf(u_max) && std::isinf(v_min) && std::isinf(v_max);
+  }
+};
+
+struct ControllerOptions {
+  FormationGains gains;
+  StandstillOptions standstill;
+  InputLimits limits;
+  /// The Lyapunov-redesign term added to the feedback-linearizing law (eq. 3.6-3.12).
+  RobustOptions robust;
+  /// Below this |v| (m/s) omega = a*.hp/v is ill-conditioned: low-speed fallback.
+  double singular_speed = 1e-2;
+  /// Below this distance to VL1 (m) e_theta is undefined: at-leader fallback.
+  double singular_distance = 1e-3;
+  /// Bounds of the fallback inputs.
+  double fallback_omega_max = 2.0;  ///< rad/s
+  double fallback_accel_max = 5.0;  ///< m/s^2
+  /// At-leader fallback: u = -brake_gain v, omega = 0 (brake along the heading).
+  double fallback_brake_gain = 1.0;  ///< 1/s
+};
+
+/// Which law produced the input. The numeric values cross the wire (AgentState.mode).
+enum class ControlMode : std::uint8_t {
+  kFeedbackLinearization = 0,  ///< eq. (2.9), regular
+  kLowSpeedFallback = 1,       ///< |v| < singular_speed: omega clamped
+  kAtLeaderFallback = 2,       ///< rho < singular_distance: braking, omega = 0
+  kNoLeaders = 3,              ///< VL1 and VL2 coincide or no leader data: braking
+  kPolar = 4,                  ///< the standstill controller (eq. 3.1-3.5)
+};
+
+/// Short, stable name of a mode ("fl", "low_speed", "at_leader", "no_leaders", "polar").
+std::string_view ControlModeName(ControlMode mode);
+/// Inverse of ControlModeName; nullopt for an unknown name.
+std::optional<ControlMode> ControlModeFromName(std::string_view name);
+/// Validated conversion from the wire value; nullopt when out of range.
+std::optional<ControlMode> ControlModeFromValue(std::uint8_t value);
+
+struct ControlOutput {
+  UnicycleInput input;
+  ControlMode mode = ControlMode::kFeedbackLinearization;
+  /// Errors with e_theta on the controller's continuous branch.
+  FormationErrors errors;
+  /// |r_i - r_i*|, m.
+  double pos_err = 0.0;
+  /// True when InputLimits changed the law's output.
+  bool saturated = false;
+  /// The robust term included in `input` (zero unless robust.enabled and the law is fl).
+  UnicycleInput robust;
+};
+
+/// Per-agent controller. Holds one piece of state: the branch of e_theta, so a wrap of
+/// angle(r) - phi_v - alpha by 2 pi never restarts the transient. The branch is chosen
+/// at the first evaluation after construction or SetSlot (wrapped to (-pi, pi]) and is
+/// continued from then on.
+class FormationController2D {
+ public:
+  /// Throws std::invalid_argument if a gain is not finite and > 0, or an option is
+  /// not finite and > 0 (the loader reports config errors; this guards the API).
+  explicit FormationController2D(const ControllerOptions& options, const Slot& slot);
+
+  /// Replaces the slot (reshaping); the e_theta branch restarts from the wrapped value.
+  void SetSlot(const Slot& slot);
+  const Slot& slot() const { return slot_; }
+  const ControllerOptions& options() const { return options_; }
+
+  /// Evaluates the law for state z against the leaders of this tick.
+  ControlOutput Compute(const UnicycleState& z, const LeaderGeometry& leaders);
+
+ private:
+  ControlOutput ComputeUnlimited(const UnicycleState& z, const LeaderGeometry& leaders);
+  /// Moves e.e_theta onto the continuous branch and remembers it.
+  void ContinueThetaBranch(FormationErrors& e);
+  ControllerOptions options_;
+  Slot slot_;
+  bool has_branch_ = false;
+  double e_theta_branch_ = 0.0;
+  bool polar_active_ = false;
+};
+
+/// Clamps `input` to the limits at state z (see InputLimits); true when it changed it.
+bool ApplyInputLimits(const InputLimits& limits, const UnicycleState& z, UnicycleInput& input);
+
+/// Braking along the heading: omega = 0, u = -fallback_brake_gain v, clamped to
+/// fallback_accel_max. Used when there is no usable reference.
+UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& options);
+
+/// The analytic solution of e'' + (g + l) e' + g l e = 0 from e(0) = e0, e'(0) = e0_dot
+/// (math.md section 1); requires g != l.
+double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t);
+
+}  // namespace swarm

@@ -1,0 +1,250 @@
+#include "agent/control/formation_controller3d.h"
+
+#include <algorithm>
+#include <cmath>
+#include <stdexcept>
+#include <string>
+
+#include "agent/control/geometry.h"
+
+namespace swarm {
+namespace {
+
+void RequirePositive(double value, const std::string& name) {
+  if (!std::isfinite(value) || value <= 0.0) {
+    throw std::invalid_argument("ControllerOptions3D." + name + " = " + std::to_string(value) +
+                                ": must be finite and > 0");
+  }
+}
+
+// Limits may be +infinity (no limit), but not NaN, zero or negative.
+void RequirePositiveLimit(double value, const std::string& name) {
+  if (std::isnan(value) || value <= 0.0) {
+    throw std::invalid_argument("ControllerOptions3D." + name + " = " + std::to_string(value) +
+                                ": must be > 0 (or unlimited)");
+  }
+}
+
+void RequirePositive(const Eigen::Vector3d& value, const std::string& name) {
+  for (int i = 0; i < 3; ++i) RequirePositive(value[i], name + "[" + std::to_string(i) + "]");
+}
+
+void RequireFiniteSlot(const Eigen::Vector3d& slot_b) {
+  if (!slot_b.allFinite()) {
+    throw std::invalid_argument("FormationController3D slot_b = [" + std::to_string(slot_b.x()) +
+                                ", " + std::to_string(slot_b.y()) + ", " +
+                                std::to_string(slot_b.z()) + "]: must be finite");
+  }
+}
+
+Unicycle3DInput BrakingInput3D(const Unicycle3DState& z, const ControllerOptions3D& o) {
+  const double u =
+      std::clamp(-o.fallback_brake_gain * z.v, -o.fallback_accel_max, o.fallback_accel_max);
+  return {0.0, 0.0, u};
+}
+
+Eigen::Vector2d Xy(const Eigen::Vector3d& a) { return a.head<2>(); }
+
+}  // namespace
+
+LeaderGeometry3D ComputeLeaderGeometry3D(const VirtualLeaders3D& leaders) {
+  LeaderGeometry3D g;
+  g.vl1 = leaders.vl1;
+  // Frame B only yaws, so only the horizontal projection of q orients it; the vertical
+  // offset of VL2 is irrelevant. The rest is the 2D ComputeLeaderGeometry, with q'' the
+  // relative acceleration (math.md section 1).
+  const Eigen::Vector2d q = Xy(leaders.vl2.p - leaders.vl1.p);
+  const Eigen::Vector2d q_dot = Xy(leaders.vl2.v - leaders.vl1.v);
+  const Eigen::Vector2d q_ddot = Xy(leaders.vl2.a - leaders.vl1.a);
+  const double q2 = q.squaredNorm();
+  g.valid = q2 > 1e-18;
+  if (!g.valid) return g;
+  g.phi_v = AngleOf(q);
+  const double q_cross_qd = Cross(q, q_dot);
+  g.phi_v_dot = q_cross_qd / q2;
+  g.phi_v_ddot = Cross(q, q_ddot) / q2 - 2.0 * q_cross_qd * q.dot(q_dot) / (q2 * q2);
+  return g;
+}
+
+PointKinematics3D SlotReference3D(const LeaderGeometry3D& leaders, const Eigen::Vector3d& slot_b) {
+  if (!leaders.valid) {
+    throw std::invalid_argument("SlotReference3D: leaders.valid is false (phi_v undefined)");
+  }
+  const double c = std::cos(leaders.phi_v);
+  const double s = std::sin(leaders.phi_v);
+  // Rz_xy(phi_v) b and Rz'(phi_v) b = d/dphi_v (Rz b): both have no z component, since
+  // b_z is an altitude offset that the yaw does not move.
+  const Eigen::Vector3d rotated_xy(c * slot_b.x() - s * slot_b.y(), s * slot_b.x() + c * slot_b.y(),
+                                   0.0);
+  const Eigen::Vector3d rotated_xy_prime(-rotated_xy.y(), rotated_xy.x(), 0.0);
+  const double w = leaders.phi_v_dot;
+  PointKinematics3D ref;
+  ref.p = leaders.vl1.p + rotated_xy + Eigen::Vector3d(0.0, 0.0, slot_b.z());
+  ref.v = leaders.vl1.v + w * rotated_xy_prime;
+  ref.a = leaders.vl1.a + leaders.phi_v_ddot * rotated_xy_prime - w * w * rotated_xy;
+  return ref;
+}
+
+bool InputLimits3D::Unlimited() const {
+  return std::isinf(omega_max) && std::isinf(tau_max) && std::isinf(u_max) && std::isinf(v_min) &&
+         std::isinf(v_max);
+}
+
+std::string_view ControlMode3DName(ControlMode3D mode) {
+  switch (mode) {
+    case ControlMode3D::kFeedbackLinearization:
+      return "fl";
+    case ControlMode3D::kLowSpeed:
+      return "low_speed";
+    case ControlMode3D::kClimbSingular:
+      return "climb_singular";
+    case ControlMode3D::kNoLeaders:
+      return "no_leaders";
+  }
+  return "unknown";
+}
+
+std::optional<ControlMode3D> ControlMode3DFromValue(std::uint8_t value) {
+  if (value > static_cast<std::uint8_t>(ControlMode3D::kNoLeaders)) return std::nullopt;
+  return static_cast<ControlMode3D>(value);
+}
+
+std::optional<ControlMode3D> ControlMode3DFromName(std::string_view name) {
+  for (std::uint8_t v = 0; v <= static_cast<std::uint8_t>(ControlMode3D::kNoLeaders); ++v) {
+    const auto mode = static_cast<ControlMode3D>(v);
+    if (ControlMode3DName(mode) == name) return mode;
+  }
+  return std::nullopt;
+}
+
+FormationController3D::FormationController3D(const ControllerOptions3D& options,
+                                             const Eigen::Vector3d& slot_b)
+    : options_(options) {
+  RequirePositive(options.gains.j, "gains.j");
+  RequirePositive(options.gains.k, "gains.k");
+  RequirePositive(options.singular_speed, "singular_speed");
+  RequirePositive(options.singular_cos, "singular_cos");
+  if (!(options.singular_cos < 1.0)) {
+    throw std::invalid_argument("ControllerOptions3D.singular_cos = " +
+                                std::to_string(options.singular_cos) + ": must be < 1");
+  }
+  RequirePositive(options.fallback_rate_max, "fallback_rate_max");
+  RequirePositive(options.fallback_accel_max, "fallback_accel_max");
+  RequirePositive(options.climb_recovery_gain, "climb_recovery_gain");
+  RequirePositive(options.fallback_brake_gain, "fallback_brake_gain");
+  RequirePositiveLimit(options.limits.omega_max, "limits.omega_max");
+  RequirePositiveLimit(options.limits.tau_max, "limits.tau_max");
+  RequirePositiveLimit(options.limits.u_max, "limits.u_max");
+  RequirePositive(options.limits.speed_limit_gain, "limits.speed_limit_gain");
+  if (std::isnan(options.limits.v_min) || std::isnan(options.limits.v_max) ||
+      !(options.limits.v_min < options.limits.v_max)) {
+    throw std::invalid_argument("ControllerOptions3D.limits: v_min (" +
+                                std::to_string(options.limits.v_min) + ") must be below v_max (" +
+                                std::to_string(options.limits.v_max) + ")");
+  }
+  SetSlot(slot_b);
+}
+
+void FormationController3D::SetSlot(const Eigen::Vector3d& slot_b) {
+  RequireFiniteSlot(slot_b);
+  slot_b_ = slot_b;
+}
+
+ControlOutput3D FormationController3D::Compute(const Unicycle3DState& z,
+                                               const LeaderGeometry3D& leaders) const {
+  ControlOutput3D out = ComputeUnlimited(z, leaders);
+  const InputLimits3D& l = options_.limits;
+  if (l.Unlimited()) return out;
+  const Unicycle3DInput wanted = out.input;
+  // As FormationController2D::Compute: the speed bounds act through u, so the state never
+  // has to be clipped; if they conflict with u_max, the upper bound wins.
+  double u_hi = l.u_max, u_lo = -l.u_max;
+  if (std::isfinite(l.v_max)) u_hi = std::min(u_hi, l.speed_limit_gain * (l.v_max - z.v));
+  if (std::isfinite(l.v_min)) u_lo = std::max(u_lo, l.speed_limit_gain * (l.v_min - z.v));
+  out.input.u = u_lo <= u_hi ? std::clamp(out.input.u, u_lo, u_hi) : u_hi;
+  out.input.omega = std::clamp(out.input.omega, -l.omega_max, l.omega_max);
+  out.input.tau = std::clamp(out.input.tau, -l.tau_max, l.tau_max);
+  out.saturated =
+      out.input.u != wanted.u || out.input.omega != wanted.omega || out.input.tau != wanted.tau;
+  return out;
+}
+
+ControlOutput3D FormationController3D::ComputeUnlimited(const Unicycle3DState& z,
+                                                        const LeaderGeometry3D& leaders) const {
+  ControlOutput3D out;
+  if (!leaders.valid) {
+    out.mode = ControlMode3D::kNoLeaders;
+    out.input = BrakingInput3D(z, options_);
+    return out;
+  }
+  const PointKinematics3D ref = SlotReference3D(leaders, slot_b_);
+  out.E = z.Position() - ref.p;
+  out.E_dot = Unicycle3DVelocity(z) - ref.v;
+  out.pos_err = out.E.norm();
+
+  // Stable form of eq. (2.14) for positive gains (see the header): with
+  // eta = E' + J E the law gives eta' = -K eta and E' = -J E + eta, a cascade of two
+  // stable first-order systems per axis. math.md section 3 prints nu = (J + K) E' - K J E,
+  // which is this law only when J, K are read as the Hurwitz (negative) matrices
+  // -diag(j), -diag(k); with positive J, K it is unstable.
+  const FormationGains3D& g = options_.gains;
+  const Eigen::Vector3d nu =
+      -(g.j + g.k).cwiseProduct(out.E_dot) - g.j.cwiseProduct(g.k).cwiseProduct(out.E);
+  const Eigen::Vector3d a = ref.a + nu;  // the acceleration r'' that realises nu
+
+  // A = [v cos(phi) e_th | v e_ph | e_v] with an orthonormal frame, so A^-1 a is three
+  // projections, each divided by its column's length.
+  const Unicycle3DFrame f = ComputeUnicycle3DFrame(z);
+  const double along = a.dot(f.e_v);
+  const double pitch = a.dot(f.e_ph);
+  const double yaw = a.dot(f.e_th);
+  const double cos_phi = std::cos(z.phi);
+  const double rate_max = options_.fallback_rate_max;
+  const double accel_max = options_.fallback_accel_max;
+
+  if (cos_phi < options_.singular_cos) {
+    // Near (or past) vertical the heading has no effect on the velocity: stop turning,
+    // pitch back towards level flight and keep the acceleration along the velocity, which
+    // is the only direction A still reaches well. Checked before low speed because omega
+    // is ill-conditioned here whatever v is.
+    out.mode = ControlMode3D::kClimbSingular;
+    out.input.omega = 0.0;
+    out.input.tau =
+        std::clamp(-options_.climb_recovery_gain * WrapAngle(z.phi), -rate_max, rate_max);
+    out.input.u = std::clamp(along, -accel_max, accel_max);
+  } else if (std::abs(z.v) < options_.singular_speed) {
+    // det A = v^2 cos(phi) -> 0: keep the acceleration along e_v (it builds up speed) and
+    // turn and pitch as if |v| were at the threshold, all bounded.
+    const double v_floor = std::copysign(options_.singular_speed, z.v);
+    out.mode = ControlMode3D::kLowSpeed;
+    out.input.u = std::clamp(along, -accel_max, accel_max);
+    out.input.tau = std::clamp(pitch / v_floor, -rate_max, rate_max);
+    out.input.omega = std::clamp(yaw / (v_floor * cos_phi), -rate_max, rate_max);
+  } else {
+    out.mode = ControlMode3D::kFeedbackLinearization;
+    out.input.u = along;
+    out.input.tau = pitch / z.v;
+    out.input.omega = yaw / (z.v * cos_phi);
+  }
+  return out;
+}
+
+Eigen::Vector3d ClosedLoopError3D(const FormationGains3D& gains, const Eigen::Vector3d& e0,
+                                  const Eigen::Vector3d& e0_dot, double t) {
+  Eigen::Vector3d e;
+  for (int i = 0; i < 3; ++i) {
+    const double j = gains.j[i];
+    const double k = gains.k[i];
+    if (std::abs(k - j) <= 1e-12 * (j + k)) {
+      // Repeated pole: the limit k -> j of the distinct-pole formula.
+      e[i] = (e0[i] + (e0_dot[i] + j * e0[i]) * t) * std::exp(-j * t);
+    } else {
+      e[i] = ((k * e0[i] + e0_dot[i]) * std::exp(-j * t) -
+              (j * e0[i] + e0_dot[i]) * std::exp(-k * t)) /
+             (k - j);
+    }
+  }
+  return e;
+}
+
+}  // namespace swarm

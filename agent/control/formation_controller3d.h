@@ -1,0 +1,176 @@
+#pragma once
+// The 3D formation reference and the feedback-linearizing formation controller of
+// eq. (2.13)-(2.16) for the 3D unicycle (agent/control/unicycle3d.h), in the consistent form of
+// docs/math.md section 3 (z up, phi = climb angle).
+//
+// Reference. The leader publishes VL1 and VL2 as 3D point kinematics. The formation frame
+// B has its origin at VL1, x_B along the horizontal projection of q = r_v2 - r_v1 (yaw
+// phi_v = atan2(q_y, q_x)) and z_B = z_I, so the frame only yaws. A slot is a vector b in
+// frame B; its point and derivatives in frame I are
+//
+//   r*   = r_v1   + Rz(phi_v) b
+//   r*'  = r_v1'  + phi_v' Rz'(phi_v) b
+//   r*'' = r_v1'' + phi_v'' Rz'(phi_v) b - phi_v'^2 Rz_xy(phi_v) b
+//
+// with Rz' = dRz/dphi_v and Rz_xy the rotation restricted to the xy plane: b_z is a fixed
+// altitude offset and does not rotate.
+//
+// Law. E = r - r*, E'' = A [omega, tau, u]^T - r*'' (eq. 2.13). With the per-axis gains
+// j, k > 0 of FormationGains3D,
+//
+//   nu = -(J + K) E' - J K E,   J = diag(j), K = diag(k)
+//   a  = r*'' + nu,   u = a.e_v,   tau = a.e_ph / v,   omega = a.e_th / (v cos(phi))
+//
+// which solves A [omega, tau, u]^T = a exactly (A's columns are v cos(phi) e_th, v e_ph,
+// e_v and the frame is orthonormal) and gives E'' + (j + k) E' + j k E = 0 on each axis.
+// math.md section 3 and eq. (2.14) write nu = (J + K) E' - K J E for J, K Hurwitz, i.e.
+// negative; in terms of positive gains J = -diag(j), K = -diag(k) that is the form above.
+// Read with positive J, K (as a gain table would give them) the printed form is unstable.
+//
+// det A = v^2 cos(phi): the law is singular at v = 0 and at |phi| = pi/2. Those states, and
+// a leader pair without a horizontal direction, are detected and reported through
+// ControlMode3D with a bounded fallback, never a division by zero.
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <limits>
+#include <optional>
+#include <string_view>
+
+#include "agent/control/unicycle3d.h"
+
+namespace swarm {
+
+/// Position, velocity and acceleration of a point in frame I.
+struct PointKinematics3D {
+  Eigen::Vector3d p = Eigen::Vector3d::Zero();  ///< position, m
+  Eigen::Vector3d v = Eigen::Vector3d::Zero();  ///< velocity, m/s
+  Eigen::Vector3d a = Eigen::Vector3d::Zero();  ///< acceleration, m/s^2
+};
+
+/// What an agent knows of the 3D formation's reference, as published by the leader.
+struct VirtualLeaders3D {
+  PointKinematics3D vl1;  ///< VL1 = O_B, the origin of the formation frame B
+  PointKinematics3D vl2;  ///< VL2; only its horizontal offset from VL1 orients frame B
+};
+
+/// The leader pair's quantities every agent's law needs: VL1's kinematics and the yaw
+/// phi_v of frame B with its first two derivatives, computed from the xy components of
+/// q = r_v2 - r_v1 exactly as in the 2D ComputeLeaderGeometry (math.md section 1:
+/// phi_v'' = (q x q'')/|q|^2 - 2 (q x q')(q.q')/|q|^4 with q'' the relative acceleration).
+struct LeaderGeometry3D {
+  PointKinematics3D vl1;
+  double phi_v = 0.0;       ///< rad, in (-pi, pi]
+  double phi_v_dot = 0.0;   ///< rad/s
+  double phi_v_ddot = 0.0;  ///< rad/s^2
+  bool valid = false;       ///< false when |q_xy| < 1e-9 m (phi_v undefined)
+};
+
+/// Fills a LeaderGeometry3D; `valid` is false when the horizontal distance between VL1
+/// and VL2 is below 1e-9 m, and phi_v and its derivatives are then 0.
+LeaderGeometry3D ComputeLeaderGeometry3D(const VirtualLeaders3D& leaders);
+
+/// The reference point r* of the slot b (in frame B) with its analytic first and second
+/// derivatives, in frame I (see the file comment). Throws std::invalid_argument if
+/// leaders.valid is false.
+PointKinematics3D SlotReference3D(const LeaderGeometry3D& leaders, const Eigen::Vector3d& slot_b);
+
+/// Per-axis gains: E_i'' + (j_i + k_i) E_i' + j_i k_i E_i = 0, so axis i has the poles
+/// -j_i and -k_i. All must be finite and > 0. The defaults are the paper's 2D gains
+/// (lambda = 0.5, gamma = 0.4) on every axis.
+struct FormationGains3D {
+  Eigen::Vector3d j = Eigen::Vector3d::Constant(0.5);  ///< 1/s
+  Eigen::Vector3d k = Eigen::Vector3d::Constant(0.4);  ///< 1/s
+};
+
+/// What the robot can do, as InputLimits for the 2D agent: every law's output is clamped
+/// to |omega| <= omega_max, |tau| <= tau_max, |u| <= u_max, and the speed is kept in
+/// [v_min, v_max] by limiting u to speed_limit_gain (v_max - v) from above and
+/// speed_limit_gain (v_min - v) from below (an exponential approach, so a sampled loop with
+/// dt * gain < 1 never crosses the bound). Defaults: unlimited.
+struct InputLimits3D {
+  double omega_max = std::numeric_limits<double>::infinity();  ///< rad/s
+  double tau_max = std::numeric_limits<double>::infinity();    ///< rad/s
+  double u_max = std::numeric_limits<double>::infinity();      ///< m/s^2
+  double v_min = -std::numeric_limits<double>::infinity();     ///< m/s
+  double v_max = std::numeric_limits<double>::infinity();      ///< m/s
+  double speed_limit_gain = 10.0;                              ///< 1/s
+
+  bool Unlimited() const;
+};
+
+struct ControllerOptions3D {
+  FormationGains3D gains;
+  InputLimits3D limits;
+  /// Below this |v| (m/s) tau = a.e_ph / v and omega are ill-conditioned: low-speed
+  /// fallback.
+  double singular_speed = 1e-2;
+  /// Below this cos(phi) (|phi| within about 0.01 rad of pi/2, or beyond it) omega =
+  /// a.e_th / (v cos(phi)) is ill-conditioned: climb-singular fallback. In (0, 1).
+  double singular_cos = 1e-2;
+  /// Bound of |omega| and |tau| in the fallbacks.
+  double fallback_rate_max = 2.0;  ///< rad/s
+  /// Bound of |u| in the fallbacks.
+  double fallback_accel_max = 5.0;  ///< m/s^2
+  /// Climb-singular fallback: tau = -climb_recovery_gain wrap(phi), clamped.
+  double climb_recovery_gain = 1.0;  ///< 1/s
+  /// No-leaders fallback: u = -fallback_brake_gain v, omega = tau = 0.
+  double fallback_brake_gain = 1.0;  ///< 1/s
+};
+
+/// Which law produced a 3D agent's input. The numeric values cross the wire in
+/// AgentState.mode for 3D agents; they are a separate enumeration from the 2D ControlMode,
+/// whose values 1 and 2 mean something else (low_speed / at_leader there), so a reader
+/// must know the agent's dimension to decode the field.
+enum class ControlMode3D : std::uint8_t {
+  kFeedbackLinearization = 0,  ///< eq. (2.16), regular
+  kLowSpeed = 1,               ///< |v| < singular_speed: rates bounded, u = a.e_v
+  kClimbSingular = 2,          ///< cos(phi) < singular_cos: omega = 0, phi driven to 0
+  kNoLeaders = 3,              ///< no horizontal VL1->VL2 direction: braking
+};
+
+/// Short, stable name of a mode ("fl", "low_speed", "climb_singular", "no_leaders").
+std::string_view ControlMode3DName(ControlMode3D mode);
+/// Inverse of ControlMode3DName; nullopt for an unknown name.
+std::optional<ControlMode3D> ControlMode3DFromName(std::string_view name);
+/// Validated conversion from the wire value; nullopt when out of range.
+std::optional<ControlMode3D> ControlMode3DFromValue(std::uint8_t value);
+
+struct ControlOutput3D {
+  Unicycle3DInput input;
+  ControlMode3D mode = ControlMode3D::kFeedbackLinearization;
+  Eigen::Vector3d E = Eigen::Vector3d::Zero();      ///< r - r*, m (zero without leaders)
+  Eigen::Vector3d E_dot = Eigen::Vector3d::Zero();  ///< r' - r*', m/s
+  double pos_err = 0.0;                             ///< |E|, m
+  bool saturated = false;  ///< true when InputLimits3D changed the law's output
+};
+
+/// Per-agent 3D controller; stateless apart from its options and slot.
+class FormationController3D {
+ public:
+  /// Throws std::invalid_argument if a gain or option is not finite and > 0 (limits may
+  /// be infinite), singular_cos is not below 1, v_min is not below v_max, or slot_b is
+  /// not finite.
+  FormationController3D(const ControllerOptions3D& options, const Eigen::Vector3d& slot_b);
+
+  /// Replaces the slot (reshaping). Throws std::invalid_argument if slot_b is not finite.
+  void SetSlot(const Eigen::Vector3d& slot_b);
+  const Eigen::Vector3d& slot_b() const { return slot_b_; }
+  const ControllerOptions3D& options() const { return options_; }
+
+  /// Evaluates the law for state z against the leaders of this tick, then the limits.
+  ControlOutput3D Compute(const Unicycle3DState& z, const LeaderGeometry3D& leaders) const;
+
+ private:
+  ControlOutput3D ComputeUnlimited(const Unicycle3DState& z, const LeaderGeometry3D& leaders) const;
+  ControllerOptions3D options_;
+  Eigen::Vector3d slot_b_ = Eigen::Vector3d::Zero();
+};
+
+/// The analytic solution of e'' + (j + k) e' + j k e = 0 on each axis from E(0) = e0,
+/// E'(0) = e0_dot: e(t) = ((k e0 + e0') exp(-j t) - (j e0 + e0') exp(-k t)) / (k - j), and
+/// its limit (e0 + (e0' + j e0) t) exp(-j t) where j == k.
+Eigen::Vector3d ClosedLoopError3D(const FormationGains3D& gains, const Eigen::Vector3d& e0,
+                                  const Eigen::Vector3d& e0_dot, double t);
+
+}  // namespace swarm

@@ -1,0 +1,457 @@
+// swarm-agent: one robot as its own process. Reads the leaders (LeaderState) and only
+// its own slot (FormationSlot filtered to its id), steps its plant with the control law
+// of agent/, publishes its AgentState. It never reads another agent's state. `--model 3d`
+// (a 3D scenario) runs the 3D unicycle with FormationController3D: the slot is
+// FormationSlot.slot_b, the leaders carry z.
+
+#include <malloc.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <deque>
+#include <fstream>
+#include <iostream>
+#include <limits>
+#include <mutex>
+#include <stdexcept>
+#include <vector>
+
+#include "agent/control/agent_core.h"
+#include "idl/dds.h"
+#include "idl/shell.h"
+#include "idl/wire.h"
+
+namespace swarm {
+namespace {
+
+constexpr double kLeaderTimeout = 1.0;  // s without a leader sample: brake (realtime)
+constexpr std::int64_t kLivelinessAssertNs = 250'000'000;
+constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, leader streaming
+// Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
+constexpr std::size_t kMaxLatencySamples = 1 << 16;
+
+struct Counters {
+  long bad_leader = 0;
+  long bad_slot = 0;
+  long stale_ticks = 0;
+  long published = 0;
+};
+
+class AgentProcess {
+ public:
+  AgentProcess(const shell::RunOptions& options, int id, const std::string& latency_log,
+               const std::string& model)
+      : options_(options),
+        id_(static_cast<std::uint32_t>(id)),
+        latency_log_(latency_log),
+        scenario_(shell::LoadRunScenario(options)),
+        domain_(shell::OpenDomain(dds::ProcessRole::kAgent, options)),
+        participant_(domain_.Id(), "swarm-agent " + std::to_string(id)),
+        stop_guard_(participant_),
+        leader_topic_(participant_),
+        slot_topic_(participant_, dds::AgentIdFilter{id_}),
+        state_topic_(participant_),
+        leader_reader_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        slot_reader_(slot_topic_, dds::SlotQos()),
+        state_writer_(state_topic_, dds::AgentStateQos(options.Clock())),
+        waitset_(participant_),
+        participant_counter_(participant_) {
+    if (!model.empty() && model != AgentModelName(scenario_.model)) {
+      throw std::invalid_argument("--model " + model + ": the scenario " + options.scenario +
+                                  " is model " + AgentModelName(scenario_.model));
+    }
+    if (id < 1 || static_cast<std::size_t>(id) > scenario_.AgentCount()) {
+      throw std::invalid_argument("--id " + std::to_string(id) + ": the scenario has agents 1.." +
+                                  std::to_string(scenario_.AgentCount()));
+    }
+    const auto index = static_cast<std::size_t>(id - 1);
+    if (scenario_.model == AgentModel::k3D) {
+      core_3d_.emplace(id, scenario_.agents_3d[index], scenario_.controller_3d);
+    } else {
+      core_.emplace(id, scenario_.agents[index], scenario_.controller, scenario_.disturbance);
+    }
+    signals_.WakeOnSignal(stop_guard_);
+    waitset_.Attach(leader_reader_);
+    waitset_.Attach(slot_reader_);
+    waitset_.Attach(stop_guard_);
+  }
+
+  int Run() {
+    const int rc = options_.Clock() == dds::RunClock::kLockstep ? RunLockstep() : RunRealtime();
+    std::fprintf(stderr,
+                 "swarm-agent %u: %ld states published, dropped %ld bad leader samples, %ld bad "
+                 "slots, %ld stale ticks\n",
+                 id_, counters_.published, counters_.bad_leader, counters_.bad_slot,
+                 counters_.stale_ticks);
+    ReportLatency();
+    return rc;
+  }
+
+ private:
+  void TakeSlots() {
+    slot_reader_.Take(slot_buffer_);
+    for (const auto& s : slot_buffer_) {
+      if (auto why = wire::ValidateSlot(s, id_, scenario_.model)) {
+        ++counters_.bad_slot;
+        std::fprintf(stderr, "swarm-agent %u: dropped slot: %s\n", id_, why->c_str());
+        continue;
+      }
+      if (core_3d_) {
+        core_3d_->OfferSlot(wire::SlotFromWire(s));
+      } else {
+        core_->OfferSlot(wire::SlotFromWire(s));
+      }
+    }
+  }
+
+  // Takes leader samples; appends valid ones to `out`. A sample of an epoch older than
+  // the one this agent already runs cannot come from the current leader: dropped.
+  void TakeLeaders(std::vector<std::pair<swarm_LeaderState, std::int64_t>>& out) {
+    leader_reader_.Take(leader_buffer_);
+    const std::int64_t now = shell::MonotonicNs();
+    for (const auto& s : leader_buffer_) {
+      std::optional<std::string> why = wire::ValidateLeaderState(s);
+      if (!why && CurrentEpoch() && s.epoch < *CurrentEpoch()) {
+        why = "epoch " + std::to_string(s.epoch) + " is older than the epoch in force (" +
+              std::to_string(*CurrentEpoch()) + ")";
+      }
+      if (why) {
+        ++counters_.bad_leader;
+        if (counters_.bad_leader <= 10) {
+          std::fprintf(stderr, "swarm-agent %u: dropped leader sample: %s\n", id_, why->c_str());
+        }
+        continue;
+      }
+      out.emplace_back(s, now);
+    }
+  }
+
+  // The two plants behind one interface: the loops below are the same for both.
+  std::optional<std::uint32_t> CurrentEpoch() const {
+    return core_3d_ ? core_3d_->current_epoch() : core_->current_epoch();
+  }
+  bool HasSlotFor(std::uint32_t epoch) const {
+    return core_3d_ ? core_3d_->HasSlotFor(epoch) : core_->HasSlotFor(epoch);
+  }
+  // One control step against the leader sample `s` extrapolated by `tau` (0 in lockstep);
+  // returns the AgentState of the step.
+  swarm_AgentState StepWith(std::uint32_t epoch, const swarm_LeaderState& s, double tau,
+                            std::uint64_t tick, double t, double dt) {
+    if (core_3d_) {
+      const VirtualLeaders3D leaders = wire::Leaders3DFromWire(s);
+      return wire::AgentStateToWire(
+          id_, tick, t,
+          core_3d_->Step(epoch, tau == 0.0 ? leaders : wire::ExtrapolateLeaders3D(leaders, tau),
+                         dt));
+    }
+    const VirtualLeaders sampled = wire::LeadersFromWire(s);
+    const VirtualLeaders leaders = tau == 0.0 ? sampled : wire::ExtrapolateLeaders(sampled, tau);
+    AgentTickReport report = core_->Step(epoch, leaders, t, dt);
+    report.detected = Sees(report.state, leaders);
+    return wire::AgentStateToWire(id_, tick, t, report);
+  }
+  swarm_AgentState BrakeWith(std::uint64_t tick, double t, double dt) {
+    if (core_3d_) return wire::AgentStateToWire(id_, tick, t, core_3d_->Brake(dt));
+    return wire::AgentStateToWire(id_, tick, t, core_->Brake(t, dt));
+  }
+
+  void Publish(swarm_AgentState state) {
+    // Discovery as this process sees it, counted at most once a second (a read of the
+    // built-in topic's cache; star discovery keeps it at 2: leader and coordinator).
+    const std::int64_t now = shell::MonotonicNs();
+    if (now - participants_counted_ns_ > DDS_SECS(1)) {
+      participants_ = static_cast<std::uint16_t>(std::min<std::uint32_t>(
+          participant_counter_.RemoteAlive(), std::numeric_limits<std::uint16_t>::max()));
+      participants_counted_ns_ = now;
+    }
+    state.participants = participants_;
+    state_writer_.Write(state);
+    ++counters_.published;
+    last_publish_ns_ = now;
+  }
+
+  void KeepAlive() {
+    // AgentState has manual-by-topic liveliness: a lockstep agent waiting on its leader
+    // must still show it is alive.
+    if (shell::MonotonicNs() - last_publish_ns_ > kLivelinessAssertNs) {
+      state_writer_.AssertLiveliness();
+      last_publish_ns_ = shell::MonotonicNs();
+    }
+  }
+
+  // Lockstep: every tick in order, exactly one dt each; wait for a slot of a new epoch.
+  int RunLockstep() {
+    std::deque<swarm_LeaderState> pending;
+    std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh;
+    std::uint64_t next_tick = 0;
+    while (!signals_.StopRequested()) {
+      waitset_.Wait(DDS_MSECS(200));
+      TakeSlots();
+      fresh.clear();
+      TakeLeaders(fresh);
+      for (const auto& [s, received] : fresh) {
+        (void)received;
+        const std::uint64_t expected = next_tick + pending.size();
+        if (s.tick < expected) {
+          ++counters_.stale_ticks;  // a duplicate (e.g. a restarted leader): ignore
+        } else if (s.tick > expected) {
+          std::fprintf(stderr,
+                       "swarm-agent %u: lockstep tick %llu arrived while %llu was expected; "
+                       "the run cannot be reproduced\n",
+                       id_, static_cast<unsigned long long>(s.tick),
+                       static_cast<unsigned long long>(expected));
+          return 1;
+        } else {
+          pending.push_back(s);
+        }
+      }
+      while (!pending.empty() && HasSlotFor(pending.front().epoch)) {
+        const swarm_LeaderState& s = pending.front();
+        Publish(StepWith(s.epoch, s, 0.0, s.tick, s.t, scenario_.dt));
+        NoteLatency(s, shell::MonotonicNs());
+        if (s.stop) {
+          state_writer_.WaitForAcks(DDS_SECS(2));
+          return 0;
+        }
+        pending.pop_front();
+        ++next_tick;
+      }
+      KeepAlive();
+    }
+    return 0;
+  }
+
+  // Realtime: the agent steps when a leader sample arrives, on Cyclone's receive thread
+  // (a data-available listener), so a tick costs one wake-up of one thread and uses the
+  // sample at its freshest. Measured on 2 cores (scripts/bench_swarm, docs/processes.md):
+  // the hand-offs between threads, not the control law, were most of an agent's CPU. The
+  // main thread handles slots and signals, and steps on the agent's own clock when no
+  // sample has come for 1.5 periods (the leaders extrapolated, then braking once they
+  // have been silent for kLeaderTimeout).
+  int RunRealtime() {
+    rt_.period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
+    rt_.fallback = rt_.period * 3 / 2;
+    rt_.last_step = shell::MonotonicNs() - rt_.period;
+    // The listener takes the leader's samples; the main thread only wakes for slots, a
+    // signal, the end of the run or a silent leader.
+    waitset_.DetachHandle(leader_reader_.DataCondition());
+    // While samples flow the main thread looks in every kIdleCheck only; once the leader
+    // has been silent for 1.5 periods it steps every 1.5 periods until samples return.
+    const std::int64_t idle_wait = std::max<std::int64_t>(rt_.fallback, kIdleCheckNs);
+    std::int64_t wait = idle_wait;
+    {
+      dds::DataAvailableListener listener(leader_reader_.Handle(), [this] { OnLeaderData(); });
+      while (!signals_.StopRequested()) {
+        waitset_.Wait(wait);
+        if (listener.Failed()) {
+          throw std::runtime_error("leader sample handling failed: " + listener.FailureMessage());
+        }
+        std::lock_guard<std::mutex> lock(rt_mutex_);
+        if (rt_.stop_seen) break;
+        TakeSlots();
+        const std::int64_t now = shell::MonotonicNs();
+        if (now - rt_.last_step >= rt_.fallback) {
+          StepRealtime(now);
+          wait = rt_.fallback;
+        } else {
+          wait = idle_wait;
+        }
+      }
+    }  // the listener is detached here (waits for a call in progress)
+    if (rt_.stop_seen) state_writer_.WaitForAcks(DDS_SECS(2));
+    return 0;
+  }
+
+  // On the receive thread: the leader's new samples, then one step to now.
+  void OnLeaderData() {
+    std::lock_guard<std::mutex> lock(rt_mutex_);
+    if (rt_.stop_seen) return;
+    fresh_.clear();
+    TakeLeaders(fresh_);
+    bool newer = false;
+    for (const auto& [s, received] : fresh_) {
+      NoteLatency(s, received);
+      if (!rt_.latest || s.tick > rt_.latest->tick) {
+        rt_.latest = s;
+        rt_.latest_received = received;
+        newer = true;
+      }
+      rt_.stop_seen = rt_.stop_seen || s.stop;
+    }
+    if (!newer && !rt_.stop_seen) return;
+    StepRealtime(shell::MonotonicNs());
+    if (rt_.stop_seen) stop_guard_.Trigger();  // the main thread waits for acks and exits
+  }
+
+  // One realtime step from the last one to `t_now` (call with rt_mutex_ held).
+  void StepRealtime(std::int64_t t_now) {
+    // Capped so one late step cannot integrate a long gap in one go, but never below what
+    // the main thread may leave between steps when the leader falls silent (kIdleCheckNs).
+    const double max_dt =
+        static_cast<double>(std::max<std::int64_t>(5 * rt_.period, 2 * kIdleCheckNs)) * 1e-9;
+    const double dt = std::clamp(static_cast<double>(t_now - rt_.last_step) * 1e-9, 0.0, max_dt);
+    rt_.last_step = t_now;
+    const std::optional<swarm_LeaderState>& latest = rt_.latest;
+    swarm_AgentState r{};
+    double t = 0.0;
+    const bool leader_fresh =
+        latest && static_cast<double>(t_now - rt_.latest_received) * 1e-9 < kLeaderTimeout;
+    std::optional<std::uint32_t> epoch;
+    if (leader_fresh) {
+      if (HasSlotFor(latest->epoch)) {
+        epoch = latest->epoch;
+      } else if (CurrentEpoch()) {
+        epoch = CurrentEpoch();  // the new slot is on its way: keep the old one
+      }
+    }
+    if (epoch) {
+      const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
+      t = latest->t + tau;
+      // The robot's own control loop runs at the scenario's dt between messages (the
+      // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
+      // control period, not of the message period.
+      const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
+      const double h = dt / substeps;
+      r = StepWith(*epoch, *latest, tau, rt_.tick, t, h);
+      for (int i = 1; i < substeps; ++i) {
+        StepWith(*epoch, *latest, tau + i * h, rt_.tick, t + i * h, h);
+      }
+    } else {
+      t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
+      r = BrakeWith(rt_.tick, t, dt);
+    }
+    // Nothing to report before the first leader sample: the errors are undefined.
+    if (latest) {
+      Publish(r);
+      ++rt_.tick;
+    }
+  }
+
+  // One leader sample taken at `taken_ns`: its tick, when, and how old it was by the
+  // leader's write time (transport) and by the instant it describes (due time).
+  struct LatencySample {
+    std::uint64_t tick;
+    std::int64_t taken_ns;
+    std::int64_t transport_ns;
+    std::int64_t due_ns;
+  };
+  void NoteLatency(const swarm_LeaderState& s, std::int64_t taken_ns) {
+    // Every sample only when a latency log was asked for (the benchmark); the exit report
+    // keeps the latest kMaxLatencySamples.
+    if (!latency_log_.empty()) {
+      latency_samples_.push_back({s.tick, taken_ns, taken_ns - s.sent_ns, taken_ns - s.stamp_ns});
+    }
+    if (latencies_.size() < kMaxLatencySamples) {
+      latencies_.push_back(taken_ns - s.sent_ns);
+    } else {
+      latencies_[latency_count_ % kMaxLatencySamples] = taken_ns - s.sent_ns;
+    }
+    ++latency_count_;
+  }
+
+  void ReportLatency() {
+    if (latencies_.empty()) return;
+    std::vector<std::int64_t> sorted = latencies_;
+    std::sort(sorted.begin(), sorted.end());
+    const auto at = [&](double q) {
+      return static_cast<double>(
+                 sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]) *
+             1e-3;
+    };
+    std::fprintf(
+        stderr, "swarm-agent %u: leader->agent latency median %.1f us, p99 %.1f us (%zu samples)\n",
+        id_, at(0.5), at(0.99), sorted.size());
+    if (!latency_log_.empty()) {
+      // One line per sample: tick, take time (CLOCK_MONOTONIC ns), transport latency and
+      // age since the due time (ns). scripts/bench_swarm windows them by the take time.
+      std::ofstream out(latency_log_);
+      for (const LatencySample& l : latency_samples_) {
+        out << l.tick << ' ' << l.taken_ns << ' ' << l.transport_ns << ' ' << l.due_ns << '\n';
+      }
+    }
+  }
+
+  // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
+  bool Sees(const UnicycleState& z, const VirtualLeaders& leaders) const {
+    return scenario_.surveillance.enabled &&
+           Detects(z.Position(), z.theta, leaders.vl1.p, scenario_.surveillance.sensor);
+  }
+
+  shell::RunOptions options_;
+  std::uint32_t id_;
+  std::string latency_log_;
+  Scenario scenario_;
+  dds::SignalWatcher signals_;
+  dds::Domain domain_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_guard_;
+  dds::Topic<swarm_LeaderState> leader_topic_;
+  dds::Topic<swarm_FormationSlot> slot_topic_;
+  dds::Topic<swarm_AgentState> state_topic_;
+  dds::Reader<swarm_LeaderState> leader_reader_;
+  dds::Reader<swarm_FormationSlot> slot_reader_;
+  dds::Writer<swarm_AgentState> state_writer_;
+  dds::WaitSet waitset_;
+  dds::ParticipantCounter participant_counter_;
+  std::uint16_t participants_ = 0;
+  std::int64_t participants_counted_ns_ = 0;
+  std::optional<AgentCore> core_;       // 2D runs
+  std::optional<AgentCore3D> core_3d_;  // 3D runs
+  std::vector<swarm_LeaderState> leader_buffer_;
+  std::vector<swarm_FormationSlot> slot_buffer_;
+  // Realtime loop state, shared by the listener (receive thread) and the main thread.
+  struct RealtimeState {
+    std::int64_t period = 0;
+    std::int64_t fallback = 0;
+    std::int64_t last_step = 0;
+    std::optional<swarm_LeaderState> latest;
+    std::int64_t latest_received = 0;
+    std::uint64_t tick = 0;
+    bool stop_seen = false;
+  };
+  std::mutex rt_mutex_;
+  RealtimeState rt_;
+  std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh_;
+  std::vector<std::int64_t> latencies_;  // transport latencies (ns), for the exit report
+  std::vector<LatencySample> latency_samples_;
+  std::size_t latency_count_ = 0;
+  std::int64_t last_publish_ns_ = 0;
+  Counters counters_;
+};
+
+}  // namespace
+}  // namespace swarm
+
+int main(int argc, char** argv) {
+  // One malloc arena: the control step runs on Cyclone's receive thread (RunRealtime), and
+  // glibc would give that thread an arena of its own (measured: +0.9 MB RSS per agent).
+  mallopt(M_ARENA_MAX, 1);
+  return swarm::shell::RunMain("swarm-agent", [&] {
+    CLI::App app{"swarm-agent: one robot of the swarm"};
+    swarm::shell::RunOptions options;
+    int id = 0;
+    std::string latency_log;
+    std::string model;
+    swarm::shell::AddRunOptions(app, options);
+    app.add_option("--model", model,
+                   "2d or 3d: the plant and control law; must match the scenario's model "
+                   "(default: the scenario's)")
+        ->check(CLI::IsMember({"2d", "3d"}));
+    app.add_option("--id", id, "agent id, 1..N")->required()->check(CLI::PositiveNumber);
+    app.add_option("--latency-log", latency_log,
+                   "write leader->agent latencies (ns) here (default: "
+                   "$SWARM_LATENCY_DIR/agent-ID.latency if that is set)");
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    if (const char* dir = std::getenv("SWARM_LATENCY_DIR"); latency_log.empty() && dir && *dir) {
+      latency_log = std::string(dir) + "/agent-" + std::to_string(id) + ".latency";
+    }
+    swarm::AgentProcess process(options, id, latency_log, model);
+    return process.Run();
+  });
+}

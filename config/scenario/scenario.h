@@ -1,0 +1,54 @@
+#pragma once
+// A whole run, as plain structs: leaders, agents, formations and when they change.
+// Loaded and validated from YAML by scenario_loader.h; composed by Simulation.
+
+#include <string>
+#include <vector>
+
+#include "agent/control/formation_controller.h"
+#include "agent/control/formation_controller3d.h"
+#include "agent/control/input_disturbance.h"
+#include "agent/control/unicycle.h"
+#include "agent/control/unicycle3d.h"
+#include "coordinator/plan/formation.h"
+#include "leader/structure/virtual_structure.h"
+#include "config/scenario/surveillance.h"
+
+namespace swarm {
+
+struct FormationChange {
+  double t = 0.0;  ///< s; applied from tick llround(t / dt)
+  Formation formation;
+};
+
+struct Scenario {
+  std::string name;
+  double dt = 0.01;         ///< control period, s
+  double duration = 10.0;   ///< s
+  int record_every = 1;     ///< write one row per agent every this many ticks
+  double tolerance = 1e-3;  ///< pos_err threshold for the settle time, m
+  /// 2D: `agents` and `controller` are used; 3D: `agents_3d` and `controller_3d` (and
+  /// `agents` stays empty).
+  AgentModel model = AgentModel::k2D;
+  ControllerOptions controller;
+  ControllerOptions3D controller_3d;
+  /// What the plants execute beyond the commands (zero: the nominal plant).
+  InputDisturbance disturbance;
+  VirtualStructureParams leader;
+  VirtualStructureState leader_initial;
+  std::vector<UnicycleState> agents;       ///< 2D: agent i (1-based) is agents[i-1]
+  std::vector<Unicycle3DState> agents_3d;  ///< 3D: agent i (1-based) is agents_3d[i-1]
+  Formation formation;                     ///< the formation at t = 0
+  std::vector<FormationChange> reshapes;   ///< strictly increasing t in (0, duration)
+  /// Chapter IV runs: VL1 is the ground target; `leader` and `formation` derive from it.
+  SurveillanceSetup surveillance;
+
+  /// Number of agents of the run's model.
+  std::size_t AgentCount() const {
+    return model == AgentModel::k3D ? agents_3d.size() : agents.size();
+  }
+  long TickCount() const;       ///< number of steps: llround(duration / dt)
+  long TickOf(double t) const;  ///< llround(t / dt)
+};
+
+}  // namespace swarm

@@ -1,0 +1,1195 @@
+#include "config/scenario/scenario_loader.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <optional>
+#include <random>
+#include <set>
+#include <sstream>
+
+#include "agent/control/geometry.h"
+#include "agent/control/number_text.h"
+#include "coordinator/plan/surveillance_planner.h"
+
+namespace swarm {
+namespace {
+
+std::string JoinLines(const std::vector<std::string>& lines) {
+  std::string out;
+  for (const auto& l : lines) {
+    if (!out.empty()) out += '\n';
+    out += l;
+  }
+  return out;
+}
+
+enum class Rule { kFinite, kPositive, kNonNegative };
+
+// Collects messages for one source file.
+class Diagnostics {
+ public:
+  explicit Diagnostics(std::string source) : source_(std::move(source)) {}
+
+  void Report(const YAML::Node& near, const std::string& message) {
+    std::ostringstream os;
+    os << source_;
+    if (near.IsDefined() && near.Mark().line >= 0) {
+      os << ':' << near.Mark().line + 1 << ':' << near.Mark().column + 1;
+    }
+    os << ": " << message;
+    messages_.push_back(os.str());
+  }
+  void ReportPlain(const std::string& message) { messages_.push_back(source_ + ": " + message); }
+
+  bool ok() const { return messages_.empty(); }
+  std::size_t count() const { return messages_.size(); }
+  void ThrowIfAny() const {
+    if (!messages_.empty()) throw ConfigError(messages_);
+  }
+  const std::string& source() const { return source_; }
+
+ private:
+  std::string source_;
+  std::vector<std::string> messages_;
+};
+
+// A YAML map at a key path. Reads typed values with their rules and reports unknown keys.
+class MapReader {
+ public:
+  MapReader(Diagnostics& diag, YAML::Node node, std::string path)
+      : diag_(diag), node_(std::move(node)), path_(std::move(path)) {
+    if (!node_.IsMap()) {
+      diag_.Report(node_, Label() + ": must be a mapping");
+      valid_ = false;
+      return;
+    }
+    // yaml-cpp keeps the first of duplicated keys silently; a duplicate is a mistake.
+    std::set<std::string> seen;
+    for (const auto& kv : node_) {
+      if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
+        diag_.Report(kv.first, Key(kv.first.Scalar()) + ": duplicate key");
+      }
+    }
+  }
+  ~MapReader() { ReportUnknownKeys(); }
+  MapReader(const MapReader&) = delete;
+  MapReader& operator=(const MapReader&) = delete;
+
+  bool valid() const { return valid_; }
+  const YAML::Node& node() const { return node_; }
+  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
+
+  bool Has(const std::string& key) {
+    if (!valid_) return false;
+    used_.insert(key);
+    return static_cast<bool>(node_[key]);
+  }
+
+  YAML::Node Child(const std::string& key) {
+    used_.insert(key);
+    return valid_ ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
+  }
+
+  // A required or defaulted number.
+  double Number(const std::string& key, std::optional<double> fallback, Rule rule) {
+    const YAML::Node n = Child(key);
+    if (!n) {
+      if (!fallback) Missing(key, "a number");
+      return fallback.value_or(0.0);
+    }
+    return CheckNumber(diag_, n, Key(key), rule, false);
+  }
+
+  double Angle(const std::string& key, std::optional<double> fallback) {
+    const YAML::Node n = Child(key);
+    if (!n) {
+      if (!fallback) Missing(key, "an angle");
+      return fallback.value_or(0.0);
+    }
+    return CheckNumber(diag_, n, Key(key), Rule::kFinite, true);
+  }
+
+  int PositiveInteger(const std::string& key, int fallback) {
+    const YAML::Node n = Child(key);
+    if (!n) return fallback;
+    long value = 0;
+    if (!n.IsScalar() || !ParseLong(n.Scalar(), &value) || value < 1 || value > 1000000000) {
+      diag_.Report(n, Key(key) + " = " + Text(n) + ": must be an integer >= 1");
+      return fallback;
+    }
+    return static_cast<int>(value);
+  }
+
+  std::string String(const std::string& key, std::optional<std::string> fallback) {
+    const YAML::Node n = Child(key);
+    if (!n) {
+      if (!fallback) Missing(key, "a string");
+      return fallback.value_or("");
+    }
+    if (!n.IsScalar() || n.Scalar().empty()) {
+      diag_.Report(n, Key(key) + " = " + Text(n) + ": must be a non-empty string");
+      return fallback.value_or("");
+    }
+    return n.Scalar();
+  }
+
+  void Missing(const std::string& key, const std::string& what) {
+    diag_.Report(node_, Key(key) + ": is required (" + what + ")");
+  }
+
+  static std::string Text(const YAML::Node& n) {
+    if (n.IsScalar()) return n.Scalar();
+    if (n.IsSequence()) return "[...]";
+    if (n.IsMap()) return "{...}";
+    return "null";
+  }
+
+  static double CheckNumber(Diagnostics& diag, const YAML::Node& n, const std::string& key,
+                            Rule rule, bool angle) {
+    double value = 0.0;
+    bool parsed = false;
+    if (n.IsScalar()) {
+      parsed = angle ? ParseAngleText(n.Scalar(), &value) : ParseDouble(n.Scalar(), &value);
+    }
+    if (!parsed) {
+      diag.Report(n, key + " = " + Text(n) + ": must be " +
+                         (angle ? "an angle (a number or k*pi/m)" : "a number"));
+      return 0.0;
+    }
+    if (!std::isfinite(value)) {
+      diag.Report(n, key + " = " + Text(n) + ": must be finite");
+      return 0.0;
+    }
+    if (rule == Rule::kPositive && !(value > 0.0)) {
+      diag.Report(n, key + " = " + Text(n) + ": must be > 0");
+    } else if (rule == Rule::kNonNegative && !(value >= 0.0)) {
+      diag.Report(n, key + " = " + Text(n) + ": must be >= 0");
+    }
+    return value;
+  }
+
+  static bool ParseDouble(const std::string& text, double* value) {
+    // YAML's special floats, then strict strtod on the whole text.
+    if (text == ".nan" || text == ".NaN" || text == ".NAN" || text == "nan" || text == "NaN") {
+      *value = std::nan("");
+      return true;
+    }
+    if (text == ".inf" || text == "+.inf" || text == ".Inf" || text == "inf") {
+      *value = HUGE_VAL;
+      return true;
+    }
+    if (text == "-.inf" || text == "-.Inf" || text == "-inf") {
+      *value = -HUGE_VAL;
+      return true;
+    }
+    // strtod would also take hex floats and "infinity": not YAML numbers.
+    if (text.empty() || text.find_first_of("xXnN") != std::string::npos) return false;
+    char* end = nullptr;
+    *value = std::strtod(text.c_str(), &end);
+    return end == text.c_str() + text.size();
+  }
+
+  static bool ParseLong(const std::string& text, long* value) {
+    if (text.empty()) return false;
+    char* end = nullptr;
+    *value = std::strtol(text.c_str(), &end, 10);
+    return end == text.c_str() + text.size();
+  }
+
+ private:
+  std::string Label() const { return path_.empty() ? "document" : path_; }
+
+  void ReportUnknownKeys() {
+    if (!valid_) return;
+    for (const auto& kv : node_) {
+      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
+      if (used_.count(key) == 0) {
+        diag_.Report(kv.first, Key(key) + ": unknown key");
+      }
+    }
+  }
+
+  Diagnostics& diag_;
+  YAML::Node node_;
+  std::string path_;
+  std::set<std::string> used_;
+  bool valid_ = true;
+};
+
+void ReportFormationErrors(Diagnostics& diag, const YAML::Node& near,
+                           const std::vector<std::string>& errors) {
+  for (const auto& e : errors) diag.Report(near, e);
+}
+
+// One slot of a formation file: {d, alpha} in 2D; {d, alpha, z} or {b: [x, y, z]} in 3D.
+std::optional<Slot> ReadSlot(Diagnostics& diag, const YAML::Node& node, const std::string& key,
+                             AgentModel model) {
+  MapReader s(diag, node, key);
+  if (!s.valid()) return std::nullopt;
+  const std::size_t before = diag.count();
+  Slot slot;
+  if (model == AgentModel::k2D) {
+    for (const char* k3 : {"z", "b"}) {
+      if (s.Has(k3)) diag.Report(s.Child(k3), s.Key(k3) + ": only for model 3d (this run is 2d)");
+    }
+    slot.d = s.Number("d", std::nullopt, Rule::kPositive);
+    slot.alpha = s.Angle("alpha", std::nullopt);
+  } else if (s.Has("b")) {
+    for (const char* polar : {"d", "alpha", "z"}) {
+      if (s.Has(polar)) {
+        diag.Report(s.Child(polar), s.Key(polar) + ": give either b or {d, alpha, z}, not both");
+      }
+    }
+    const YAML::Node b = s.Child("b");
+    if (!b.IsSequence() || b.size() != 3) {
+      diag.Report(b, s.Key("b") + " = " + MapReader::Text(b) + ": must be [x, y, z]");
+      return std::nullopt;
+    }
+    double v[3];
+    for (std::size_t i = 0; i < 3; ++i) {
+      v[i] = MapReader::CheckNumber(diag, b[i], s.Key("b") + "[" + std::to_string(i) + "]",
+                                    Rule::kFinite, false);
+    }
+    slot.d = std::hypot(v[0], v[1]);
+    slot.alpha = slot.d > 0.0 ? std::atan2(v[1], v[0]) : 0.0;
+    slot.z = v[2];
+  } else {
+    slot.d = s.Number("d", std::nullopt, Rule::kNonNegative);
+    slot.alpha = s.Angle("alpha", slot.d == 0.0 ? std::optional<double>(0.0) : std::nullopt);
+    slot.z = s.Number("z", 0.0, Rule::kFinite);
+  }
+  if (diag.count() != before) return std::nullopt;
+  return slot;
+}
+
+// formation: NAME | {name, slots: [...]} | {shape: polygon, radius, phase}
+//            | 3D: {shape: two_ring, radius, height, phase} | {shape: octahedron, radius}
+std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node,
+                                       const std::string& path, int agent_count, AgentModel model) {
+  if (node.IsScalar()) {
+    std::string why;
+    auto f = BuiltinFormation(node.Scalar(), agent_count, model, &why);
+    if (!f) {
+      if (!why.empty()) {
+        diag.Report(node, path + " = " + node.Scalar() + ": " + why);
+        return std::nullopt;
+      }
+      std::string names;
+      for (const auto& n : BuiltinFormationNames(model)) names += (names.empty() ? "" : ", ") + n;
+      diag.Report(node, path + " = " + node.Scalar() + ": unknown formation (built-in: " + names +
+                            "; or a mapping with slots)");
+      return std::nullopt;
+    }
+    ReportFormationErrors(diag, node, ValidateFormation(*f, agent_count, path, model));
+    return f;
+  }
+  MapReader map(diag, node, path);
+  if (!map.valid()) return std::nullopt;
+  Formation f;
+  if (map.Has("shape")) {
+    const std::string shape = map.String("shape", std::nullopt);
+    const bool three_d = model == AgentModel::k3D;
+    if (shape != "polygon" && !(three_d && (shape == "two_ring" || shape == "octahedron"))) {
+      diag.Report(map.Child("shape"),
+                  map.Key("shape") + " = " + shape +
+                      (three_d ? ": unknown shape (known: polygon, two_ring, octahedron)"
+                       : shape == "two_ring" || shape == "octahedron"
+                           ? ": a 3D shape: only for model 3d (this run is 2d)"
+                           : ": unknown shape (known: polygon)"));
+      return std::nullopt;
+    }
+    const std::size_t before = diag.count();
+    const double radius = map.Number("radius", 10.0, Rule::kPositive);
+    if (shape == "octahedron") {
+      f = OctahedronFormation(radius);
+    } else if (shape == "two_ring") {
+      const double height = map.Number("height", 5.0, Rule::kNonNegative);
+      const double phase = map.Angle("phase", 0.0);
+      if (agent_count < 4 || agent_count % 2 != 0) {
+        diag.Report(map.Child("shape"), map.Key("shape") +
+                                            " = two_ring: needs an even agent "
+                                            "count >= 4 (the run has " +
+                                            std::to_string(agent_count) + ")");
+        return std::nullopt;
+      }
+      f = TwoRingFormation(agent_count, radius, height, phase);
+    } else {
+      const double phase = map.Angle("phase", 0.0);
+      f = RegularPolygonFormation(agent_count, radius, phase);
+    }
+    f.name = map.String("name", shape);
+    if (diag.count() != before) return std::nullopt;
+  } else {
+    f.name = map.String("name", std::nullopt);
+    const YAML::Node slots = map.Child("slots");
+    const char* what = model == AgentModel::k3D ? "a list of {d, alpha, z} or {b: [x, y, z]}"
+                                                : "a list of {d, alpha}";
+    if (!slots) {
+      map.Missing("slots", what);
+      return std::nullopt;
+    }
+    if (!slots.IsSequence()) {
+      diag.Report(slots, map.Key("slots") + ": must be " + what);
+      return std::nullopt;
+    }
+    // Per-slot values are checked here, where their line and text are known; the rules
+    // between slots (distinct points, count) are ValidateFormation's.
+    const std::size_t before = diag.count();
+    for (std::size_t i = 0; i < slots.size(); ++i) {
+      if (auto slot =
+              ReadSlot(diag, slots[i], map.Key("slots") + "[" + std::to_string(i) + "]", model)) {
+        f.slots.push_back(*slot);
+      }
+    }
+    if (diag.count() != before) return std::nullopt;
+  }
+  const std::vector<std::string> errors = ValidateFormation(f, agent_count, path, model);
+  ReportFormationErrors(diag, node, errors);
+  if (!errors.empty()) return std::nullopt;
+  return f;
+}
+
+Sinusoid ReadSinusoid(Diagnostics& diag, MapReader& parent, const std::string& key) {
+  const YAML::Node n = parent.Child(key);
+  if (!n) return Sinusoid{};
+  if (n.IsScalar()) {
+    return Sinusoid::Constant(
+        MapReader::CheckNumber(diag, n, parent.Key(key), Rule::kFinite, false));
+  }
+  MapReader m(diag, n, parent.Key(key));
+  Sinusoid s;
+  if (!m.valid()) return s;
+  s.offset = m.Number("offset", 0.0, Rule::kFinite);
+  s.amplitude = m.Number("amplitude", 0.0, Rule::kFinite);
+  s.frequency = m.Number("frequency", 0.0, Rule::kFinite);
+  s.phase = m.Angle("phase", 0.0);
+  return s;
+}
+
+void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
+  const YAML::Node node = root.Child("leader");
+  if (!node) {
+    root.Missing("leader", "a mapping");
+    return;
+  }
+  MapReader m(diag, node, "leader");
+  if (!m.valid()) return;
+  const YAML::Node pos = m.Child("position");
+  if (!pos) {
+    m.Missing("position", "[x, y]");
+  } else if (!pos.IsSequence() || pos.size() != 2) {
+    diag.Report(pos, "leader.position = " + MapReader::Text(pos) + ": must be [x, y]");
+  } else {
+    sc->leader_initial.position.x() =
+        MapReader::CheckNumber(diag, pos[0], "leader.position[0]", Rule::kFinite, false);
+    sc->leader_initial.position.y() =
+        MapReader::CheckNumber(diag, pos[1], "leader.position[1]", Rule::kFinite, false);
+  }
+  sc->leader_initial.path_heading = m.Angle("path_heading", std::nullopt);
+  sc->leader_initial.speed = m.Number("speed", std::nullopt, Rule::kFinite);
+  sc->leader_initial.frame_angle = m.Angle("frame_angle", 0.0);
+  sc->leader.vl2_distance = m.Number("vl2_distance", std::nullopt, Rule::kPositive);
+  sc->leader.path_rate = ReadSinusoid(diag, m, "path_rate");
+  sc->leader.speed_rate = ReadSinusoid(diag, m, "speed_rate");
+  if (sc->model == AgentModel::k3D) {
+    sc->leader_initial.altitude = m.Number("altitude", 0.0, Rule::kFinite);
+    sc->leader.climb_rate = ReadSinusoid(diag, m, "climb_rate");
+  } else {
+    for (const char* key : {"altitude", "climb_rate"}) {
+      if (m.Has(key)) {
+        diag.Report(m.Child(key), m.Key(key) + ": only for model 3d (this run is 2d)");
+      }
+    }
+  }
+
+  const YAML::Node frame = m.Child("frame");
+  if (!frame) {
+    m.Missing("frame", "{mode: follow_path | rate | vl2_speed}");
+    return;
+  }
+  MapReader f(diag, frame, "leader.frame");
+  if (!f.valid()) return;
+  const std::string mode = f.String("mode", std::nullopt);
+  // Keys of the other modes would be silently ignored: name them.
+  for (const auto& [key, owner] : {std::pair<const char*, const char*>{"rate", "rate"},
+                                   std::pair<const char*, const char*>{"vl2_speed", "vl2_speed"}}) {
+    if (mode != owner && !mode.empty() && f.Has(key)) {
+      diag.Report(f.Child(key),
+                  f.Key(key) + ": only used with mode " + owner + " (mode is " + mode + ")");
+    }
+  }
+  if (mode == "follow_path") {
+    sc->leader.frame_mode = FrameMode::kFollowPath;
+  } else if (mode == "rate") {
+    sc->leader.frame_mode = FrameMode::kRate;
+    sc->leader.frame_rate = ReadSinusoid(diag, f, "rate");
+  } else if (mode == "vl2_speed") {
+    sc->leader.frame_mode = FrameMode::kVl2Speed;
+    const std::size_t before = diag.count();
+    sc->leader.vl2_speed = f.Number("vl2_speed", std::nullopt, Rule::kPositive);
+    if (diag.count() == before && sc->leader.vl2_speed <= std::abs(sc->leader_initial.speed)) {
+      diag.Report(f.Child("vl2_speed"),
+                  "leader.frame.vl2_speed = " + MapReader::Text(f.Child("vl2_speed")) +
+                      ": must exceed |leader.speed| (VL2 cannot keep distance d_v otherwise)");
+    }
+    if (sc->leader.speed_rate.offset != 0.0 || sc->leader.speed_rate.amplitude != 0.0) {
+      diag.Report(m.Child("speed_rate"),
+                  "leader.speed_rate: must be 0 with frame.mode vl2_speed (the speed ratio "
+                  "would leave eq. 2.17's feasible set)");
+    }
+  } else if (!mode.empty()) {
+    diag.Report(f.Child("mode"),
+                "leader.frame.mode = " + mode + ": must be one of follow_path, rate, vl2_speed");
+  }
+}
+
+// controller (3D): {gains_3d: {j: [3], k: [3]}, limits: {omega_max, tau_max, u_max, v_min,
+// v_max}, singular_speed, fallback_accel_max, fallback_brake_gain}. The 2D-only keys are
+// refused by name (they would otherwise be silently meaningless).
+void ReadController3D(Diagnostics& diag, MapReader& m, ControllerOptions3D* c) {
+  for (const char* key :
+       {"gains", "standstill", "robust", "singular_distance", "fallback_omega_max"}) {
+    if (m.Has(key)) {
+      diag.Report(m.Child(key), m.Key(key) + ": only for model 2d (3D runs use gains_3d)");
+    }
+  }
+  if (const YAML::Node g = m.Child("gains_3d")) {
+    MapReader gains(diag, g, "controller.gains_3d");
+    if (gains.valid()) {
+      for (const char* name : {"j", "k"}) {
+        Eigen::Vector3d& v = std::string(name) == "j" ? c->gains.j : c->gains.k;
+        const YAML::Node n = gains.Child(name);
+        if (!n) {
+          gains.Missing(name, "[x, y, z] of gains > 0");
+          continue;
+        }
+        if (!n.IsSequence() || n.size() != 3) {
+          diag.Report(n, gains.Key(name) + " = " + MapReader::Text(n) +
+                             ": must be [x, y, z] (one gain per axis)");
+          continue;
+        }
+        for (std::size_t i = 0; i < 3; ++i) {
+          v(static_cast<Eigen::Index>(i)) = MapReader::CheckNumber(
+              diag, n[i], gains.Key(name) + "[" + std::to_string(i) + "]", Rule::kPositive, false);
+        }
+      }
+    }
+  }
+  c->singular_speed = m.Number("singular_speed", c->singular_speed, Rule::kPositive);
+  c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
+  c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+  if (const YAML::Node lim = m.Child("limits")) {
+    MapReader l(diag, lim, "controller.limits");
+    if (l.valid()) {
+      InputLimits3D& o = c->limits;
+      const std::size_t before = diag.count();
+      if (l.Has("omega_max")) o.omega_max = l.Number("omega_max", std::nullopt, Rule::kPositive);
+      if (l.Has("tau_max")) o.tau_max = l.Number("tau_max", std::nullopt, Rule::kPositive);
+      if (l.Has("u_max")) o.u_max = l.Number("u_max", std::nullopt, Rule::kPositive);
+      if (l.Has("v_min")) o.v_min = l.Number("v_min", std::nullopt, Rule::kFinite);
+      if (l.Has("v_max")) o.v_max = l.Number("v_max", std::nullopt, Rule::kFinite);
+      if (diag.count() == before && !(o.v_min < o.v_max)) {
+        diag.Report(l.Child("v_max"),
+                    "controller.limits.v_max = " + MapReader::Text(l.Child("v_max")) +
+                        ": must exceed v_min");
+      }
+    }
+  }
+}
+
+void ReadController(Diagnostics& diag, MapReader& root, Scenario* sc) {
+  const YAML::Node node = root.Child("controller");
+  if (!node) return;  // the paper's defaults
+  MapReader m(diag, node, "controller");
+  if (!m.valid()) return;
+  if (sc->model == AgentModel::k3D) {
+    ReadController3D(diag, m, &sc->controller_3d);
+    return;
+  }
+  ControllerOptions* c = &sc->controller;
+  if (m.Has("gains_3d")) {
+    diag.Report(m.Child("gains_3d"), "controller.gains_3d: only for model 3d (this run is 2d)");
+  }
+  if (const YAML::Node g = m.Child("gains")) {
+    MapReader gains(diag, g, "controller.gains");
+    for (const char* channel : {"distance", "angle"}) {
+      if (!gains.valid()) break;
+      ChannelGains& cg = std::string(channel) == "distance" ? c->gains.distance : c->gains.angle;
+      if (const YAML::Node ch = gains.Child(channel)) {
+        MapReader r(diag, ch, gains.Key(channel));
+        if (!r.valid()) continue;
+        cg.lambda = r.Number("lambda", cg.lambda, Rule::kPositive);
+        cg.gamma = r.Number("gamma", cg.gamma, Rule::kPositive);
+        if (cg.lambda == cg.gamma) {
+          diag.Report(ch, gains.Key(channel) +
+                              ": lambda == gamma: must differ (the closed-loop poles -lambda, "
+                              "-gamma are distinct in eq. 2.9's analysis)");
+        }
+      }
+    }
+  }
+  c->singular_speed = m.Number("singular_speed", c->singular_speed, Rule::kPositive);
+  c->singular_distance = m.Number("singular_distance", c->singular_distance, Rule::kPositive);
+  c->fallback_omega_max = m.Number("fallback_omega_max", c->fallback_omega_max, Rule::kPositive);
+  c->fallback_accel_max = m.Number("fallback_accel_max", c->fallback_accel_max, Rule::kPositive);
+  c->fallback_brake_gain = m.Number("fallback_brake_gain", c->fallback_brake_gain, Rule::kPositive);
+  if (const YAML::Node lim = m.Child("limits")) {
+    MapReader l(diag, lim, "controller.limits");
+    if (l.valid()) {
+      InputLimits& o = c->limits;
+      const std::size_t before = diag.count();
+      if (l.Has("omega_max")) o.omega_max = l.Number("omega_max", std::nullopt, Rule::kPositive);
+      if (l.Has("u_max")) o.u_max = l.Number("u_max", std::nullopt, Rule::kPositive);
+      if (l.Has("v_min")) o.v_min = l.Number("v_min", std::nullopt, Rule::kFinite);
+      if (l.Has("v_max")) o.v_max = l.Number("v_max", std::nullopt, Rule::kFinite);
+      if (l.Has("tau_max")) {
+        diag.Report(l.Child("tau_max"),
+                    "controller.limits.tau_max: only for model 3d (a 2D agent has no climb rate)");
+      }
+      if (diag.count() == before && !(o.v_min < o.v_max)) {
+        diag.Report(l.Child("v_max"),
+                    "controller.limits.v_max = " + MapReader::Text(l.Child("v_max")) +
+                        ": must exceed v_min");
+      }
+    }
+  }
+  if (const YAML::Node r = m.Child("robust")) {
+    // Presence turns the redesign on (eq. 3.6-3.12); `enabled: false` keeps the numbers
+    // in the file while running the nominal law.
+    MapReader rr(diag, r, "controller.robust");
+    if (rr.valid()) {
+      RobustOptions& o = c->robust;
+      o.enabled = true;
+      if (rr.Has("enabled")) {
+        const YAML::Node e = rr.Child("enabled");
+        if (!e.IsScalar() || (e.Scalar() != "true" && e.Scalar() != "false")) {
+          diag.Report(
+              e, "controller.robust.enabled = " + MapReader::Text(e) + ": must be true or false");
+        } else {
+          o.enabled = e.Scalar() == "true";
+        }
+      }
+      o.rho = rr.Number("rho", std::nullopt, Rule::kNonNegative);
+      o.epsilon = rr.Number("epsilon", std::nullopt, Rule::kPositive);
+      if (const YAML::Node w = rr.Child("weights")) {
+        MapReader wr(diag, w, "controller.robust.weights");
+        if (wr.valid()) {
+          o.weight_distance = wr.Number("distance", o.weight_distance, Rule::kPositive);
+          o.weight_angle = wr.Number("angle", o.weight_angle, Rule::kPositive);
+        }
+      }
+      const std::size_t before = diag.count();
+      o.k = rr.Number("k", 0.0, Rule::kNonNegative);
+      if (diag.count() == before && !(o.k < 1.0)) {
+        diag.Report(rr.Child("k"), "controller.robust.k = " + MapReader::Text(rr.Child("k")) +
+                                       ": must be < 1 (|delta| <= rho + k |du| needs k in [0, 1))");
+      }
+    }
+  }
+  if (const YAML::Node s = m.Child("standstill")) {
+    MapReader st(diag, s, "controller.standstill");
+    if (!st.valid()) return;
+    StandstillOptions& o = c->standstill;
+    if (st.Has("enabled")) {
+      const YAML::Node e = st.Child("enabled");
+      if (!e.IsScalar() || (e.Scalar() != "true" && e.Scalar() != "false")) {
+        diag.Report(
+            e, "controller.standstill.enabled = " + MapReader::Text(e) + ": must be true or false");
+      } else {
+        o.enabled = e.Scalar() == "true";
+      }
+    }
+    const std::size_t before = diag.count();
+    o.enter_speed = st.Number("enter_speed", o.enter_speed, Rule::kPositive);
+    o.exit_speed = st.Number("exit_speed", o.exit_speed, Rule::kPositive);
+    if (diag.count() == before && o.exit_speed <= o.enter_speed) {
+      diag.Report(st.Child("exit_speed"),
+                  "controller.standstill.exit_speed = " + MapReader::Text(st.Child("exit_speed")) +
+                      ": must exceed enter_speed (the switching "
+                      "hysteresis)");
+    }
+    if (const YAML::Node g = st.Child("gains")) {
+      MapReader gains(diag, g, "controller.standstill.gains");
+      if (gains.valid()) {
+        o.gains.M = gains.Number("M", o.gains.M, Rule::kPositive);
+        o.gains.k1 = gains.Number("k1", o.gains.k1, Rule::kPositive);
+        o.gains.k2 = gains.Number("k2", o.gains.k2, Rule::kPositive);
+        o.gains.kv = gains.Number("kv", o.gains.kv, Rule::kPositive);
+      }
+    }
+  }
+}
+
+// surveillance: {target: {position, heading, speed, turn_rate}, uav: {v_min, v_max},
+// sensor: {gamma, l_min, l_max}, radius, frame_rate, frame_angle, count: plan | N,
+// alpha_1, spacing: full | half}. The target is VL1, so `leader` and `formation` come from
+// here (and from the planner) and may not be given; `agents` defaults to every UAV on its
+// slot with the velocity the circle asks for (eq. 4.5).
+void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> agent_count,
+                      Scenario* sc) {
+  const YAML::Node node = root.Child("surveillance");
+  MapReader m(diag, node, "surveillance");
+  if (!m.valid()) return;
+  for (const char* key : {"leader", "formation", "reshapes"}) {
+    if (root.Has(key)) {
+      diag.Report(root.Child(key), std::string(key) +
+                                       ": not allowed in a surveillance scenario (VL1 is the "
+                                       "target and the slots come from the planner)");
+    }
+  }
+  SurveillanceSetup& s = sc->surveillance;
+  s.enabled = true;
+  const std::size_t before = diag.count();
+
+  if (const YAML::Node t = m.Child("target")) {
+    MapReader tr(diag, t, "surveillance.target");
+    if (tr.valid()) {
+      const YAML::Node pos = tr.Child("position");
+      if (!pos || !pos.IsSequence() || pos.size() != 2) {
+        diag.Report(pos ? pos : t,
+                    "surveillance.target.position = " + MapReader::Text(pos) + ": must be [x, y]");
+      } else {
+        s.target.position.x() = MapReader::CheckNumber(
+            diag, pos[0], "surveillance.target.position[0]", Rule::kFinite, false);
+        s.target.position.y() = MapReader::CheckNumber(
+            diag, pos[1], "surveillance.target.position[1]", Rule::kFinite, false);
+      }
+      s.target.heading = tr.Angle("heading", 0.0);
+      s.target.speed = tr.Number("speed", std::nullopt, Rule::kNonNegative);
+      s.target.turn_rate = ReadSinusoid(diag, tr, "turn_rate");
+    }
+  } else {
+    m.Missing("target", "{position, heading, speed, turn_rate}");
+  }
+  if (const YAML::Node u = m.Child("uav")) {
+    MapReader ur(diag, u, "surveillance.uav");
+    if (ur.valid()) {
+      s.v_min = ur.Number("v_min", std::nullopt, Rule::kPositive);
+      s.v_max = ur.Number("v_max", std::nullopt, Rule::kPositive);
+    }
+  } else {
+    m.Missing("uav", "{v_min, v_max}");
+  }
+  if (const YAML::Node se = m.Child("sensor")) {
+    MapReader sr(diag, se, "surveillance.sensor");
+    if (sr.valid()) {
+      s.sensor.gamma = sr.Angle("gamma", std::nullopt);
+      s.sensor.l_min = sr.Number("l_min", std::nullopt, Rule::kNonNegative);
+      s.sensor.l_max = sr.Number("l_max", std::nullopt, Rule::kPositive);
+    }
+  } else {
+    m.Missing("sensor", "{gamma, l_min, l_max}");
+  }
+  const std::optional<double> radius =
+      m.Has("radius") ? std::optional<double>(m.Number("radius", std::nullopt, Rule::kPositive))
+                      : std::nullopt;
+  s.frame_rate = m.Number("frame_rate", std::nullopt, Rule::kFinite);
+  const double frame_angle = m.Angle("frame_angle", 0.0);
+  const std::optional<double> alpha_1 =
+      m.Has("alpha_1") ? std::optional<double>(m.Angle("alpha_1", std::nullopt)) : std::nullopt;
+  std::optional<int> count;
+  if (const YAML::Node c = m.Child("count")) {
+    long value = 0;
+    if (c.IsScalar() && c.Scalar() == "plan") {
+    } else if (!c.IsScalar() || !MapReader::ParseLong(c.Scalar(), &value) || value < 1 ||
+               value > 10000) {
+      diag.Report(c, "surveillance.count = " + MapReader::Text(c) +
+                         ": must be `plan` (the planner's N*) or an integer in [1, 10000]");
+    } else {
+      count = static_cast<int>(value);
+    }
+  }
+  std::optional<bool> half;
+  if (const YAML::Node sp = m.Child("spacing")) {
+    if (sp.IsScalar() && (sp.Scalar() == "full" || sp.Scalar() == "half")) {
+      half = sp.Scalar() == "half";
+    } else {
+      diag.Report(sp, "surveillance.spacing = " + MapReader::Text(sp) +
+                          ": must be full (2 pi / N, case I) or half (pi / N, case II)");
+    }
+  }
+  if (diag.count() != before) return;
+
+  SurveillanceInputs in;
+  in.v_min = s.v_min;
+  in.v_max = s.v_max;
+  in.gamma = s.sensor.gamma;
+  in.v_target = s.target.speed;
+  in.l_min = s.sensor.l_min;
+  in.l_max = s.sensor.l_max;
+  in.radius = radius;
+  in.alpha_1 = alpha_1;
+  for (const std::string& e : ValidateSurveillanceInputs(in, "surveillance")) {
+    diag.Report(node, e);
+  }
+  if (diag.count() != before) return;
+  const SurveillancePlanResult result = PlanSurveillance(in);
+  s.planned_case = result.surveillance_case;
+  s.radius = radius.value_or((s.sensor.l_min + s.sensor.l_max) / 2.0);
+  if (result.plan) {
+    s.n_star = result.plan->n_star;
+    s.n_naive = result.plan->n_naive;
+    s.theta_rate_min = result.plan->theta_rate_min;
+    s.theta_rate_max = result.plan->theta_rate_max;
+    s.radius = result.plan->radius;
+  }
+  if (!count && !result.plan) {
+    std::string why = "surveillance.count = plan: no plan for these inputs: " + result.error;
+    for (const std::string& r : result.remedies) why += "; " + r;
+    diag.Report(m.Child("count") ? m.Child("count") : node, why +
+                                                                " (or give an explicit count and "
+                                                                "spacing to run with gaps)");
+    return;
+  }
+  s.count_from_plan = !count;
+  const int n = count.value_or(s.n_star);
+  s.half_circle =
+      half.value_or(result.plan && result.plan->surveillance_case == SurveillanceCase::kCaseII);
+  if (agent_count && *agent_count != n) {
+    diag.Report(node, "surveillance: the run has " + std::to_string(n) + " UAVs (" +
+                          (count ? "surveillance.count" : "the planner's N*") + "), but " +
+                          std::to_string(*agent_count) + " were asked for (-n)");
+    return;
+  }
+  // A planned formation flies the plan's Theta' range: outside it the speeds may still
+  // fit, but N* no longer covers (case II with Theta' < 0 sees nothing, Fig. 17). An
+  // explicit count is the way to fly a counter-example on purpose.
+  if (!count &&
+      (s.frame_rate < s.theta_rate_min - 1e-12 || s.frame_rate > s.theta_rate_max + 1e-12)) {
+    diag.Report(m.Child("frame_rate"),
+                "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
+                    ": must lie in the plan's range [" + NumberText(s.theta_rate_min) + ", " +
+                    NumberText(s.theta_rate_max) + "] rad/s (case " +
+                    SurveillanceCaseName(s.planned_case) + ", N* = " + std::to_string(s.n_star) +
+                    "), or give an explicit count");
+    return;
+  }
+  // Every slot's speed, |v_t h(th_t) + w hp(.)| in [|v_t - |w||, v_t + |w|] (eq. 4.9),
+  // must be flyable: this is the infeasible-guidance rule of the planar runs.
+  const double w = std::abs(s.frame_rate) * s.radius;
+  const double need_lo = std::abs(s.target.speed - w);
+  const double need_hi = s.target.speed + w;
+  // In the band no constant Theta' keeps every slot above V_min (that is what the band
+  // is); an explicit count there flies it anyway (the beyond-the-paper option: slots
+  // slower than V_min are left and rejoined, with gaps), so only V_max is a hard rule.
+  const bool band_run = result.surveillance_case == SurveillanceCase::kBand && count;
+  if ((!band_run && need_lo < s.v_min - 1e-12) || need_hi > s.v_max + 1e-12) {
+    diag.Report(m.Child("frame_rate"),
+                "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
+                    ": infeasible: the slots need speeds in [" + NumberText(need_lo) + ", " +
+                    NumberText(need_hi) + "] m/s, outside the UAVs' [" + NumberText(s.v_min) +
+                    ", " + NumberText(s.v_max) + "]");
+    return;
+  }
+
+  sc->leader = SurveillanceLeaderParams(s);
+  sc->leader_initial = SurveillanceLeaderStart(s, frame_angle);
+  const SurveillanceCase spacing_case =
+      s.half_circle ? SurveillanceCase::kCaseII : SurveillanceCase::kCaseI;
+  const double first = alpha_1.value_or(s.half_circle ? kPi / 4.0 : 0.0);
+  sc->formation.name = "surveillance" + std::to_string(n);
+  sc->formation.slots.clear();
+  for (double a : SurveillanceSlotAngles(spacing_case, n, first)) {
+    sc->formation.slots.push_back(Slot{s.radius, a});
+  }
+  // The UAVs' band is the controller's speed limit (UAVs cannot stop or reverse).
+  InputLimits& lim = sc->controller.limits;
+  if (std::isfinite(lim.v_min) || std::isfinite(lim.v_max)) {
+    diag.Report(root.Child("controller")["limits"],
+                "controller.limits.v_min/v_max: not allowed in a surveillance scenario "
+                "(surveillance.uav sets them)");
+    return;
+  }
+  lim.v_min = s.v_min;
+  lim.v_max = s.v_max;
+  if (!root.Has("agents")) {
+    for (const Slot& slot : sc->formation.slots) {
+      const SlotMotion mo = MotionOnSlot(s.target.position, s.target.heading, s.target.speed,
+                                         frame_angle, slot.alpha, s.radius, s.frame_rate);
+      // In the band a slot may ask for less than V_min: the UAV starts there at V_min.
+      sc->agents.push_back(UnicycleState{mo.position.x(), mo.position.y(), mo.heading,
+                                         std::clamp(mo.speed, s.v_min, s.v_max)});
+    }
+  }
+}
+
+// disturbance: {omega: CHANNEL, u: CHANNEL, seed}, CHANNEL = {bias, amplitude, frequency,
+// phase, random, random_period}; every part optional and bounded (agent/input_disturbance.h).
+void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
+  const YAML::Node node = root.Child("disturbance");
+  if (!node) return;
+  if (sc->model == AgentModel::k3D) {
+    diag.Report(node, "disturbance: only for model 2d (the 3D plant has no disturbance model)");
+    return;
+  }
+  MapReader m(diag, node, "disturbance");
+  if (!m.valid()) return;
+  InputDisturbance& d = sc->disturbance;
+  if (const YAML::Node seed = m.Child("seed")) {
+    long value = 0;
+    if (!seed.IsScalar() || !MapReader::ParseLong(seed.Scalar(), &value) || value < 0) {
+      diag.Report(seed,
+                  "disturbance.seed = " + MapReader::Text(seed) + ": must be an integer >= 0");
+    } else {
+      d.seed = static_cast<std::uint64_t>(value);
+    }
+  }
+  for (const char* name : {"omega", "u"}) {
+    const YAML::Node ch = m.Child(name);
+    if (!ch) continue;
+    MapReader r(diag, ch, m.Key(name));
+    if (!r.valid()) continue;
+    ChannelDisturbance& c = std::string(name) == "omega" ? d.omega : d.u;
+    c.bias = r.Number("bias", 0.0, Rule::kFinite);
+    c.amplitude = r.Number("amplitude", 0.0, Rule::kFinite);
+    c.frequency = r.Number("frequency", 0.0, Rule::kFinite);
+    c.phase = r.Angle("phase", 0.0);
+    c.random = r.Number("random", 0.0, Rule::kNonNegative);
+    c.random_period = r.Number("random_period", c.random_period, Rule::kPositive);
+  }
+}
+
+// agents: a list of {x, y, theta, v}, or {generate: {count, center, radius, speed, seed}}
+// for large swarms: positions uniform in the disc, headings uniform, one speed; seeded,
+// so every process of a run derives the same initial states. `agent_count` (the -n of the
+// process shells) overrides the generated count and must match a list's length.
+void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_count, Scenario* sc) {
+  const YAML::Node agents = root.Child("agents");
+  const std::string rule = ": must be a non-empty list of {x, y, theta, v} or {generate: {...}}";
+  if (!agents) {
+    root.Missing("agents", "a list of {x, y, theta, v} or {generate: {...}}");
+    return;
+  }
+  const bool three_d = sc->model == AgentModel::k3D;
+  if (agents.IsMap() && agents["generate"]) {
+    if (three_d) {
+      diag.Report(agents["generate"],
+                  "agents.generate: only for model 2d (list the 3D agents as {x, y, z, theta, "
+                  "phi, v})");
+      return;
+    }
+    MapReader outer(diag, agents, "agents");
+    MapReader g(diag, outer.Child("generate"), "agents.generate");
+    if (!g.valid()) return;
+    const YAML::Node count_node = g.Child("count");
+    int count = g.PositiveInteger("count", 0);
+    if (!count_node) g.Missing("count", "an integer >= 1");
+    if (count > static_cast<int>(kMaxScenarioAgents)) {
+      diag.Report(count_node, "agents.generate.count = " + MapReader::Text(count_node) +
+                                  ": must be at most " + std::to_string(kMaxScenarioAgents));
+      count = 0;
+    }
+    Eigen::Vector2d center = Eigen::Vector2d::Zero();
+    if (const YAML::Node c = g.Child("center")) {
+      if (!c.IsSequence() || c.size() != 2) {
+        diag.Report(c, "agents.generate.center = " + MapReader::Text(c) + ": must be [x, y]");
+      } else {
+        center.x() =
+            MapReader::CheckNumber(diag, c[0], "agents.generate.center[0]", Rule::kFinite, false);
+        center.y() =
+            MapReader::CheckNumber(diag, c[1], "agents.generate.center[1]", Rule::kFinite, false);
+      }
+    }
+    const double radius = g.Number("radius", std::nullopt, Rule::kPositive);
+    const double speed = g.Number("speed", std::nullopt, Rule::kFinite);
+    const int seed = g.PositiveInteger("seed", 1);
+    if (agent_count) count = *agent_count;
+    std::mt19937_64 rng(static_cast<std::uint64_t>(seed));
+    std::uniform_real_distribution<double> unit(0.0, 1.0);
+    for (int i = 0; i < count; ++i) {
+      const double r = radius * std::sqrt(unit(rng));
+      const double a = kTwoPi * unit(rng);
+      const double heading = WrapAngle(kTwoPi * unit(rng));
+      sc->agents.push_back(
+          {center.x() + r * std::cos(a), center.y() + r * std::sin(a), heading, speed});
+    }
+    return;
+  }
+  if (!agents.IsSequence() || agents.size() == 0) {
+    diag.Report(agents,
+                "agents = " + MapReader::Text(agents) +
+                    (three_d ? ": must be a non-empty list of {x, y, z, theta, phi, v}" : rule));
+    return;
+  }
+  if (agent_count && static_cast<std::size_t>(*agent_count) != agents.size()) {
+    diag.Report(agents, "agents: lists " + std::to_string(agents.size()) + " agents but " +
+                            std::to_string(*agent_count) +
+                            " were asked for (-n); use agents.generate to vary the count");
+    return;
+  }
+  for (std::size_t i = 0; i < agents.size() && three_d; ++i) {
+    MapReader a(diag, agents[i], "agents[" + std::to_string(i) + "]");
+    if (!a.valid()) continue;
+    Unicycle3DState z;
+    z.x = a.Number("x", std::nullopt, Rule::kFinite);
+    z.y = a.Number("y", std::nullopt, Rule::kFinite);
+    z.z = a.Number("z", std::nullopt, Rule::kFinite);
+    z.theta = a.Angle("theta", std::nullopt);
+    const std::size_t before = diag.count();
+    z.phi = a.Angle("phi", 0.0);
+    // |phi| = pi/2 is the climb singularity of eq. 2.13 (det A = v^2 cos(phi)).
+    if (diag.count() == before && !(std::abs(z.phi) < kPi / 2)) {
+      diag.Report(a.Child("phi"), a.Key("phi") + " = " + MapReader::Text(a.Child("phi")) +
+                                      ": must lie in (-pi/2, pi/2) (the climb angle)");
+    }
+    z.v = a.Number("v", std::nullopt, Rule::kFinite);
+    sc->agents_3d.push_back(z);
+  }
+  for (std::size_t i = 0; i < agents.size() && !three_d; ++i) {
+    MapReader a(diag, agents[i], "agents[" + std::to_string(i) + "]");
+    if (!a.valid()) continue;
+    UnicycleState z;
+    z.x = a.Number("x", std::nullopt, Rule::kFinite);
+    z.y = a.Number("y", std::nullopt, Rule::kFinite);
+    z.theta = a.Angle("theta", std::nullopt);
+    z.v = a.Number("v", std::nullopt, Rule::kFinite);
+    sc->agents.push_back(z);
+  }
+}
+
+Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<int> agent_count) {
+  Scenario sc;
+  MapReader root(diag, doc, "");
+  if (!root.valid()) diag.ThrowIfAny();
+  sc.name = root.String("name", std::nullopt);
+  // The model decides which keys the other sections accept: read it first.
+  const std::string model = root.String("model", std::string("2d"));
+  if (model == "3d") {
+    sc.model = AgentModel::k3D;
+  } else if (model != "2d") {
+    diag.Report(root.Child("model"), "model = " + model + ": must be 2d or 3d");
+    diag.ThrowIfAny();  // every other section's keys depend on the model
+  }
+  const std::size_t before_times = diag.count();
+  sc.dt = root.Number("dt", 0.01, Rule::kPositive);
+  sc.duration = root.Number("duration", std::nullopt, Rule::kPositive);
+  // Reshape times are checked against dt and duration only when those are valid, so one
+  // bad value gives one message.
+  const bool times_ok = diag.count() == before_times;
+  if (times_ok && sc.dt > sc.duration) {
+    diag.Report(root.Child("dt"), "dt = " + MapReader::Text(root.Child("dt")) +
+                                      ": must be <= duration (" +
+                                      MapReader::Text(root.Child("duration")) + ")");
+  }
+  sc.record_every = root.PositiveInteger("record_every", 1);
+  sc.tolerance = root.Number("tolerance", 1e-3, Rule::kPositive);
+  if (sc.dt > 0.0 && sc.duration > 0.0 && sc.duration / sc.dt > 1e9) {
+    diag.Report(root.Child("duration"), "duration / dt = " + std::to_string(sc.duration / sc.dt) +
+                                            ": must be at most 1e9 ticks");
+  }
+  ReadController(diag, root, &sc);
+  ReadDisturbance(diag, root, &sc);
+  // The redesign's guarantee (V' <= -|chi|^2 outside the layer) holds only if rho bounds
+  // the disturbance; a smaller rho is a configuration error, not a tuning choice.
+  if (diag.ok() && sc.controller.robust.enabled &&
+      sc.controller.robust.rho < sc.disturbance.NormBound()) {
+    const YAML::Node rho_node = root.Child("controller")["robust"]["rho"];
+    diag.Report(rho_node, "controller.robust.rho = " + MapReader::Text(rho_node) +
+                              ": must be >= the disturbance bound " +
+                              NumberText(sc.disturbance.NormBound()) +
+                              " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u bound^2))");
+  }
+  const bool surveillance = root.Has("surveillance");
+  if (surveillance && sc.model == AgentModel::k3D) {
+    diag.Report(root.Child("surveillance"),
+                "surveillance: needs model 2d (the UAVs fly at a fixed altitude, chapter IV)");
+    diag.ThrowIfAny();
+  }
+  if (surveillance) {
+    ReadSurveillance(diag, root, agent_count, &sc);
+    // Without slots (the section was refused) an agents list has nothing to match.
+    if (root.Has("agents") && !sc.formation.slots.empty()) {
+      ReadAgents(diag, root, static_cast<int>(sc.formation.slots.size()), &sc);
+    }
+  } else {
+    ReadLeader(diag, root, &sc);
+    ReadAgents(diag, root, agent_count, &sc);
+  }
+  const int n = static_cast<int>(sc.AgentCount());
+
+  const YAML::Node formation = root.Child("formation");
+  if (surveillance) {
+  } else if (!formation) {
+    root.Missing("formation", "a formation name or {name, slots}");
+  } else if (n > 0) {
+    if (auto f = ReadFormation(diag, formation, "formation", n, sc.model)) sc.formation = *f;
+  }
+
+  // Guidance the agents cannot follow under their speed limits is refused here: a slot at
+  // distance d moves at up to |v_VS| + d |Omega| (math.md section 2).
+  const double v_max =
+      sc.model == AgentModel::k3D ? sc.controller_3d.limits.v_max : sc.controller.limits.v_max;
+  if (diag.ok() && std::isfinite(v_max) && !sc.formation.slots.empty()) {
+    double d_max = 0.0;
+    for (const Slot& s : sc.formation.slots) d_max = std::max(d_max, s.d);
+    for (const auto& r : sc.reshapes) {
+      for (const Slot& s : r.formation.slots) d_max = std::max(d_max, s.d);
+    }
+    const VirtualStructureParams& p = sc.leader;
+    double omega_max = 0.0;
+    if (p.frame_mode == FrameMode::kRate) {
+      omega_max = std::abs(p.frame_rate.offset) + std::abs(p.frame_rate.amplitude);
+    } else if (p.frame_mode == FrameMode::kFollowPath) {
+      omega_max = std::abs(p.path_rate.offset) + std::abs(p.path_rate.amplitude);
+    } else {
+      omega_max = (std::abs(sc.leader_initial.speed) + p.vl2_speed) / p.vl2_distance;
+    }
+    // |v_VS(t)| <= |v_VS(0)| + |offset| T + (2 |amplitude| / frequency, or |amplitude| T).
+    const Sinusoid& a = p.speed_rate;
+    const double swing = a.frequency != 0.0 ? 2.0 * std::abs(a.amplitude) / std::abs(a.frequency)
+                                            : std::abs(a.amplitude) * sc.duration;
+    const double speed_max =
+        std::abs(sc.leader_initial.speed) + std::abs(a.offset) * sc.duration + swing;
+    // 3D: the climb adds at most |offset| + |amplitude| (an upper bound of the norm).
+    const double climb_max = std::abs(p.climb_rate.offset) + std::abs(p.climb_rate.amplitude);
+    const double needed = speed_max + d_max * omega_max + climb_max;
+    if (needed > v_max) {
+      const YAML::Node v_max_node = root.Child("controller")["limits"]["v_max"];
+      diag.Report(v_max_node,
+                  "controller.limits.v_max = " + MapReader::Text(v_max_node) +
+                      ": infeasible guidance: the slots need up to " + std::to_string(needed) +
+                      " m/s (|v_VS| " + std::to_string(speed_max) + " + d " +
+                      std::to_string(d_max) + " m x |Omega| " + std::to_string(omega_max) +
+                      " rad/s" +
+                      (climb_max > 0.0 ? " + |climb| " + std::to_string(climb_max) + " m/s"
+                                       : std::string()) +
+                      ")");
+    }
+  }
+
+  if (const YAML::Node reshapes = root.Child("reshapes")) {
+    if (!reshapes.IsSequence()) {
+      diag.Report(reshapes, "reshapes: must be a list of {t, formation}");
+    } else {
+      long previous_tick = 0;
+      for (std::size_t i = 0; i < reshapes.size(); ++i) {
+        const std::string key = "reshapes[" + std::to_string(i) + "]";
+        MapReader r(diag, reshapes[i], key);
+        if (!r.valid()) continue;
+        FormationChange change;
+        const std::size_t before = diag.count();
+        change.t = r.Number("t", std::nullopt, Rule::kFinite);
+        if (diag.count() == before && times_ok) {
+          const double ticks = change.t / sc.dt;
+          const long tick = std::lround(ticks);
+          const std::string where = key + ".t = " + MapReader::Text(r.Child("t"));
+          if (std::abs(ticks - static_cast<double>(tick)) > 1e-6) {
+            diag.Report(r.Child("t"), where + ": must be a multiple of dt (" +
+                                          MapReader::Text(root.Child("dt")) +
+                                          "); formations change on a tick");
+          } else if (tick <= previous_tick || change.t >= sc.duration) {
+            diag.Report(r.Child("t"), where + ": must increase and lie in (0, duration)");
+          }
+          previous_tick = std::max(previous_tick, tick);
+        }
+        const YAML::Node f = r.Child("formation");
+        if (!f) {
+          r.Missing("formation", "a formation name or {name, slots}");
+        } else if (n > 0) {
+          if (auto parsed = ReadFormation(diag, f, key + ".formation", n, sc.model)) {
+            change.formation = *parsed;
+            sc.reshapes.push_back(change);
+          }
+        }
+      }
+    }
+  }
+  return sc;
+}
+
+YAML::Node LoadYaml(Diagnostics& diag, const std::string& text) {
+  try {
+    return YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    std::ostringstream os;
+    os << diag.source() << ':' << e.mark.line + 1 << ':' << e.mark.column + 1
+       << ": YAML syntax error: " << e.msg;
+    throw ConfigError({os.str()});
+  }
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path);
+  if (!in) throw ConfigError({path + ": cannot open file"});
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+}  // namespace
+
+ConfigError::ConfigError(std::vector<std::string> messages)
+    : std::runtime_error(JoinLines(messages)), messages_(std::move(messages)) {}
+
+bool ParseAngleText(const std::string& text, double* value) {
+  if (MapReader::ParseDouble(text, value)) return true;
+  // [sign][coefficient][*]pi[/divisor], spaces ignored.
+  std::string s;
+  for (char ch : text) {
+    if (ch != ' ' && ch != '\t') s += ch;
+  }
+  const std::size_t at = s.find("pi");
+  if (at == std::string::npos) return false;
+  std::string head = s.substr(0, at);
+  const std::string tail = s.substr(at + 2);
+  double sign = 1.0;
+  if (!head.empty() && (head[0] == '-' || head[0] == '+')) {
+    sign = head[0] == '-' ? -1.0 : 1.0;
+    head.erase(0, 1);
+  }
+  if (!head.empty() && head.back() == '*') {
+    head.pop_back();
+    if (head.empty()) return false;  // "*pi"
+  }
+  double coefficient = 1.0;
+  if (!head.empty() &&
+      (head[0] == '-' || head[0] == '+' || !MapReader::ParseDouble(head, &coefficient) ||
+       !std::isfinite(coefficient))) {
+    return false;
+  }
+  double divisor = 1.0;
+  if (!tail.empty()) {
+    if (tail[0] != '/' || !MapReader::ParseDouble(tail.substr(1), &divisor) ||
+        !std::isfinite(divisor) || divisor == 0.0 || tail[1] == '-' || tail[1] == '+') {
+      return false;
+    }
+  }
+  *value = sign * coefficient * kPi / divisor;
+  return true;
+}
+
+Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
+                       std::optional<int> agent_count) {
+  Diagnostics diag(source);
+  if (agent_count && (*agent_count < 1 || *agent_count > static_cast<int>(kMaxScenarioAgents))) {
+    throw ConfigError({source + ": agent count " + std::to_string(*agent_count) +
+                       " (-n): must be in [1, " + std::to_string(kMaxScenarioAgents) + "]"});
+  }
+  const YAML::Node doc = LoadYaml(diag, yaml_text);
+  Scenario sc = ReadScenario(diag, doc, agent_count);
+  diag.ThrowIfAny();
+  return sc;
+}
+
+Scenario LoadScenarioFile(const std::string& path, std::optional<int> agent_count) {
+  return ParseScenario(ReadFile(path), path, agent_count);
+}
+
+Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count,
+                         AgentModel model) {
+  Diagnostics diag(source);
+  const YAML::Node doc = LoadYaml(diag, yaml_text);
+  std::optional<Formation> f = ReadFormation(diag, doc, "formation", agent_count, model);
+  diag.ThrowIfAny();
+  if (!f) throw ConfigError({source + ": no formation"});
+  return *f;
+}
+
+Formation LoadFormationFile(const std::string& path, int agent_count, AgentModel model) {
+  return ParseFormation(ReadFile(path), path, agent_count, model);
+}
+
+}  // namespace swarm

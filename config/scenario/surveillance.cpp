@@ -1,0 +1,27 @@
+#include "config/scenario/surveillance.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace swarm {
+
+VirtualStructureParams SurveillanceLeaderParams(const SurveillanceSetup& s) {
+  VirtualStructureParams p;
+  p.vl2_distance = s.radius;
+  p.path_rate = s.target.turn_rate;
+  p.speed_rate = Sinusoid::Constant(0.0);
+  p.frame_mode = FrameMode::kRate;
+  p.frame_rate = Sinusoid::Constant(s.frame_rate);
+  return p;
+}
+
+VirtualStructureState SurveillanceLeaderStart(const SurveillanceSetup& s, double frame_angle) {
+  VirtualStructureState v;
+  v.position = s.target.position;
+  v.path_heading = s.target.heading;
+  v.speed = s.target.speed;
+  v.frame_angle = frame_angle;
+  return v;
+}
+
+}  // namespace swarm

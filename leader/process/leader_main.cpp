@@ -1,0 +1,364 @@
+// swarm-leader: the virtual structure of the scenario and its two virtual leaders,
+// published as LeaderState every tick. Lockstep: paced by the agents' reported ticks and
+// held at scheduled reshape ticks until the coordinator names the epoch; realtime: on the
+// wall clock at --rate. Obeys `guide` and the coordinator's `epoch` and `leader-stop`.
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <iterator>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "idl/command_ledger.h"
+#include "idl/dds.h"
+#include "idl/shell.h"
+#include "idl/wire.h"
+#include "leader/structure/epoch_schedule.h"
+#include "leader/structure/virtual_structure.h"
+
+namespace swarm {
+namespace {
+
+using wire::CommandRequest;
+
+class LeaderProcess {
+ public:
+  LeaderProcess(const shell::RunOptions& options, int window, double start_timeout)
+      : options_(options),
+        window_(window),
+        start_timeout_(start_timeout),
+        scenario_(shell::LoadRunScenario(options)),
+        vs_(scenario_.leader, scenario_.leader_initial),
+        domain_(shell::OpenDomain(dds::ProcessRole::kLeader, options)),
+        participant_(domain_.Id(), "swarm-leader"),
+        stop_guard_(participant_),
+        leader_topic_(participant_),
+        state_topic_(participant_),
+        command_topic_(participant_),
+        ack_topic_(participant_),
+        target_topic_(participant_),
+        leader_writer_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        command_reader_(command_topic_, dds::CommandQos()),
+        ack_writer_(ack_topic_, dds::CommandQos()),
+        waitset_(participant_),
+        agent_ticks_(scenario_.AgentCount(), -1) {
+    signals_.WakeOnSignal(stop_guard_);
+    // Only a lockstep leader reads AgentState (the ticks, for pacing): a second reader of
+    // it would double the agents' traffic in realtime for nothing.
+    if (options.Clock() == dds::RunClock::kLockstep) {
+      state_reader_.emplace(state_topic_, dds::AgentStateQos(options.Clock()));
+      waitset_.Attach(*state_reader_);
+    }
+    // Surveillance: VL1 rides the ground target that swarm-target publishes.
+    if (scenario_.surveillance.enabled) {
+      target_reader_.emplace(target_topic_, dds::TargetStateQos(options.Clock()));
+      waitset_.Attach(*target_reader_);
+    }
+    waitset_.Attach(command_reader_);
+    waitset_.Attach(stop_guard_);
+    std::vector<std::int64_t> holds;
+    if (options.Clock() == dds::RunClock::kLockstep) {
+      for (const auto& r : scenario_.reshapes) holds.push_back(scenario_.TickOf(r.t));
+    }
+    schedule_ = EpochSchedule(holds);
+  }
+
+  int Run() {
+    const auto n = static_cast<std::uint32_t>(scenario_.AgentCount());
+    // Every agent and the coordinator (and the target) must be listening before tick 0.
+    const std::uint32_t readers = n + 1 + (target_reader_ ? 1 : 0);
+    const std::int64_t wait_start = shell::MonotonicNs();
+    const auto deadline = wait_start + static_cast<std::int64_t>(start_timeout_ * 1e9);
+    std::int64_t last_progress = wait_start;
+    while (leader_writer_.PublicationMatchedCount() < readers ||
+           (target_reader_ && target_reader_->SubscriptionMatchedCount() < 1)) {
+      if (signals_.StopRequested()) return 0;
+      if (shell::MonotonicNs() > deadline) {
+        std::fprintf(stderr,
+                     "swarm-leader: only %u of %u readers (agents + coordinator%s) matched "
+                     "after %.0f s; giving up\n",
+                     leader_writer_.PublicationMatchedCount(), readers,
+                     target_reader_ ? " + target" : "", start_timeout_);
+        return 1;
+      }
+      if (shell::MonotonicNs() - last_progress > DDS_SECS(5)) {
+        last_progress = shell::MonotonicNs();
+        std::fprintf(stderr, "swarm-leader: %u of %u readers matched\n",
+                     leader_writer_.PublicationMatchedCount(), readers);
+      }
+      waitset_.Wait(DDS_MSECS(50));
+      ServiceCommands(0);
+    }
+    std::fprintf(stderr, "swarm-leader: all %u readers matched after %.2f s; tick 0 goes out\n",
+                 readers, static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9);
+    const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
+    // Surveillance: the target's first state fixes where VL1 starts; the clock starts
+    // after it (else realtime ticks would fall due while waiting and then burst).
+    while (target_reader_ &&
+           !(lockstep ? target_ticks_.count(0) != 0 : latest_target_.has_value())) {
+      if (signals_.StopRequested()) return 0;
+      if (shell::MonotonicNs() > deadline) {
+        std::fprintf(stderr, "swarm-leader: no target state after %.0f s; giving up\n",
+                     start_timeout_);
+        return 1;
+      }
+      waitset_.Wait(DDS_MSECS(50));
+      ServiceCommands(0);
+      TakeTargets(lockstep);
+    }
+    const double dt = lockstep ? scenario_.dt : 1.0 / options_.rate_hz;
+    const std::int64_t last = std::llround(scenario_.duration / dt);
+    const std::int64_t period_ns = std::llround(dt * 1e9);
+    const std::int64_t start_ns = shell::MonotonicNs();
+    std::int64_t last_warning = start_ns;
+    for (std::int64_t k = 0; k <= last; ++k) {
+      // Wait until tick k may go out, serving commands meanwhile.
+      while (!signals_.StopRequested() && !stop_requested_) {
+        ServiceCommands(k);
+        TakeAgentTicks();
+        TakeTargets(lockstep);
+        const std::int64_t now = shell::MonotonicNs();
+        std::int64_t wait_ns = 0;
+        if (lockstep) {
+          const bool held = schedule_.MustHold(k);
+          const std::int64_t slowest = *std::min_element(agent_ticks_.begin(), agent_ticks_.end());
+          const bool target_ready = !target_reader_ || target_ticks_.count(k) != 0;
+          if (!held && target_ready && slowest >= k - 1 - window_) break;
+          wait_ns = DDS_MSECS(100);
+          if (now - last_warning > DDS_SECS(10)) {
+            last_warning = now;
+            std::fprintf(stderr, "swarm-leader: tick %lld waits for %s\n",
+                         static_cast<long long>(k),
+                         held           ? "the epoch of a scheduled reshape"
+                         : target_ready ? "the slowest agent"
+                                        : "the target");
+          }
+        } else {
+          const std::int64_t due = start_ns + k * period_ns;
+          if (now >= due) break;
+          wait_ns = now < due ? std::min<std::int64_t>(due - now, DDS_MSECS(100)) : DDS_MSECS(5);
+        }
+        waitset_.Wait(wait_ns);
+      }
+      const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
+      if (target_reader_) {
+        RideTarget(k, lockstep, start_ns + k * period_ns, static_cast<double>(k) * dt);
+      }
+      const LeaderSnapshot snap = vs_.Snapshot();
+      const double t = static_cast<double>(k) * dt;
+      // Realtime: the stamp is the instant the state describes (tick k is due then), not
+      // when it went out, so agents extrapolate it by its true age, publish delay included.
+      const std::int64_t stamp = lockstep ? shell::MonotonicNs() : start_ns + k * period_ns;
+      swarm_LeaderState sample =
+          wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
+                                  static_cast<std::uint8_t>(options_.Clock()), stop, stamp);
+      sample.sent_ns = shell::MonotonicNs();
+      leader_writer_.Write(sample);
+      next_tick_ = k + 1;
+      if (stop) break;
+      vs_.Step(dt);
+    }
+    leader_writer_.WaitForAcks(DDS_SECS(2));
+    ServiceCommands(next_tick_);  // acknowledge a leader-stop that ended the run
+    ack_writer_.WaitForAcks(DDS_SECS(1));
+    std::fprintf(stderr,
+                 "swarm-leader: published ticks 0..%lld; %ld bad agent samples, %ld bad target "
+                 "samples\n",
+                 static_cast<long long>(next_tick_ - 1), bad_agent_samples_, bad_target_samples_);
+    return 0;
+  }
+
+ private:
+  void TakeAgentTicks() {
+    if (!state_reader_) return;
+    state_reader_->Take(state_buffer_, 256);
+    for (const auto& s : state_buffer_) {
+      if (wire::ValidateAgentState(s, static_cast<std::uint32_t>(agent_ticks_.size()))) {
+        ++bad_agent_samples_;
+        continue;
+      }
+      auto& tick = agent_ticks_[s.agent_id - 1];
+      tick = std::max(tick, static_cast<std::int64_t>(s.tick));
+    }
+  }
+
+  void TakeTargets(bool lockstep) {
+    if (!target_reader_) return;
+    target_reader_->Take(target_buffer_, 256);
+    for (const auto& s : target_buffer_) {
+      if (const auto why = wire::ValidateTargetState(s)) {
+        ++bad_target_samples_;
+        continue;
+      }
+      const wire::TargetObservation o = wire::TargetStateFromWire(s);
+      if (lockstep) {
+        target_ticks_[static_cast<std::int64_t>(o.tick)] = o;
+      } else if (!latest_target_ || o.tick >= latest_target_->tick) {
+        // By tick, not by stamp: one sample stamped in the future must not hide the
+        // later ones.
+        latest_target_ = o;
+      }
+    }
+  }
+
+  // VL1 = the target: lockstep takes the target's tick k (the same arithmetic as the
+  // in-process path, so the run reproduces swarm-sim); realtime extrapolates the freshest
+  // sample to the instant tick k describes.
+  void RideTarget(std::int64_t k, bool lockstep, std::int64_t due_ns, double t) {
+    wire::TargetObservation o;
+    if (lockstep) {
+      const auto it = target_ticks_.find(k);
+      if (it == target_ticks_.end()) return;  // stopping early: nothing newer to ride
+      o = it->second;
+      target_ticks_.erase(target_ticks_.begin(), std::next(it));
+    } else {
+      const double age = static_cast<double>(due_ns - latest_target_->stamp_ns) * 1e-9;
+      if (std::abs(age) > 1.0 && due_ns - last_stale_warning_ns_ > DDS_SECS(5)) {
+        last_stale_warning_ns_ = due_ns;
+        std::fprintf(stderr, "swarm-leader: the target's latest sample is %.1f s old\n", age);
+      }
+      // Tick 0 is the target held at its start until this clock began: it describes t = 0
+      // whatever its stamp, so its age at tick k is t. Otherwise extrapolate by the age.
+      // Either way clamped to [0, 2 s]: a sample from the future, or one silent for long,
+      // is not projected far.
+      const double since = latest_target_->tick == 0 ? t : age;
+      o = wire::ExtrapolateTarget(*latest_target_, std::clamp(since, 0.0, 2.0));
+    }
+    vs_.SetPathState(o.position, o.heading, o.speed);
+  }
+
+  void Ack(const CommandRequest& c, bool accepted, const std::string& reason) {
+    ledger_.Answer(c.client_id, c.request_id, {accepted, reason, ""});
+    WriteAck(c, accepted, reason);
+  }
+
+  void WriteAck(const CommandRequest& c, bool accepted, const std::string& reason) {
+    ack_writer_.Write(wire::AckToWire(c.request_id, c.client_id, accepted, reason, ""));
+    if (!accepted) {
+      std::fprintf(stderr, "swarm-leader: refused %s: %s\n", c.verb.c_str(), reason.c_str());
+    }
+  }
+
+  void ServiceCommands(std::int64_t next_tick) {
+    commands_.clear();
+    command_reader_.TakeEach([this](const swarm_Command& c, const dds_sample_info_t&) {
+      commands_.push_back(wire::CommandFromWire(c));
+    });
+    for (const CommandRequest& c : commands_) {
+      // The coordinator's requests (a CLI's guide reaches us relayed as leader-guide).
+      if (c.verb != "epoch" && c.verb != "leader-guide" && c.verb != "leader-stop") continue;
+      // At most once: a resend gets the first answer (CommandLedger).
+      const CommandLedger::Seen seen = ledger_.Check(c.client_id, c.request_id);
+      if (seen == CommandLedger::Seen::kAnswered) {
+        if (const CommandAnswer* a = ledger_.Find(c.client_id, c.request_id)) {
+          WriteAck(c, a->accepted, a->reason);
+        }
+        continue;
+      }
+      if (seen == CommandLedger::Seen::kPending) continue;
+      if (c.verb == "epoch") {
+        const double e = c.values[0], tick = c.values[1];
+        if (!std::isfinite(e) || e < 1 || e > 4e9 || e != std::floor(e) || !std::isfinite(tick) ||
+            tick != std::floor(tick)) {
+          Ack(c, false, "epoch: values must be [epoch >= 1, tick (or -1)] as integers");
+          continue;
+        }
+        const auto why = schedule_.Request(static_cast<std::uint32_t>(e),
+                                           static_cast<std::int64_t>(tick), next_tick);
+        Ack(c, !why, why.value_or(""));
+      } else if (c.verb == "leader-guide") {
+        Guide(c);
+      } else if (c.verb == "leader-stop") {
+        stop_requested_ = true;
+        Ack(c, true, "");
+      }
+      // Other verbs are the coordinator's.
+    }
+  }
+
+  void Guide(const CommandRequest& c) {
+    if (target_reader_) {
+      Ack(c, false, "guide: this is a surveillance run; the target drives the formation");
+      return;
+    }
+    const double speed = c.values[0], omega = c.values[1];
+    if (!std::isfinite(speed) || std::abs(speed) > 1000.0) {
+      Ack(c, false, "guide --speed " + std::to_string(speed) + ": must be finite, |v| <= 1000 m/s");
+      return;
+    }
+    if (!std::isfinite(omega) || std::abs(omega) > 100.0) {
+      Ack(c, false,
+          "guide --omega " + std::to_string(omega) + ": must be finite, |omega| <= 100 rad/s");
+      return;
+    }
+    // The paper's guidance (eq. 3.13-3.17): the VS moves at v_VS and turns at Omega; the
+    // frame keeps its present angle and rotates with the path.
+    vs_.SetGuidance(Sinusoid::Constant(omega), Sinusoid{}, FrameMode::kRate,
+                    Sinusoid::Constant(omega));
+    vs_.SetSpeed(speed);
+    Ack(c, true, "");
+  }
+
+  shell::RunOptions options_;
+  int window_;
+  double start_timeout_;
+  Scenario scenario_;
+  VirtualStructure vs_;
+  EpochSchedule schedule_;
+  dds::SignalWatcher signals_;
+  dds::Domain domain_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_guard_;
+  dds::Topic<swarm_LeaderState> leader_topic_;
+  dds::Topic<swarm_AgentState> state_topic_;
+  dds::Topic<swarm_Command> command_topic_;
+  dds::Topic<swarm_CommandAck> ack_topic_;
+  dds::Topic<swarm_TargetState> target_topic_;
+  dds::Writer<swarm_LeaderState> leader_writer_;
+  std::optional<dds::Reader<swarm_TargetState>> target_reader_;
+  std::vector<swarm_TargetState> target_buffer_;
+  std::map<std::int64_t, wire::TargetObservation> target_ticks_;
+  std::optional<wire::TargetObservation> latest_target_;
+  std::int64_t last_stale_warning_ns_ = 0;
+  long bad_target_samples_ = 0;
+  std::optional<dds::Reader<swarm_AgentState>> state_reader_;
+  dds::Reader<swarm_Command> command_reader_;
+  dds::Writer<swarm_CommandAck> ack_writer_;
+  dds::WaitSet waitset_;
+  std::vector<std::int64_t> agent_ticks_;
+  std::vector<swarm_AgentState> state_buffer_;
+  std::vector<CommandRequest> commands_;
+  std::int64_t next_tick_ = 0;
+  bool stop_requested_ = false;
+  long bad_agent_samples_ = 0;
+  CommandLedger ledger_;
+};
+
+}  // namespace
+}  // namespace swarm
+
+int main(int argc, char** argv) {
+  return swarm::shell::RunMain("swarm-leader", [&] {
+    CLI::App app{"swarm-leader: the virtual leaders of the formation"};
+    swarm::shell::RunOptions options;
+    int window = 16;
+    double start_timeout = 60.0;
+    swarm::shell::AddRunOptions(app, options);
+    app.add_option("--window", window,
+                   "lockstep: ticks the leader may run ahead of the slowest agent")
+        ->check(CLI::Range(0, 200));
+    app.add_option("--start-timeout", start_timeout, "s to wait for all agents and the coordinator")
+        ->check(CLI::Range(0.1, 3600.0));
+    try {
+      app.parse(argc, argv);
+    } catch (const CLI::ParseError& e) {
+      return app.exit(e);
+    }
+    swarm::LeaderProcess process(options, window, start_timeout);
+    return process.Run();
+  });
+}

@@ -1,0 +1,101 @@
+// In-process throughput of the control law and the plant: agent-steps per second for
+// N agents on one thread (control-law evaluation + RK4 step per agent per tick), and the
+// cost of one control-law evaluation.
+//
+//   build/sim/swarm-bench-sim                      # all
+//   build/sim/swarm-bench-sim --benchmark_filter=Tick
+//
+// The "items_per_second" counter of BM_SwarmTick is agent-steps/s.
+
+#include <benchmark/benchmark.h>
+
+#include <random>
+#include <vector>
+
+#include "agent/control/formation_controller.h"
+#include "agent/control/geometry.h"
+#include "agent/control/unicycle.h"
+#include "leader/structure/virtual_structure.h"
+
+namespace swarm {
+namespace {
+
+VirtualStructure Leaders() {
+  return VirtualStructure(ChapterTwoLeaderParams(), ChapterTwoLeaderStart());
+}
+
+// N agents on a polygon of slots, started at random poses around it.
+struct Swarm {
+  std::vector<UnicycleState> states;
+  std::vector<FormationController2D> controllers;
+};
+
+Swarm MakeSwarm(std::size_t n) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Swarm s;
+  s.states.reserve(n);
+  s.controllers.reserve(n);
+  const double radius = 10.0 + 0.01 * static_cast<double>(n);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double alpha = kTwoPi * static_cast<double>(i) / static_cast<double>(n);
+    s.controllers.emplace_back(ControllerOptions{}, Slot{radius, alpha});
+    s.states.push_back({-10 + radius * std::cos(alpha) + 20 * u(rng),
+                        -20 + radius * std::sin(alpha) + 20 * u(rng), kPi * u(rng),
+                        5 + 3 * u(rng)});
+  }
+  return s;
+}
+
+void BM_SwarmTick(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  Swarm swarm = MakeSwarm(n);
+  VirtualStructure vs = Leaders();
+  const double dt = 0.01;
+  for (auto _ : state) {
+    const LeaderGeometry g = ComputeLeaderGeometry(vs.Snapshot().leaders);
+    for (std::size_t i = 0; i < n; ++i) {
+      const ControlOutput out = swarm.controllers[i].Compute(swarm.states[i], g);
+      swarm.states[i] = StepUnicycleRk4(swarm.states[i], out.input, dt);
+    }
+    vs.Step(dt);
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  state.counters["agents"] = static_cast<double>(n);
+}
+BENCHMARK(BM_SwarmTick)->Arg(6)->Arg(100)->Arg(10000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
+
+void BM_ControlLaw(benchmark::State& state) {
+  Swarm swarm = MakeSwarm(1024);
+  const LeaderGeometry g = ComputeLeaderGeometry(Leaders().Snapshot().leaders);
+  std::size_t i = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(swarm.controllers[i].Compute(swarm.states[i], g));
+    i = (i + 1) & 1023;
+  }
+}
+BENCHMARK(BM_ControlLaw);
+
+void BM_Rk4Step(benchmark::State& state) {
+  UnicycleState z{1, 2, 0.3, 4};
+  for (auto _ : state) {
+    z = StepUnicycleRk4(z, {0.1, 0.01}, 1e-3);
+    benchmark::DoNotOptimize(z);
+  }
+}
+BENCHMARK(BM_Rk4Step);
+
+void BM_LeaderStep(benchmark::State& state) {
+  VirtualStructure vs = Leaders();
+  for (auto _ : state) {
+    vs.Step(1e-3);
+    benchmark::DoNotOptimize(vs.Snapshot());
+  }
+}
+BENCHMARK(BM_LeaderStep);
+
+}  // namespace
+}  // namespace swarm
+
+BENCHMARK_MAIN();

@@ -1,0 +1,311 @@
+#include "sim/record/run_recorder.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cerrno>
+#include <cmath>
+#include <cstdlib>
+#include <cstring>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <stdexcept>
+
+extern char** environ;
+
+#ifndef SWARM_SOURCE_DIR
+#error "SWARM_SOURCE_DIR must be defined"
+#endif
+
+namespace swarm {
+namespace {
+
+std::FILE* OpenForWrite(const std::string& path) {
+  std::FILE* f = std::fopen(path.c_str(), "w");
+  if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
+  return f;
+}
+
+nlohmann::json TimeOrNull(double t) {
+  return t == SettleTracker::kNever ? nlohmann::json(nullptr) : nlohmann::json(t);
+}
+
+}  // namespace
+
+RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
+                         std::optional<double> coverage_dt)
+    : dir_(dir),
+      scenario_(scenario),
+      settle_(static_cast<int>(scenario.AgentCount()), scenario.tolerance),
+      last_(scenario.model == AgentModel::k2D ? scenario.AgentCount() : 0),
+      last_3d_(scenario.model == AgentModel::k3D ? scenario.AgentCount() : 0) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
+  agents_ = OpenForWrite(dir + "/agents.csv");
+  leaders_ = OpenForWrite(dir + "/leaders.csv");
+  if (scenario.model == AgentModel::k3D) {
+    std::fputs("t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode\n", agents_);
+    std::fputs("t,vl1_x,vl1_y,vl1_z,vl2_x,vl2_y,vl2_z,frame_angle,path_heading,speed\n", leaders_);
+  } else {
+    // Surveillance runs add whether the agent's sensor sees the target.
+    std::fputs(scenario.surveillance.enabled
+                   ? "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode,detected\n"
+                   : "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n",
+               agents_);
+    std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
+  }
+  if (scenario.surveillance.enabled) {
+    coverage_dt_ = coverage_dt.value_or(scenario.dt);
+    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_);
+  }
+}
+
+RunRecorder::~RunRecorder() {
+  if (agents_) std::fclose(agents_);
+  if (leaders_) std::fclose(leaders_);
+}
+
+bool RunRecorder::ShouldWrite(long tick) const {
+  return tick % scenario_.record_every == 0 || tick == scenario_.TickCount();
+}
+
+void RunRecorder::BeginFormation(double t, const Formation& formation) {
+  settle_.BeginSegment(t);
+  formations_.emplace_back(t, formation);
+}
+
+void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
+  if (!ShouldWrite(tick)) return;
+  if (scenario_.model == AgentModel::k3D) {
+    // Both leaders fly at the VS altitude.
+    const double z = s.vertical.z;
+    std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+                 s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), z, s.leaders.vl2.p.x(),
+                 s.leaders.vl2.p.y(), z, s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
+    return;
+  }
+  std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+               s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(), s.leaders.vl2.p.y(),
+               s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
+}
+
+void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long coverage_tick) {
+  const int index = a.id - 1;
+  settle_.Observe(index, t, a.control.pos_err);
+  last_[static_cast<std::size_t>(index)] = a;
+  if (tally_) {
+    const long group = coverage_tick >= 0 ? coverage_tick : tick;
+    if (group != tally_tick_) {
+      tally_->EndTick();
+      // Coverage ticks no agent reported (stalled realtime agents) are ticks nobody saw
+      // the target in: count them, or a stall would shorten the gaps.
+      for (long g = tally_tick_ + 1; tally_tick_ >= 0 && g < group; ++g) {
+        tally_->BeginTick(static_cast<double>(g) * coverage_dt_);
+        tally_->EndTick();
+      }
+      tally_->BeginTick(t);
+      tally_tick_ = group;
+    }
+    tally_->ObserveAgent(a.id, a.state.v, a.detected);
+  }
+  if (!ShouldWrite(tick)) return;
+  const std::string mode =
+      std::string(ControlModeName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
+  // Surveillance runs end the row with the detection flag.
+  const char* detected = !tally_ ? "" : a.detected ? ",1" : ",0";
+  std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s%s\n", t,
+               a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
+               a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta, a.control.pos_err,
+               mode.c_str(), detected);
+}
+
+void RunRecorder::RecordAgent3D(long tick, double t, const AgentSample3D& a) {
+  const int index = a.id - 1;
+  settle_.Observe(index, t, a.control.pos_err);
+  last_3d_[static_cast<std::size_t>(index)] = a;
+  if (!ShouldWrite(tick)) return;
+  const std::string mode =
+      std::string(ControlMode3DName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
+  const Unicycle3DState& z = a.state;
+  const Unicycle3DInput& in = a.control.input;
+  const Eigen::Vector3d& e = a.control.E;
+  std::fprintf(agents_,
+               "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
+               "%.17g,%s\n",
+               t, a.id, z.x, z.y, z.z, z.theta, z.phi, z.v, in.omega, in.tau, in.u, e.x(), e.y(),
+               e.z(), a.control.pos_err, mode.c_str());
+}
+
+RunSummary RunRecorder::Finish(double wall_time_s) {
+  std::fclose(agents_);
+  std::fclose(leaders_);
+  agents_ = leaders_ = nullptr;
+
+  RunSummary summary;
+  summary.scenario = scenario_.name;
+  summary.wall_time_s = wall_time_s;
+  summary.all_settled = true;
+  summary.model = scenario_.model;
+  const bool three_d = scenario_.model == AgentModel::k3D;
+  nlohmann::json j;
+  j["scenario"] = scenario_.name;
+  j["model"] = AgentModelName(scenario_.model);
+  j["dt"] = scenario_.dt;
+  j["duration"] = scenario_.duration;
+  j["tolerance"] = scenario_.tolerance;
+  j["wall_time_s"] = wall_time_s;
+  j["formation_changes"] = nlohmann::json::array();
+  j["slots"] = nlohmann::json::object();
+  for (const auto& [t, f] : formations_) {
+    j["formation_changes"].push_back({{"t", t}, {"formation", f.name}});
+    nlohmann::json slots = nlohmann::json::array();
+    for (std::size_t i = 0; i < f.slots.size(); ++i) {
+      nlohmann::json slot = {{"id", i + 1}, {"d", f.slots[i].d}, {"alpha", f.slots[i].alpha}};
+      if (three_d) slot["z"] = f.slots[i].z;
+      slots.push_back(slot);
+    }
+    j["slots"][f.name] = slots;
+  }
+  j["agents"] = nlohmann::json::array();
+  for (std::size_t i = 0; i < scenario_.AgentCount(); ++i) {
+    AgentSummary a;
+    a.id = static_cast<int>(i) + 1;
+    if (three_d) {
+      a.final_E = last_3d_[i].control.E;
+      a.final_pos_err = last_3d_[i].control.pos_err;
+    } else {
+      a.final_e_l = last_[i].control.errors.e_l;
+      a.final_e_theta = last_[i].control.errors.e_theta;
+      a.final_pos_err = last_[i].control.pos_err;
+    }
+    a.settle_time = settle_.SettleTime(static_cast<int>(i));
+    summary.max_final_pos_err = std::max(summary.max_final_pos_err, a.final_pos_err);
+    summary.all_settled = summary.all_settled && a.settle_time != SettleTracker::kNever;
+    summary.agents.push_back(a);
+    nlohmann::json seg = nlohmann::json::array();
+    for (const auto& s : settle_.segments()) {
+      seg.push_back({{"start", s.start}, {"settle_time", TimeOrNull(s.settle_time[i])}});
+    }
+    nlohmann::json row = {{"id", a.id}};
+    if (three_d) {
+      row["final_E"] = {a.final_E.x(), a.final_E.y(), a.final_E.z()};
+    } else {
+      row["final_e_l"] = a.final_e_l;
+      row["final_e_theta"] = a.final_e_theta;
+    }
+    row["final_pos_err"] = a.final_pos_err;
+    row["settle_time"] = TimeOrNull(a.settle_time);
+    row["segments"] = seg;
+    j["agents"].push_back(row);
+  }
+  j["max_final_pos_err"] = summary.max_final_pos_err;
+  j["all_settled"] = summary.all_settled;
+  if (tally_) {
+    tally_->EndTick();
+    const SurveillanceSetup& sv = scenario_.surveillance;
+    SurveillanceSummary& ss = summary.surveillance;
+    ss.enabled = true;
+    ss.agents = static_cast<int>(scenario_.agents.size());
+    ss.coverage = tally_->coverage().CoverageFraction();
+    ss.longest_gap_s = tally_->coverage().LongestGapS();
+    ss.min_speed = tally_->min_speed();
+    ss.max_speed = tally_->max_speed();
+    for (long b : tally_->speed_breach_ticks()) ss.speed_breach_ticks += b;
+    const double gap_start = tally_->coverage().LongestGapStartS();
+    j["surveillance"] = {
+        {"case", SurveillanceCaseName(sv.planned_case)},
+        {"n_star", sv.n_star},
+        {"n_naive", sv.n_naive},
+        {"agents", ss.agents},
+        {"count_from_plan", sv.count_from_plan},
+        {"spacing", sv.half_circle ? "half" : "full"},
+        {"radius", sv.radius},
+        {"frame_rate", sv.frame_rate},
+        {"theta_rate_range", {sv.theta_rate_min, sv.theta_rate_max}},
+        {"v_min", sv.v_min},
+        {"v_max", sv.v_max},
+        {"sensor",
+         {{"gamma", sv.sensor.gamma}, {"l_min", sv.sensor.l_min}, {"l_max", sv.sensor.l_max}}},
+        {"coverage", ss.coverage},
+        {"longest_gap_s", ss.longest_gap_s},
+        {"longest_gap_start_s",
+         std::isnan(gap_start) ? nlohmann::json(nullptr) : nlohmann::json(gap_start)},
+        {"min_speed", ss.min_speed},
+        {"max_speed", ss.max_speed},
+        {"speed_breach_ticks", ss.speed_breach_ticks},
+        {"agent_detection_fraction", tally_->DetectionFractions()}};
+  }
+  const std::string path = dir_ + "/summary.json";
+  std::ofstream out(path);
+  out << j.dump(2) << '\n';
+  if (!out) throw std::runtime_error(path + ": write failed");
+  return summary;
+}
+
+std::string FormatRunSummary(const RunSummary& s, double tolerance) {
+  std::ostringstream os;
+  os << "scenario " << s.scenario << ": " << s.agents.size() << " agents, wall time "
+     << s.wall_time_s << " s\n";
+  const bool three_d = s.model == AgentModel::k3D;
+  if (three_d) {
+    os << "  agent   final pos_err [m]   final E [m] (x, y, z)                  settled (<"
+       << tolerance << " m) at\n";
+  } else {
+    os << "  agent   final pos_err [m]   final e_l [m^2]   final e_theta [rad]   settled (<"
+       << tolerance << " m) at\n";
+  }
+  char line[160];
+  for (const auto& a : s.agents) {
+    char settled[32];
+    if (a.settle_time == SettleTracker::kNever) {
+      std::snprintf(settled, sizeof settled, "never");
+    } else {
+      std::snprintf(settled, sizeof settled, "%.2f s", a.settle_time);
+    }
+    if (three_d) {
+      std::snprintf(line, sizeof line, "  %5d   %17.3e   %11.3e %11.3e %11.3e       %s\n", a.id,
+                    a.final_pos_err, a.final_E.x(), a.final_E.y(), a.final_E.z(), settled);
+    } else {
+      std::snprintf(line, sizeof line, "  %5d   %17.3e   %15.3e   %19.3e   %s\n", a.id,
+                    a.final_pos_err, a.final_e_l, a.final_e_theta, settled);
+    }
+    os << line;
+  }
+  os << (s.all_settled ? "  all agents settled within " : "  not all agents settled within ")
+     << tolerance << " m; max final pos_err " << s.max_final_pos_err << " m\n";
+  if (s.surveillance.enabled) {
+    const SurveillanceSummary& v = s.surveillance;
+    os << "  surveillance: " << v.agents << " UAVs, coverage " << v.coverage << ", longest gap "
+       << v.longest_gap_s << " s, speeds [" << v.min_speed << ", " << v.max_speed << "] m/s, "
+       << v.speed_breach_ticks << " agent-ticks outside the band\n";
+  }
+  return os.str();
+}
+
+int PlotRun(const std::string& dir) {
+  // posix_spawn rather than system(): no shell, so any run folder name is safe.
+  const std::string script = std::string(SWARM_SOURCE_DIR) + "/scripts/plot_run.py";
+  std::string python = "/usr/bin/python3";
+  std::vector<char*> argv = {python.data(), const_cast<char*>(script.c_str()),
+                             const_cast<char*>(dir.c_str()), nullptr};
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  // The script lists the files it wrote; swarm-sim reports them itself.
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  pid_t pid = 0;
+  const int rc = posix_spawn(&pid, python.c_str(), &actions, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) return 1;
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0) {
+    if (errno != EINTR) return 1;
+  }
+  return WIFEXITED(status) && WEXITSTATUS(status) == 0 ? 0 : 1;
+}
+
+}  // namespace swarm

@@ -1,0 +1,98 @@
+#pragma once
+// Writes a run's agents.csv, leaders.csv and summary.json (the formats the plots and the
+// tests read). Used by swarm-sim and by the recorder of the distributed run, so both
+// produce the same files.
+
+#include <cstdio>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "coordinator/plan/formation.h"
+#include "leader/structure/virtual_structure.h"
+#include "config/scenario/scenario.h"
+#include "sim/record/run_samples.h"
+#include "sim/record/surveillance_tally.h"
+
+namespace swarm {
+
+struct AgentSummary {
+  int id = 0;
+  double final_e_l = 0.0;
+  double final_e_theta = 0.0;
+  double final_pos_err = 0.0;
+  Eigen::Vector3d final_E = Eigen::Vector3d::Zero();  ///< 3D runs: r - r*, m
+  double settle_time = SettleTracker::kNever;
+};
+
+/// Chapter IV runs: was the target kept under surveillance?
+struct SurveillanceSummary {
+  bool enabled = false;
+  int agents = 0;
+  double coverage = 0.0;       ///< fraction of ticks at least one agent saw the target
+  double longest_gap_s = 0.0;  ///< longest stretch with nobody seeing it
+  double min_speed = 0.0;      ///< over all agents and ticks, m/s
+  double max_speed = 0.0;
+  long speed_breach_ticks = 0;  ///< agent-ticks outside [v_min, v_max]
+};
+
+struct RunSummary {
+  std::string scenario;
+  SurveillanceSummary surveillance;
+  double wall_time_s = 0.0;
+  std::vector<AgentSummary> agents;
+  double max_final_pos_err = 0.0;
+  bool all_settled = false;
+  AgentModel model = AgentModel::k2D;
+};
+
+class RunRecorder {
+ public:
+  /// Creates `dir` if needed and opens the CSV files; throws std::runtime_error naming
+  /// the path on failure.
+  /// `coverage_dt`: the time one tick of the coverage tally stands for (default: the
+  /// scenario's dt; a realtime recording tallies per leader period).
+  RunRecorder(const std::string& dir, const Scenario& scenario,
+              std::optional<double> coverage_dt = std::nullopt);
+  ~RunRecorder();
+  RunRecorder(const RunRecorder&) = delete;
+  RunRecorder& operator=(const RunRecorder&) = delete;
+
+  /// A formation comes into force at t (call at t = 0 for the initial one too).
+  void BeginFormation(double t, const Formation& formation);
+  /// Every tick; rows are written every scenario.record_every ticks and at the last one.
+  /// The agents of one tick must be recorded together (coverage is counted per tick).
+  void RecordLeaders(long tick, double t, const LeaderSnapshot& leaders);
+  /// `coverage_tick` groups samples into coverage ticks when it differs from `tick`
+  /// (realtime recordings, whose agents do not share ticks); -1: the same as tick.
+  void RecordAgent(long tick, double t, const AgentSample& sample, long coverage_tick = -1);
+  /// 3D runs: agents.csv has the columns t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,
+  /// pos_err,mode (and leaders.csv the leaders' z).
+  void RecordAgent3D(long tick, double t, const AgentSample3D& sample);
+  /// Writes summary.json and closes the files.
+  RunSummary Finish(double wall_time_s);
+
+ private:
+  bool ShouldWrite(long tick) const;
+
+  std::string dir_;
+  const Scenario& scenario_;
+  std::FILE* agents_ = nullptr;
+  std::FILE* leaders_ = nullptr;
+  SettleTracker settle_;
+  std::vector<AgentSample> last_;
+  std::vector<AgentSample3D> last_3d_;
+  std::vector<std::pair<double, Formation>> formations_;
+  std::optional<SurveillanceTally> tally_;
+  long tally_tick_ = -1;
+  double coverage_dt_ = 0.0;
+};
+
+/// Human summary of a run for stdout.
+std::string FormatRunSummary(const RunSummary& summary, double tolerance);
+
+/// Runs scripts/plot_run.py on a run folder; returns the exit status (0 = plots written).
+int PlotRun(const std::string& dir);
+
+}  // namespace swarm
