@@ -1,9 +1,16 @@
 include(GoogleTest)
 
+# What the C++ tests share (temp folders, the repository's scenarios, child processes; the
+# test domain ranges in support/test_domains.h). No DDS, no YAML.
+add_library(swarm_test_support STATIC support/test_support.cpp)
+target_include_directories(swarm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarm_test_support PUBLIC GTest::gtest PRIVATE swarm_warnings)
+target_compile_definitions(swarm_test_support PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
 # One GoogleTest executable per source file under test. Math tests never start DDS.
 function(swarm_add_unit_test name)
   add_executable(${name} ${name}.cpp)
-  target_link_libraries(${name} PRIVATE ${ARGN} GTest::gtest_main swarm_warnings)
+  target_link_libraries(${name} PRIVATE ${ARGN} swarm_test_support GTest::gtest_main swarm_warnings)
   target_compile_definitions(${name} PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
   gtest_discover_tests(${name} PROPERTIES LABELS unit TIMEOUT 120 DISCOVERY_TIMEOUT 60)
 endfunction()
@@ -28,6 +35,7 @@ swarm_add_unit_test(sensor_footprint_test swarm_agent_control)
 swarm_add_unit_test(command_ledger_test swarm_dds)
 swarm_add_unit_test(wire_test swarm_wire)
 swarm_add_unit_test(discovery_test swarm_discovery)
+swarm_add_unit_test(scenario_rules_test swarm_scenario)
 add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")
 
@@ -37,7 +45,7 @@ endif()
 
 # Multi-process tests: own domain ids, bounded in time, every process stopped by PID.
 add_executable(topology_test topology_test.cpp)
-target_link_libraries(topology_test PRIVATE CycloneDDS::ddsc GTest::gtest_main)
+target_link_libraries(topology_test PRIVATE CycloneDDS::ddsc swarm_test_support GTest::gtest_main swarm_warnings)
 target_compile_definitions(topology_test PRIVATE
   SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SWARM_AGENT_EXE="$<TARGET_FILE:swarm-agent>"

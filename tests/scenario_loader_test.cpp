@@ -1,7 +1,6 @@
 #include "config/scenario/scenario_loader.h"
 
 #include <gtest/gtest.h>
-#include <stdlib.h>  // mkdtemp
 
 #include <cmath>
 #include <filesystem>
@@ -10,6 +9,7 @@
 #include <vector>
 
 #include "agent/control/geometry.h"
+#include "tests/support/test_support.h"
 
 namespace swarm {
 namespace {
@@ -48,15 +48,8 @@ const std::string kMini =
     "  frame: {mode: vl2_speed, vl2_speed: 2}\n" +
     kAgents + "formation: polygon\n";
 
-// Replaces the single occurrence of `from` in `text`.
-std::string With(const std::string& text, const std::string& from, const std::string& to) {
-  const std::size_t pos = text.find(from);
-  if (pos == std::string::npos || text.find(from, pos + 1) != std::string::npos) {
-    ADD_FAILURE() << "'" << from << "' must occur exactly once in the base text";
-    return text;
-  }
-  return text.substr(0, pos) + to + text.substr(pos + from.size());
-}
+using swarm::test_support::TempDir;
+using swarm::test_support::With;
 
 // The messages of the ConfigError that parsing `yaml` throws (a failure if none).
 Msgs ErrorsOf(const std::string& yaml, const std::string& source = "mini.yaml") {
@@ -94,31 +87,6 @@ std::string WithoutLocation(const std::string& m) {
   const std::size_t first = m.find(": ");
   return first == std::string::npos ? m : m.substr(first + 2);
 }
-
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = "/tmp/swarm_loader_test.XXXXXX";
-    if (mkdtemp(tmpl.data()) != nullptr) path_ = tmpl;
-  }
-  ~TempDir() {
-    if (!path_.empty()) {
-      std::error_code ec;
-      std::filesystem::remove_all(path_, ec);
-    }
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string file = path_ + "/" + name;
-    std::ofstream(file) << text;
-    return file;
-  }
-
- private:
-  std::string path_;
-};
 
 // ---------------------------------------------------------------- the shipped configs
 

@@ -1,21 +1,15 @@
 // Runs the swarm-sim executable as a user would: exit codes, stderr, and the files it
 // writes (or does not write) to --out.
 
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <stdlib.h>  // mkdtemp
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <filesystem>
 #include <fstream>
-#include <sstream>
 #include <string>
-#include <thread>
 #include <vector>
+
+#include "tests/support/test_support.h"
 
 namespace {
 
@@ -23,12 +17,9 @@ namespace fs = std::filesystem;
 
 constexpr auto kRunTimeout = std::chrono::seconds(60);
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+using swarm::test_support::ReadAll;
+using swarm::test_support::TempDir;
+using swarm::test_support::With;
 
 std::string FirstLine(const std::string& path) {
   std::ifstream in(path);
@@ -37,96 +28,18 @@ std::string FirstLine(const std::string& path) {
   return line;
 }
 
-// Replaces the single occurrence of `from` in `text`.
-std::string With(const std::string& text, const std::string& from, const std::string& to) {
-  const std::size_t pos = text.find(from);
-  if (pos == std::string::npos || text.find(from, pos + 1) != std::string::npos) {
-    ADD_FAILURE() << "'" << from << "' must occur exactly once";
-    return text;
-  }
-  return text.substr(0, pos) + to + text.substr(pos + from.size());
-}
+using RunResult = swarm::test_support::ChildResult;
 
-class TempDir {
- public:
-  TempDir() {
-    std::string tmpl = "/tmp/swarm_sim_cli_test.XXXXXX";
-    if (mkdtemp(tmpl.data()) != nullptr) path_ = tmpl;
-  }
-  ~TempDir() {
-    if (!path_.empty()) {
-      std::error_code ec;
-      fs::remove_all(path_, ec);
-    }
-  }
-  TempDir(const TempDir&) = delete;
-  TempDir& operator=(const TempDir&) = delete;
-  const std::string& path() const { return path_; }
-  std::string Write(const std::string& name, const std::string& text) const {
-    const std::string file = path_ + "/" + name;
-    std::ofstream(file) << text;
-    return file;
-  }
-
- private:
-  std::string path_;
-};
-
-struct RunResult {
-  bool started = false;
-  bool timed_out = false;
-  int exit_code = -1;  ///< -1 unless the child exited normally
-  std::string out;
-  std::string err;
-};
-
-// Runs swarm-sim with `args`, stdout and stderr captured to files in `log_dir`, killed
-// after kRunTimeout.
+// Runs swarm-sim with `args`, stdout and stderr captured in `log_dir`, killed after
+// kRunTimeout.
 RunResult RunSim(const std::vector<std::string>& args, const std::string& log_dir) {
-  RunResult r;
-  const std::string out_file = log_dir + "/stdout.txt";
-  const std::string err_file = log_dir + "/stderr.txt";
-  std::vector<std::string> argv_strings = {SWARM_SIM_EXE};
-  argv_strings.insert(argv_strings.end(), args.begin(), args.end());
-  std::vector<char*> argv;
-  for (auto& s : argv_strings) argv.push_back(s.data());
-  argv.push_back(nullptr);
-
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, STDIN_FILENO, "/dev/null", O_RDONLY, 0);
-  posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, out_file.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_addopen(&actions, STDERR_FILENO, err_file.c_str(),
-                                   O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, SWARM_SIM_EXE, &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  if (rc != 0) return r;
-  r.started = true;
-
-  const auto deadline = std::chrono::steady_clock::now() + kRunTimeout;
-  int status = 0;
-  for (;;) {
-    const pid_t done = waitpid(pid, &status, WNOHANG);
-    if (done == pid) break;
-    if (done < 0) return r;
-    if (std::chrono::steady_clock::now() > deadline) {
-      kill(pid, SIGKILL);
-      waitpid(pid, &status, 0);
-      r.timed_out = true;
-      break;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(5));
-  }
-  if (!r.timed_out && WIFEXITED(status)) r.exit_code = WEXITSTATUS(status);
-  r.out = ReadAll(out_file);
-  r.err = ReadAll(err_file);
-  return r;
+  std::vector<std::string> argv = {SWARM_SIM_EXE};
+  argv.insert(argv.end(), args.begin(), args.end());
+  return swarm::test_support::RunChild(argv, log_dir, kRunTimeout);
 }
 
 std::string Table1() {
-  const std::string text = ReadAll(std::string(SWARM_SOURCE_DIR) + "/config/table1_hexagon.yaml");
+  const std::string text = ReadAll(swarm::test_support::ConfigPath("table1_hexagon.yaml"));
   EXPECT_FALSE(text.empty());
   return text;
 }

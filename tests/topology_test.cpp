@@ -4,22 +4,19 @@
 // coordinator as the positive control. Also: every process exits 0 on SIGTERM.
 
 #include <dds/dds.h>
-#include <fcntl.h>
 #include <gtest/gtest.h>
-#include <signal.h>
-#include <spawn.h>
-#include <sys/wait.h>
-#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <map>
+#include <memory>
 #include <set>
 #include <string>
 #include <thread>
 #include <vector>
 
-extern char** environ;
+#include "tests/support/test_domains.h"
+#include "tests/support/test_support.h"
 
 namespace {
 
@@ -29,46 +26,23 @@ std::string Guid(const dds_guid_t& g) {
   return std::string(reinterpret_cast<const char*>(g.v), 16);
 }
 
-pid_t Spawn(const std::vector<std::string>& args) {
-  std::vector<char*> argv;
-  for (const auto& a : args) argv.push_back(const_cast<char*>(a.c_str()));
-  argv.push_back(nullptr);
-  posix_spawn_file_actions_t actions;
-  posix_spawn_file_actions_init(&actions);
-  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
-  pid_t pid = 0;
-  const int rc = posix_spawn(&pid, argv[0], &actions, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&actions);
-  return rc == 0 ? pid : -1;
-}
-
-// SIGTERM, then wait up to 10 s; SIGKILL if still there. Returns the exit status or -1.
-int Stop(pid_t pid) {
-  kill(pid, SIGTERM);
-  const auto until = Clock::now() + std::chrono::seconds(10);
-  int status = 0;
-  while (Clock::now() < until) {
-    if (waitpid(pid, &status, WNOHANG) == pid) return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    std::this_thread::sleep_for(std::chrono::milliseconds(20));
-  }
-  kill(pid, SIGKILL);
-  waitpid(pid, &status, 0);
-  return -1;
-}
-
 TEST(Topology, AgentsNeverSubscribeToAgentState) {
-  // 215..232: mesh domains whose fixed ports lie above the ephemeral range (idl/discovery.h).
-  const int domain = 215 + static_cast<int>(getpid() % 18);
+  const auto domain = static_cast<int>(swarm::test_support::TopologyDomain());
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("CYCLONEDDS_URI", "file://" SWARM_SOURCE_DIR "/config/cyclonedds.xml", 1);
   // An outside observer sees who subscribes to what only with all-to-all discovery; star
   // discovery has its own test (tests/multiprocess/test_swarm.py DiscoveryTest).
   setenv("SWARM_DISCOVERY", "mesh", 1);
   const std::string scenario = SWARM_SOURCE_DIR "/config/table1_hexagon.yaml";
-  std::vector<pid_t> pids = {Spawn({SWARM_COORDINATOR_EXE, "run", "--scenario", scenario}),
-                             Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1"}),
-                             Spawn({SWARM_AGENT_EXE, "--scenario", scenario, "--id", "2"})};
-  for (pid_t p : pids) ASSERT_GT(p, 0);
+  // Stopped by PID when the test ends, however it ends.
+  std::vector<std::unique_ptr<swarm::test_support::BackgroundChild>> children;
+  for (const std::vector<std::string>& argv :
+       {std::vector<std::string>{SWARM_COORDINATOR_EXE, "run", "--scenario", scenario},
+        std::vector<std::string>{SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1"},
+        std::vector<std::string>{SWARM_AGENT_EXE, "--scenario", scenario, "--id", "2"}}) {
+    children.push_back(std::make_unique<swarm::test_support::BackgroundChild>(argv));
+    ASSERT_TRUE(children.back()->started()) << argv[0];
+  }
 
   const dds_entity_t participant =
       dds_create_participant(static_cast<dds_domainid_t>(domain), nullptr, nullptr);
@@ -135,7 +109,10 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
   // Positive control: the same check does see the coordinator's AgentState reader.
   EXPECT_TRUE(seen["swarm-coordinator"].count("swarm_AgentState"));
 
-  for (pid_t p : pids) EXPECT_EQ(Stop(p), 0) << "pid " << p << " did not exit 0 on SIGTERM";
+  for (auto& child : children) {
+    const pid_t pid = child->pid();
+    EXPECT_EQ(child->Stop(), 0) << "pid " << pid << " did not exit 0 on SIGTERM";
+  }
 }
 
 }  // namespace

@@ -10,9 +10,9 @@
 #include "agent/control/input_disturbance.h"
 #include "agent/control/unicycle.h"
 #include "agent/control/unicycle3d.h"
+#include "config/scenario/surveillance.h"
 #include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
-#include "config/scenario/surveillance.h"
 
 namespace swarm {
 

@@ -1,223 +1,32 @@
 #include "config/scenario/scenario_loader.h"
 
-#include <yaml-cpp/yaml.h>
-
 #include <algorithm>
 #include <cmath>
-#include <fstream>
 #include <optional>
 #include <random>
-#include <set>
-#include <sstream>
 
 #include "agent/control/geometry.h"
 #include "agent/control/number_text.h"
-#include "coordinator/plan/surveillance_planner.h"
+#include "config/scenario/scenario_rules.h"
+#include "config/scenario/yaml_reader.h"
+
+// The section readers: YAML -> Scenario, value by value (yaml_reader.h); the rules between
+// values that are not about YAML are scenario_rules.h's.
 
 namespace swarm {
 namespace {
 
-std::string JoinLines(const std::vector<std::string>& lines) {
-  std::string out;
-  for (const auto& l : lines) {
-    if (!out.empty()) out += '\n';
-    out += l;
-  }
-  return out;
+using yaml_reader::Diagnostics;
+using yaml_reader::LoadYaml;
+using yaml_reader::MapReader;
+using yaml_reader::ReadFile;
+using yaml_reader::Rule;
+
+// A rule of scenario_rules.h, at the line of the key it names (or its nearest parent).
+void Report(Diagnostics& diag, const YAML::Node& root, const RuleViolation& v) {
+  const YAML::Node near = yaml_reader::NodeAtOrAncestor(root, v.key);
+  diag.Report(near, v.names_value ? v.key + " = " + MapReader::Text(near) + ": " + v.rule : v.rule);
 }
-
-enum class Rule { kFinite, kPositive, kNonNegative };
-
-// Collects messages for one source file.
-class Diagnostics {
- public:
-  explicit Diagnostics(std::string source) : source_(std::move(source)) {}
-
-  void Report(const YAML::Node& near, const std::string& message) {
-    std::ostringstream os;
-    os << source_;
-    if (near.IsDefined() && near.Mark().line >= 0) {
-      os << ':' << near.Mark().line + 1 << ':' << near.Mark().column + 1;
-    }
-    os << ": " << message;
-    messages_.push_back(os.str());
-  }
-  void ReportPlain(const std::string& message) { messages_.push_back(source_ + ": " + message); }
-
-  bool ok() const { return messages_.empty(); }
-  std::size_t count() const { return messages_.size(); }
-  void ThrowIfAny() const {
-    if (!messages_.empty()) throw ConfigError(messages_);
-  }
-  const std::string& source() const { return source_; }
-
- private:
-  std::string source_;
-  std::vector<std::string> messages_;
-};
-
-// A YAML map at a key path. Reads typed values with their rules and reports unknown keys.
-class MapReader {
- public:
-  MapReader(Diagnostics& diag, YAML::Node node, std::string path)
-      : diag_(diag), node_(std::move(node)), path_(std::move(path)) {
-    if (!node_.IsMap()) {
-      diag_.Report(node_, Label() + ": must be a mapping");
-      valid_ = false;
-      return;
-    }
-    // yaml-cpp keeps the first of duplicated keys silently; a duplicate is a mistake.
-    std::set<std::string> seen;
-    for (const auto& kv : node_) {
-      if (kv.first.IsScalar() && !seen.insert(kv.first.Scalar()).second) {
-        diag_.Report(kv.first, Key(kv.first.Scalar()) + ": duplicate key");
-      }
-    }
-  }
-  ~MapReader() { ReportUnknownKeys(); }
-  MapReader(const MapReader&) = delete;
-  MapReader& operator=(const MapReader&) = delete;
-
-  bool valid() const { return valid_; }
-  const YAML::Node& node() const { return node_; }
-  std::string Key(const std::string& key) const { return path_.empty() ? key : path_ + "." + key; }
-
-  bool Has(const std::string& key) {
-    if (!valid_) return false;
-    used_.insert(key);
-    return static_cast<bool>(node_[key]);
-  }
-
-  YAML::Node Child(const std::string& key) {
-    used_.insert(key);
-    return valid_ ? node_[key] : YAML::Node(YAML::NodeType::Undefined);
-  }
-
-  // A required or defaulted number.
-  double Number(const std::string& key, std::optional<double> fallback, Rule rule) {
-    const YAML::Node n = Child(key);
-    if (!n) {
-      if (!fallback) Missing(key, "a number");
-      return fallback.value_or(0.0);
-    }
-    return CheckNumber(diag_, n, Key(key), rule, false);
-  }
-
-  double Angle(const std::string& key, std::optional<double> fallback) {
-    const YAML::Node n = Child(key);
-    if (!n) {
-      if (!fallback) Missing(key, "an angle");
-      return fallback.value_or(0.0);
-    }
-    return CheckNumber(diag_, n, Key(key), Rule::kFinite, true);
-  }
-
-  int PositiveInteger(const std::string& key, int fallback) {
-    const YAML::Node n = Child(key);
-    if (!n) return fallback;
-    long value = 0;
-    if (!n.IsScalar() || !ParseLong(n.Scalar(), &value) || value < 1 || value > 1000000000) {
-      diag_.Report(n, Key(key) + " = " + Text(n) + ": must be an integer >= 1");
-      return fallback;
-    }
-    return static_cast<int>(value);
-  }
-
-  std::string String(const std::string& key, std::optional<std::string> fallback) {
-    const YAML::Node n = Child(key);
-    if (!n) {
-      if (!fallback) Missing(key, "a string");
-      return fallback.value_or("");
-    }
-    if (!n.IsScalar() || n.Scalar().empty()) {
-      diag_.Report(n, Key(key) + " = " + Text(n) + ": must be a non-empty string");
-      return fallback.value_or("");
-    }
-    return n.Scalar();
-  }
-
-  void Missing(const std::string& key, const std::string& what) {
-    diag_.Report(node_, Key(key) + ": is required (" + what + ")");
-  }
-
-  static std::string Text(const YAML::Node& n) {
-    if (n.IsScalar()) return n.Scalar();
-    if (n.IsSequence()) return "[...]";
-    if (n.IsMap()) return "{...}";
-    return "null";
-  }
-
-  static double CheckNumber(Diagnostics& diag, const YAML::Node& n, const std::string& key,
-                            Rule rule, bool angle) {
-    double value = 0.0;
-    bool parsed = false;
-    if (n.IsScalar()) {
-      parsed = angle ? ParseAngleText(n.Scalar(), &value) : ParseDouble(n.Scalar(), &value);
-    }
-    if (!parsed) {
-      diag.Report(n, key + " = " + Text(n) + ": must be " +
-                         (angle ? "an angle (a number or k*pi/m)" : "a number"));
-      return 0.0;
-    }
-    if (!std::isfinite(value)) {
-      diag.Report(n, key + " = " + Text(n) + ": must be finite");
-      return 0.0;
-    }
-    if (rule == Rule::kPositive && !(value > 0.0)) {
-      diag.Report(n, key + " = " + Text(n) + ": must be > 0");
-    } else if (rule == Rule::kNonNegative && !(value >= 0.0)) {
-      diag.Report(n, key + " = " + Text(n) + ": must be >= 0");
-    }
-    return value;
-  }
-
-  static bool ParseDouble(const std::string& text, double* value) {
-    // YAML's special floats, then strict strtod on the whole text.
-    if (text == ".nan" || text == ".NaN" || text == ".NAN" || text == "nan" || text == "NaN") {
-      *value = std::nan("");
-      return true;
-    }
-    if (text == ".inf" || text == "+.inf" || text == ".Inf" || text == "inf") {
-      *value = HUGE_VAL;
-      return true;
-    }
-    if (text == "-.inf" || text == "-.Inf" || text == "-inf") {
-      *value = -HUGE_VAL;
-      return true;
-    }
-    // strtod would also take hex floats and "infinity": not YAML numbers.
-    if (text.empty() || text.find_first_of("xXnN") != std::string::npos) return false;
-    char* end = nullptr;
-    *value = std::strtod(text.c_str(), &end);
-    return end == text.c_str() + text.size();
-  }
-
-  static bool ParseLong(const std::string& text, long* value) {
-    if (text.empty()) return false;
-    char* end = nullptr;
-    *value = std::strtol(text.c_str(), &end, 10);
-    return end == text.c_str() + text.size();
-  }
-
- private:
-  std::string Label() const { return path_.empty() ? "document" : path_; }
-
-  void ReportUnknownKeys() {
-    if (!valid_) return;
-    for (const auto& kv : node_) {
-      const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
-      if (used_.count(key) == 0) {
-        diag_.Report(kv.first, Key(key) + ": unknown key");
-      }
-    }
-  }
-
-  Diagnostics& diag_;
-  YAML::Node node_;
-  std::string path_;
-  std::set<std::string> used_;
-  bool valid_ = true;
-};
 
 void ReportFormationErrors(Diagnostics& diag, const YAML::Node& near,
                            const std::vector<std::string>& errors) {
@@ -713,107 +522,15 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
   }
   if (diag.count() != before) return;
 
-  SurveillanceInputs in;
-  in.v_min = s.v_min;
-  in.v_max = s.v_max;
-  in.gamma = s.sensor.gamma;
-  in.v_target = s.target.speed;
-  in.l_min = s.sensor.l_min;
-  in.l_max = s.sensor.l_max;
-  in.radius = radius;
-  in.alpha_1 = alpha_1;
-  for (const std::string& e : ValidateSurveillanceInputs(in, "surveillance")) {
-    diag.Report(node, e);
-  }
-  if (diag.count() != before) return;
-  const SurveillancePlanResult result = PlanSurveillance(in);
-  s.planned_case = result.surveillance_case;
-  s.radius = radius.value_or((s.sensor.l_min + s.sensor.l_max) / 2.0);
-  if (result.plan) {
-    s.n_star = result.plan->n_star;
-    s.n_naive = result.plan->n_naive;
-    s.theta_rate_min = result.plan->theta_rate_min;
-    s.theta_rate_max = result.plan->theta_rate_max;
-    s.radius = result.plan->radius;
-  }
-  if (!count && !result.plan) {
-    std::string why = "surveillance.count = plan: no plan for these inputs: " + result.error;
-    for (const std::string& r : result.remedies) why += "; " + r;
-    diag.Report(m.Child("count") ? m.Child("count") : node, why +
-                                                                " (or give an explicit count and "
-                                                                "spacing to run with gaps)");
-    return;
-  }
-  s.count_from_plan = !count;
-  const int n = count.value_or(s.n_star);
-  s.half_circle =
-      half.value_or(result.plan && result.plan->surveillance_case == SurveillanceCase::kCaseII);
-  if (agent_count && *agent_count != n) {
-    diag.Report(node, "surveillance: the run has " + std::to_string(n) + " UAVs (" +
-                          (count ? "surveillance.count" : "the planner's N*") + "), but " +
-                          std::to_string(*agent_count) + " were asked for (-n)");
-    return;
-  }
-  // A planned formation flies the plan's Theta' range: outside it the speeds may still
-  // fit, but N* no longer covers (case II with Theta' < 0 sees nothing, Fig. 17). An
-  // explicit count is the way to fly a counter-example on purpose.
-  if (!count &&
-      (s.frame_rate < s.theta_rate_min - 1e-12 || s.frame_rate > s.theta_rate_max + 1e-12)) {
-    diag.Report(m.Child("frame_rate"),
-                "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
-                    ": must lie in the plan's range [" + NumberText(s.theta_rate_min) + ", " +
-                    NumberText(s.theta_rate_max) + "] rad/s (case " +
-                    SurveillanceCaseName(s.planned_case) + ", N* = " + std::to_string(s.n_star) +
-                    "), or give an explicit count");
-    return;
-  }
-  // Every slot's speed, |v_t h(th_t) + w hp(.)| in [|v_t - |w||, v_t + |w|] (eq. 4.9),
-  // must be flyable: this is the infeasible-guidance rule of the planar runs.
-  const double w = std::abs(s.frame_rate) * s.radius;
-  const double need_lo = std::abs(s.target.speed - w);
-  const double need_hi = s.target.speed + w;
-  // In the band no constant Theta' keeps every slot above V_min (that is what the band
-  // is); an explicit count there flies it anyway (the beyond-the-paper option: slots
-  // slower than V_min are left and rejoined, with gaps), so only V_max is a hard rule.
-  const bool band_run = result.surveillance_case == SurveillanceCase::kBand && count;
-  if ((!band_run && need_lo < s.v_min - 1e-12) || need_hi > s.v_max + 1e-12) {
-    diag.Report(m.Child("frame_rate"),
-                "surveillance.frame_rate = " + MapReader::Text(m.Child("frame_rate")) +
-                    ": infeasible: the slots need speeds in [" + NumberText(need_lo) + ", " +
-                    NumberText(need_hi) + "] m/s, outside the UAVs' [" + NumberText(s.v_min) +
-                    ", " + NumberText(s.v_max) + "]");
-    return;
-  }
-
-  sc->leader = SurveillanceLeaderParams(s);
-  sc->leader_initial = SurveillanceLeaderStart(s, frame_angle);
-  const SurveillanceCase spacing_case =
-      s.half_circle ? SurveillanceCase::kCaseII : SurveillanceCase::kCaseI;
-  const double first = alpha_1.value_or(s.half_circle ? kPi / 4.0 : 0.0);
-  sc->formation.name = "surveillance" + std::to_string(n);
-  sc->formation.slots.clear();
-  for (double a : SurveillanceSlotAngles(spacing_case, n, first)) {
-    sc->formation.slots.push_back(Slot{s.radius, a});
-  }
-  // The UAVs' band is the controller's speed limit (UAVs cannot stop or reverse).
-  InputLimits& lim = sc->controller.limits;
-  if (std::isfinite(lim.v_min) || std::isfinite(lim.v_max)) {
-    diag.Report(root.Child("controller")["limits"],
-                "controller.limits.v_min/v_max: not allowed in a surveillance scenario "
-                "(surveillance.uav sets them)");
-    return;
-  }
-  lim.v_min = s.v_min;
-  lim.v_max = s.v_max;
-  if (!root.Has("agents")) {
-    for (const Slot& slot : sc->formation.slots) {
-      const SlotMotion mo = MotionOnSlot(s.target.position, s.target.heading, s.target.speed,
-                                         frame_angle, slot.alpha, s.radius, s.frame_rate);
-      // In the band a slot may ask for less than V_min: the UAV starts there at V_min.
-      sc->agents.push_back(UnicycleState{mo.position.x(), mo.position.y(), mo.heading,
-                                         std::clamp(mo.speed, s.v_min, s.v_max)});
-    }
-  }
+  SurveillanceRequest request;
+  request.radius = radius;
+  request.alpha_1 = alpha_1;
+  request.count = count;
+  request.half = half;
+  request.frame_angle = frame_angle;
+  request.agent_count = agent_count;
+  request.agents_listed = root.Has("agents");
+  for (const RuleViolation& v : DeriveSurveillance(request, sc)) Report(diag, root.node(), v);
 }
 
 // disturbance: {omega: CHANNEL, u: CHANNEL, seed}, CHANNEL = {bias, amplitude, frequency,
@@ -982,15 +699,8 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
   }
   ReadController(diag, root, &sc);
   ReadDisturbance(diag, root, &sc);
-  // The redesign's guarantee (V' <= -|chi|^2 outside the layer) holds only if rho bounds
-  // the disturbance; a smaller rho is a configuration error, not a tuning choice.
-  if (diag.ok() && sc.controller.robust.enabled &&
-      sc.controller.robust.rho < sc.disturbance.NormBound()) {
-    const YAML::Node rho_node = root.Child("controller")["robust"]["rho"];
-    diag.Report(rho_node, "controller.robust.rho = " + MapReader::Text(rho_node) +
-                              ": must be >= the disturbance bound " +
-                              NumberText(sc.disturbance.NormBound()) +
-                              " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u bound^2))");
+  if (diag.ok()) {
+    if (auto broken = CheckRobustBound(sc)) Report(diag, root.node(), *broken);
   }
   const bool surveillance = root.Has("surveillance");
   if (surveillance && sc.model == AgentModel::k3D) {
@@ -1018,46 +728,8 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
     if (auto f = ReadFormation(diag, formation, "formation", n, sc.model)) sc.formation = *f;
   }
 
-  // Guidance the agents cannot follow under their speed limits is refused here: a slot at
-  // distance d moves at up to |v_VS| + d |Omega| (math.md section 2).
-  const double v_max =
-      sc.model == AgentModel::k3D ? sc.controller_3d.limits.v_max : sc.controller.limits.v_max;
-  if (diag.ok() && std::isfinite(v_max) && !sc.formation.slots.empty()) {
-    double d_max = 0.0;
-    for (const Slot& s : sc.formation.slots) d_max = std::max(d_max, s.d);
-    for (const auto& r : sc.reshapes) {
-      for (const Slot& s : r.formation.slots) d_max = std::max(d_max, s.d);
-    }
-    const VirtualStructureParams& p = sc.leader;
-    double omega_max = 0.0;
-    if (p.frame_mode == FrameMode::kRate) {
-      omega_max = std::abs(p.frame_rate.offset) + std::abs(p.frame_rate.amplitude);
-    } else if (p.frame_mode == FrameMode::kFollowPath) {
-      omega_max = std::abs(p.path_rate.offset) + std::abs(p.path_rate.amplitude);
-    } else {
-      omega_max = (std::abs(sc.leader_initial.speed) + p.vl2_speed) / p.vl2_distance;
-    }
-    // |v_VS(t)| <= |v_VS(0)| + |offset| T + (2 |amplitude| / frequency, or |amplitude| T).
-    const Sinusoid& a = p.speed_rate;
-    const double swing = a.frequency != 0.0 ? 2.0 * std::abs(a.amplitude) / std::abs(a.frequency)
-                                            : std::abs(a.amplitude) * sc.duration;
-    const double speed_max =
-        std::abs(sc.leader_initial.speed) + std::abs(a.offset) * sc.duration + swing;
-    // 3D: the climb adds at most |offset| + |amplitude| (an upper bound of the norm).
-    const double climb_max = std::abs(p.climb_rate.offset) + std::abs(p.climb_rate.amplitude);
-    const double needed = speed_max + d_max * omega_max + climb_max;
-    if (needed > v_max) {
-      const YAML::Node v_max_node = root.Child("controller")["limits"]["v_max"];
-      diag.Report(v_max_node,
-                  "controller.limits.v_max = " + MapReader::Text(v_max_node) +
-                      ": infeasible guidance: the slots need up to " + std::to_string(needed) +
-                      " m/s (|v_VS| " + std::to_string(speed_max) + " + d " +
-                      std::to_string(d_max) + " m x |Omega| " + std::to_string(omega_max) +
-                      " rad/s" +
-                      (climb_max > 0.0 ? " + |climb| " + std::to_string(climb_max) + " m/s"
-                                       : std::string()) +
-                      ")");
-    }
+  if (diag.ok()) {
+    if (auto broken = CheckGuidanceFeasible(sc)) Report(diag, root.node(), *broken);
   }
 
   if (const YAML::Node reshapes = root.Child("reshapes")) {
@@ -1100,66 +772,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
   return sc;
 }
 
-YAML::Node LoadYaml(Diagnostics& diag, const std::string& text) {
-  try {
-    return YAML::Load(text);
-  } catch (const YAML::Exception& e) {
-    std::ostringstream os;
-    os << diag.source() << ':' << e.mark.line + 1 << ':' << e.mark.column + 1
-       << ": YAML syntax error: " << e.msg;
-    throw ConfigError({os.str()});
-  }
-}
-
-std::string ReadFile(const std::string& path) {
-  std::ifstream in(path);
-  if (!in) throw ConfigError({path + ": cannot open file"});
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
-
 }  // namespace
-
-ConfigError::ConfigError(std::vector<std::string> messages)
-    : std::runtime_error(JoinLines(messages)), messages_(std::move(messages)) {}
-
-bool ParseAngleText(const std::string& text, double* value) {
-  if (MapReader::ParseDouble(text, value)) return true;
-  // [sign][coefficient][*]pi[/divisor], spaces ignored.
-  std::string s;
-  for (char ch : text) {
-    if (ch != ' ' && ch != '\t') s += ch;
-  }
-  const std::size_t at = s.find("pi");
-  if (at == std::string::npos) return false;
-  std::string head = s.substr(0, at);
-  const std::string tail = s.substr(at + 2);
-  double sign = 1.0;
-  if (!head.empty() && (head[0] == '-' || head[0] == '+')) {
-    sign = head[0] == '-' ? -1.0 : 1.0;
-    head.erase(0, 1);
-  }
-  if (!head.empty() && head.back() == '*') {
-    head.pop_back();
-    if (head.empty()) return false;  // "*pi"
-  }
-  double coefficient = 1.0;
-  if (!head.empty() &&
-      (head[0] == '-' || head[0] == '+' || !MapReader::ParseDouble(head, &coefficient) ||
-       !std::isfinite(coefficient))) {
-    return false;
-  }
-  double divisor = 1.0;
-  if (!tail.empty()) {
-    if (tail[0] != '/' || !MapReader::ParseDouble(tail.substr(1), &divisor) ||
-        !std::isfinite(divisor) || divisor == 0.0 || tail[1] == '-' || tail[1] == '+') {
-      return false;
-    }
-  }
-  *value = sign * coefficient * kPi / divisor;
-  return true;
-}
 
 Scenario ParseScenario(const std::string& yaml_text, const std::string& source,
                        std::optional<int> agent_count) {

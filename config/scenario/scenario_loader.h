@@ -1,6 +1,7 @@
 #pragma once
-// The one place that touches yaml-cpp. Every rule violation becomes one message naming
-// the file, line and column, the key path, the value and the rule, e.g.
+// Scenario and formation files in, validated Scenario and Formation out: the only users of
+// yaml-cpp are this loader and its toolkit (yaml_reader.h). Every violation becomes one
+// message naming the file, line and column, the key path, the value and the rule, e.g.
 //   config/x.yaml:12:7: agents[3].v = nan: must be finite
 // All violations of a file are collected and thrown together as a ConfigError.
 
@@ -9,19 +10,12 @@
 #include <string>
 #include <vector>
 
-#include "coordinator/plan/formation.h"
+#include "config/scenario/config_error.h"
+#include "config/scenario/scalar_text.h"
 #include "config/scenario/scenario.h"
+#include "coordinator/plan/formation.h"
 
 namespace swarm {
-
-class ConfigError : public std::runtime_error {
- public:
-  explicit ConfigError(std::vector<std::string> messages);
-  const std::vector<std::string>& messages() const { return messages_; }
-
- private:
-  std::vector<std::string> messages_;
-};
 
 /// Most agents a scenario may hold.
 inline constexpr int kMaxScenarioAgents = 100000;
@@ -41,9 +35,5 @@ Formation LoadFormationFile(const std::string& path, int agent_count,
                             AgentModel model = AgentModel::k2D);
 Formation ParseFormation(const std::string& yaml_text, const std::string& source, int agent_count,
                          AgentModel model = AgentModel::k2D);
-
-/// Parses an angle: a number, or "pi", "pi/2", "-5pi/6", "5*pi/6", "0.25pi".
-/// Returns false when the text is none of those.
-bool ParseAngleText(const std::string& text, double* value);
 
 }  // namespace swarm
