@@ -45,6 +45,10 @@ foreach(py_check layers_test)
   add_test(NAME repo.${py_check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${py_check}.py)
   set_tests_properties(repo.${py_check} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+# The Python package the launcher, the benchmark and the multi-process tests share.
+add_test(NAME repo.swarmtools
+         COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/swarmtools/test_swarmtools.py)
+set_tests_properties(repo.swarmtools PROPERTIES LABELS unit TIMEOUT 120)
 
 if(EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/dds_tests.cmake AND TARGET swarm_dds)
   include(${CMAKE_CURRENT_SOURCE_DIR}/dds_tests.cmake)

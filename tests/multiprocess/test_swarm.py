@@ -15,11 +15,19 @@ import tempfile
 import time
 import unittest
 
-REPO = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+# The helpers the launcher and the benchmark use: <repo>/scripts/swarmtools.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)),
+                                os.pardir, os.pardir, "scripts"))
+from swarmtools import paths, procfs, runs  # noqa: E402
+from swarmtools import status as coordinator_status  # noqa: E402
+from swarmtools.domains import DOMAIN_MAX  # noqa: E402
+
+REPO = str(paths.REPO)
 BUILD = os.environ.get("SWARM_BUILD_DIR", os.path.join(REPO, "build"))
-SWARM = os.path.join(REPO, "scripts", "swarm")
-COORDINATOR = os.path.join(BUILD, "coordinator", "swarm-coordinator")
-SIM = os.path.join(BUILD, "sim", "swarm-sim")
+SWARM = str(paths.SWARM)
+COORDINATOR = str(paths.bin_path("coordinator", BUILD))
+SIM = str(paths.bin_path("sim", BUILD))
+AGENT = str(paths.bin_path("agent", BUILD))
 CONFIG = os.path.join(REPO, "config")
 
 
@@ -44,39 +52,30 @@ class Run:
                "--domain", str(domain), "--detach"] + extra
         out = subprocess.run(cmd, env=self.env, capture_output=True, text=True, timeout=60)
         test.assertEqual(out.returncode, 0, out.stderr)
-        with open(os.path.join(self.run_dir, "run.json")) as f:
-            self.info = json.load(f)
+        self.info = runs.read_run(self.run_dir)
 
     def pids(self):
-        p = self.info["pids"]
-        return ([p["coordinator"], p["leader"]] + ([p["target"]] if p.get("target") else [])
-                + list(p["agents"].values()))
+        return runs.recorded_pids(self.info)
 
     def cli(self, *args, timeout=20):
         return subprocess.run([COORDINATOR] + list(args), env=self.env, capture_output=True,
                               text=True, timeout=timeout)
 
     def status(self):
-        out = self.cli("status", "--json", "--timeout", "5")
-        if out.returncode != 0:
-            return None
-        return json.loads(out.stdout)
+        return coordinator_status.query(COORDINATOR, self.env, timeout=5)
 
     def wait_for(self, predicate, timeout, what):
-        deadline = time.monotonic() + timeout
-        last = None
-        while time.monotonic() < deadline:
-            last = self.status()
-            if last is not None and predicate(last):
-                return last
-            time.sleep(0.2)
+        found, last = coordinator_status.wait_for(COORDINATOR, self.env, predicate, timeout,
+                                                  poll_s=0.2, query_timeout=5)
+        if found is not None:
+            return found
         self.test.fail("timed out after %.0f s waiting for %s; last status: %s"
                        % (timeout, what, json.dumps(last)[:2000]))
 
     def wait_exit(self, pid, timeout):
         deadline = time.monotonic() + timeout
         while time.monotonic() < deadline:
-            if not alive(pid):
+            if not procfs.alive(pid):
                 return True
             time.sleep(0.1)
         return False
@@ -88,20 +87,12 @@ class Run:
         # cmdline is already empty, so `swarm down` counts it gone; ASan processes take
         # seconds): only one still there after a bounded wait survived.
         deadline = time.monotonic() + 15
-        survivors = [p for p in self.pids() if alive(p)]
+        survivors = [p for p in self.pids() if procfs.alive(p)]
         while survivors and time.monotonic() < deadline:
             time.sleep(0.2)
-            survivors = [p for p in survivors if alive(p)]
+            survivors = [p for p in survivors if procfs.alive(p)]
         self.test.assertEqual(survivors, [], "processes survived swarm down: %s" % survivors)
         self.test.assertEqual(out.returncode, 0, out.stdout + out.stderr)
-
-
-def alive(pid):
-    try:
-        with open("/proc/%d/stat" % pid) as f:
-            return f.read().split(")")[-1].split()[0] != "Z"
-    except OSError:
-        return False
 
 
 def read_rows(path):
@@ -225,13 +216,12 @@ class Lockstep3DTest(unittest.TestCase):
 
     def test_wrong_model_is_refused(self):
         env = dict(os.environ, SWARM_DOMAIN=str(domain_for(6)))
-        agent = os.path.join(BUILD, "agent", "swarm-agent")
-        out = subprocess.run([agent, "--scenario", self.SCENARIO, "--id", "1", "--model", "2d"],
+        out = subprocess.run([AGENT, "--scenario", self.SCENARIO, "--id", "1", "--model", "2d"],
                              env=env, capture_output=True, text=True, timeout=30)
         self.assertNotEqual(out.returncode, 0)
         self.assertIn("--model 2d: the scenario", out.stderr)
         self.assertIn("is model 3d", out.stderr)
-        out = subprocess.run([agent, "--scenario", self.SCENARIO, "--id", "1", "--model", "4d"],
+        out = subprocess.run([AGENT, "--scenario", self.SCENARIO, "--id", "1", "--model", "4d"],
                              env=env, capture_output=True, text=True, timeout=30)
         self.assertNotEqual(out.returncode, 0)
 
@@ -399,11 +389,10 @@ class DiscoveryTest(unittest.TestCase):
         env = dict(os.environ, SWARM_RUNS_DIR=folder)
         # A domain whose fixed ports (7400 + 250 d + 0..15) lie inside this host's ephemeral
         # port range, where another process's socket may hold them.
-        with open("/proc/sys/net/ipv4/ip_local_port_range") as f:
-            first, last = (int(v) for v in f.read().split())
+        first, last = procfs.ephemeral_port_range()
         domain = -(-(first - 7400) // 250)      # ceil: the first domain above `first`
         self.assertLessEqual(7400 + 250 * domain + 15, last, "ephemeral range too narrow")
-        self.assertLessEqual(domain, 232)
+        self.assertLessEqual(domain, DOMAIN_MAX)
         out = subprocess.run([SWARM, "up", "--scenario", os.path.join(CONFIG, "polygon30.yaml"),
                               "--domain", str(domain), "--discovery", "star", "--detach",
                               "--run-dir", os.path.join(folder, "run")],
@@ -415,7 +404,7 @@ class DiscoveryTest(unittest.TestCase):
         self.assertFalse(os.path.exists(os.path.join(folder, "run", "run.json")),
                          "a refused domain must start nothing")
         # The processes refuse it themselves too (one clear line, exit 1, nothing crashes).
-        agent = subprocess.run([os.path.join(BUILD, "agent", "swarm-agent"), "--scenario",
+        agent = subprocess.run([AGENT, "--scenario",
                                 os.path.join(CONFIG, "polygon30.yaml"), "--id", "1",
                                 "--domain", str(domain), "--discovery", "star"],
                                capture_output=True, text=True, timeout=30)
