@@ -32,7 +32,8 @@ CONFIG = os.path.join(REPO, "config")
 
 
 def domain_for(offset):
-    # 10..99: clear of the DDS unit tests (100..199) and the topology test (200..229).
+    # 10..99, the multi-process range of tests/support/test_domains.h (where every test
+    # domain range is listed).
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
