@@ -40,8 +40,9 @@ add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")
 
 # Checks of the repository itself (Python, stdlib only, no build products): the layers of
-# docs/design.md kept by the includes.
-foreach(py_check layers_test)
+# docs/design.md kept by the includes; every document, section and source file that the
+# code and the docs cite exists.
+foreach(py_check layers_test docs_citations_test)
   add_test(NAME repo.${py_check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${py_check}.py)
   set_tests_properties(repo.${py_check} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()

@@ -1,7 +1,7 @@
 #pragma once
 // The one error a bad scenario or formation gives: every violation of a file, one message
 // each, naming the file, line and column, the key path, the value and the rule, e.g.
-//   config/x.yaml:12:7: agents[3].v = nan: must be finite
+//   my_run.yaml:12:7: agents[3].v = nan: must be finite
 
 #include <stdexcept>
 #include <string>

@@ -2,7 +2,7 @@
 // Scenario and formation files in, validated Scenario and Formation out: the only users of
 // yaml-cpp are this loader and its toolkit (yaml_reader.h). Every violation becomes one
 // message naming the file, line and column, the key path, the value and the rule, e.g.
-//   config/x.yaml:12:7: agents[3].v = nan: must be finite
+//   my_run.yaml:12:7: agents[3].v = nan: must be finite
 // All violations of a file are collected and thrown together as a ConfigError.
 
 #include <optional>

@@ -21,7 +21,7 @@ struct RuleViolation {
   bool names_value = true;
 };
 
-/// The robust redesign's guarantee (V' <= -|chi|^2 outside the layer, eq. 3.12) holds only
+/// The robust redesign's guarantee (V' <= -chi^T Q chi outside the layer, eq. 3.12) holds only
 /// if rho bounds the disturbance: a smaller rho is a configuration error.
 std::optional<RuleViolation> CheckRobustBound(const Scenario& scenario);
 

@@ -10,7 +10,7 @@
 // heading),
 //   v_i^2 = v_t^2 + w^2 - 2 v_t w sin kappa_i                                 (eq. 4.9)
 //   v_i cos beta_i = w - v_t sin kappa_i,  v_i sin beta_i = v_t cos kappa_i   (eq. 4.7)
-// where beta_i is the separation angle of the sensor (eq. 4.6, agent/sensor_footprint.h).
+// where beta_i is the separation angle of the sensor (eq. 4.6, agent/control/sensor_footprint.h).
 // The target is seen by UAV i when |beta_i| <= gamma/2 (d is kept inside [L_min, L_max]).
 //
 // Cases (eq. 4.10, 4.17 as corrected in math.md): speeds stay in [V_min, V_max] for every
