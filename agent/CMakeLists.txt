@@ -17,4 +17,4 @@ target_link_libraries(swarm_agent_control PUBLIC Eigen3::Eigen PRIVATE swarm_war
 
 # agent/process/: the process shell, one robot on DDS (layer 3).
 add_executable(swarm-agent process/agent_main.cpp)
-target_link_libraries(swarm-agent PRIVATE swarm_shell swarm_wire swarm_warnings)
+target_link_libraries(swarm-agent PRIVATE swarm_shell swarm_signals swarm_qos swarm_wire swarm_warnings)

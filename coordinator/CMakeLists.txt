@@ -4,7 +4,25 @@ add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/swarm_monitor.
 target_include_directories(swarm_coordinator_plan PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_coordinator_plan PUBLIC swarm_agent_control Eigen3::Eigen PRIVATE swarm_warnings)
 
-# coordinator/process/: the coordinator daemon and its command line (layer 3).
-add_executable(swarm-coordinator process/coordinator_main.cpp)
-target_link_libraries(swarm-coordinator PRIVATE swarm_shell swarm_wire swarm_record
-  nlohmann_json::nlohmann_json swarm_warnings)
+# coordinator/process/ (layer 3): the coordinator process. Its parts that need no DDS are a
+# library of their own, tested without DDS: the command line's arguments resolved and
+# checked for the run (cli_requests), the status JSON and table (status_table), and
+# plan-surveillance (plan_surveillance). They use JSON, text formatting and the scenario
+# loader, so they are not layer-0 math and stay here rather than in coordinator/plan/.
+add_library(swarm_coordinator_cli STATIC
+  process/cli_requests.cpp
+  process/status_table.cpp
+  process/plan_surveillance.cpp)
+target_link_libraries(swarm_coordinator_cli
+  PUBLIC swarm_coordinator_plan swarm_scenario_loader nlohmann_json::nlohmann_json
+  PRIVATE swarm_warnings)
+
+# The process: CLI wiring (coordinator_main), the daemon (coordinator_daemon), its
+# recording of the run (dds_recorder) and the CLI's client of the daemon (cli_client).
+add_executable(swarm-coordinator
+  process/coordinator_main.cpp
+  process/coordinator_daemon.cpp
+  process/dds_recorder.cpp
+  process/cli_client.cpp)
+target_link_libraries(swarm-coordinator PRIVATE swarm_coordinator_cli swarm_shell swarm_signals
+  swarm_qos swarm_requests swarm_wire swarm_record nlohmann_json::nlohmann_json swarm_warnings)

@@ -1,5 +1,7 @@
-# idl/: the DDS topics (swarm.idl -> C via idlc) and the C++ RAII layer over the Cyclone
-# DDS C API (dds.h).
+# idl/: the DDS topics (swarm.idl -> C via idlc), the generic C++ RAII layer over the
+# Cyclone DDS C API (dds.h) and, over it, the swarm's topics, QoS, requests and wire
+# conversions (layer 1); the process support the shells share (layer 2: shell.h,
+# signals.h).
 
 # idlc_generate makes an INTERFACE library whose generated swarm.c would be compiled into
 # every target that links it; swarm_idl compiles it once. The generated code is C (it uses
@@ -20,27 +22,34 @@ add_library(swarm_discovery STATIC discovery.cpp)
 target_include_directories(swarm_discovery PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_discovery PRIVATE swarm_warnings)
 
+# The generic RAII wrapper over the Cyclone C API: no swarmform type, no generated header.
 add_library(swarm_dds STATIC dds.cpp)
 target_include_directories(swarm_dds PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(swarm_dds
-  PUBLIC swarm_idl CycloneDDS::ddsc
-  PRIVATE swarm_warnings)
-# The loopback Cyclone config used when CYCLONEDDS_URI is unset (see
-# swarm::dds::ConfigureFromEnvironment).
-target_compile_definitions(swarm_dds PRIVATE
-  SWARM_CYCLONEDDS_XML="${PROJECT_SOURCE_DIR}/config/cyclonedds.xml")
+target_link_libraries(swarm_dds PUBLIC CycloneDDS::ddsc PRIVATE swarm_warnings)
+
+# swarm.idl's types as topics (traits, run clock) and the QoS every topic uses.
+add_library(swarm_topics STATIC topics.cpp)
+target_link_libraries(swarm_topics PUBLIC swarm_dds swarm_idl PRIVATE swarm_warnings)
+add_library(swarm_qos STATIC qos.cpp)
+target_link_libraries(swarm_qos PUBLIC swarm_topics PRIVATE swarm_warnings)
+
+# The request/acknowledge pattern of every command (requests.h, command_ledger.h).
+add_library(swarm_requests STATIC requests.cpp)
+target_link_libraries(swarm_requests PUBLIC swarm_qos PRIVATE swarm_warnings)
 
 # Conversions and validation between IDL samples and the layer-0 types.
 add_library(swarm_wire STATIC wire.cpp)
-target_include_directories(swarm_wire PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_wire
-  PUBLIC swarm_dds swarm_agent_control swarm_leader_structure
-  PRIVATE swarm_warnings)
+  PUBLIC swarm_idl swarm_agent_control swarm_leader_structure swarm_coordinator_plan
+  PRIVATE swarm_dds swarm_warnings)
 
-# What the process shells share (layer 2): run options, opening the domain, loading the
-# scenario, the catch-once main.
+# Process support (layer 2): SIGINT/SIGTERM as a stop request a DDS loop waits on ...
+add_library(swarm_signals STATIC signals.cpp)
+target_link_libraries(swarm_signals PUBLIC swarm_dds PRIVATE swarm_warnings)
+
+# ... and what the shells share: run options and their environment, opening the domain,
+# loading the scenario, the run's timing, the catch-once main.
 add_library(swarm_shell STATIC shell.cpp)
-target_include_directories(swarm_shell PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_shell
-  PUBLIC swarm_dds swarm_discovery swarm_scenario_loader CLI11::CLI11
+  PUBLIC swarm_topics swarm_discovery swarm_scenario_loader CLI11::CLI11
   PRIVATE swarm_warnings)

@@ -1,26 +1,11 @@
 #include "idl/dds.h"
 
-#include <fcntl.h>
-#include <sys/stat.h>
-#include <unistd.h>
-
 #include <algorithm>
-#include <atomic>
-#include <cerrno>
-#include <charconv>
-#include <csignal>
 #include <cstdio>
-#include <cstdlib>
 #include <cstring>
-#include <iterator>
 #include <mutex>
 #include <new>
-#include <thread>
 #include <utility>
-
-#ifndef SWARM_CYCLONEDDS_XML
-#error "SWARM_CYCLONEDDS_XML must be defined (see idl/CMakeLists.txt)"
-#endif
 
 namespace swarm::dds {
 
@@ -96,58 +81,6 @@ std::string DdsErrorMessage(std::string_view call, dds_return_t rc) {
 
 DdsError::DdsError(std::string_view call, dds_return_t rc)
     : std::runtime_error(DdsErrorMessage(call, rc)), rc_(rc) {}
-
-// ---------------------------------------------------------------------------------------
-// Environment
-
-uint32_t ParseDomainId(std::string_view text, std::string_view what) {
-  uint32_t value = 0;
-  const char* const first = text.data();
-  const char* const last = text.data() + text.size();
-  const auto [end, ec] = std::from_chars(first, last, value);
-  if (text.empty() || ec != std::errc() || end != last || value > kMaxDomainId) {
-    throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
-                                "': must be an integer in [0, " + std::to_string(kMaxDomainId) +
-                                "]");
-  }
-  return value;
-}
-
-uint32_t DomainIdFromEnvironment(uint32_t fallback) {
-  const char* const text = std::getenv("SWARM_DOMAIN");
-  if (text == nullptr || *text == '\0') {
-    if (fallback > kMaxDomainId) {
-      throw std::invalid_argument("fallback domain id = " + std::to_string(fallback) +
-                                  ": must be an integer in [0, " + std::to_string(kMaxDomainId) +
-                                  "]");
-    }
-    return fallback;
-  }
-  return ParseDomainId(text, "SWARM_DOMAIN");
-}
-
-const char* DefaultCycloneConfigPath() noexcept { return SWARM_CYCLONEDDS_XML; }
-
-void UseDefaultCycloneConfigIfUnset() {
-  const char* const uri = std::getenv("CYCLONEDDS_URI");
-  if (uri != nullptr && *uri != '\0') return;
-  struct stat info {};
-  if (::stat(DefaultCycloneConfigPath(), &info) != 0 || !S_ISREG(info.st_mode)) {
-    throw std::runtime_error(std::string("CYCLONEDDS_URI is unset and the default config '") +
-                             DefaultCycloneConfigPath() +
-                             "' does not exist: set CYCLONEDDS_URI=file://<path to "
-                             "cyclonedds.xml>");
-  }
-  const std::string value = std::string("file://") + DefaultCycloneConfigPath();
-  if (::setenv("CYCLONEDDS_URI", value.c_str(), 1) != 0) {
-    throw std::runtime_error("setenv(CYCLONEDDS_URI) failed");
-  }
-}
-
-uint32_t ConfigureFromEnvironment(uint32_t fallback) {
-  UseDefaultCycloneConfigIfUnset();
-  return DomainIdFromEnvironment(fallback);
-}
 
 namespace detail {
 void CheckBoundedString(std::string_view value, std::size_t max_length, std::string_view field) {
@@ -372,85 +305,6 @@ Qos& Qos::AutodisposeUnregistered(bool autodispose) {
   return *this;
 }
 
-RunClock RunClockFromWire(uint8_t value) {
-  switch (value) {
-    case swarm_RUN_CLOCK_LOCKSTEP:
-      return RunClock::kLockstep;
-    case swarm_RUN_CLOCK_REALTIME:
-      return RunClock::kRealtime;
-    default:
-      throw std::invalid_argument("LeaderState.run_clock = " + std::to_string(value) +
-                                  ": must be 0 (lockstep) or 1 (realtime)");
-  }
-}
-
-namespace {
-// What the profiles share: a liveliness lease so a killed process is noticed within it,
-// and no autodispose so readers see "no writers" rather than "disposed".
-Qos BaseQos() {
-  Qos qos;
-  qos.LivelinessAutomatic(kLivelinessLease).AutodisposeUnregistered(false);
-  return qos;
-}
-}  // namespace
-
-Qos StreamQos(Delivery delivery) {
-  Qos qos = BaseQos();
-  qos.Volatile();
-  if (delivery == Delivery::kReliable) {
-    qos.Reliable().KeepLast(kReliableStreamDepth);
-  } else {
-    qos.BestEffort().KeepLast(1);
-  }
-  return qos;
-}
-
-Qos LockstepStreamQos() {
-  Qos qos = BaseQos();
-  qos.Reliable(kLockstepMaxBlocking).Volatile().KeepAll();
-  return qos;
-}
-
-Qos LeaderStateQos(RunClock clock) {
-  return clock == RunClock::kLockstep ? LockstepStreamQos() : StreamQos(Delivery::kBestEffort);
-}
-
-Qos TargetStateQos(RunClock clock) { return LeaderStateQos(clock); }
-
-Qos SlotQos() {
-  Qos qos = BaseQos();
-  qos.Reliable().TransientLocal().KeepLast(1);
-  return qos;
-}
-
-Qos AgentStateQos(RunClock clock) {
-  if (clock == RunClock::kRealtime) {
-    // Best effort, the freshest sample: see dds.h for what was measured.
-    Qos qos = BaseQos();
-    qos.BestEffort().Volatile().KeepLast(1).LivelinessManualByTopic(kLivelinessLease);
-    return qos;
-  }
-  Qos qos = LockstepStreamQos();
-  qos.LivelinessManualByTopic(kLivelinessLease);
-  return qos;
-}
-
-Qos AgentStateQos() {
-  Qos qos = BaseQos();
-  // Manual-by-topic, not automatic: see dds.h (automatic costs O(N^2) at N agents).
-  qos.Reliable()
-      .Volatile()
-      .KeepLast(kReliableStreamDepth)
-      .LivelinessManualByTopic(kLivelinessLease);
-  return qos;
-}
-
-Qos CommandQos() {
-  Qos qos = BaseQos();
-  qos.Reliable().Volatile().KeepLast(kCommandDepth);
-  return qos;
-}
-
 // ---------------------------------------------------------------------------------------
 // Writers and readers
 
@@ -562,128 +416,6 @@ int32_t WaitSet::Wait(dds_duration_t timeout, std::vector<dds_attach_t>& trigger
                           "dds_waitset_wait");
   triggered.resize(std::min(triggered.size(), static_cast<std::size_t>(n)));
   return n;
-}
-
-// ---------------------------------------------------------------------------------------
-// SignalWatcher
-
-namespace {
-// Shared with the signal handler, hence globals; lock-free atomics are async-signal-safe.
-std::atomic<int> g_signal_pipe_write{-1};
-std::atomic<int> g_signal_received{0};
-std::atomic<bool> g_watcher_exists{false};
-constexpr char kSignalByte = 's';
-constexpr char kQuitByte = 'q';
-
-static_assert(std::atomic<int>::is_always_lock_free, "the signal handler needs lock-free atomics");
-
-void SwarmSignalHandler(int signo) {
-  const int saved_errno = errno;
-  g_signal_received.store(signo);
-  const int fd = g_signal_pipe_write.load();
-  if (fd >= 0) {
-    // Non-blocking: if the pipe is full the watcher has a wake-up pending anyway.
-    const ssize_t ignored = ::write(fd, &kSignalByte, 1);
-    static_cast<void>(ignored);
-  }
-  errno = saved_errno;
-}
-
-constexpr int kWatchedSignals[] = {SIGINT, SIGTERM};
-}  // namespace
-
-struct SignalWatcher::Impl {
-  int pipe_read = -1;
-  int pipe_write = -1;
-  struct sigaction previous[std::size(kWatchedSignals)] = {};
-  std::mutex mutex;
-  std::vector<dds_entity_t> guards;  // guarded by mutex
-  std::thread thread;
-
-  void TriggerGuards() {
-    const std::lock_guard<std::mutex> lock(mutex);
-    for (const dds_entity_t guard : guards) {
-      // A guard deleted meanwhile returns an error; nothing to wake then.
-      static_cast<void>(dds_set_guardcondition(guard, true));
-    }
-  }
-
-  void Run() {
-    while (true) {
-      char byte = 0;
-      const ssize_t n = ::read(pipe_read, &byte, 1);
-      if (n < 0 && errno == EINTR) continue;
-      if (n <= 0 || byte == kQuitByte) return;
-      TriggerGuards();
-    }
-  }
-};
-
-SignalWatcher::SignalWatcher() : impl_(std::make_unique<Impl>()) {
-  if (g_watcher_exists.exchange(true)) {
-    throw std::logic_error("SignalWatcher: only one instance per process");
-  }
-  int fds[2] = {-1, -1};
-  if (::pipe(fds) != 0) {
-    g_watcher_exists.store(false);
-    throw std::runtime_error("SignalWatcher: pipe() failed");
-  }
-  impl_->pipe_read = fds[0];
-  impl_->pipe_write = fds[1];
-  ::fcntl(fds[0], F_SETFD, FD_CLOEXEC);
-  ::fcntl(fds[1], F_SETFD, FD_CLOEXEC);
-  ::fcntl(fds[1], F_SETFL, ::fcntl(fds[1], F_GETFL) | O_NONBLOCK);
-  g_signal_received.store(0);
-  g_signal_pipe_write.store(fds[1]);
-  impl_->thread = std::thread([impl = impl_.get()] { impl->Run(); });
-
-  struct sigaction action {};
-  action.sa_handler = &SwarmSignalHandler;
-  sigemptyset(&action.sa_mask);
-  action.sa_flags = SA_RESTART;
-  for (std::size_t i = 0; i < std::size(kWatchedSignals); ++i) {
-    if (::sigaction(kWatchedSignals[i], &action, &impl_->previous[i]) != 0) {
-      // Undo what was installed; the destructor does not run for a throwing constructor.
-      for (std::size_t j = 0; j < i; ++j)
-        ::sigaction(kWatchedSignals[j], &impl_->previous[j], nullptr);
-      g_signal_pipe_write.store(-1);
-      const ssize_t ignored = ::write(fds[1], &kQuitByte, 1);
-      static_cast<void>(ignored);
-      impl_->thread.join();
-      ::close(fds[0]);
-      ::close(fds[1]);
-      g_watcher_exists.store(false);
-      throw std::runtime_error("SignalWatcher: sigaction() failed");
-    }
-  }
-}
-
-SignalWatcher::~SignalWatcher() {
-  for (std::size_t i = 0; i < std::size(kWatchedSignals); ++i) {
-    ::sigaction(kWatchedSignals[i], &impl_->previous[i], nullptr);
-  }
-  g_signal_pipe_write.store(-1);
-  // Blocking write of the quit byte: the watcher drains the pipe, so this cannot stall.
-  const int flags = ::fcntl(impl_->pipe_write, F_GETFL);
-  ::fcntl(impl_->pipe_write, F_SETFL, flags & ~O_NONBLOCK);
-  const ssize_t ignored = ::write(impl_->pipe_write, &kQuitByte, 1);
-  static_cast<void>(ignored);
-  impl_->thread.join();
-  ::close(impl_->pipe_read);
-  ::close(impl_->pipe_write);
-  g_watcher_exists.store(false);
-}
-
-bool SignalWatcher::StopRequested() const noexcept { return g_signal_received.load() != 0; }
-
-int SignalWatcher::Signal() const noexcept { return g_signal_received.load(); }
-
-void SignalWatcher::WakeOnSignal(const GuardCondition& guard) {
-  {
-    const std::lock_guard<std::mutex> lock(impl_->mutex);
-    impl_->guards.push_back(guard.Handle());
-  }
-  if (StopRequested()) impl_->TriggerGuards();
 }
 
 }  // namespace swarm::dds

@@ -2,8 +2,11 @@
 
 #include <time.h>
 
+#include <charconv>
+#include <cmath>
 #include <cstdlib>
 #include <iostream>
+#include <stdexcept>
 
 #include "config/scenario/scenario_loader.h"
 
@@ -34,8 +37,34 @@ void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain,
       ->check(CLI::IsMember({"star", "mesh"}));
 }
 
+std::uint32_t ParseDomainId(std::string_view text, std::string_view what) {
+  std::uint32_t value = 0;
+  const char* const first = text.data();
+  const char* const last = text.data() + text.size();
+  const auto [end, ec] = std::from_chars(first, last, value);
+  if (text.empty() || ec != std::errc() || end != last || value > dds::kMaxDomainId) {
+    throw std::invalid_argument(std::string(what) + " = '" + std::string(text) +
+                                "': must be an integer in [0, " +
+                                std::to_string(dds::kMaxDomainId) + "]");
+  }
+  return value;
+}
+
+std::uint32_t DomainIdFromEnvironment(std::uint32_t fallback) {
+  const char* const text = std::getenv("SWARM_DOMAIN");
+  if (text == nullptr || *text == '\0') {
+    if (fallback > dds::kMaxDomainId) {
+      throw std::invalid_argument("fallback domain id = " + std::to_string(fallback) +
+                                  ": must be an integer in [0, " +
+                                  std::to_string(dds::kMaxDomainId) + "]");
+    }
+    return fallback;
+  }
+  return ParseDomainId(text, "SWARM_DOMAIN");
+}
+
 std::uint32_t ResolveDomain(const std::optional<std::uint32_t>& domain) {
-  return domain ? *domain : dds::DomainIdFromEnvironment(0);
+  return domain ? *domain : DomainIdFromEnvironment(0);
 }
 
 dds::DiscoveryMode ResolveDiscovery(const std::optional<std::string>& discovery) {
@@ -82,6 +111,17 @@ dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>
 
 Scenario LoadRunScenario(const RunOptions& options) {
   return LoadScenarioFile(options.scenario, options.agent_count);
+}
+
+std::int64_t RunTiming::TickOf(double t) const noexcept { return std::llround(t / dt); }
+
+RunTiming TimingOf(const RunOptions& options, const Scenario& scenario) {
+  RunTiming timing;
+  timing.clock = options.Clock();
+  timing.dt = timing.Lockstep() ? scenario.dt : 1.0 / options.rate_hz;
+  timing.last_tick = std::llround(scenario.duration / timing.dt);
+  timing.period_ns = std::llround(timing.dt * 1e9);
+  return timing;
 }
 
 std::int64_t MonotonicNs() {

@@ -1,16 +1,19 @@
 #pragma once
 // What every process shell shares: the run options (scenario, agent count, clock, rate,
-// domain), loading the scenario, the monotonic clock, and the catch-once main wrapper.
+// domain) and the environment variables behind their defaults, loading the scenario, the
+// run's timing, the monotonic clock, and the catch-once main wrapper.
 
 #include <CLI/CLI.hpp>
 #include <cstdint>
 #include <functional>
 #include <optional>
 #include <string>
+#include <string_view>
 
+#include "config/scenario/scenario.h"
 #include "idl/dds.h"
 #include "idl/discovery.h"
-#include "config/scenario/scenario.h"
+#include "idl/topics.h"
 
 namespace swarm::shell {
 
@@ -30,6 +33,13 @@ void AddRunOptions(CLI::App& app, RunOptions& options);
 /// Adds --domain and --discovery only (CLI clients).
 void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain,
                      std::optional<std::string>& discovery);
+
+/// Parses a decimal domain id in [0, dds::kMaxDomainId]. `what` names the source in the
+/// error, e.g. "SWARM_DOMAIN = 'abc': must be an integer in [0, 232]"
+/// (std::invalid_argument).
+std::uint32_t ParseDomainId(std::string_view text, std::string_view what = "domain id");
+/// The domain id from $SWARM_DOMAIN, or `fallback` if it is unset or empty.
+std::uint32_t DomainIdFromEnvironment(std::uint32_t fallback = 0);
 
 /// The domain: --domain, else $SWARM_DOMAIN, else 0. Throws std::invalid_argument on a bad
 /// id.
@@ -55,6 +65,29 @@ inline dds::Domain OpenDomain(dds::ProcessRole role, const RunOptions& options) 
 
 /// Loads the scenario with the -n override; throws ConfigError.
 Scenario LoadRunScenario(const RunOptions& options);
+
+/// The run's timing, derived once from the clock, the rate and the scenario, for every
+/// process of the run (leader, target, coordinator) alike.
+struct RunTiming {
+  dds::RunClock clock = dds::RunClock::kLockstep;
+  /// Seconds per leader tick: the scenario's dt in lockstep (tick k is t = k dt, as in
+  /// swarm-sim), 1/rate in realtime (agents sub-step the control law at the scenario's dt
+  /// in between).
+  double dt = 0.0;
+  /// The leader's ticks are 0..last_tick: llround(duration / dt).
+  std::int64_t last_tick = 0;
+  /// Realtime: the wall-clock period of a tick, llround(dt * 1e9) ns (tick k falls due
+  /// k periods after the start). Lockstep: the same number, unused by the pacing.
+  std::int64_t period_ns = 0;
+
+  bool Lockstep() const noexcept { return clock == dds::RunClock::kLockstep; }
+  /// t = k dt.
+  double TimeOf(std::int64_t tick) const noexcept { return static_cast<double>(tick) * dt; }
+  /// The tick of time t: llround(t / dt) (a reshape scheduled at t lands on it).
+  std::int64_t TickOf(double t) const noexcept;
+};
+
+RunTiming TimingOf(const RunOptions& options, const Scenario& scenario);
 
 /// CLOCK_MONOTONIC in ns (system-wide on Linux, so comparable between processes).
 std::int64_t MonotonicNs();

@@ -5,6 +5,7 @@
 #include <cstring>
 
 #include "agent/control/geometry.h"
+#include "agent/control/number_text.h"
 #include "idl/dds.h"
 
 namespace swarm::wire {
@@ -110,8 +111,7 @@ LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s) {
 }
 
 swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
-                               const std::string& formation, const Slot& slot,
-                               const FormationGains& gains) {
+                               const std::string& formation, const Slot& slot) {
   swarm_FormationSlot s{};
   s.agent_id = agent_id;
   s.epoch = epoch;
@@ -124,11 +124,6 @@ swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
   s.slot_b[0] = b.x();
   s.slot_b[1] = b.y();
   s.slot_b[2] = b.z();
-  s.gains[0] = gains.distance.lambda;
-  s.gains[1] = gains.distance.gamma;
-  s.gains[2] = gains.angle.lambda;
-  s.gains[3] = gains.angle.gamma;
-  s.effective_tick = 0;
   return s;
 }
 
@@ -145,9 +140,6 @@ std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint3
     return "FormationSlot.d must be finite and > 0";
   }
   if (!std::isfinite(s.alpha)) return "FormationSlot.alpha must be finite";
-  for (double g : s.gains) {
-    if (!std::isfinite(g) || g <= 0.0) return "FormationSlot.gains must be finite and > 0";
-  }
   return std::nullopt;
 }
 
@@ -337,25 +329,67 @@ TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
   return e;
 }
 
-CommandRequest CommandFromWire(const swarm_Command& c) {
-  CommandRequest r;
-  r.request_id = c.request_id;
-  r.client_id = c.client_id;
-  r.verb = std::string(dds::BoundedView(c.verb));
-  r.text = c.text ? c.text : "";
-  std::copy(std::begin(c.values), std::end(c.values), r.values);
-  return r;
+ReshapeWire::ReshapeWire(const ReshapeCommand& command) {
+  dds::CopyBounded(sample.formation, command.formation.name, "ReshapeRequest.formation");
+  sample.at_tick = command.at_tick;
+  slots.reserve(command.formation.slots.size());
+  for (const Slot& slot : command.formation.slots) slots.push_back({slot.d, slot.alpha, slot.z});
+  sample.slots._buffer = slots.data();
+  sample.slots._length = static_cast<std::uint32_t>(slots.size());
+  sample.slots._maximum = sample.slots._length;
+  sample.slots._release = false;
 }
 
-swarm_CommandAck AckToWire(std::uint64_t request_id, std::uint32_t client_id, bool accepted,
-                           const std::string& reason, const std::string& payload) {
-  swarm_CommandAck ack{};
-  ack.request_id = request_id;
-  ack.client_id = client_id;
-  ack.accepted = accepted;
-  ack.reason = const_cast<char*>(reason.c_str());
-  ack.payload = const_cast<char*>(payload.c_str());
-  return ack;
+ReshapeCommand ReshapeFromWire(const swarm_ReshapeRequest& r) {
+  ReshapeCommand c;
+  c.formation.name = std::string(dds::BoundedView(r.formation));
+  c.at_tick = r.at_tick;
+  c.formation.slots.reserve(r.slots._length);
+  for (std::uint32_t i = 0; i < r.slots._length; ++i) {
+    const swarm_SlotSpec& s = r.slots._buffer[i];
+    c.formation.slots.push_back({s.d, s.alpha, s.z});
+  }
+  return c;
+}
+
+std::optional<std::string> ValidateReshape(const swarm_ReshapeRequest& r, int agent_count,
+                                           AgentModel model) {
+  if (r.at_tick < -1) {
+    return "at_tick = " + std::to_string(r.at_tick) + ": must be a tick >= 0 (or -1: the next)";
+  }
+  const std::string name(dds::BoundedView(r.formation));
+  if (name.empty()) return "the formation has no name";
+  // More slots than any run has agents: refused before they are copied.
+  if (r.slots._length > kMaxAgents) {
+    return "formation '" + name + "': " + std::to_string(r.slots._length) + " slots; at most " +
+           std::to_string(kMaxAgents);
+  }
+  const std::vector<std::string> errors = ValidateFormation(
+      ReshapeFromWire(r).formation, agent_count, "formation '" + name + "'", model);
+  if (errors.empty()) return std::nullopt;
+  std::string all;
+  for (const auto& e : errors) all += (all.empty() ? "" : "; ") + e;
+  return all;
+}
+
+std::optional<std::string> ValidateEpochSwitch(const swarm_EpochSwitchRequest& r) {
+  if (r.epoch < 1) return "epoch = 0: epochs of a switch start at 1 (0 is the initial formation)";
+  if (r.at_tick < -1) {
+    return "at_tick = " + std::to_string(r.at_tick) + ": must be a tick >= 0 (or -1: the next)";
+  }
+  return std::nullopt;
+}
+
+std::optional<std::string> ValidateGuide(double speed, double omega) {
+  if (!std::isfinite(speed) || std::abs(speed) > kMaxGuideSpeed) {
+    return "guide --speed " + NumberText(speed) +
+           ": must be finite, |v| <= " + NumberText(kMaxGuideSpeed) + " m/s";
+  }
+  if (!std::isfinite(omega) || std::abs(omega) > kMaxGuideTurnRate) {
+    return "guide --omega " + NumberText(omega) +
+           ": must be finite, |omega| <= " + NumberText(kMaxGuideTurnRate) + " rad/s";
+  }
+  return std::nullopt;
 }
 
 }  // namespace swarm::wire

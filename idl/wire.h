@@ -6,9 +6,11 @@
 #include <cstdint>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "agent/control/agent_core.h"
 #include "agent/control/virtual_leaders.h"
+#include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
 #include "swarm.h"
 
@@ -39,13 +41,11 @@ LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s);
 // FormationSlot -----------------------------------------------------------------------
 
 /// slot_b = SlotVector3D(slot) = (d cos alpha, d sin alpha, z) for every slot, so a 3D
-/// agent tracks the same vector as swarm-sim. `gains` are the 2D law's (agents take
-/// theirs from the scenario; the field is informational).
+/// agent tracks the same vector as swarm-sim.
 swarm_FormationSlot SlotToWire(std::uint32_t agent_id, std::uint32_t epoch,
-                               const std::string& formation, const Slot& slot,
-                               const FormationGains& gains);
-/// Checks that the key is `own_id`, gains > 0 and finiteness; 2D: d > 0 and alpha finite;
-/// 3D: slot_b finite, d >= 0 and alpha finite.
+                               const std::string& formation, const Slot& slot);
+/// Checks that the key is `own_id` and finiteness; 2D: d > 0 and alpha finite; 3D: slot_b
+/// finite, d >= 0 and alpha finite.
 std::optional<std::string> ValidateSlot(const swarm_FormationSlot& s, std::uint32_t own_id,
                                         AgentModel model = AgentModel::k2D);
 SlotAssignment SlotFromWire(const swarm_FormationSlot& s);
@@ -103,21 +103,48 @@ TargetObservation TargetStateFromWire(const swarm_TargetState& s);
 /// (omega_dot is not applied). Requires |tau| small enough that stamp_ns stays in range.
 TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 
-// Command / CommandAck ----------------------------------------------------------------
+// Requests (idl/requests.h carries them; these are their contents) ---------------------
 
-/// A command copied out of the reader's loan (its strings point into it).
-struct CommandRequest {
-  std::uint64_t request_id = 0;
-  std::uint32_t client_id = 0;
-  std::string verb;
-  std::string text;
-  double values[4] = {0, 0, 0, 0};
+/// Longest formation name (ReshapeRequest.formation, FormationSlot.formation: string<32>).
+inline constexpr std::size_t kMaxFormationName = 32;
+
+/// A reshape as the CLI resolves it and the coordinator carries it out.
+struct ReshapeCommand {
+  Formation formation;
+  std::int64_t at_tick = -1;  ///< lockstep: the leader tick it lands on; -1: the next tick
 };
-CommandRequest CommandFromWire(const swarm_Command& c);
 
-/// An acknowledgement sample whose strings point into `reason` and `payload`: write it
-/// before they go out of scope.
-swarm_CommandAck AckToWire(std::uint64_t request_id, std::uint32_t client_id, bool accepted,
-                           const std::string& reason, const std::string& payload);
+/// A ReshapeRequest sample and the slot buffer its `slots` points into: write `sample`
+/// while this lives. Not copyable (a copy would point into the original's buffer);
+/// moving keeps the buffer. The header is left 0 for RequestClient::Send.
+struct ReshapeWire {
+  /// Throws std::length_error for a formation name longer than kMaxFormationName.
+  explicit ReshapeWire(const ReshapeCommand& command);
+  ReshapeWire(const ReshapeWire&) = delete;
+  ReshapeWire& operator=(const ReshapeWire&) = delete;
+  ReshapeWire(ReshapeWire&&) = default;
+  ReshapeWire& operator=(ReshapeWire&&) = default;
+
+  std::vector<swarm_SlotSpec> slots;
+  swarm_ReshapeRequest sample{};
+};
+
+/// Why a received reshape cannot be carried out in a run of `agent_count` agents of
+/// `model`, or nullopt: at_tick >= -1, a non-empty name, and the formation rules of
+/// ValidateFormation (finite values, one slot per agent, ...), all messages joined by "; ".
+std::optional<std::string> ValidateReshape(const swarm_ReshapeRequest& r, int agent_count,
+                                           AgentModel model);
+/// The request's contents (copied out of the reader's loan).
+ReshapeCommand ReshapeFromWire(const swarm_ReshapeRequest& r);
+
+/// Why a received epoch switch is malformed (epoch 0, at_tick < -1), or nullopt.
+std::optional<std::string> ValidateEpochSwitch(const swarm_EpochSwitchRequest& r);
+
+/// Bounds of a guide request.
+inline constexpr double kMaxGuideSpeed = 1000.0;    ///< |v_VS|, m/s
+inline constexpr double kMaxGuideTurnRate = 100.0;  ///< |Omega|, rad/s
+/// Why (speed, omega) is no guidance (non-finite or beyond the bounds), or nullopt: what
+/// the CLI checks before sending and the leader on receipt.
+std::optional<std::string> ValidateGuide(double speed, double omega);
 
 }  // namespace swarm::wire

@@ -6,4 +6,5 @@ target_link_libraries(swarm_leader_structure PUBLIC swarm_agent_control Eigen3::
 
 # leader/process/: the process shell that publishes the virtual leaders (layer 3).
 add_executable(swarm-leader process/leader_main.cpp)
-target_link_libraries(swarm-leader PRIVATE swarm_shell swarm_wire swarm_warnings)
+target_link_libraries(swarm-leader PRIVATE swarm_shell swarm_signals swarm_qos swarm_requests swarm_wire
+  swarm_warnings)

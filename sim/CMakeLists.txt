@@ -23,8 +23,8 @@ endif()
 
 # The ground target of surveillance runs as its own process (publishes TargetState).
 add_executable(swarm-target process/target_main.cpp)
-target_link_libraries(swarm-target PRIVATE swarm_shell swarm_wire swarm_warnings)
+target_link_libraries(swarm-target PRIVATE swarm_shell swarm_signals swarm_qos swarm_wire swarm_warnings)
 
 # The DDS floor of scripts/bench_swarm: one LeaderState publisher, N subscriber processes.
 add_executable(swarm-dds-probe process/dds_probe.cpp)
-target_link_libraries(swarm-dds-probe PRIVATE swarm_shell swarm_warnings)
+target_link_libraries(swarm-dds-probe PRIVATE swarm_shell swarm_signals swarm_qos swarm_warnings)

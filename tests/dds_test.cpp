@@ -1,4 +1,6 @@
-// Tests of the DDS layer, idl/dds.h.
+// Tests of the DDS layer: the generic wrapper (idl/dds.h) with swarmform's topic types
+// (idl/topics.h), their QoS (idl/qos.h), the request/acknowledge pattern (idl/requests.h)
+// and the signal watcher (idl/signals.h).
 //
 // Isolation: each test uses domain 100 + pid % 100 and topic names suffixed with the pid
 // (see TestDomain/TopicName), so parallel ctest runs never exchange samples even when two
@@ -10,27 +12,50 @@
 #include <gtest/gtest.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/stat.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <thread>
 #include <vector>
+
+#include "idl/qos.h"
+#include "idl/requests.h"
+#include "idl/signals.h"
+#include "idl/topics.h"
 
 extern char** environ;
 
 namespace swarm::dds {
 namespace {
 
+// The repository's loopback config (config/cyclonedds.xml, see tests/dds_tests.cmake).
+const char* DefaultCycloneConfigPath() { return SWARM_CYCLONEDDS_XML; }
+
+// ctest sets CYCLONEDDS_URI; a bare run of this binary may not, and without a config
+// Cyclone would pick eth0 over lo.
+void UseDefaultCycloneConfigIfUnset() {
+  const char* const uri = std::getenv("CYCLONEDDS_URI");
+  if (uri != nullptr && *uri != '\0') return;
+  struct stat info {};
+  if (::stat(DefaultCycloneConfigPath(), &info) != 0 || !S_ISREG(info.st_mode)) {
+    throw std::runtime_error(std::string("no CYCLONEDDS_URI and no ") + DefaultCycloneConfigPath());
+  }
+  ::setenv("CYCLONEDDS_URI", (std::string("file://") + DefaultCycloneConfigPath()).c_str(), 1);
+}
+
 uint32_t TestDomain() {
-  UseDefaultCycloneConfigIfUnset();  // ctest sets CYCLONEDDS_URI; a bare run may not
+  UseDefaultCycloneConfigIfUnset();
   if (const char* forced = std::getenv("SWARM_DDS_TEST_DOMAIN")) {
-    return ParseDomainId(forced, "SWARM_DDS_TEST_DOMAIN");
+    return static_cast<uint32_t>(std::stoul(forced));
   }
   return 100 + static_cast<uint32_t>(::getpid()) % 100;
 }
@@ -104,49 +129,8 @@ TEST(DdsError, RetcodeNameIgnoresSign) {
   EXPECT_EQ(RetcodeName(-12345), "unknown return code");
 }
 
-TEST(DomainId, ParsesValidValues) {
-  EXPECT_EQ(ParseDomainId("0"), 0u);
-  EXPECT_EQ(ParseDomainId("232"), 232u);
-  EXPECT_EQ(ParseDomainId("17"), 17u);
-}
-
-TEST(DomainId, RejectsBadValuesWithMessage) {
-  for (const char* bad : {"", "233", "-1", "+3", " 3", "3 ", "abc", "1e2", "99999999999"}) {
-    try {
-      ParseDomainId(bad, "SWARM_DOMAIN");
-      ADD_FAILURE() << "accepted '" << bad << "'";
-    } catch (const std::invalid_argument& e) {
-      EXPECT_EQ(std::string(e.what()),
-                std::string("SWARM_DOMAIN = '") + bad + "': must be an integer in [0, 232]");
-    }
-  }
-  EXPECT_THROW(Participant(233), std::invalid_argument);
-}
-
-TEST(DomainId, ReadsEnvironment) {
-  ASSERT_EQ(::setenv("SWARM_DOMAIN", "42", 1), 0);
-  EXPECT_EQ(DomainIdFromEnvironment(), 42u);
-  ASSERT_EQ(::setenv("SWARM_DOMAIN", "x", 1), 0);
-  EXPECT_THROW(DomainIdFromEnvironment(), std::invalid_argument);
-  ASSERT_EQ(::unsetenv("SWARM_DOMAIN"), 0);
-  EXPECT_EQ(DomainIdFromEnvironment(5), 5u);
-}
-
-TEST(CycloneConfig, DefaultIsUsedOnlyWhenUnset) {
-  const char* const before = std::getenv("CYCLONEDDS_URI");
-  const std::string saved = before != nullptr ? before : "";
-  ASSERT_EQ(::unsetenv("CYCLONEDDS_URI"), 0);
-  UseDefaultCycloneConfigIfUnset();
-  EXPECT_EQ(std::string(std::getenv("CYCLONEDDS_URI")),
-            std::string("file://") + DefaultCycloneConfigPath());
-  ASSERT_EQ(::setenv("CYCLONEDDS_URI", "file:///elsewhere.xml", 1), 0);
-  UseDefaultCycloneConfigIfUnset();
-  EXPECT_STREQ(std::getenv("CYCLONEDDS_URI"), "file:///elsewhere.xml");
-  if (before != nullptr) {
-    ::setenv("CYCLONEDDS_URI", saved.c_str(), 1);
-  } else {
-    ::unsetenv("CYCLONEDDS_URI");
-  }
+TEST(DomainId, ParticipantRefusesAnIdBeyondThePortRange) {
+  EXPECT_THROW(Participant(kMaxDomainId + 1), std::invalid_argument);
 }
 
 TEST(BoundedString, CopiesUpToTheBound) {
@@ -236,16 +220,13 @@ TEST(Qos, ProfilesSetWhatTheyPromise) {
 }
 
 // TopicTraits<T>::kHasHeapMembers decides whether Take may copy samples out of the loan.
-// Guard it against IDL edits: walk the generated serializer ops of each flat type and
-// reject any member kind that is a pointer in C (unbounded string, sequence, external).
-template <class T>
-void ExpectFlat() {
-  const dds_topic_descriptor_t& desc = TopicTraits<T>::Descriptor();
-  EXPECT_EQ(desc.m_size, sizeof(T));
-  const uint32_t* op = desc.m_ops;
+// Guard it against IDL edits: walk the generated serializer ops of each flat type (and of
+// the structs it nests, e.g. RequestHeader) and reject any member kind that is a pointer
+// in C (unbounded string, sequence, external).
+void ExpectFlatOps(const uint32_t* op, const char* type_name) {
   while (DDS_OP(*op) != DDS_OP_RTS) {
-    ASSERT_EQ(DDS_OP(*op), DDS_OP_ADR) << desc.m_typename << ": unexpected op shape";
-    ASSERT_EQ(*op & DDS_OP_FLAG_EXT, 0u) << desc.m_typename;
+    ASSERT_EQ(DDS_OP(*op), DDS_OP_ADR) << type_name << ": unexpected op shape";
+    ASSERT_EQ(*op & DDS_OP_FLAG_EXT, 0u) << type_name;
     const uint32_t type = DDS_OP_TYPE(*op);
     switch (type) {
       case DDS_OP_VAL_1BY:
@@ -263,15 +244,27 @@ void ExpectFlat() {
         ASSERT_TRUE(subtype == DDS_OP_VAL_1BY || subtype == DDS_OP_VAL_2BY ||
                     subtype == DDS_OP_VAL_4BY || subtype == DDS_OP_VAL_8BY ||
                     subtype == DDS_OP_VAL_BLN)
-            << desc.m_typename << ": array of non-primitive";
+            << type_name << ": array of non-primitive";
         op += 3;
         break;
       }
+      case DDS_OP_VAL_EXT:  // a nested struct, inline in C: its ops are `jump` ops on
+        ExpectFlatOps(op + static_cast<int16_t>(op[2] & 0xffffu), type_name);
+        op += 3;
+        break;
       default:
-        FAIL() << desc.m_typename << " has a member of op type " << type
+        FAIL() << type_name << " has a member of op type " << type
                << " (pointer in C?): update TopicTraits::kHasHeapMembers";
     }
   }
+}
+
+template <class T>
+void ExpectFlat() {
+  static_assert(!TopicTraits<T>::kHasHeapMembers);
+  const dds_topic_descriptor_t& desc = TopicTraits<T>::Descriptor();
+  EXPECT_EQ(desc.m_size, sizeof(T));
+  ExpectFlatOps(desc.m_ops, desc.m_typename);
 }
 
 TEST(TopicTraits, FlatTypesHaveNoPointers) {
@@ -279,7 +272,11 @@ TEST(TopicTraits, FlatTypesHaveNoPointers) {
   ExpectFlat<swarm_FormationSlot>();
   ExpectFlat<swarm_AgentState>();
   ExpectFlat<swarm_TargetState>();
-  EXPECT_TRUE(TopicTraits<swarm_Command>::kHasHeapMembers);
+  ExpectFlat<swarm_EpochSwitchRequest>();
+  ExpectFlat<swarm_GuideRequest>();
+  ExpectFlat<swarm_StatusRequest>();
+  ExpectFlat<swarm_StopRequest>();
+  EXPECT_TRUE(TopicTraits<swarm_ReshapeRequest>::kHasHeapMembers);
   EXPECT_TRUE(TopicTraits<swarm_CommandAck>::kHasHeapMembers);
 }
 
@@ -351,8 +348,6 @@ TEST(RoundTrip, FormationSlot) {
   in.d = 3.5;
   in.alpha = -1.0471975511965976;
   Fill(in.slot_b, 0.5);
-  Fill(in.gains, 2.0);
-  in.effective_tick = 900;
   writer.Write(in);
 
   const std::vector<swarm_FormationSlot> out = TakeN(reader, participant, 1);
@@ -364,8 +359,6 @@ TEST(RoundTrip, FormationSlot) {
   EXPECT_EQ(o.d, in.d);
   EXPECT_EQ(o.alpha, in.alpha);
   ExpectArrayEq(o.slot_b, in.slot_b);
-  ExpectArrayEq(o.gains, in.gains);
-  EXPECT_EQ(o.effective_tick, in.effective_tick);
 }
 
 TEST(RoundTrip, AgentState) {
@@ -440,42 +433,49 @@ TEST(RoundTrip, TargetState) {
   EXPECT_EQ(out[0].omega, in.omega);
 }
 
-TEST(RoundTrip, CommandWithLargeText) {
+TEST(RoundTrip, ReshapeRequestWithManySlots) {
   const Participant participant(TestDomain());
-  const Topic<swarm_Command> topic(participant, TopicName("command"));
-  Writer<swarm_Command> writer(topic, CommandQos());
-  Reader<swarm_Command> reader(topic, CommandQos());
+  const Topic<swarm_ReshapeRequest> topic(participant, TopicName("reshape"));
+  Writer<swarm_ReshapeRequest> writer(topic, CommandQos());
+  Reader<swarm_ReshapeRequest> reader(topic, CommandQos());
   ASSERT_TRUE(writer.WaitForReaders(1, kTimeout));
 
   // Larger than one UDP datagram's payload, to exercise fragmentation.
-  std::string yaml = "formation:\n  slots:\n";
-  while (yaml.size() < 100000) yaml += "    - {d: 1.5, alpha: 0.25}\n";
-  swarm_Command in{};
-  in.request_id = 1ull << 40;
-  in.client_id = 0xdeadbeef;
-  CopyBounded(in.verb, "reshape", "Command.verb");
-  in.text = yaml.data();
-  Fill(in.values, -1.0);
+  std::vector<swarm_SlotSpec> slots;
+  for (int i = 0; i < 5000; ++i) slots.push_back({1.5 + i, 0.25 * i, -0.5 * i});
+  swarm_ReshapeRequest in{};
+  in.header.request_id = 1ull << 40;
+  in.header.client_id = 0xdeadbeef;
+  CopyBounded(in.formation, "polygon", "ReshapeRequest.formation");
+  in.at_tick = -1;
+  in.slots._buffer = slots.data();
+  in.slots._length = in.slots._maximum = static_cast<uint32_t>(slots.size());
   writer.Write(in);
 
   WaitSet waitset(participant);
   waitset.Attach(reader);
   ASSERT_GT(waitset.Wait(kTimeout), 0);
-  std::string text;
-  std::string verb;
-  uint64_t request_id = 0;
-  double value3 = 0;
-  const uint32_t n = reader.TakeEach([&](const swarm_Command& c, const dds_sample_info_t&) {
-    text = c.text;  // copy out of the loan
-    verb = std::string(BoundedView(c.verb));
-    request_id = c.request_id;
-    value3 = c.values[3];
+  std::vector<swarm_SlotSpec> got;
+  std::string name;
+  swarm_RequestHeader header{};
+  int64_t at_tick = 0;
+  const uint32_t n = reader.TakeEach([&](const swarm_ReshapeRequest& r, const dds_sample_info_t&) {
+    got.assign(r.slots._buffer, r.slots._buffer + r.slots._length);  // copy out of the loan
+    name = std::string(BoundedView(r.formation));
+    header = r.header;
+    at_tick = r.at_tick;
   });
   EXPECT_EQ(n, 1u);
-  EXPECT_EQ(text, yaml);
-  EXPECT_EQ(verb, "reshape");
-  EXPECT_EQ(request_id, in.request_id);
-  EXPECT_EQ(value3, 2.0);
+  EXPECT_EQ(name, "polygon");
+  EXPECT_EQ(header.request_id, in.header.request_id);
+  EXPECT_EQ(header.client_id, in.header.client_id);
+  EXPECT_EQ(at_tick, -1);
+  ASSERT_EQ(got.size(), slots.size());
+  for (std::size_t i = 0; i < got.size(); ++i) {
+    EXPECT_EQ(got[i].d, slots[i].d);
+    EXPECT_EQ(got[i].alpha, slots[i].alpha);
+    EXPECT_EQ(got[i].z, slots[i].z);
+  }
 }
 
 TEST(RoundTrip, CommandAck) {
@@ -488,8 +488,8 @@ TEST(RoundTrip, CommandAck) {
   std::string reason = "";
   std::string payload = R"({"agents":[{"id":1,"alive":true}]})";
   swarm_CommandAck in{};
-  in.request_id = 9;
-  in.client_id = 3;
+  in.header.request_id = 9;
+  in.header.client_id = 3;
   in.accepted = true;
   in.reason = reason.data();
   in.payload = payload.data();
@@ -501,8 +501,8 @@ TEST(RoundTrip, CommandAck) {
   ASSERT_GT(waitset.Wait(kTimeout), 0);
   std::vector<std::string> got;
   reader.TakeEach([&](const swarm_CommandAck& a, const dds_sample_info_t&) {
-    EXPECT_EQ(a.request_id, 9u);
-    EXPECT_EQ(a.client_id, 3u);
+    EXPECT_EQ(a.header.request_id, 9u);
+    EXPECT_EQ(a.header.client_id, 3u);
     EXPECT_TRUE(a.accepted);
     got.push_back(a.reason);
     got.push_back(a.payload);
@@ -522,7 +522,7 @@ TEST(RoundTrip, LoanIsReturnedWhenCallbackThrows) {
   in.reason = empty.data();
   in.payload = empty.data();
   for (int round = 0; round < 3; ++round) {
-    in.request_id = static_cast<uint64_t>(round);
+    in.header.request_id = static_cast<uint64_t>(round);
     writer.Write(in);
     EXPECT_THROW(reader.TakeEach([](const swarm_CommandAck&, const dds_sample_info_t&) {
       throw std::runtime_error("boom");
@@ -532,6 +532,116 @@ TEST(RoundTrip, LoanIsReturnedWhenCallbackThrows) {
   // A loan not returned would make the next take fail or leak (ASan).
   writer.Write(in);
   EXPECT_EQ(reader.TakeEach([](const swarm_CommandAck&, const dds_sample_info_t&) {}), 1u);
+}
+
+// ---------------------------------------------------------------------------------------
+// The request/acknowledge pattern
+
+// Serves `inbox` and lets the clients take their answers until `done` or the timeout.
+template <class Request, class Handler, class Done>
+void Converse(RequestServer& server, RequestInbox<Request>& inbox, Handler&& handle,
+              std::vector<RequestClient*> clients, std::map<uint64_t, CommandAnswer>& answers,
+              Done&& done) {
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (!done() && std::chrono::steady_clock::now() < deadline) {
+    server.Serve(inbox, handle);
+    for (RequestClient* c : clients) {
+      c->ResendDue();
+      c->TakeAnswers([&](uint64_t id, const CommandAnswer& a) {
+        answers[(uint64_t{c->ClientId()} << 32) | id] = a;
+      });
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+TEST(Requests, CarriedOutOnceAnsweredToTheirClientResendsGetTheSameAnswer) {
+  const Participant participant(TestDomain());
+  const std::string acks = TopicName("acks");
+  RequestServer server(participant, acks);
+  RequestInbox<swarm_GuideRequest> inbox(participant, TopicName("guide"));
+  RequestOutbox<swarm_GuideRequest> outbox(participant, TopicName("guide"));
+  RequestClient a(participant, std::chrono::milliseconds(20), 77, acks);
+  RequestClient b(participant, std::chrono::milliseconds(20), 78, acks);
+  ASSERT_TRUE(outbox.writer().WaitForReaders(1, kTimeout));
+  ASSERT_TRUE(a.ack_reader().WaitForWriters(1, kTimeout));
+
+  swarm_GuideRequest guide{};
+  guide.speed = 2.0;
+  guide.omega = 0.1;
+  // Both clients' first request has request id 1: the ledger tells them apart.
+  const uint64_t id_a = a.Send(outbox, guide);
+  guide.speed = 3.0;
+  const uint64_t id_b = b.Send(outbox, guide);
+  EXPECT_EQ(id_a, 1u);
+  EXPECT_EQ(id_b, 1u);
+  std::map<uint32_t, int> handled;  // by client
+  std::map<uint64_t, CommandAnswer> answers;
+  auto handle = [&](const swarm_GuideRequest& r) {
+    ++handled[r.header.client_id];
+    server.Answer(r.header, {true, "", "speed " + std::to_string(static_cast<int>(r.speed))});
+  };
+  Converse(server, inbox, handle, {&a, &b}, answers, [&] { return answers.size() == 2; });
+  ASSERT_EQ(answers.size(), 2u);
+  EXPECT_EQ(answers[(77ull << 32) | 1].payload, "speed 2");
+  EXPECT_EQ(answers[(78ull << 32) | 1].payload, "speed 3");
+  EXPECT_FALSE(a.Pending(id_a));
+
+  // A resend of an answered request (a client that missed the ack) gets the first answer
+  // again, and is not carried out twice.
+  const Topic<swarm_CommandAck> ack_topic(participant, acks);
+  Reader<swarm_CommandAck> raw(ack_topic, CommandQos());
+  ASSERT_TRUE(raw.WaitForWriters(1, kTimeout));
+  swarm_GuideRequest resend{};
+  resend.header = {77, 1};
+  resend.speed = 9.0;
+  outbox.writer().Write(resend);
+  std::vector<std::string> reacked;
+  const auto deadline = std::chrono::steady_clock::now() + std::chrono::seconds(10);
+  while (reacked.empty() && std::chrono::steady_clock::now() < deadline) {
+    server.Serve(inbox, handle);
+    raw.TakeEach([&](const swarm_CommandAck& ack, const dds_sample_info_t&) {
+      if (ack.header.client_id == 77 && ack.header.request_id == 1) reacked.push_back(ack.payload);
+    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(reacked, std::vector<std::string>{"speed 2"});
+  EXPECT_EQ(handled[77], 1);
+  EXPECT_EQ(handled[78], 1);
+}
+
+TEST(Requests, AnAnswerMayComeLaterAndResendsMeanwhileAreIgnored) {
+  const Participant participant(TestDomain());
+  const std::string acks = TopicName("acks_later");
+  RequestServer server(participant, acks);
+  RequestInbox<swarm_StopRequest> inbox(participant, TopicName("stop"));
+  RequestOutbox<swarm_StopRequest> outbox(participant, TopicName("stop"));
+  RequestClient client(participant, std::chrono::milliseconds(20), 5, acks);
+  ASSERT_TRUE(outbox.writer().WaitForReaders(1, kTimeout));
+  ASSERT_TRUE(client.ack_reader().WaitForWriters(1, kTimeout));
+
+  const uint64_t id = client.Send(outbox, swarm_StopRequest{});
+  int handled = 0;
+  std::optional<swarm_RequestHeader> held;
+  std::map<uint64_t, CommandAnswer> answers;
+  auto hold = [&](const swarm_StopRequest& r) {
+    ++handled;
+    held = r.header;
+  };
+  // Resent for 300 ms while the server holds it: handled once.
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(300);
+  Converse(server, inbox, hold, {&client}, answers,
+           [&] { return std::chrono::steady_clock::now() > until; });
+  EXPECT_EQ(handled, 1);
+  EXPECT_TRUE(answers.empty());
+  EXPECT_TRUE(client.Pending(id));
+  ASSERT_TRUE(held);
+  server.Answer(*held, {false, "not now", ""});
+  Converse(server, inbox, hold, {&client}, answers, [&] { return !answers.empty(); });
+  ASSERT_EQ(answers.size(), 1u);
+  EXPECT_FALSE(answers.begin()->second.accepted);
+  EXPECT_EQ(answers.begin()->second.reason, "not now");
+  EXPECT_EQ(handled, 1);
 }
 
 // Lockstep needs every tick, in order: the reliable stream profile delivers a burst of

@@ -50,7 +50,7 @@ TEST(WireTest, ExtrapolationIsConstantAcceleration) {
 }
 
 TEST(WireTest, SlotIsValidatedForKeyAndValues) {
-  const swarm_FormationSlot s = SlotToWire(3, 1, "line", {9, 0.5}, FormationGains{});
+  const swarm_FormationSlot s = SlotToWire(3, 1, "line", {9, 0.5});
   EXPECT_FALSE(ValidateSlot(s, 3).has_value());
   EXPECT_EQ(ValidateSlot(s, 4).value(), "FormationSlot for agent 3 reached agent 4");
   swarm_FormationSlot bad = s;
@@ -59,13 +59,10 @@ TEST(WireTest, SlotIsValidatedForKeyAndValues) {
   bad = s;
   bad.alpha = kNaN;
   EXPECT_EQ(ValidateSlot(bad, 3).value(), "FormationSlot.alpha must be finite");
-  bad = s;
-  bad.gains[2] = 0;
-  EXPECT_EQ(ValidateSlot(bad, 3).value(), "FormationSlot.gains must be finite and > 0");
   const SlotAssignment a = SlotFromWire(s);
   EXPECT_EQ(a.formation, "line");
   EXPECT_EQ(a.slot.d, 9);
-  EXPECT_THROW(SlotToWire(1, 1, std::string(40, 'x'), {1, 0}, FormationGains{}), std::length_error);
+  EXPECT_THROW(SlotToWire(1, 1, std::string(40, 'x'), {1, 0}), std::length_error);
 }
 
 TEST(WireTest, AgentStateIsValidatedForIdValuesAndMode) {
@@ -123,7 +120,7 @@ TEST(WireTest, LeaderZRoundTrip) {
 
 TEST(WireTest, SlotVectorRoundTripAndNaNRejectedIn3D) {
   const Slot slot{10, 0.5, -3};
-  const swarm_FormationSlot s = SlotToWire(2, 4, "two_ring", slot, FormationGains{});
+  const swarm_FormationSlot s = SlotToWire(2, 4, "two_ring", slot);
   EXPECT_EQ(s.slot_b[0], 10 * std::cos(0.5));
   EXPECT_EQ(s.slot_b[1], 10 * std::sin(0.5));
   EXPECT_EQ(s.slot_b[2], -3);
@@ -139,7 +136,7 @@ TEST(WireTest, SlotVectorRoundTripAndNaNRejectedIn3D) {
     EXPECT_EQ(ValidateSlot(bad, 2, AgentModel::k3D).value(), "FormationSlot.slot_b must be finite");
   }
   // d = 0 (straight above VL1) is a 3D slot, not a 2D one.
-  const swarm_FormationSlot above = SlotToWire(2, 4, "octahedron", {0, 0, 10}, FormationGains{});
+  const swarm_FormationSlot above = SlotToWire(2, 4, "octahedron", {0, 0, 10});
   EXPECT_FALSE(ValidateSlot(above, 2, AgentModel::k3D).has_value());
   EXPECT_EQ(ValidateSlot(above, 2).value(), "FormationSlot.d must be finite and > 0");
   // The core refuses a non-finite vector too, should a caller skip the validation.
@@ -226,6 +223,91 @@ TEST(WireTest, TargetExtrapolationFollowsTheArc) {
   EXPECT_NEAR(half.heading, kPiForTest, 1e-12);
   o.omega = 0.0;  // a line
   EXPECT_NEAR(ExtrapolateTarget(o, 1.5).position.x(), 3.0, 1e-12);
+}
+
+// ---- requests ----------------------------------------------------------------------
+
+TEST(WireTest, ReshapeRoundTripKeepsEverySlotExactly) {
+  Formation f = TwoRingFormation(6, 10.0, 5.0, 0.3);
+  f.name = "rings";
+  ReshapeWire w(ReshapeCommand{f, 1234});
+  EXPECT_EQ(w.sample.slots._length, 6u);
+  EXPECT_EQ(w.sample.slots._buffer, w.slots.data());
+  EXPECT_FALSE(ValidateReshape(w.sample, 6, AgentModel::k3D).has_value());
+  const ReshapeCommand back = ReshapeFromWire(w.sample);
+  EXPECT_EQ(back.formation.name, "rings");
+  EXPECT_EQ(back.at_tick, 1234);
+  ASSERT_EQ(back.formation.slots.size(), f.slots.size());
+  for (std::size_t i = 0; i < f.slots.size(); ++i) {
+    // Bit for bit: the coordinator publishes what swarm-sim uses (slot_b from the same Slot).
+    EXPECT_EQ(back.formation.slots[i].d, f.slots[i].d);
+    EXPECT_EQ(back.formation.slots[i].alpha, f.slots[i].alpha);
+    EXPECT_EQ(back.formation.slots[i].z, f.slots[i].z);
+  }
+  // Moving keeps the buffer the sample points into.
+  const ReshapeWire moved(std::move(w));
+  EXPECT_EQ(moved.sample.slots._buffer, moved.slots.data());
+  EXPECT_THROW(ReshapeWire(ReshapeCommand{Formation{std::string(33, 'n'), f.slots}, -1}),
+               std::length_error);
+}
+
+TEST(WireTest, ReshapeIsValidatedForTheRun) {
+  const ReshapeWire hexagon(ReshapeCommand{HexagonFormation(), -1});
+  EXPECT_FALSE(ValidateReshape(hexagon.sample, 6, AgentModel::k2D).has_value());
+  // Wrong agent count.
+  EXPECT_EQ(ValidateReshape(hexagon.sample, 7, AgentModel::k2D).value(),
+            "formation 'hexagon'.slots: has 6 slots for 7 agents; the slot count must equal the "
+            "agent count");
+  // NaN and a bad distance, each named.
+  Formation bad = HexagonFormation();
+  bad.slots[2].alpha = kNaN;
+  bad.slots[4].d = -1;
+  const ReshapeWire nan(ReshapeCommand{bad, -1});
+  const std::string why = ValidateReshape(nan.sample, 6, AgentModel::k2D).value();
+  EXPECT_NE(why.find("slots[2].alpha = nan: must be finite"), std::string::npos) << why;
+  EXPECT_NE(why.find("slots[4].d = -1: must be finite and > 0"), std::string::npos) << why;
+  // A 3D slot (z != 0) in a 2D run.
+  Formation lifted = HexagonFormation();
+  lifted.slots[0].z = 2.0;
+  const ReshapeWire up(ReshapeCommand{lifted, -1});
+  EXPECT_TRUE(ValidateReshape(up.sample, 6, AgentModel::k2D).has_value());
+  EXPECT_FALSE(ValidateReshape(up.sample, 6, AgentModel::k3D).has_value());
+  // A bad tick, and no name.
+  swarm_ReshapeRequest r = hexagon.sample;
+  r.at_tick = -2;
+  EXPECT_EQ(ValidateReshape(r, 6, AgentModel::k2D).value(),
+            "at_tick = -2: must be a tick >= 0 (or -1: the next)");
+  r = hexagon.sample;
+  r.formation[0] = '\0';
+  EXPECT_EQ(ValidateReshape(r, 6, AgentModel::k2D).value(), "the formation has no name");
+  // No slots at all.
+  r = hexagon.sample;
+  r.slots._length = 0;
+  EXPECT_TRUE(ValidateReshape(r, 6, AgentModel::k2D).has_value());
+}
+
+TEST(WireTest, EpochSwitchNeedsAnEpochAndATick) {
+  swarm_EpochSwitchRequest r{};
+  r.epoch = 1;
+  r.at_tick = -1;
+  EXPECT_FALSE(ValidateEpochSwitch(r).has_value());
+  r.at_tick = 20000;
+  EXPECT_FALSE(ValidateEpochSwitch(r).has_value());
+  r.at_tick = -5;
+  EXPECT_EQ(ValidateEpochSwitch(r).value(), "at_tick = -5: must be a tick >= 0 (or -1: the next)");
+  r.at_tick = 3;
+  r.epoch = 0;
+  EXPECT_TRUE(ValidateEpochSwitch(r).has_value());
+}
+
+TEST(WireTest, GuideMustBeFiniteAndBounded) {
+  EXPECT_FALSE(ValidateGuide(2.0, 0.1).has_value());
+  EXPECT_FALSE(ValidateGuide(-kMaxGuideSpeed, kMaxGuideTurnRate).has_value());
+  EXPECT_EQ(ValidateGuide(kNaN, 0.0).value(), "guide --speed nan: must be finite, |v| <= 1000 m/s");
+  EXPECT_EQ(ValidateGuide(1.0, std::numeric_limits<double>::infinity()).value(),
+            "guide --omega inf: must be finite, |omega| <= 100 rad/s");
+  EXPECT_TRUE(ValidateGuide(1001.0, 0.0).has_value());
+  EXPECT_TRUE(ValidateGuide(0.0, -100.5).has_value());
 }
 
 }  // namespace

@@ -20,7 +20,9 @@
 
 #include "agent/control/agent_core.h"
 #include "idl/dds.h"
+#include "idl/qos.h"
 #include "idl/shell.h"
+#include "idl/signals.h"
 #include "idl/wire.h"
 
 namespace swarm {

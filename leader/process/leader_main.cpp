@@ -1,7 +1,8 @@
 // swarm-leader: the virtual structure of the scenario and its two virtual leaders,
 // published as LeaderState every tick. Lockstep: paced by the agents' reported ticks and
 // held at scheduled reshape ticks until the coordinator names the epoch; realtime: on the
-// wall clock at --rate. Obeys `guide` and the coordinator's `epoch` and `leader-stop`.
+// wall clock at --rate. Serves the coordinator's requests: epoch switch, guide and stop
+// (a CLI's guide and stop, relayed).
 
 #include <algorithm>
 #include <cmath>
@@ -13,17 +14,18 @@
 #include <string>
 #include <vector>
 
-#include "idl/command_ledger.h"
 #include "idl/dds.h"
+#include "idl/qos.h"
+#include "idl/requests.h"
 #include "idl/shell.h"
+#include "idl/signals.h"
+#include "idl/topics.h"
 #include "idl/wire.h"
 #include "leader/structure/epoch_schedule.h"
 #include "leader/structure/virtual_structure.h"
 
 namespace swarm {
 namespace {
-
-using wire::CommandRequest;
 
 class LeaderProcess {
  public:
@@ -32,24 +34,25 @@ class LeaderProcess {
         window_(window),
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
+        timing_(shell::TimingOf(options, scenario_)),
         vs_(scenario_.leader, scenario_.leader_initial),
         domain_(shell::OpenDomain(dds::ProcessRole::kLeader, options)),
         participant_(domain_.Id(), "swarm-leader"),
         stop_guard_(participant_),
         leader_topic_(participant_),
         state_topic_(participant_),
-        command_topic_(participant_),
-        ack_topic_(participant_),
         target_topic_(participant_),
         leader_writer_(leader_topic_, dds::LeaderStateQos(options.Clock())),
-        command_reader_(command_topic_, dds::CommandQos()),
-        ack_writer_(ack_topic_, dds::CommandQos()),
+        server_(participant_),
+        epoch_inbox_(participant_),
+        guide_inbox_(participant_, dds::kLeaderGuideTopic),
+        stop_inbox_(participant_, dds::kLeaderStopTopic),
         waitset_(participant_),
         agent_ticks_(scenario_.AgentCount(), -1) {
     signals_.WakeOnSignal(stop_guard_);
     // Only a lockstep leader reads AgentState (the ticks, for pacing): a second reader of
     // it would double the agents' traffic in realtime for nothing.
-    if (options.Clock() == dds::RunClock::kLockstep) {
+    if (timing_.Lockstep()) {
       state_reader_.emplace(state_topic_, dds::AgentStateQos(options.Clock()));
       waitset_.Attach(*state_reader_);
     }
@@ -58,11 +61,13 @@ class LeaderProcess {
       target_reader_.emplace(target_topic_, dds::TargetStateQos(options.Clock()));
       waitset_.Attach(*target_reader_);
     }
-    waitset_.Attach(command_reader_);
+    waitset_.Attach(epoch_inbox_.reader());
+    waitset_.Attach(guide_inbox_.reader());
+    waitset_.Attach(stop_inbox_.reader());
     waitset_.Attach(stop_guard_);
     std::vector<std::int64_t> holds;
-    if (options.Clock() == dds::RunClock::kLockstep) {
-      for (const auto& r : scenario_.reshapes) holds.push_back(scenario_.TickOf(r.t));
+    if (timing_.Lockstep()) {
+      for (const auto& r : scenario_.reshapes) holds.push_back(timing_.TickOf(r.t));
     }
     schedule_ = EpochSchedule(holds);
   }
@@ -95,7 +100,7 @@ class LeaderProcess {
     }
     std::fprintf(stderr, "swarm-leader: all %u readers matched after %.2f s; tick 0 goes out\n",
                  readers, static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9);
-    const bool lockstep = options_.Clock() == dds::RunClock::kLockstep;
+    const bool lockstep = timing_.Lockstep();
     // Surveillance: the target's first state fixes where VL1 starts; the clock starts
     // after it (else realtime ticks would fall due while waiting and then burst).
     while (target_reader_ &&
@@ -110,9 +115,8 @@ class LeaderProcess {
       ServiceCommands(0);
       TakeTargets(lockstep);
     }
-    const double dt = lockstep ? scenario_.dt : 1.0 / options_.rate_hz;
-    const std::int64_t last = std::llround(scenario_.duration / dt);
-    const std::int64_t period_ns = std::llround(dt * 1e9);
+    const std::int64_t last = timing_.last_tick;
+    const std::int64_t period_ns = timing_.period_ns;
     const std::int64_t start_ns = shell::MonotonicNs();
     std::int64_t last_warning = start_ns;
     for (std::int64_t k = 0; k <= last; ++k) {
@@ -146,25 +150,25 @@ class LeaderProcess {
       }
       const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
       if (target_reader_) {
-        RideTarget(k, lockstep, start_ns + k * period_ns, static_cast<double>(k) * dt);
+        RideTarget(k, lockstep, start_ns + k * period_ns, timing_.TimeOf(k));
       }
       const LeaderSnapshot snap = vs_.Snapshot();
-      const double t = static_cast<double>(k) * dt;
+      const double t = timing_.TimeOf(k);
       // Realtime: the stamp is the instant the state describes (tick k is due then), not
       // when it went out, so agents extrapolate it by its true age, publish delay included.
       const std::int64_t stamp = lockstep ? shell::MonotonicNs() : start_ns + k * period_ns;
       swarm_LeaderState sample =
           wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
-                                  static_cast<std::uint8_t>(options_.Clock()), stop, stamp);
+                                  static_cast<std::uint8_t>(timing_.clock), stop, stamp);
       sample.sent_ns = shell::MonotonicNs();
       leader_writer_.Write(sample);
       next_tick_ = k + 1;
       if (stop) break;
-      vs_.Step(dt);
+      vs_.Step(timing_.dt);
     }
     leader_writer_.WaitForAcks(DDS_SECS(2));
-    ServiceCommands(next_tick_);  // acknowledge a leader-stop that ended the run
-    ack_writer_.WaitForAcks(DDS_SECS(1));
+    ServiceCommands(next_tick_);  // acknowledge a stop that ended the run
+    server_.WaitForAcks(DDS_SECS(1));
     std::fprintf(stderr,
                  "swarm-leader: published ticks 0..%lld; %ld bad agent samples, %ld bad target "
                  "samples\n",
@@ -231,82 +235,45 @@ class LeaderProcess {
     vs_.SetPathState(o.position, o.heading, o.speed);
   }
 
-  void Ack(const CommandRequest& c, bool accepted, const std::string& reason) {
-    ledger_.Answer(c.client_id, c.request_id, {accepted, reason, ""});
-    WriteAck(c, accepted, reason);
-  }
-
-  void WriteAck(const CommandRequest& c, bool accepted, const std::string& reason) {
-    ack_writer_.Write(wire::AckToWire(c.request_id, c.client_id, accepted, reason, ""));
-    if (!accepted) {
-      std::fprintf(stderr, "swarm-leader: refused %s: %s\n", c.verb.c_str(), reason.c_str());
-    }
-  }
-
+  // The coordinator's requests: an epoch switch for a reshape, and a CLI's guide and stop
+  // relayed (CLI clients discover only the coordinator).
   void ServiceCommands(std::int64_t next_tick) {
-    commands_.clear();
-    command_reader_.TakeEach([this](const swarm_Command& c, const dds_sample_info_t&) {
-      commands_.push_back(wire::CommandFromWire(c));
+    server_.Serve(epoch_inbox_, [&](const swarm_EpochSwitchRequest& r) {
+      std::optional<std::string> why = wire::ValidateEpochSwitch(r);
+      if (!why) why = schedule_.Request(r.epoch, r.at_tick, next_tick);
+      Answer(r.header, "epoch switch", why);
     });
-    for (const CommandRequest& c : commands_) {
-      // The coordinator's requests (a CLI's guide reaches us relayed as leader-guide).
-      if (c.verb != "epoch" && c.verb != "leader-guide" && c.verb != "leader-stop") continue;
-      // At most once: a resend gets the first answer (CommandLedger).
-      const CommandLedger::Seen seen = ledger_.Check(c.client_id, c.request_id);
-      if (seen == CommandLedger::Seen::kAnswered) {
-        if (const CommandAnswer* a = ledger_.Find(c.client_id, c.request_id)) {
-          WriteAck(c, a->accepted, a->reason);
-        }
-        continue;
-      }
-      if (seen == CommandLedger::Seen::kPending) continue;
-      if (c.verb == "epoch") {
-        const double e = c.values[0], tick = c.values[1];
-        if (!std::isfinite(e) || e < 1 || e > 4e9 || e != std::floor(e) || !std::isfinite(tick) ||
-            tick != std::floor(tick)) {
-          Ack(c, false, "epoch: values must be [epoch >= 1, tick (or -1)] as integers");
-          continue;
-        }
-        const auto why = schedule_.Request(static_cast<std::uint32_t>(e),
-                                           static_cast<std::int64_t>(tick), next_tick);
-        Ack(c, !why, why.value_or(""));
-      } else if (c.verb == "leader-guide") {
-        Guide(c);
-      } else if (c.verb == "leader-stop") {
-        stop_requested_ = true;
-        Ack(c, true, "");
-      }
-      // Other verbs are the coordinator's.
-    }
+    server_.Serve(guide_inbox_,
+                  [&](const swarm_GuideRequest& r) { Answer(r.header, "guide", Guide(r)); });
+    server_.Serve(stop_inbox_, [&](const swarm_StopRequest& r) {
+      stop_requested_ = true;
+      Answer(r.header, "stop", std::nullopt);
+    });
   }
 
-  void Guide(const CommandRequest& c) {
-    if (target_reader_) {
-      Ack(c, false, "guide: this is a surveillance run; the target drives the formation");
-      return;
-    }
-    const double speed = c.values[0], omega = c.values[1];
-    if (!std::isfinite(speed) || std::abs(speed) > 1000.0) {
-      Ack(c, false, "guide --speed " + std::to_string(speed) + ": must be finite, |v| <= 1000 m/s");
-      return;
-    }
-    if (!std::isfinite(omega) || std::abs(omega) > 100.0) {
-      Ack(c, false,
-          "guide --omega " + std::to_string(omega) + ": must be finite, |omega| <= 100 rad/s");
-      return;
-    }
+  void Answer(const swarm_RequestHeader& header, const char* what,
+              const std::optional<std::string>& refusal) {
+    if (refusal) std::fprintf(stderr, "swarm-leader: refused %s: %s\n", what, refusal->c_str());
+    server_.Answer(header, {!refusal, refusal.value_or(""), ""});
+  }
+
+  // Why the guide is refused, or nullopt once it is in force.
+  std::optional<std::string> Guide(const swarm_GuideRequest& r) {
+    if (target_reader_) return "guide: this is a surveillance run; the target drives the formation";
+    if (auto why = wire::ValidateGuide(r.speed, r.omega)) return why;
     // The paper's guidance (eq. 3.13-3.17): the VS moves at v_VS and turns at Omega; the
     // frame keeps its present angle and rotates with the path.
-    vs_.SetGuidance(Sinusoid::Constant(omega), Sinusoid{}, FrameMode::kRate,
-                    Sinusoid::Constant(omega));
-    vs_.SetSpeed(speed);
-    Ack(c, true, "");
+    vs_.SetGuidance(Sinusoid::Constant(r.omega), Sinusoid{}, FrameMode::kRate,
+                    Sinusoid::Constant(r.omega));
+    vs_.SetSpeed(r.speed);
+    return std::nullopt;
   }
 
   shell::RunOptions options_;
   int window_;
   double start_timeout_;
   Scenario scenario_;
+  shell::RunTiming timing_;
   VirtualStructure vs_;
   EpochSchedule schedule_;
   dds::SignalWatcher signals_;
@@ -315,10 +282,12 @@ class LeaderProcess {
   dds::GuardCondition stop_guard_;
   dds::Topic<swarm_LeaderState> leader_topic_;
   dds::Topic<swarm_AgentState> state_topic_;
-  dds::Topic<swarm_Command> command_topic_;
-  dds::Topic<swarm_CommandAck> ack_topic_;
   dds::Topic<swarm_TargetState> target_topic_;
   dds::Writer<swarm_LeaderState> leader_writer_;
+  dds::RequestServer server_;
+  dds::RequestInbox<swarm_EpochSwitchRequest> epoch_inbox_;
+  dds::RequestInbox<swarm_GuideRequest> guide_inbox_;
+  dds::RequestInbox<swarm_StopRequest> stop_inbox_;
   std::optional<dds::Reader<swarm_TargetState>> target_reader_;
   std::vector<swarm_TargetState> target_buffer_;
   std::map<std::int64_t, wire::TargetObservation> target_ticks_;
@@ -326,16 +295,12 @@ class LeaderProcess {
   std::int64_t last_stale_warning_ns_ = 0;
   long bad_target_samples_ = 0;
   std::optional<dds::Reader<swarm_AgentState>> state_reader_;
-  dds::Reader<swarm_Command> command_reader_;
-  dds::Writer<swarm_CommandAck> ack_writer_;
   dds::WaitSet waitset_;
   std::vector<std::int64_t> agent_ticks_;
   std::vector<swarm_AgentState> state_buffer_;
-  std::vector<CommandRequest> commands_;
   std::int64_t next_tick_ = 0;
   bool stop_requested_ = false;
   long bad_agent_samples_ = 0;
-  CommandLedger ledger_;
 };
 
 }  // namespace

@@ -18,7 +18,10 @@
 #include <vector>
 
 #include "idl/dds.h"
+#include "idl/qos.h"
 #include "idl/shell.h"
+#include "idl/signals.h"
+#include "idl/topics.h"
 
 namespace swarm {
 namespace {

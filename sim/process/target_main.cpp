@@ -15,7 +15,9 @@
 #include <vector>
 
 #include "idl/dds.h"
+#include "idl/qos.h"
 #include "idl/shell.h"
+#include "idl/signals.h"
 #include "idl/wire.h"
 #include "leader/structure/virtual_structure.h"
 
@@ -29,6 +31,7 @@ class TargetProcess {
         window_(window),
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
+        timing_(shell::TimingOf(options, scenario_)),
         domain_(shell::OpenDomain(dds::ProcessRole::kTarget, options)),
         participant_(domain_.Id(), "swarm-target"),
         stop_guard_(participant_),
@@ -58,7 +61,7 @@ class TargetProcess {
       }
       waitset_.Wait(DDS_MSECS(50));
     }
-    const int rc = options_.Clock() == dds::RunClock::kLockstep ? RunLockstep() : RunRealtime();
+    const int rc = timing_.Lockstep() ? RunLockstep() : RunRealtime();
     target_writer_.WaitForAcks(DDS_SECS(2));
     std::fprintf(stderr, "swarm-target: published ticks 0..%lld; %ld bad leader samples\n",
                  static_cast<long long>(published_ - 1), bad_leader_);
@@ -67,8 +70,7 @@ class TargetProcess {
 
  private:
   int RunLockstep() {
-    const double dt = scenario_.dt;
-    const std::int64_t last = scenario_.TickCount();
+    const std::int64_t last = timing_.last_tick;
     for (std::int64_t k = 0; k <= last; ++k) {
       while (!signals_.StopRequested() && !leader_stopped_ && leader_tick_ < k - window_) {
         waitset_.Wait(DDS_MSECS(100));
@@ -76,15 +78,14 @@ class TargetProcess {
       }
       TakeLeaders();
       if (signals_.StopRequested() || leader_stopped_) return 0;
-      Publish(k, static_cast<double>(k) * dt, shell::MonotonicNs());
-      if (k < last) vs_->Step(dt);
+      Publish(k, timing_.TimeOf(k), shell::MonotonicNs());
+      if (k < last) vs_->Step(timing_.dt);
     }
     return 0;
   }
 
   int RunRealtime() {
-    const double dt = 1.0 / options_.rate_hz;
-    const std::int64_t period_ns = std::llround(dt * 1e9);
+    const std::int64_t period_ns = timing_.period_ns;
     // Before the run starts: the initial state, repeated, so the leader has tick 0.
     while (!signals_.StopRequested() && !leader_start_ns_) {
       Publish(0, 0.0, shell::MonotonicNs());
@@ -92,9 +93,10 @@ class TargetProcess {
       TakeLeaders();
     }
     if (!leader_start_ns_) return 0;
-    const std::int64_t last = std::llround(scenario_.duration / dt) + 1;
+    // One tick beyond the leader's last, so the leader's last tick has a sample to ride.
+    const std::int64_t last = timing_.last_tick + 1;
     for (std::int64_t k = 1; k <= last && !leader_stopped_; ++k) {
-      vs_->Step(dt);
+      vs_->Step(timing_.dt);
       const std::int64_t due = *leader_start_ns_ + k * period_ns;
       for (std::int64_t now = shell::MonotonicNs(); now < due && !signals_.StopRequested();
            now = shell::MonotonicNs()) {
@@ -102,7 +104,7 @@ class TargetProcess {
         TakeLeaders();
       }
       if (signals_.StopRequested()) return 0;
-      Publish(k, static_cast<double>(k) * dt, due);
+      Publish(k, timing_.TimeOf(k), due);
     }
     return 0;
   }
@@ -139,6 +141,7 @@ class TargetProcess {
   int window_;
   double start_timeout_;
   Scenario scenario_;
+  shell::RunTiming timing_;
   std::optional<VirtualStructure> vs_;
   dds::SignalWatcher signals_;
   dds::Domain domain_;

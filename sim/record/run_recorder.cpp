@@ -42,7 +42,8 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
       scenario_(scenario),
       settle_(static_cast<int>(scenario.AgentCount()), scenario.tolerance),
       last_(scenario.model == AgentModel::k2D ? scenario.AgentCount() : 0),
-      last_3d_(scenario.model == AgentModel::k3D ? scenario.AgentCount() : 0) {
+      last_3d_(scenario.model == AgentModel::k3D ? scenario.AgentCount() : 0),
+      coverage_dt_(coverage_dt.value_or(scenario.dt)) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
@@ -60,7 +61,6 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
     std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
   }
   if (scenario.surveillance.enabled) {
-    coverage_dt_ = coverage_dt.value_or(scenario.dt);
     tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_);
   }
 }
@@ -155,7 +155,7 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
   nlohmann::json j;
   j["scenario"] = scenario_.name;
   j["model"] = AgentModelName(scenario_.model);
-  j["dt"] = scenario_.dt;
+  j["dt"] = coverage_dt_;
   j["duration"] = scenario_.duration;
   j["tolerance"] = scenario_.tolerance;
   j["wall_time_s"] = wall_time_s;

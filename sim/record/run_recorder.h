@@ -51,8 +51,9 @@ class RunRecorder {
  public:
   /// Creates `dir` if needed and opens the CSV files; throws std::runtime_error naming
   /// the path on failure.
-  /// `coverage_dt`: the time one tick of the coverage tally stands for (default: the
-  /// scenario's dt; a realtime recording tallies per leader period).
+  /// `coverage_dt`: the time one recorded tick stands for (default: the scenario's dt; a
+  /// realtime recording's is the leader period): the coverage tally's tick and
+  /// summary.json's dt.
   RunRecorder(const std::string& dir, const Scenario& scenario,
               std::optional<double> coverage_dt = std::nullopt);
   ~RunRecorder();

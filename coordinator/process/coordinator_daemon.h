@@ -1,0 +1,107 @@
+#pragma once
+// swarm-coordinator run: the daemon. Publishes the slots of the current formation, watches
+// the agents (the status), records the run (DdsRecorder), carries out the scenario's
+// scheduled reshapes and serves the CLI's requests (reshape, guide, status, stop),
+// relaying to the leader what is the leader's (the epoch switch of a reshape, guide,
+// stop).
+
+#include <cstdint>
+#include <map>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "config/scenario/scenario.h"
+#include "coordinator/plan/formation.h"
+#include "coordinator/plan/swarm_monitor.h"
+#include "coordinator/process/dds_recorder.h"
+#include "coordinator/process/status_table.h"
+#include "idl/dds.h"
+#include "idl/requests.h"
+#include "idl/shell.h"
+#include "idl/signals.h"
+#include "idl/topics.h"
+
+namespace swarm {
+
+class CoordinatorDaemon {
+ public:
+  /// `run_dir`: where the recording goes (empty: none); `manual_reshapes`: leave the
+  /// scenario's reshapes to the CLI.
+  CoordinatorDaemon(const shell::RunOptions& options, const std::string& run_dir,
+                    bool manual_reshapes);
+  /// Until the leader's last tick (or its loss, or a signal); then writes the recording.
+  int Run();
+
+ private:
+  // A reshape in progress: slots of `epoch` published, waiting for the leader's answer.
+  struct PendingReshape {
+    std::uint32_t epoch = 0;
+    std::uint64_t leader_request = 0;           ///< our EpochSwitchRequest's id
+    std::optional<swarm_RequestHeader> client;  ///< the CLI request to answer, if any
+  };
+
+  // The wire in.
+  void TakeAgents();
+  void TakeLeader();
+  void TakeLeaderAnswers();
+  // The CLI's requests.
+  void ServeRequests();
+  void OnReshape(const swarm_ReshapeRequest& r);
+  void OnGuide(const swarm_GuideRequest& r);
+  void OnStop(const swarm_StopRequest& r);
+  // Reshapes, from the CLI or the scenario's schedule.
+  void StartReshape(const Formation& f, std::int64_t at_tick,
+                    std::optional<swarm_RequestHeader> client);
+  void CompleteReshape(const CommandAnswer& leader_answer);
+  void RunSchedule();
+  void PublishSlots(std::uint32_t epoch, const Formation& f);
+  // Status and the end.
+  StatusFacts Facts() const;
+  void Finish(double wall);
+
+  shell::RunOptions options_;
+  std::string run_dir_;
+  bool manual_reshapes_;
+  Scenario scenario_;
+  shell::RunTiming timing_;
+  int n_;
+  SwarmMonitor monitor_;
+  dds::SignalWatcher signals_;
+  dds::Domain domain_;
+  dds::Participant participant_;
+  dds::GuardCondition stop_guard_;
+  dds::Topic<swarm_FormationSlot> slot_topic_;
+  dds::Topic<swarm_AgentState> state_topic_;
+  dds::Topic<swarm_LeaderState> leader_topic_;
+  dds::Writer<swarm_FormationSlot> slot_writer_;
+  dds::Reader<swarm_AgentState> state_reader_;
+  dds::Reader<swarm_LeaderState> leader_reader_;
+  // Serving the CLI.
+  dds::RequestServer server_;
+  dds::RequestInbox<swarm_ReshapeRequest> reshape_inbox_;
+  dds::RequestInbox<swarm_GuideRequest> guide_inbox_;
+  dds::RequestInbox<swarm_StatusRequest> status_inbox_;
+  dds::RequestInbox<swarm_StopRequest> stop_inbox_;
+  // A client of the leader.
+  dds::RequestClient leader_;
+  dds::RequestOutbox<swarm_EpochSwitchRequest> epoch_outbox_;
+  dds::RequestOutbox<swarm_GuideRequest> guide_outbox_;
+  dds::RequestOutbox<swarm_StopRequest> stop_outbox_;
+  dds::WaitSet waitset_;
+
+  std::optional<DdsRecorder> recorder_;
+  std::map<std::uint32_t, Formation> formations_;  ///< by epoch
+  std::uint32_t next_epoch_ = 1;
+  std::size_t next_scheduled_ = 0;
+  std::optional<PendingReshape> pending_;
+  std::map<std::uint64_t, swarm_RequestHeader> guide_relays_;  ///< our request -> the CLI's
+  std::optional<swarm_RequestHeader> stop_client_;
+  std::optional<swarm_LeaderState> last_leader_;
+  bool leader_stopped_ = false;
+  long bad_samples_ = 0;
+  std::vector<swarm_AgentState> state_buffer_;
+  std::vector<swarm_LeaderState> leader_buffer_;
+};
+
+}  // namespace swarm
