@@ -329,6 +329,10 @@ TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
   return e;
 }
 
+static_assert(sizeof(swarm_ReshapeRequest{}.formation) == kMaxFormationName + 1 &&
+                  sizeof(swarm_FormationSlot{}.formation) == kMaxFormationName + 1,
+              "kMaxFormationName is swarm.idl's string<32>");
+
 ReshapeWire::ReshapeWire(const ReshapeCommand& command) {
   dds::CopyBounded(sample.formation, command.formation.name, "ReshapeRequest.formation");
   sample.at_tick = command.at_tick;

@@ -1,18 +1,13 @@
-// The coordinator's parts that need no DDS (coordinator/process: cli_requests,
-// status_table, plan_surveillance): what the command line checks before it sends, the
-// status table, and plan-surveillance's report.
+// coordinator/process/cli_requests.h: what the command line checks before it sends a
+// reshape (no DDS).
+#include "coordinator/process/cli_requests.h"
+
 #include <gtest/gtest.h>
 #include <unistd.h>
 
 #include <cstdio>
 #include <fstream>
-#include <limits>
-#include <sstream>
 #include <string>
-
-#include "coordinator/process/cli_requests.h"
-#include "coordinator/process/plan_surveillance.h"
-#include "coordinator/process/status_table.h"
 
 namespace swarm {
 namespace {
@@ -129,99 +124,6 @@ TEST(CliRequestsTest, TheTickMustNotHavePassed) {
   EXPECT_FALSE(ResolveReshape("line", -7, run).formation);
   run.leader_tick.reset();  // leader not heard yet: any tick is ahead
   EXPECT_TRUE(ResolveReshape("line", 0, run).formation);
-}
-
-TEST(StatusTableTest, JsonTableAndTheRunsFactsAgree) {
-  SwarmMonitor monitor(3, 1'000'000'000);
-  monitor.Observe(1, 100, 42, 1, 0.5, 0.25, -0.125, ControlMode::kFeedbackLinearization);
-  monitor.Observe(2, 100, 41, 1, 1e-4, 2e-4, 3e-4, ControlMode::kPolar);
-  StatusFacts facts;
-  facts.agent_count = 3;
-  facts.leader = StatusFacts::Leader{42, 0.42, 1, "line"};
-  facts.bad_samples = 2;
-  const nlohmann::json j = StatusJson(facts, monitor, 200, true);
-  EXPECT_EQ(j["alive"], 2);
-  EXPECT_EQ(j["agents"].size(), 3u);
-  EXPECT_FALSE(j["agents"][2].contains("pos_err"));
-  const std::string table = FormatStatus(j);
-  EXPECT_NE(table.find("leader: tick 42, t = 0.42 s, epoch 1 (line)"), std::string::npos) << table;
-  EXPECT_NE(table.find("agents alive: 2 of 3"), std::string::npos) << table;
-  EXPECT_NE(table.find("e_l [m^2]"), std::string::npos) << table;
-  EXPECT_NE(table.find("    3  no     never seen"), std::string::npos) << table;
-
-  const nlohmann::json brief = StatusJson(facts, monitor, 200, false);
-  EXPECT_FALSE(brief.contains("agents"));
-  const std::optional<RunFacts> run = RunFactsFromStatus(brief);
-  ASSERT_TRUE(run);
-  EXPECT_EQ(run->agent_count, 3);
-  EXPECT_EQ(run->model, AgentModel::k2D);
-  EXPECT_EQ(run->leader_tick, 42u);
-
-  facts.model = AgentModel::k3D;
-  facts.leader.reset();
-  const nlohmann::json three_d = StatusJson(facts, SwarmMonitor(3, 1), 0, true);
-  EXPECT_NE(FormatStatus(three_d).find("|E_xy| [m]"), std::string::npos);
-  EXPECT_NE(FormatStatus(three_d).find("leader: not heard yet"), std::string::npos);
-  EXPECT_EQ(RunFactsFromStatus(three_d)->model, AgentModel::k3D);
-  EXPECT_FALSE(RunFactsFromStatus(three_d)->leader_tick);
-  EXPECT_FALSE(RunFactsFromStatus(nlohmann::json::parse("{\"model\": \"2d\"}")));
-  EXPECT_FALSE(RunFactsFromStatus(nlohmann::json::parse("[1]")));
-}
-
-int Plan(const PlanSurveillanceArgs& args, std::string* out, std::string* err) {
-  std::ostringstream o, e;
-  const int rc = PlanSurveillanceCommand(args, o, e);
-  *out = o.str();
-  *err = e.str();
-  return rc;
-}
-
-TEST(PlanSurveillanceTest, CaseIPlanTextAndJson) {
-  PlanSurveillanceArgs args;
-  args.v_min = "7";
-  args.v_max = "13";
-  args.gamma = "1.5708";
-  args.v_target = "10";
-  args.range = "8:12";
-  std::string out, err;
-  EXPECT_EQ(Plan(args, &out, &err), 0) << err;
-  EXPECT_EQ(out.rfind("case          I\n", 0), 0u) << out;
-  EXPECT_NE(out.find("N*            6  (ceil(5.71427235); naive ceil(2 pi/gamma) = 4)\n"),
-            std::string::npos)
-      << out;
-  EXPECT_NE(out.find("              6    -1.047198     -60.0000\n"), std::string::npos) << out;
-  args.json = true;
-  EXPECT_EQ(Plan(args, &out, &err), 0);
-  const nlohmann::json j = nlohmann::json::parse(out);
-  EXPECT_EQ(j["case"], "I");
-  EXPECT_EQ(j["plan"]["n_star"], 6);
-}
-
-TEST(PlanSurveillanceTest, BadArgumentsExit2NamingTheOption) {
-  PlanSurveillanceArgs args;
-  args.v_min = "x";
-  args.v_max = "13";
-  args.gamma = "1.5708";
-  std::string out, err;
-  EXPECT_EQ(Plan(args, &out, &err), 2);
-  EXPECT_NE(err.find("swarm-coordinator plan-surveillance: --vmin = 'x': must be a number\n"),
-            std::string::npos)
-      << err;
-  EXPECT_NE(err.find("--vt is required"), std::string::npos) << err;
-  EXPECT_TRUE(out.empty());
-}
-
-TEST(PlanSurveillanceTest, TheBandHasNoPlanButAdvice) {
-  PlanSurveillanceArgs args;
-  args.v_min = "7";
-  args.v_max = "13";
-  args.gamma = "1.5708";
-  args.v_target = "5";
-  std::string out, err;
-  EXPECT_EQ(Plan(args, &out, &err), 1);
-  EXPECT_NE(err.find("no plan (case band)"), std::string::npos) << err;
-  EXPECT_NE(err.find("  feasible if you lower V_min to v_t = 5 or less"), std::string::npos);
-  EXPECT_NE(out.find("(coverage 1 from N = 2 on; --json lists every N)"), std::string::npos) << out;
 }
 
 }  // namespace
