@@ -18,8 +18,7 @@ constexpr std::chrono::milliseconds kLeaderResend{1000};
 
 CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std::string& run_dir,
                                      bool manual)
-    : options_(options),
-      run_dir_(run_dir),
+    : run_dir_(run_dir),
       manual_reshapes_(manual),
       scenario_(shell::LoadRunScenario(options)),
       timing_(shell::TimingOf(options, scenario_)),

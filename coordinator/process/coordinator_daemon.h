@@ -60,7 +60,6 @@ class CoordinatorDaemon {
   StatusFacts Facts() const;
   void Finish(double wall);
 
-  shell::RunOptions options_;
   std::string run_dir_;
   bool manual_reshapes_;
   Scenario scenario_;

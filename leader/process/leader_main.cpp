@@ -30,8 +30,7 @@ namespace {
 class LeaderProcess {
  public:
   LeaderProcess(const shell::RunOptions& options, int window, double start_timeout)
-      : options_(options),
-        window_(window),
+      : window_(window),
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
         timing_(shell::TimingOf(options, scenario_)),
@@ -42,7 +41,7 @@ class LeaderProcess {
         leader_topic_(participant_),
         state_topic_(participant_),
         target_topic_(participant_),
-        leader_writer_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        leader_writer_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
         server_(participant_),
         epoch_inbox_(participant_),
         guide_inbox_(participant_, dds::kLeaderGuideTopic),
@@ -53,12 +52,12 @@ class LeaderProcess {
     // Only a lockstep leader reads AgentState (the ticks, for pacing): a second reader of
     // it would double the agents' traffic in realtime for nothing.
     if (timing_.Lockstep()) {
-      state_reader_.emplace(state_topic_, dds::AgentStateQos(options.Clock()));
+      state_reader_.emplace(state_topic_, dds::AgentStateQos(timing_.clock));
       waitset_.Attach(*state_reader_);
     }
     // Surveillance: VL1 rides the ground target that swarm-target publishes.
     if (scenario_.surveillance.enabled) {
-      target_reader_.emplace(target_topic_, dds::TargetStateQos(options.Clock()));
+      target_reader_.emplace(target_topic_, dds::TargetStateQos(timing_.clock));
       waitset_.Attach(*target_reader_);
     }
     waitset_.Attach(epoch_inbox_.reader());
@@ -269,7 +268,6 @@ class LeaderProcess {
     return std::nullopt;
   }
 
-  shell::RunOptions options_;
   int window_;
   double start_timeout_;
   Scenario scenario_;

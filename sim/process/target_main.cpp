@@ -27,8 +27,7 @@ namespace {
 class TargetProcess {
  public:
   TargetProcess(const shell::RunOptions& options, int window, double start_timeout)
-      : options_(options),
-        window_(window),
+      : window_(window),
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
         timing_(shell::TimingOf(options, scenario_)),
@@ -37,8 +36,8 @@ class TargetProcess {
         stop_guard_(participant_),
         target_topic_(participant_),
         leader_topic_(participant_),
-        target_writer_(target_topic_, dds::TargetStateQos(options.Clock())),
-        leader_reader_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        target_writer_(target_topic_, dds::TargetStateQos(timing_.clock)),
+        leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
         waitset_(participant_) {
     if (!scenario_.surveillance.enabled) {
       throw std::invalid_argument("scenario " + options.scenario +
@@ -137,7 +136,6 @@ class TargetProcess {
     }
   }
 
-  shell::RunOptions options_;
   int window_;
   double start_timeout_;
   Scenario scenario_;
