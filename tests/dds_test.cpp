@@ -2,9 +2,10 @@
 // (idl/topics.h), their QoS (idl/qos.h), the request/acknowledge pattern (idl/requests.h)
 // and the signal watcher (idl/signals.h).
 //
-// Isolation: each test uses domain 100 + pid % 100 and topic names suffixed with the pid
-// (see TestDomain/TopicName), so parallel ctest runs never exchange samples even when two
-// pids share a domain. One test starts a child process (this binary, filtered to a
+// Isolation: each test uses a domain of the in-process DDS range chosen by pid
+// (tests/support/test_domains.h) and topic names suffixed with the pid (see
+// TestDomain/TopicName), so parallel ctest runs never exchange samples even when two pids
+// share a domain. One test starts a child process (this binary, filtered to a
 // publisher test that ctest does not list) to cross the loopback network; it is bounded
 // in time and the child is killed by pid on every exit path.
 #include "idl/dds.h"
@@ -31,6 +32,7 @@
 #include "idl/requests.h"
 #include "idl/signals.h"
 #include "idl/topics.h"
+#include "tests/support/test_domains.h"
 
 extern char** environ;
 
@@ -57,7 +59,7 @@ uint32_t TestDomain() {
   if (const char* forced = std::getenv("SWARM_DDS_TEST_DOMAIN")) {
     return static_cast<uint32_t>(std::stoul(forced));
   }
-  return 100 + static_cast<uint32_t>(::getpid()) % 100;
+  return swarm::test_support::InProcessDdsDomain();
 }
 
 std::string TopicName(const std::string& base) {
