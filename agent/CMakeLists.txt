@@ -15,6 +15,13 @@ add_library(swarm_agent_control STATIC
 target_include_directories(swarm_agent_control PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_agent_control PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
 
+# agent/setup/: the agent core a scenario describes, the one place where the run's model
+# picks the plant and law (layer 1: on the scenario model, no YAML, no DDS).
+add_library(swarm_agent_setup STATIC setup/agent_factory.cpp)
+target_include_directories(swarm_agent_setup PUBLIC ${SWARM_INCLUDE_ROOT})
+target_link_libraries(swarm_agent_setup PUBLIC swarm_agent_control swarm_scenario
+  PRIVATE swarm_warnings)
+
 # agent/process/: the process shell, one robot on DDS (layer 3).
 add_executable(swarm-agent process/agent_main.cpp)
-target_link_libraries(swarm-agent PRIVATE swarm_shell swarm_wire swarm_warnings)
+target_link_libraries(swarm-agent PRIVATE swarm_agent_setup swarm_shell swarm_wire swarm_warnings)

@@ -183,10 +183,23 @@ swarm_AgentState CommonAgentState(std::uint32_t agent_id, std::uint64_t tick, do
   return s;
 }
 
+// A 3D agent's part of an AgentTickReport, in the shape CommonAgentState reads.
+struct Report3D {
+  std::uint32_t epoch;
+  Unicycle3DState state;
+  ControlOutput3D control;
+};
+
+swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
+                                  const Report3D& r);
+
 }  // namespace
 
 swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
                                   const AgentTickReport& r) {
+  if (r.model == AgentModel::k3D) {
+    return AgentStateToWire(agent_id, tick, t, Report3D{r.epoch, r.state_3d, r.control_3d});
+  }
   swarm_AgentState s = CommonAgentState(agent_id, tick, t, r);  // z, phi, tau, e[] stay 0
   s.e_l = r.control.errors.e_l;
   s.e_theta = r.control.errors.e_theta;
@@ -194,8 +207,10 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
   return s;
 }
 
+namespace {
+
 swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
-                                  const AgentTickReport3D& r) {
+                                  const Report3D& r) {
   swarm_AgentState s = CommonAgentState(agent_id, tick, t, r);
   s.p[2] = r.state.z;
   s.phi = r.state.phi;
@@ -209,6 +224,8 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
   s.detected = false;
   return s;
 }
+
+}  // namespace
 
 std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count,
                                               AgentModel model) {

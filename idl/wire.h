@@ -52,12 +52,11 @@ SlotAssignment SlotFromWire(const swarm_FormationSlot& s);
 
 // AgentState --------------------------------------------------------------------------
 
+/// A 2D agent's report (report.model): z, phi, tau and e[] stay 0. A 3D agent's: p[3],
+/// theta, phi, v, omega, tau, u, e[3] = E, pos_err = |E|, mode = ControlMode3D; e_l =
+/// |E_xy| and e_theta = E_z (for status tables).
 swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
                                   const AgentTickReport& report);
-/// A 3D agent's state: p[3], theta, phi, v, omega, tau, u, e[3] = E, pos_err = |E|, mode =
-/// ControlMode3D; e_l = |E_xy| and e_theta = E_z (for status tables).
-swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, double t,
-                                  const AgentTickReport3D& report);
 /// Checks finiteness, the id range 1..agent_count and the mode value (ControlMode for 2D,
 /// ControlMode3D for 3D runs).
 std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count,

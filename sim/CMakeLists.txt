@@ -8,7 +8,8 @@ target_compile_definitions(swarm_record PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOUR
 # sim/runner/: the in-process lockstep runner (layer 2).
 add_library(swarm_runner STATIC runner/simulation.cpp)
 target_include_directories(swarm_runner PUBLIC ${SWARM_INCLUDE_ROOT})
-target_link_libraries(swarm_runner PUBLIC swarm_scenario swarm_record PRIVATE swarm_warnings)
+target_link_libraries(swarm_runner PUBLIC swarm_scenario swarm_record
+  PRIVATE swarm_agent_setup swarm_warnings)
 
 # sim/process/: the tools' processes (layer 3).
 add_executable(swarm-sim process/sim_main.cpp)

@@ -28,6 +28,8 @@ swarm_add_unit_test(sensor_footprint_test swarm_agent_control)
 swarm_add_unit_test(command_ledger_test swarm_dds)
 swarm_add_unit_test(wire_test swarm_wire)
 swarm_add_unit_test(discovery_test swarm_discovery)
+swarm_add_unit_test(runner_equivalence_test swarm_scenario_loader swarm_record swarm_runner
+  swarm_agent_setup swarm_wire)
 add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")
 

@@ -9,50 +9,192 @@
 namespace swarm {
 namespace {
 
-VirtualLeaders Leaders() {
-  VirtualLeaders l;
-  l.vl1.v = {0, 1};
-  l.vl2.p = {10, 0};
-  l.vl2.v = {0, 1};
+VirtualLeaders3D Leaders() {
+  VirtualLeaders3D l;
+  l.vl1.v = {0, 1, 0};
+  l.vl2.p = {10, 0, 0};
+  l.vl2.v = {0, 1, 0};
   return l;
 }
 
+VirtualLeaders Planar(const VirtualLeaders3D& l) {
+  VirtualLeaders p;
+  p.vl1 = {l.vl1.p.head<2>(), l.vl1.v.head<2>(), l.vl1.a.head<2>()};
+  p.vl2 = {l.vl2.p.head<2>(), l.vl2.v.head<2>(), l.vl2.a.head<2>()};
+  return p;
+}
+
+// The core's 2D step is the law with its explicit state and one RK4 step of the plant,
+// bit for bit, and its report carries the state before the step.
 TEST(AgentCoreTest, SameArithmeticAsTheController) {
   const UnicycleState z0{5, -8, 0.3, 2};
-  AgentCore core(1, z0, ControllerOptions{});
+  AgentCore core = MakeAgentCore2D(1, z0, ControllerOptions{});
+  EXPECT_EQ(core.model(), AgentModel::k2D);
   core.OfferSlot({0, "hexagon", {10, kPi / 6}});
-  FormationController2D reference(ControllerOptions{}, {10, kPi / 6});
+  const FormationController2D reference(ControllerOptions{});
+  ControllerState state = FormationController2D::Start({10, kPi / 6});
   UnicycleState z = z0;
   for (int k = 0; k < 100; ++k) {
     const AgentTickReport r = core.Step(0, Leaders(), 0.0, 0.01);
-    const ControlOutput out = reference.Compute(z, ComputeLeaderGeometry(Leaders()));
-    EXPECT_EQ(r.control.input.u, out.input.u);
+    const ControlOutput out =
+        reference.Compute(state, z, ComputeLeaderGeometry(Planar(Leaders())), &state);
+    ASSERT_EQ(r.id, 1);
+    ASSERT_EQ(r.model, AgentModel::k2D);
+    ASSERT_EQ(r.state.x, z.x);
+    ASSERT_EQ(r.state.theta, z.theta);
+    ASSERT_EQ(r.control.input.u, out.input.u);
+    ASSERT_EQ(r.control.input.omega, out.input.omega);
+    ASSERT_EQ(r.control.errors.e_theta, out.errors.e_theta);
+    ASSERT_FALSE(r.detected);
     z = StepUnicycleRk4(z, out.input, 0.01);
   }
-  EXPECT_EQ(core.state().x, z.x);
+  EXPECT_EQ(core.Brake(0.0, 0.01).state.x, z.x);
+}
+
+// A 2D agent tracks the horizontal parts of the leaders: their z is the common climb of a
+// 3D run and changes nothing.
+TEST(AgentCoreTest, TwoDAgentIgnoresTheLeadersAltitude) {
+  AgentCore flat = MakeAgentCore2D(1, {5, -8, 0.3, 2}, ControllerOptions{});
+  AgentCore high = MakeAgentCore2D(1, {5, -8, 0.3, 2}, ControllerOptions{});
+  flat.OfferSlot({0, "a", {10, 1}});
+  high.OfferSlot({0, "a", {10, 1}});
+  VirtualLeaders3D lifted = Leaders();
+  lifted.vl1.p.z() = lifted.vl2.p.z() = 40.0;
+  lifted.vl1.v.z() = lifted.vl2.v.z() = 0.5;
+  for (int k = 0; k < 50; ++k) {
+    const AgentTickReport a = flat.Step(0, Leaders(), 0.0, 0.01);
+    const AgentTickReport b = high.Step(0, lifted, 0.0, 0.01);
+    ASSERT_EQ(a.state.x, b.state.x);
+    ASSERT_EQ(a.control.input.u, b.control.input.u);
+  }
+}
+
+TEST(AgentCoreTest, ThreeDStepIsTheLawAndTheThreeDPlant) {
+  const Unicycle3DState z0{5, -8, 2, 0.3, 0.1, 3};
+  const Eigen::Vector3d b(4, -3, 1);
+  AgentCore core = MakeAgentCore3D(2, z0, ControllerOptions3D{});
+  EXPECT_EQ(core.model(), AgentModel::k3D);
+  SlotAssignment a;
+  a.slot_b = b;
+  core.OfferSlot(a);
+  const FormationController3D reference(ControllerOptions3D{});
+  const ControllerState3D state = FormationController3D::Start(b);
+  Unicycle3DState z = z0;
+  for (int k = 0; k < 100; ++k) {
+    const AgentTickReport r = core.Step(0, Leaders(), 0.0, 0.01);
+    const ControlOutput3D out = reference.Compute(state, z, ComputeLeaderGeometry3D(Leaders()));
+    ASSERT_EQ(r.id, 2);
+    ASSERT_EQ(r.model, AgentModel::k3D);
+    ASSERT_EQ(r.state_3d.z, z.z);
+    ASSERT_EQ(r.control_3d.input.tau, out.input.tau);
+    ASSERT_EQ(r.control_3d.E, out.E);
+    z = StepUnicycle3DRk4(z, out.input, 0.01);
+  }
 }
 
 TEST(AgentCoreTest, SwitchesSlotWithTheEpochAndForgetsOlderOnes) {
-  AgentCore core(1, {5, -8, 0.3, 2}, ControllerOptions{});
+  AgentCore core = MakeAgentCore2D(1, {5, -8, 0.3, 2}, ControllerOptions{});
   core.OfferSlot({0, "a", {10, 0}});
   core.OfferSlot({1, "b", {12, 1}});
   EXPECT_TRUE(core.HasSlotFor(0));
-  core.Step(0, Leaders(), 0.0, 0.01);
+  EXPECT_FALSE(core.current_epoch().has_value());
+  EXPECT_EQ(core.Step(0, Leaders(), 0.0, 0.01).epoch, 0u);
   EXPECT_EQ(core.current_epoch(), 0u);
-  core.Step(1, Leaders(), 0.0, 0.01);
+  EXPECT_EQ(core.Step(1, Leaders(), 0.0, 0.01).epoch, 1u);
   EXPECT_EQ(core.current_epoch(), 1u);
   EXPECT_FALSE(core.HasSlotFor(0));
   core.OfferSlot({0, "old", {3, 0}});  // older than the epoch in force: ignored
   EXPECT_FALSE(core.HasSlotFor(0));
   EXPECT_THROW(core.Step(5, Leaders(), 0.0, 0.01), std::logic_error);
   EXPECT_THROW(core.OfferSlot({2, "bad", {-1, 0}}), std::invalid_argument);
+  EXPECT_EQ(core.Brake(0.0, 0.01).epoch, 1u);  // braking reports the epoch in force
+}
+
+// A reshape keeps the standstill hysteresis and restarts the e_theta branch
+// (FormationController2D::Reslot), exactly as a hand-driven law does.
+TEST(AgentCoreTest, ReshapeIsTheLawsReslot) {
+  const UnicycleState z0{30, 40, 0.5, 0.0};  // at rest: the polar law takes over
+  VirtualLeaders3D at_rest;                  // and holds a slot at rest
+  at_rest.vl2.p = {10, 0, 0};
+  AgentCore core = MakeAgentCore2D(1, z0, ControllerOptions{});
+  core.OfferSlot({0, "a", {10, kPi / 6}});
+  core.OfferSlot({1, "b", {14, -kPi / 2}});
+  const FormationController2D law(ControllerOptions{});
+  ControllerState state = FormationController2D::Start({10, kPi / 6});
+  UnicycleState z = z0;
+  bool saw_polar_carried = false;
+  for (int k = 0; k < 400; ++k) {
+    const std::uint32_t epoch = k < 200 ? 0 : 1;
+    if (k == 200) {
+      saw_polar_carried = state.polar_active;
+      state = FormationController2D::Reslot(state, {14, -kPi / 2});
+      EXPECT_EQ(state.polar_active, saw_polar_carried);
+      EXPECT_FALSE(state.e_theta_branch.has_value());
+    }
+    const AgentTickReport r = core.Step(epoch, at_rest, 0.0, 0.01);
+    const ControlOutput out = law.Compute(state, z, ComputeLeaderGeometry(Planar(at_rest)), &state);
+    ASSERT_EQ(r.control.mode, out.mode) << "tick " << k;
+    ASSERT_EQ(r.control.input.u, out.input.u) << "tick " << k;
+    ASSERT_EQ(r.control.errors.e_theta, out.errors.e_theta) << "tick " << k;
+    z = StepUnicycleRk4(z, out.input, 0.01);
+  }
+  EXPECT_TRUE(saw_polar_carried) << "premise: the polar law is in force at the reshape";
+}
+
+// The plant executes the command plus this agent's disturbance at the step's time.
+TEST(AgentCoreTest, PlantExecutesTheDisturbedCommand) {
+  InputDisturbance d;
+  d.omega.amplitude = 0.2;
+  d.omega.frequency = 0.5;
+  d.u.amplitude = 0.1;
+  d.u.frequency = 0.3;
+  const UnicycleState z0{5, -8, 0.3, 2};
+  AgentCore core = MakeAgentCore2D(3, z0, ControllerOptions{}, d);
+  core.OfferSlot({0, "a", {10, 0}});
+  UnicycleState z = z0;
+  for (int k = 0; k < 50; ++k) {
+    const double t = 0.01 * k;
+    const AgentTickReport r = core.Step(0, Leaders(), t, 0.01);
+    ASSERT_EQ(r.state.x, z.x);
+    z = StepUnicycleRk4(z, Disturbed(r.control.input, DisturbanceAt(d, 3, t)), 0.01);
+  }
+  EXPECT_NE(DisturbanceAt(d, 3, 0.2).omega, 0.0);
+}
+
+// With a sensor the report says whether VL1 lies in the footprint of the state before
+// the step (eq. 4.6); without one it never does.
+TEST(AgentCoreTest, DetectionIsTheSensorFootprintOfTheReportedState) {
+  SensorParams sensor;
+  sensor.gamma = kPi / 2;
+  sensor.l_min = 0.0;
+  sensor.l_max = 15.0;
+  // Heading east 10 m south of VL1: the sensor axis (to the left) points at it.
+  const UnicycleState z0{0, -10, 0.0, 2};
+  AgentCore seeing = MakeAgentCore2D(1, z0, ControllerOptions{}, {}, sensor);
+  AgentCore blind = MakeAgentCore2D(1, z0, ControllerOptions{});
+  seeing.OfferSlot({0, "a", {10, -kPi / 2}});
+  blind.OfferSlot({0, "a", {10, -kPi / 2}});
+  bool seen = false, unseen = false;
+  for (int k = 0; k < 600; ++k) {
+    const AgentTickReport r = seeing.Step(0, Leaders(), 0.0, 0.05);
+    const bool expected =
+        Detects(r.state.Position(), r.state.theta, Leaders().vl1.p.head<2>(), sensor);
+    ASSERT_EQ(r.detected, expected) << "tick " << k;
+    seen = seen || r.detected;
+    unseen = unseen || !r.detected;
+    ASSERT_FALSE(blind.Step(0, Leaders(), 0.0, 0.05).detected);
+  }
+  EXPECT_TRUE(seen);
+  EXPECT_TRUE(unseen);
 }
 
 TEST(AgentCoreTest, BrakesWithoutLeaders) {
-  AgentCore core(1, {0, 0, 0, 2}, ControllerOptions{});
+  AgentCore core = MakeAgentCore2D(1, {0, 0, 0, 2}, ControllerOptions{});
   for (int k = 0; k < 1000; ++k) core.Brake(0.0, 0.01);
-  EXPECT_LT(core.state().v, 1e-3);
-  EXPECT_EQ(core.Brake(0.0, 0.01).control.mode, ControlMode::kNoLeaders);
+  const AgentTickReport r = core.Brake(0.0, 0.01);
+  EXPECT_LT(r.state.v, 1e-3);
+  EXPECT_EQ(r.control.mode, ControlMode::kNoLeaders);
+  EXPECT_EQ(r.epoch, 0u);
 }
 
 TEST(AgentCoreTest, BrakingRespectsTheSpeedBand) {
@@ -60,13 +202,55 @@ TEST(AgentCoreTest, BrakingRespectsTheSpeedBand) {
   ControllerOptions o;
   o.limits.v_min = 7.0;
   o.limits.v_max = 13.0;
-  AgentCore core(1, {0, 0, 0, 10}, o);
+  AgentCore core = MakeAgentCore2D(1, {0, 0, 0, 10}, o);
+  AgentTickReport r;
   for (int k = 0; k < 1000; ++k) {
-    const AgentTickReport r = core.Brake(0.0, 0.01);
+    r = core.Brake(0.0, 0.01);
     ASSERT_GE(r.state.v, 7.0 - 1e-12) << "tick " << k;
   }
-  EXPECT_NEAR(core.state().v, 7.0, 1e-6);
-  EXPECT_TRUE(core.Brake(0.0, 0.01).control.saturated);
+  EXPECT_NEAR(core.Brake(0.0, 0.01).state.v, 7.0, 1e-6);
+  EXPECT_TRUE(r.control.saturated);
+}
+
+TEST(AgentCoreTest, ThreeDBrakesAlongTheVelocityBeforeAndAfterASlot) {
+  AgentCore core = MakeAgentCore3D(1, {0, 0, 5, 0.2, 0.1, 3}, ControllerOptions3D{});
+  AgentTickReport r = core.Brake(0.0, 0.01);  // no slot yet
+  EXPECT_EQ(r.model, AgentModel::k3D);
+  EXPECT_EQ(r.control_3d.mode, ControlMode3D::kNoLeaders);
+  EXPECT_LT(r.control_3d.input.u, 0.0);
+  SlotAssignment a;
+  a.slot_b = {1, 2, 3};
+  core.OfferSlot(a);
+  core.Step(0, Leaders(), 0.0, 0.01);
+  for (int k = 0; k < 2000; ++k) r = core.Brake(0.0, 0.01);
+  EXPECT_LT(r.state_3d.v, 1e-3);
+  EXPECT_EQ(r.control_3d.mode, ControlMode3D::kNoLeaders);
+}
+
+TEST(AgentCoreTest, EachModelRefusesTheSlotsItCannotTrack) {
+  AgentCore flat = MakeAgentCore2D(1, {}, ControllerOptions{});
+  AgentCore spatial = MakeAgentCore3D(1, {}, ControllerOptions3D{});
+  SlotAssignment above;  // straight above VL1: a 3D slot only
+  above.slot = {0, 0, 10};
+  above.slot_b = {0, 0, 10};
+  EXPECT_THROW(flat.OfferSlot(above), std::invalid_argument);
+  EXPECT_NO_THROW(spatial.OfferSlot(above));
+  SlotAssignment nan_slot = above;
+  nan_slot.slot_b.z() = std::nan("");
+  EXPECT_THROW(spatial.OfferSlot(nan_slot), std::invalid_argument);
+  // Invalid options are refused when the core is made.
+  ControllerOptions bad;
+  bad.gains.angle.lambda = -1;
+  EXPECT_THROW(MakeAgentCore2D(1, {}, bad), std::invalid_argument);
+  EXPECT_THROW(AgentCore(1, nullptr), std::invalid_argument);
+}
+
+TEST(AgentCoreTest, AssignSlotCarriesTheSlotVector) {
+  const SlotAssignment a = AssignSlot(4, "two_ring", {10, 0.5, -3});
+  EXPECT_EQ(a.epoch, 4u);
+  EXPECT_EQ(a.formation, "two_ring");
+  EXPECT_EQ(a.slot.d, 10);
+  EXPECT_EQ(a.slot_b, SlotVector3D({10, 0.5, -3}));
 }
 
 }  // namespace

@@ -116,11 +116,12 @@ struct ClosedLoopTrace {
 ClosedLoopTrace TraceHelix(const ControllerOptions3D& options, const Eigen::Vector3d& slot_b,
                            const Eigen::Vector3d& e0, const Eigen::Vector3d& e0_dot, double dt,
                            double duration, bool continuous_feedback) {
-  const FormationController3D controller(options, slot_b);
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start(slot_b);
   Unicycle3DState s = StateWithError(SlotReference3D(HelixGeometry(0.0), slot_b), e0, e0_dot);
   ClosedLoopTrace tr;
   auto law = [&](const Unicycle3DState& at, double t) {
-    const ControlOutput3D out = controller.Compute(at, HelixGeometry(t));
+    const ControlOutput3D out = controller.Compute(state, at, HelixGeometry(t));
     if (out.mode != ControlMode3D::kFeedbackLinearization) tr.regular = false;
     return out;
   };
@@ -320,12 +321,13 @@ TEST(FormationController3DTest, InverseIsExactForRandomStates) {
   int checked = 0;
   for (int i = 0; i < 500; ++i) {
     const Eigen::Vector3d slot_b = 10.0 * Eigen::Vector3d(unit(rng), unit(rng), unit(rng));
-    const FormationController3D controller(options, slot_b);
+    const FormationController3D controller(options);
+    const ControllerState3D state = FormationController3D::Start(slot_b);
     const LeaderGeometry3D g = ComputeLeaderGeometry3D(leaders.At(10.0 + 10.0 * unit(rng)));
     Unicycle3DState s{30 * unit(rng),  30 * unit(rng),  30 * unit(rng),
                       kPi * unit(rng), 1.5 * unit(rng), 5.0 * unit(rng)};
     if (std::abs(s.v) < 0.05) s.v = 0.05;
-    const ControlOutput3D out = controller.Compute(s, g);
+    const ControlOutput3D out = controller.Compute(state, s, g);
     ASSERT_EQ(out.mode, ControlMode3D::kFeedbackLinearization) << "sample " << i;
     // Errors and nu recomputed here from the definitions.
     const PointKinematics3D ref = SlotReference3D(g, slot_b);
@@ -436,9 +438,11 @@ LeaderGeometry3D StaticLeaders() {
 
 TEST(FormationController3DTest, ZeroSpeedIsReportedAndBounded) {
   const ControllerOptions3D options;
-  const FormationController3D controller(options, {-5, 5, 2});
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start({-5, 5, 2});
   for (const double v : {0.0, -0.0, 1e-3, -1e-3, 9e-3}) {
-    const ControlOutput3D out = controller.Compute({30, -40, 0, 0.5, 0.2, v}, StaticLeaders());
+    const ControlOutput3D out =
+        controller.Compute(state, {30, -40, 0, 0.5, 0.2, v}, StaticLeaders());
     EXPECT_EQ(out.mode, ControlMode3D::kLowSpeed) << "v " << v;
     EXPECT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.tau) &&
                 std::isfinite(out.input.u));
@@ -453,10 +457,12 @@ TEST(FormationController3DTest, ZeroSpeedIsReportedAndBounded) {
 
 TEST(FormationController3DTest, VerticalClimbIsReportedAndLevelsOff) {
   const ControllerOptions3D options;
-  const FormationController3D controller(options, {-5, 5, 2});
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start({-5, 5, 2});
   for (const double v : {0.0, 3.0, -2.0}) {
     for (const double phi : {kPi / 2, -kPi / 2, kPi / 2 - 1e-3, 2.0, -kPi}) {
-      const ControlOutput3D out = controller.Compute({3, 4, 5, 1.0, phi, v}, StaticLeaders());
+      const ControlOutput3D out =
+          controller.Compute(state, {3, 4, 5, 1.0, phi, v}, StaticLeaders());
       EXPECT_EQ(out.mode, ControlMode3D::kClimbSingular) << "v " << v << " phi " << phi;
       EXPECT_EQ(out.input.omega, 0.0);
       ASSERT_TRUE(std::isfinite(out.input.tau) && std::isfinite(out.input.u));
@@ -470,12 +476,13 @@ TEST(FormationController3DTest, VerticalClimbIsReportedAndLevelsOff) {
 
 TEST(FormationController3DTest, NearSingularStatesNeverGiveNaN) {
   const ControllerOptions3D options;
-  const FormationController3D controller(options, {4, -3, 1});
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start({4, -3, 1});
   const LeaderGeometry3D g = StaticLeaders();
   for (const double v : {0.0, -0.0, 1e-300, 1e-12, 0.00999, 0.01, 0.0101, -0.01, 1.0}) {
     for (const double phi : {0.0, kPi / 2, -kPi / 2, std::acos(0.01), std::acos(0.0099),
                              std::acos(0.0101), kPi / 2 + 1e-12, kPi}) {
-      const ControlOutput3D out = controller.Compute({1, 2, 3, -0.4, phi, v}, g);
+      const ControlOutput3D out = controller.Compute(state, {1, 2, 3, -0.4, phi, v}, g);
       ASSERT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.tau) &&
                   std::isfinite(out.input.u) && out.E.allFinite() && out.E_dot.allFinite())
           << "v " << v << " phi " << phi;
@@ -496,9 +503,10 @@ TEST(FormationController3DTest, NearSingularStatesNeverGiveNaN) {
 
 TEST(FormationController3DTest, MissingLeadersAreReportedAndBrake) {
   const ControllerOptions3D options;
-  const FormationController3D controller(options, {4, -3, 1});
-  const ControlOutput3D out =
-      controller.Compute({5, 5, 5, 0.0, 0.3, 2.0}, ComputeLeaderGeometry3D(VirtualLeaders3D{}));
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start({4, -3, 1});
+  const ControlOutput3D out = controller.Compute(state, {5, 5, 5, 0.0, 0.3, 2.0},
+                                                 ComputeLeaderGeometry3D(VirtualLeaders3D{}));
   EXPECT_EQ(out.mode, ControlMode3D::kNoLeaders);
   EXPECT_EQ(out.input.omega, 0.0);
   EXPECT_EQ(out.input.tau, 0.0);
@@ -510,14 +518,15 @@ TEST(FormationController3DTest, MissingLeadersAreReportedAndBrake) {
 TEST(FormationController3DTest, AgentFromRestPointingUpRecoversAndReachesItsSlot) {
   const ControllerOptions3D options;
   const Eigen::Vector3d slot_b(-5.0, 8.0, 3.0);
-  const FormationController3D controller(options, slot_b);
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start(slot_b);
   const PointKinematics3D ref0 = SlotReference3D(HelixGeometry(0.0), slot_b);
   Unicycle3DState s{ref0.p.x() + 3, ref0.p.y() - 2, ref0.p.z(), 0.0, kPi / 2, 0.0};
   const double dt = 1e-3;
   bool saw_climb = false, saw_low_speed = false;
   ControlOutput3D out;
   for (int n = 0; n <= 120000; ++n) {
-    out = controller.Compute(s, HelixGeometry(n * dt));
+    out = controller.Compute(state, s, HelixGeometry(n * dt));
     saw_climb = saw_climb || out.mode == ControlMode3D::kClimbSingular;
     saw_low_speed = saw_low_speed || out.mode == ControlMode3D::kLowSpeed;
     ASSERT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.tau) &&
@@ -539,17 +548,20 @@ TEST(InputLimits3DTest, OutputsAreClampedAndSaturationIsReported) {
   options.limits.omega_max = 0.1;
   options.limits.tau_max = 0.1;
   options.limits.u_max = 0.5;
-  const FormationController3D controller(options, {0, 20, 10});
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start({0, 20, 10});
   // Far from the slot, flying the wrong way: every channel wants more than allowed.
-  const ControlOutput3D out = controller.Compute({80, -60, -30, 2.5, 0.3, 4.0}, StaticLeaders());
+  const ControlOutput3D out =
+      controller.Compute(state, {80, -60, -30, 2.5, 0.3, 4.0}, StaticLeaders());
   EXPECT_EQ(out.mode, ControlMode3D::kFeedbackLinearization);
   EXPECT_TRUE(out.saturated);
   EXPECT_EQ(std::abs(out.input.omega), 0.1);
   EXPECT_EQ(std::abs(out.input.tau), 0.1);
   EXPECT_EQ(std::abs(out.input.u), 0.5);
   // With no limits the same call is not saturated.
-  const FormationController3D free_controller(ControllerOptions3D{}, {0, 20, 10});
-  EXPECT_FALSE(free_controller.Compute({80, -60, -30, 2.5, 0.3, 4.0}, StaticLeaders()).saturated);
+  const FormationController3D free_controller(ControllerOptions3D{});
+  EXPECT_FALSE(
+      free_controller.Compute(state, {80, -60, -30, 2.5, 0.3, 4.0}, StaticLeaders()).saturated);
 }
 
 TEST(InputLimits3DTest, AgentStartingAtRestNeverCommandsBeyondTheLimits) {
@@ -560,14 +572,15 @@ TEST(InputLimits3DTest, AgentStartingAtRestNeverCommandsBeyondTheLimits) {
   options.limits.v_min = 0.0;
   options.limits.v_max = 4.0;
   const Eigen::Vector3d slot_b(-5.0, 8.0, 3.0);
-  const FormationController3D controller(options, slot_b);
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start(slot_b);
   const PointKinematics3D ref0 = SlotReference3D(HelixGeometry(0.0), slot_b);
   Unicycle3DState s{ref0.p.x() - 15, ref0.p.y() + 10, ref0.p.z() - 5, 1.0, 0.0, 0.0};
   const double dt = 1e-3;
   bool saw_saturation = false;
   ControlOutput3D out;
   for (int n = 0; n <= 150000; ++n) {
-    out = controller.Compute(s, HelixGeometry(n * dt));
+    out = controller.Compute(state, s, HelixGeometry(n * dt));
     ASSERT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.tau) &&
                 std::isfinite(out.input.u));
     ASSERT_LE(std::abs(out.input.omega), 0.5) << "n " << n;
@@ -587,11 +600,12 @@ TEST(InputLimits3DTest, UnlimitedByDefault) { EXPECT_TRUE(InputLimits3D{}.Unlimi
 // ---------------------------------------------------------------------------------------
 // Validation and names
 
-// Expects the constructor to throw std::invalid_argument whose message contains `needle`.
+// Expects the constructor or Start to throw std::invalid_argument whose message contains `needle`.
 void ExpectRejected(const ControllerOptions3D& options, const Eigen::Vector3d& slot_b,
                     const std::string& needle) {
   try {
-    const FormationController3D controller(options, slot_b);
+    const FormationController3D controller(options);
+    static_cast<void>(FormationController3D::Start(slot_b));
     ADD_FAILURE() << "accepted; expected a message containing '" << needle << "'";
   } catch (const std::invalid_argument& e) {
     EXPECT_NE(std::string(e.what()).find(needle), std::string::npos) << e.what();
@@ -599,7 +613,8 @@ void ExpectRejected(const ControllerOptions3D& options, const Eigen::Vector3d& s
 }
 
 TEST(FormationController3DTest, DefaultOptionsAreValid) {
-  EXPECT_NO_THROW(FormationController3D(ControllerOptions3D{}, {1, 2, 3}));
+  EXPECT_NO_THROW(FormationController3D{ControllerOptions3D{}});
+  EXPECT_NO_THROW(FormationController3D::Start({1, 2, 3}));
 }
 
 TEST(FormationController3DTest, RejectsInvalidOptionsWithAMessageNamingTheKey) {
@@ -648,10 +663,9 @@ TEST(FormationController3DTest, RejectsInvalidOptionsWithAMessageNamingTheKey) {
   o.limits.v_max = 2;
   ExpectRejected(o, b, "v_min (3.000000) must be below v_max (2.000000)");
   ExpectRejected(ControllerOptions3D{}, {1, std::nan(""), 0}, "slot_b");
-  FormationController3D controller(ControllerOptions3D{}, b);
-  EXPECT_THROW(controller.SetSlot({std::numeric_limits<double>::infinity(), 0, 0}),
+  EXPECT_THROW(FormationController3D::Start({std::numeric_limits<double>::infinity(), 0, 0}),
                std::invalid_argument);
-  EXPECT_EQ(controller.slot_b(), b);
+  EXPECT_EQ(FormationController3D::Start(b).slot_b, b);
 }
 
 TEST(FormationController3DTest, ModeNamesAndValuesRoundTrip) {

@@ -29,11 +29,13 @@ struct ChannelTrace {
 ChannelTrace Trace(const UnicycleState& z0, const Slot& slot, const ControllerOptions& options,
                    double dt, double duration, bool continuous_feedback) {
   VirtualStructure vs = ChapterTwoLeaders();
-  FormationController2D controller(options, slot);
+  const FormationController2D controller(options);
+  ControllerState state = FormationController2D::Start(slot);
   UnicycleState z = z0;
   ChannelTrace tr;
   auto law = [&](const UnicycleState& s, const VirtualStructure& at) {
-    const ControlOutput out = controller.Compute(s, ComputeLeaderGeometry(at.Snapshot().leaders));
+    const ControlOutput out =
+        controller.Compute(state, s, ComputeLeaderGeometry(at.Snapshot().leaders), &state);
     if (out.mode != ControlMode::kFeedbackLinearization) tr.regular = false;
     return out;
   };
@@ -131,11 +133,13 @@ TEST(FormationControllerTest, HeldInputDeviationIsFirstOrderInDt) {
 TEST(FormationControllerTest, ZeroSpeedFallbackIsReportedAndBounded) {
   ControllerOptions options;
   options.standstill.enabled = false;
-  FormationController2D controller(options, {10, kPi / 6});
+  const FormationController2D controller(options);
+  ControllerState state = FormationController2D::Start({10, kPi / 6});
   VirtualLeaders l;
   l.vl1.p = {0, 0};
   l.vl2.p = {10, 0};
-  const ControlOutput out = controller.Compute({30, 40, 0.5, 0.0}, ComputeLeaderGeometry(l));
+  const ControlOutput out =
+      controller.Compute(state, {30, 40, 0.5, 0.0}, ComputeLeaderGeometry(l), &state);
   EXPECT_EQ(out.mode, ControlMode::kLowSpeedFallback);
   EXPECT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.u));
   EXPECT_LE(std::abs(out.input.omega), options.fallback_omega_max);
@@ -145,11 +149,13 @@ TEST(FormationControllerTest, ZeroSpeedFallbackIsReportedAndBounded) {
 TEST(FormationControllerTest, AgentOnVl1FallbackIsReportedAndBrakes) {
   ControllerOptions options;
   options.standstill.enabled = false;
-  FormationController2D controller(options, {10, kPi / 6});
+  const FormationController2D controller(options);
+  ControllerState state = FormationController2D::Start({10, kPi / 6});
   VirtualLeaders l;
   l.vl1.p = {1, 1};
   l.vl2.p = {11, 1};
-  const ControlOutput out = controller.Compute({1, 1, 0.0, 2.0}, ComputeLeaderGeometry(l));
+  const ControlOutput out =
+      controller.Compute(state, {1, 1, 0.0, 2.0}, ComputeLeaderGeometry(l), &state);
   EXPECT_EQ(out.mode, ControlMode::kAtLeaderFallback);
   EXPECT_EQ(out.input.omega, 0.0);
   EXPECT_LT(out.input.u, 0.0);
@@ -157,10 +163,12 @@ TEST(FormationControllerTest, AgentOnVl1FallbackIsReportedAndBrakes) {
 }
 
 TEST(FormationControllerTest, ZeroSpeedSwitchesToThePolarController) {
-  FormationController2D controller(ControllerOptions{}, {10, kPi / 6});
+  const FormationController2D controller(ControllerOptions{});
+  ControllerState state = FormationController2D::Start({10, kPi / 6});
   VirtualLeaders l;
   l.vl2.p = {10, 0};
-  const ControlOutput out = controller.Compute({30, 40, 0.5, 0.0}, ComputeLeaderGeometry(l));
+  const ControlOutput out =
+      controller.Compute(state, {30, 40, 0.5, 0.0}, ComputeLeaderGeometry(l), &state);
   EXPECT_EQ(out.mode, ControlMode::kPolar);
   EXPECT_TRUE(std::isfinite(out.input.omega) && std::isfinite(out.input.u));
 }
@@ -179,7 +187,8 @@ TEST(FormationControllerTest, StationaryFormationIsReachedFromRestWithoutChatter
   const double dt = 0.01;
   for (int i = 0; i < 6; ++i) {
     const Slot slot{10, kPi / 6 + i * kPi / 3};
-    FormationController2D controller(options, slot);
+    const FormationController2D controller(options);
+    ControllerState state = FormationController2D::Start(slot);
     UnicycleState z{-20.0 + 8.0 * i, 25.0 - 9.0 * i, 0.7 * i - 2.0, 0.0};
     int switches = 0;
     ControlMode previous = ControlMode::kPolar;
@@ -187,7 +196,7 @@ TEST(FormationControllerTest, StationaryFormationIsReachedFromRestWithoutChatter
     UnicycleInput last{};
     ControlOutput out;
     for (int k = 0; k < 12000; ++k) {  // 120 s
-      out = controller.Compute(z, g);
+      out = controller.Compute(state, z, g, &state);
       if (k == 0) {
         EXPECT_EQ(out.mode, ControlMode::kPolar) << "agent " << i;
       }
@@ -211,9 +220,10 @@ TEST(FormationControllerTest, StationaryFormationIsReachedFromRestWithoutChatter
 }
 
 TEST(FormationControllerTest, CoincidentLeadersAreReported) {
-  FormationController2D controller(ControllerOptions{}, {10, 0});
+  const FormationController2D controller(ControllerOptions{});
+  ControllerState state = FormationController2D::Start({10, 0});
   const ControlOutput out =
-      controller.Compute({5, 5, 0.0, 1.0}, ComputeLeaderGeometry(VirtualLeaders{}));
+      controller.Compute(state, {5, 5, 0.0, 1.0}, ComputeLeaderGeometry(VirtualLeaders{}), &state);
   EXPECT_EQ(out.mode, ControlMode::kNoLeaders);
   EXPECT_TRUE(std::isfinite(out.input.u));
 }
@@ -221,10 +231,9 @@ TEST(FormationControllerTest, CoincidentLeadersAreReported) {
 TEST(FormationControllerTest, RejectsInvalidOptions) {
   ControllerOptions bad;
   bad.gains.angle.lambda = -1;
-  EXPECT_THROW(FormationController2D(bad, {10, 0}), std::invalid_argument);
-  EXPECT_THROW(FormationController2D(ControllerOptions{}, {0.0, 0}), std::invalid_argument);
-  EXPECT_THROW(FormationController2D(ControllerOptions{}, {1.0, std::nan("")}),
-               std::invalid_argument);
+  EXPECT_THROW(FormationController2D{bad}, std::invalid_argument);
+  EXPECT_THROW(FormationController2D::Start({0.0, 0}), std::invalid_argument);
+  EXPECT_THROW(FormationController2D::Start({1.0, std::nan("")}), std::invalid_argument);
 }
 
 TEST(FormationControllerTest, ModeNamesRoundTrip) {
@@ -250,11 +259,13 @@ TEST(InputLimitsTest, OutputsStayWithinTheLimitsAndSaturationIsReported) {
   options.limits.v_min = 0.5;
   options.limits.v_max = 6.0;
   VirtualStructure vs = ChapterTwoLeaders();
-  FormationController2D controller(options, {10, kPi / 6});
+  const FormationController2D controller(options);
+  ControllerState state = FormationController2D::Start({10, kPi / 6});
   UnicycleState z{23, -32, 1.2, 5};
   bool saw_saturation = false;
   for (int k = 0; k < 60000; ++k) {
-    const ControlOutput out = controller.Compute(z, ComputeLeaderGeometry(vs.Snapshot().leaders));
+    const ControlOutput out =
+        controller.Compute(state, z, ComputeLeaderGeometry(vs.Snapshot().leaders), &state);
     ASSERT_LE(std::abs(out.input.omega), 0.5);
     ASSERT_LE(std::abs(out.input.u), 1.0);
     saw_saturation = saw_saturation || out.saturated;
@@ -271,10 +282,10 @@ TEST(InputLimitsTest, UnlimitedByDefaultAndInvalidLimitsAreRejected) {
   ControllerOptions bad;
   bad.limits.v_min = 3;
   bad.limits.v_max = 2;
-  EXPECT_THROW(FormationController2D(bad, {10, 0}), std::invalid_argument);
+  EXPECT_THROW(FormationController2D{bad}, std::invalid_argument);
   bad = ControllerOptions{};
   bad.limits.omega_max = 0;
-  EXPECT_THROW(FormationController2D(bad, {10, 0}), std::invalid_argument);
+  EXPECT_THROW(FormationController2D{bad}, std::invalid_argument);
 }
 
 }  // namespace

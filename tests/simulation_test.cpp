@@ -73,13 +73,17 @@ TEST(SimulationTest, RunsAreDeterministic) {
   Scenario sc = Load("table3_transformation.yaml");
   sc.duration = 25;
   Simulation a(sc), b(sc);
+  std::vector<AgentSample> last_a(sc.agents.size()), last_b(sc.agents.size());
+  Simulation::TickObserver obs_a, obs_b;
+  obs_a.on_agent = [&](const AgentSample& s) { last_a[static_cast<std::size_t>(s.id - 1)] = s; };
+  obs_b.on_agent = [&](const AgentSample& s) { last_b[static_cast<std::size_t>(s.id - 1)] = s; };
   while (!a.done()) {
-    a.Tick();
-    b.Tick();
+    a.Tick(obs_a);
+    b.Tick(obs_b);
   }
   for (std::size_t i = 0; i < sc.agents.size(); ++i) {
-    EXPECT_EQ(a.states()[i].x, b.states()[i].x);
-    EXPECT_EQ(a.states()[i].theta, b.states()[i].theta);
+    EXPECT_EQ(last_a[i].state.x, last_b[i].state.x);
+    EXPECT_EQ(last_a[i].state.theta, last_b[i].state.theta);
   }
 }
 
@@ -209,7 +213,7 @@ namespace {
 
 struct Trace3D {
   std::vector<double> t;
-  std::vector<std::vector<AgentSample3D>> samples;  // [tick][agent]
+  std::vector<std::vector<AgentSample>> samples;  // [tick][agent]
 };
 
 Trace3D RunScenario3D(const Scenario& scenario) {
@@ -219,8 +223,8 @@ Trace3D RunScenario3D(const Scenario& scenario) {
     tr.t.push_back(sim.time());
     tr.samples.emplace_back(scenario.AgentCount());
     Simulation::TickObserver obs;
-    obs.on_agent = [](const AgentSample&) { ADD_FAILURE() << "a 2D sample in a 3D run"; };
-    obs.on_agent_3d = [&](const AgentSample3D& s) {
+    obs.on_agent = [&](const AgentSample& s) {
+      EXPECT_EQ(s.model, AgentModel::k3D) << "a 2D sample in a 3D run";
       tr.samples.back()[static_cast<std::size_t>(s.id - 1)] = s;
     };
     sim.Tick(obs);
@@ -234,21 +238,21 @@ TEST(Simulation3DTest, ClimbingTwoRingConvergesBelowOneMillimetre) {
   const Trace3D tr = RunScenario3D(sc);
   const auto& last = tr.samples.back();
   ASSERT_EQ(last.size(), 8u);
-  for (const AgentSample3D& s : last) {
-    EXPECT_LT(s.control.pos_err, 1e-3) << "agent " << s.id;
-    EXPECT_EQ(s.control.mode, ControlMode3D::kFeedbackLinearization) << "agent " << s.id;
+  for (const AgentSample& s : last) {
+    EXPECT_LT(s.control_3d.pos_err, 1e-3) << "agent " << s.id;
+    EXPECT_EQ(s.control_3d.mode, ControlMode3D::kFeedbackLinearization) << "agent " << s.id;
   }
   // Still below the tolerance over the last 20 s, not only at the end.
   for (std::size_t k = 0; k < tr.t.size(); ++k) {
     if (tr.t[k] < 40.0) continue;
-    for (const AgentSample3D& s : tr.samples[k]) {
-      ASSERT_LT(s.control.pos_err, 1e-3) << "agent " << s.id << " at t = " << tr.t[k];
+    for (const AgentSample& s : tr.samples[k]) {
+      ASSERT_LT(s.control_3d.pos_err, 1e-3) << "agent " << s.id << " at t = " << tr.t[k];
     }
   }
   // The formation climbs with the leaders: the upper ring ends 5 m above VL1 (z = 30 m at
   // 0.5 m/s for 60 s), the lower ring 5 m below.
-  EXPECT_NEAR(last[0].state.z, 30.0 - 5.0, 1e-3);
-  EXPECT_NEAR(last[7].state.z, 30.0 + 5.0, 1e-3);
+  EXPECT_NEAR(last[0].state_3d.z, 30.0 - 5.0, 1e-3);
+  EXPECT_NEAR(last[7].state_3d.z, 30.0 + 5.0, 1e-3);
 }
 
 TEST(Simulation3DTest, ErrorFollowsTheDesignedLinearDynamicsInFeedbackLinearization) {
@@ -260,11 +264,11 @@ TEST(Simulation3DTest, ErrorFollowsTheDesignedLinearDynamicsInFeedbackLinearizat
   const Trace3D tr = RunScenario3D(sc);
   const std::size_t k0 = 1000;  // t = 1 s
   for (std::size_t i = 0; i < sc.AgentCount(); ++i) {
-    const ControlOutput3D& c0 = tr.samples[k0][i].control;
+    const ControlOutput3D& c0 = tr.samples[k0][i].control_3d;
     ASSERT_EQ(c0.mode, ControlMode3D::kFeedbackLinearization);
     double worst = 0.0;
     for (std::size_t k = k0; k < tr.t.size(); ++k) {
-      const ControlOutput3D& c = tr.samples[k][i].control;
+      const ControlOutput3D& c = tr.samples[k][i].control_3d;
       ASSERT_EQ(c.mode, ControlMode3D::kFeedbackLinearization) << "t = " << tr.t[k];
       const Eigen::Vector3d predicted =
           ClosedLoopError3D(sc.controller_3d.gains, c0.E, c0.E_dot, tr.t[k] - tr.t[k0]);
@@ -284,20 +288,20 @@ TEST(Simulation3DTest, FlatThreeDRunMatchesTheTwoDSlotPoints) {
   sc.formation = RegularPolygonFormation(8, 10.0);
   sc.duration = 40.0;
   Simulation sim(sc);
-  std::vector<AgentSample3D> last(8);
+  std::vector<AgentSample> last(8);
   LeaderSnapshot snap;
   while (!sim.done()) {
     Simulation::TickObserver obs;
     obs.on_leaders = [&](const LeaderSnapshot& s) { snap = s; };
-    obs.on_agent_3d = [&](const AgentSample3D& s) { last[static_cast<std::size_t>(s.id - 1)] = s; };
+    obs.on_agent = [&](const AgentSample& s) { last[static_cast<std::size_t>(s.id - 1)] = s; };
     sim.Tick(obs);
   }
   const LeaderGeometry g = ComputeLeaderGeometry(snap.leaders);
   for (std::size_t i = 0; i < 8; ++i) {
     const Eigen::Vector2d p2 = SlotPosition(g, sc.formation.slots[i]);
-    EXPECT_NEAR(last[i].state.x, p2.x(), 1e-3);
-    EXPECT_NEAR(last[i].state.y, p2.y(), 1e-3);
-    EXPECT_NEAR(last[i].state.z, 0.0, 1e-3);
+    EXPECT_NEAR(last[i].state_3d.x, p2.x(), 1e-3);
+    EXPECT_NEAR(last[i].state_3d.y, p2.y(), 1e-3);
+    EXPECT_NEAR(last[i].state_3d.z, 0.0, 1e-3);
   }
 }
 

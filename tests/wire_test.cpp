@@ -143,21 +143,22 @@ TEST(WireTest, SlotVectorRoundTripAndNaNRejectedIn3D) {
   EXPECT_FALSE(ValidateSlot(above, 2, AgentModel::k3D).has_value());
   EXPECT_EQ(ValidateSlot(above, 2).value(), "FormationSlot.d must be finite and > 0");
   // The core refuses a non-finite vector too, should a caller skip the validation.
-  AgentCore3D core(2, {}, ControllerOptions3D{});
+  AgentCore core = MakeAgentCore3D(2, {}, ControllerOptions3D{});
   SlotAssignment nan_slot = a;
   nan_slot.slot_b.z() = kNaN;
   EXPECT_THROW(core.OfferSlot(nan_slot), std::invalid_argument);
 }
 
 TEST(WireTest, AgentState3DRoundTripAndValidation) {
-  AgentTickReport3D r;
+  AgentTickReport r;
+  r.model = AgentModel::k3D;
   r.epoch = 3;
-  r.state = {1, 2, 3, 0.5, 0.1, 2};
-  r.control.input = {0.2, -0.3, 0.4};
-  r.control.E = {0.3, -0.4, 1.2};
-  r.control.pos_err = r.control.E.norm();
-  r.control.mode = ControlMode3D::kClimbSingular;
-  r.control.saturated = true;
+  r.state_3d = {1, 2, 3, 0.5, 0.1, 2};
+  r.control_3d.input = {0.2, -0.3, 0.4};
+  r.control_3d.E = {0.3, -0.4, 1.2};
+  r.control_3d.pos_err = r.control_3d.E.norm();
+  r.control_3d.mode = ControlMode3D::kClimbSingular;
+  r.control_3d.saturated = true;
   const swarm_AgentState s = AgentStateToWire(2, 11, 0.11, r);
   EXPECT_FALSE(ValidateAgentState(s, 6, AgentModel::k3D).has_value());
   EXPECT_EQ(s.p[2], 3);
@@ -169,8 +170,8 @@ TEST(WireTest, AgentState3DRoundTripAndValidation) {
   EXPECT_EQ(o.state_3d.z, 3);
   EXPECT_EQ(o.state_3d.phi, 0.1);
   EXPECT_EQ(o.control_3d.input.tau, -0.3);
-  EXPECT_EQ(o.control_3d.E, r.control.E);
-  EXPECT_EQ(o.control_3d.pos_err, r.control.pos_err);
+  EXPECT_EQ(o.control_3d.E, r.control_3d.E);
+  EXPECT_EQ(o.control_3d.pos_err, r.control_3d.pos_err);
   EXPECT_EQ(o.control_3d.mode, ControlMode3D::kClimbSingular);
   EXPECT_TRUE(o.control_3d.saturated);
   swarm_AgentState bad = s;

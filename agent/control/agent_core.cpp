@@ -2,15 +2,120 @@
 
 #include <cmath>
 #include <stdexcept>
+#include <utility>
 
 namespace swarm {
+namespace {
 
-AgentCore::AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options,
-                     const InputDisturbance& disturbance)
-    : id_(id), state_(initial), options_(options), disturbance_(disturbance) {}
+// The horizontal parts of 3D leaders: what a 2D agent tracks (2D runs carry z = 0).
+PointKinematics Planar(const PointKinematics3D& k) {
+  return {k.p.head<2>(), k.v.head<2>(), k.a.head<2>()};
+}
+VirtualLeaders Planar(const VirtualLeaders3D& l) { return {Planar(l.vl1), Planar(l.vl2)}; }
 
-UnicycleInput AgentCore::Executed(const UnicycleInput& command, double t) const {
-  return disturbance_.Zero() ? command : Disturbed(command, DisturbanceAt(disturbance_, id_, t));
+// The 2D unicycle with acceleration (eq. 2.5) under FormationController2D.
+class Dynamics2D final : public AgentDynamics {
+ public:
+  Dynamics2D(int id, const UnicycleState& initial, const ControllerOptions& options,
+             const InputDisturbance& disturbance, const std::optional<SensorParams>& sensor)
+      : id_(id), plant_(initial), law_(options), disturbance_(disturbance), sensor_(sensor) {}
+
+  AgentModel model() const override { return AgentModel::k2D; }
+
+  void CheckSlot(const SlotAssignment& a) const override {
+    if (!std::isfinite(a.slot.d) || a.slot.d <= 0.0 || !std::isfinite(a.slot.alpha)) {
+      throw std::invalid_argument("AgentCore::OfferSlot: slot must be finite with d > 0");
+    }
+  }
+
+  void Track(const SlotAssignment& a) override {
+    law_state_ = law_state_ ? FormationController2D::Reslot(*law_state_, a.slot)
+                            : FormationController2D::Start(a.slot);
+  }
+
+  void Step(const VirtualLeaders3D& leaders3d, double t, double dt,
+            AgentTickReport& report) override {
+    const VirtualLeaders leaders = Planar(leaders3d);
+    report.state = plant_;
+    report.control =
+        law_.Compute(*law_state_, plant_, ComputeLeaderGeometry(leaders), &*law_state_);
+    // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
+    report.detected = sensor_ && Detects(plant_.Position(), plant_.theta, leaders.vl1.p, *sensor_);
+    plant_ = StepUnicycleRk4(plant_, Executed(report.control.input, t), dt);
+  }
+
+  void Brake(double t, double dt, AgentTickReport& report) override {
+    report.state = plant_;
+    report.control.mode = ControlMode::kNoLeaders;
+    report.control.input = BrakingInput(plant_, law_.options());
+    // A UAV cannot brake below v_min: the robot's limits bind here too.
+    report.control.saturated =
+        ApplyInputLimits(law_.options().limits, plant_, report.control.input);
+    plant_ = StepUnicycleRk4(plant_, Executed(report.control.input, t), dt);
+  }
+
+ private:
+  UnicycleInput Executed(const UnicycleInput& command, double t) const {
+    return disturbance_.Zero() ? command : Disturbed(command, DisturbanceAt(disturbance_, id_, t));
+  }
+
+  int id_;
+  UnicycleState plant_;
+  FormationController2D law_;
+  std::optional<ControllerState> law_state_;  // from the first slot on
+  InputDisturbance disturbance_;
+  std::optional<SensorParams> sensor_;
+};
+
+// The 3D unicycle (eq. 2.10) under FormationController3D.
+class Dynamics3D final : public AgentDynamics {
+ public:
+  Dynamics3D(const Unicycle3DState& initial, const ControllerOptions3D& options)
+      : plant_(initial), law_(options) {}
+
+  AgentModel model() const override { return AgentModel::k3D; }
+
+  void CheckSlot(const SlotAssignment& a) const override {
+    if (!a.slot_b.allFinite()) {
+      throw std::invalid_argument("AgentCore::OfferSlot: slot_b must be finite");
+    }
+  }
+
+  void Track(const SlotAssignment& a) override {
+    law_state_ = FormationController3D::Start(a.slot_b);
+  }
+
+  void Step(const VirtualLeaders3D& leaders, double /*t*/, double dt,
+            AgentTickReport& report) override {
+    report.state_3d = plant_;
+    report.control_3d = law_.Compute(*law_state_, plant_, ComputeLeaderGeometry3D(leaders));
+    plant_ = StepUnicycle3DRk4(plant_, report.control_3d.input, dt);
+  }
+
+  void Brake(double /*t*/, double dt, AgentTickReport& report) override {
+    // An invalid leader geometry selects the law's no-leaders fallback (braking along the
+    // velocity), which does not use the slot: before any slot, a zero one stands in.
+    report.state_3d = plant_;
+    report.control_3d =
+        law_.Compute(law_state_.value_or(ControllerState3D{}), plant_, LeaderGeometry3D{});
+    plant_ = StepUnicycle3DRk4(plant_, report.control_3d.input, dt);
+  }
+
+ private:
+  Unicycle3DState plant_;
+  FormationController3D law_;
+  std::optional<ControllerState3D> law_state_;  // from the first slot on
+};
+
+}  // namespace
+
+SlotAssignment AssignSlot(std::uint32_t epoch, const std::string& formation, const Slot& slot) {
+  SlotAssignment a;
+  a.epoch = epoch;
+  a.formation = formation;
+  a.slot = slot;
+  a.slot_b = SlotVector3D(slot);
+  return a;
 }
 
 void EpochSlots::Offer(const SlotAssignment& a) {
@@ -29,77 +134,49 @@ EpochSlots::Activation EpochSlots::Activate(std::uint32_t epoch) {
   return {it->second, changed};
 }
 
+AgentCore::AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics)
+    : id_(id), dynamics_(std::move(dynamics)) {
+  if (!dynamics_) throw std::invalid_argument("AgentCore: no dynamics");
+}
+
 void AgentCore::OfferSlot(const SlotAssignment& a) {
-  if (!std::isfinite(a.slot.d) || a.slot.d <= 0.0 || !std::isfinite(a.slot.alpha)) {
-    throw std::invalid_argument("AgentCore::OfferSlot: slot must be finite with d > 0");
-  }
+  dynamics_->CheckSlot(a);
   slots_.Offer(a);
 }
 
-AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders& leaders, double t,
+AgentTickReport AgentCore::Report() const {
+  AgentTickReport report;
+  report.id = id_;
+  report.model = dynamics_->model();
+  return report;
+}
+
+AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t,
                                 double dt) {
   const EpochSlots::Activation in_force = slots_.Activate(epoch);
-  if (!controller_) {
-    controller_.emplace(options_, in_force.assignment.slot);
-  } else if (in_force.changed) {
-    controller_->SetSlot(in_force.assignment.slot);
-  }
-  AgentTickReport report;
+  if (in_force.changed) dynamics_->Track(in_force.assignment);
+  AgentTickReport report = Report();
   report.epoch = epoch;
-  report.state = state_;
-  report.control = controller_->Compute(state_, ComputeLeaderGeometry(leaders));
-  state_ = StepUnicycleRk4(state_, Executed(report.control.input, t), dt);
+  dynamics_->Step(leaders, t, dt, report);
   return report;
 }
 
 AgentTickReport AgentCore::Brake(double t, double dt) {
-  AgentTickReport report;
+  AgentTickReport report = Report();
   report.epoch = slots_.current().value_or(0);
-  report.state = state_;
-  report.control.mode = ControlMode::kNoLeaders;
-  report.control.input = BrakingInput(state_, options_);
-  // A UAV cannot brake below v_min: the robot's limits bind here too.
-  report.control.saturated = ApplyInputLimits(options_.limits, state_, report.control.input);
-  state_ = StepUnicycleRk4(state_, Executed(report.control.input, t), dt);
+  dynamics_->Brake(t, dt, report);
   return report;
 }
 
-AgentCore3D::AgentCore3D(int id, const Unicycle3DState& initial, const ControllerOptions3D& options)
-    : id_(id), state_(initial), options_(options) {}
-
-void AgentCore3D::OfferSlot(const SlotAssignment& a) {
-  if (!a.slot_b.allFinite()) {
-    throw std::invalid_argument("AgentCore3D::OfferSlot: slot_b must be finite");
-  }
-  slots_.Offer(a);
+AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const ControllerOptions& options,
+                          const InputDisturbance& disturbance,
+                          const std::optional<SensorParams>& sensor) {
+  return AgentCore(id, std::make_unique<Dynamics2D>(id, initial, options, disturbance, sensor));
 }
 
-AgentTickReport3D AgentCore3D::Step(std::uint32_t epoch, const VirtualLeaders3D& leaders,
-                                    double dt) {
-  const EpochSlots::Activation in_force = slots_.Activate(epoch);
-  if (!controller_) {
-    controller_.emplace(options_, in_force.assignment.slot_b);
-  } else if (in_force.changed) {
-    controller_->SetSlot(in_force.assignment.slot_b);
-  }
-  AgentTickReport3D report;
-  report.epoch = epoch;
-  report.state = state_;
-  report.control = controller_->Compute(state_, ComputeLeaderGeometry3D(leaders));
-  state_ = StepUnicycle3DRk4(state_, report.control.input, dt);
-  return report;
-}
-
-AgentTickReport3D AgentCore3D::Brake(double dt) {
-  // An invalid leader geometry selects the controller's no-leaders fallback; before any
-  // slot the controller is built on a zero slot (the fallback does not use it).
-  if (!controller_) controller_.emplace(options_, Eigen::Vector3d::Zero());
-  AgentTickReport3D report;
-  report.epoch = slots_.current().value_or(0);
-  report.state = state_;
-  report.control = controller_->Compute(state_, LeaderGeometry3D{});
-  state_ = StepUnicycle3DRk4(state_, report.control.input, dt);
-  return report;
+AgentCore MakeAgentCore3D(int id, const Unicycle3DState& initial,
+                          const ControllerOptions3D& options) {
+  return AgentCore(id, std::make_unique<Dynamics3D>(initial, options));
 }
 
 }  // namespace swarm

@@ -1,17 +1,24 @@
 #pragma once
-// One robot's life, middleware-free: its plant state, its controller, and the slots it
-// has been given per formation epoch. The process shell (swarm-agent) feeds it leader
-// samples and slots from the wire; the same arithmetic as the in-process Simulation, so
-// a lockstep run reproduces swarm-sim to rounding.
+// One robot's life, middleware-free: its plant state, its controller's state, and the
+// slots it has been given per formation epoch. Both runners drive these objects: the
+// process shell (swarm-agent) feeds one of them leader samples and slots from the wire,
+// the in-process Simulation (swarm-sim) feeds one per agent from the scenario, so a
+// lockstep run reproduces swarm-sim by construction.
+//
+// 2D and 3D agents sit behind the one AgentCore: the epoch bookkeeping is common, the
+// model (plant, law, what it reports) is an AgentDynamics chosen once, when the core is
+// made (MakeAgentCore2D / MakeAgentCore3D; from a Scenario: agent/setup/agent_factory.h).
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 
 #include "agent/control/formation_controller.h"
 #include "agent/control/formation_controller3d.h"
 #include "agent/control/input_disturbance.h"
+#include "agent/control/sensor_footprint.h"
 #include "agent/control/unicycle.h"
 #include "agent/control/unicycle3d.h"
 #include "agent/control/virtual_leaders.h"
@@ -26,6 +33,10 @@ struct SlotAssignment {
   /// The slot vector in frame B that a 3D agent tracks (as received: FormationSlot.slot_b).
   Eigen::Vector3d slot_b = Eigen::Vector3d::Zero();
 };
+
+/// The assignment of `slot` for `epoch` with slot_b = SlotVector3D(slot), as the
+/// coordinator publishes it (wire::SlotToWire): what the in-process runner offers.
+SlotAssignment AssignSlot(std::uint32_t epoch, const std::string& formation, const Slot& slot);
 
 /// The slots an agent holds per formation epoch: newer epochs may arrive ahead of the
 /// leader naming them; once an epoch is in force, older ones can never be needed again.
@@ -48,28 +59,58 @@ class EpochSlots {
   std::map<std::uint32_t, SlotAssignment> slots_;
 };
 
-/// What the agent reports for one tick: its state before the step and the control it
-/// applied over the step.
+/// What an agent reports for one tick: its state before the step and the control it
+/// applied over the step. One type for both models, the union of what AgentState carries:
+/// a 2D agent fills `state`, `control` and `detected`, a 3D agent `state_3d` and
+/// `control_3d` (the other model's fields keep their defaults). It is also the row a run
+/// records (sim/record/run_samples.h: AgentSample).
 struct AgentTickReport {
-  std::uint32_t epoch = 0;
+  int id = 0;  ///< 1-based
+  // 2D agents (model == AgentModel::k2D).
   UnicycleState state;
   ControlOutput control;
-  /// Surveillance runs: the target lay in the sensor footprint (set by the shell).
+  /// Surveillance runs: the target (VL1) lay in this agent's sensor footprint.
   bool detected = false;
+  // 3D agents (model == AgentModel::k3D). Every member has a default initializer, so
+  // a 2D row can be written {id, state, control, detected}.
+  Unicycle3DState state_3d{};
+  ControlOutput3D control_3d{};
+  AgentModel model = AgentModel::k2D;
+  /// The formation epoch whose slot the law tracked (the one in force when braking).
+  std::uint32_t epoch = 0;
+};
+
+/// One agent model: a plant with its state, its formation law with the law's state, and
+/// how a step of them is reported. AgentCore owns one and does the epoch bookkeeping.
+class AgentDynamics {
+ public:
+  virtual ~AgentDynamics() = default;
+  virtual AgentModel model() const = 0;
+  /// Throws std::invalid_argument for a slot this model cannot track.
+  virtual void CheckSlot(const SlotAssignment& assignment) const = 0;
+  /// The slot of `assignment` comes into force (the first one, or a reshape).
+  virtual void Track(const SlotAssignment& assignment) = 0;
+  /// Evaluates the law at run time t against `leaders` (3D point kinematics; a 2D agent
+  /// uses their horizontal parts), fills `report` with the state before the step and the
+  /// control, then advances the plant by dt. Called only after Track.
+  virtual void Step(const VirtualLeaders3D& leaders, double t, double dt,
+                    AgentTickReport& report) = 0;
+  /// No usable leader: brakes (see AgentCore::Brake), filling `report` likewise.
+  virtual void Brake(double t, double dt, AgentTickReport& report) = 0;
 };
 
 class AgentCore {
  public:
-  /// `disturbance` is what this robot's plant adds to the commands (the simulated world).
-  AgentCore(int id, const UnicycleState& initial, const ControllerOptions& options,
-            const InputDisturbance& disturbance = {});
+  /// `dynamics` must not be null.
+  AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics);
 
   int id() const { return id_; }
-  const UnicycleState& state() const { return state_; }
+  AgentModel model() const { return dynamics_->model(); }
 
   /// Stores a slot for its epoch (a newer assignment for the same epoch replaces it).
   /// Epochs older than the one in force are ignored. Throws std::invalid_argument for a
-  /// slot that is not finite with d > 0 (the shell validates first).
+  /// slot the model cannot track (2D: not finite with d > 0; 3D: slot_b not finite; the
+  /// shell validates first).
   void OfferSlot(const SlotAssignment& assignment);
   bool HasSlotFor(std::uint32_t epoch) const { return slots_.Has(epoch); }
   /// Epoch the controller currently tracks (nullopt before the first tick).
@@ -77,59 +118,35 @@ class AgentCore {
 
   /// One step at run time t: evaluates the law on the current state against `leaders`
   /// with the slot of `epoch` (switching slot if the epoch changed), then advances the
-  /// plant by dt (with the disturbance at t). Requires HasSlotFor(epoch).
-  AgentTickReport Step(std::uint32_t epoch, const VirtualLeaders& leaders, double t, double dt);
+  /// plant by dt (2D: with the disturbance at t). Requires HasSlotFor(epoch), else throws
+  /// std::logic_error.
+  AgentTickReport Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t, double dt);
 
-  /// No usable leader: brake to a standstill along the heading (design: an agent that
-  /// loses the leader stops instead of driving on). Reported as kNoLeaders.
+  /// No usable leader: brake to a standstill (design: an agent that loses the leader
+  /// stops instead of driving on), 2D along the heading within the input limits, 3D by
+  /// FormationController3D's no-leaders fallback. Reported as no_leaders.
   AgentTickReport Brake(double t, double dt);
 
  private:
-  UnicycleInput Executed(const UnicycleInput& command, double t) const;
+  AgentTickReport Report() const;
 
   int id_;
-  UnicycleState state_;
-  ControllerOptions options_;
-  InputDisturbance disturbance_;
-  std::optional<FormationController2D> controller_;
+  std::unique_ptr<AgentDynamics> dynamics_;
   EpochSlots slots_;
 };
 
-/// What a 3D agent reports for one tick.
-struct AgentTickReport3D {
-  std::uint32_t epoch = 0;
-  Unicycle3DState state;
-  ControlOutput3D control;
-};
+/// A 2D agent (eq. 2.5, FormationController2D). `disturbance` is what this robot's plant
+/// adds to the commands (the simulated world); with a `sensor` (surveillance runs) each
+/// step reports whether VL1, the target, lies in the sensor footprint (eq. 4.6) of the
+/// state before the step. Throws std::invalid_argument for invalid options.
+AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const ControllerOptions& options,
+                          const InputDisturbance& disturbance = {},
+                          const std::optional<SensorParams>& sensor = std::nullopt);
 
-/// AgentCore for the 3D unicycle (eq. 2.10) and FormationController3D: the same epoch
-/// bookkeeping, the slot taken as the vector slot_b in frame B. No input disturbance (the
-/// scenario loader refuses one for 3D runs).
-class AgentCore3D {
- public:
-  AgentCore3D(int id, const Unicycle3DState& initial, const ControllerOptions3D& options);
-
-  int id() const { return id_; }
-  const Unicycle3DState& state() const { return state_; }
-
-  /// As AgentCore::OfferSlot; throws std::invalid_argument for a slot_b that is not finite.
-  void OfferSlot(const SlotAssignment& assignment);
-  bool HasSlotFor(std::uint32_t epoch) const { return slots_.Has(epoch); }
-  std::optional<std::uint32_t> current_epoch() const { return slots_.current(); }
-
-  /// One step against the 3D leaders with the slot of `epoch`; requires HasSlotFor(epoch).
-  AgentTickReport3D Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double dt);
-
-  /// No usable leader: the no-leaders fallback of FormationController3D (braking along the
-  /// velocity), reported as kNoLeaders.
-  AgentTickReport3D Brake(double dt);
-
- private:
-  int id_;
-  Unicycle3DState state_;
-  ControllerOptions3D options_;
-  std::optional<FormationController3D> controller_;
-  EpochSlots slots_;
-};
+/// A 3D agent (eq. 2.10, FormationController3D), the slot taken as the vector slot_b in
+/// frame B. No input disturbance and no sensor (the scenario loader refuses either for 3D
+/// runs). Throws std::invalid_argument for invalid options.
+AgentCore MakeAgentCore3D(int id, const Unicycle3DState& initial,
+                          const ControllerOptions3D& options);
 
 }  // namespace swarm

@@ -25,6 +25,18 @@ void RequirePositiveLimit(double value, const char* name) {
   }
 }
 
+void RequireValidSlot(const Slot& slot) {
+  RequirePositive(slot.d, "slot.d");
+  if (!std::isfinite(slot.alpha)) throw std::invalid_argument("slot.alpha: must be finite");
+}
+
+// Moves e.e_theta onto the continuous branch and remembers it in `branch`: the wrapped
+// value jumps by 2 pi when angle(r) - phi_v crosses the cut; the physical error does not.
+void ContinueThetaBranch(FormationErrors& e, std::optional<double>& branch) {
+  if (branch) e.e_theta = *branch + WrapAngle(e.e_theta - *branch);
+  branch = e.e_theta;
+}
+
 }  // namespace
 
 UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& o) {
@@ -62,8 +74,7 @@ std::optional<ControlMode> ControlModeFromName(std::string_view name) {
   return std::nullopt;
 }
 
-FormationController2D::FormationController2D(const ControllerOptions& options, const Slot& slot)
-    : options_(options) {
+FormationController2D::FormationController2D(const ControllerOptions& options) : options_(options) {
   RequirePositive(options.gains.distance.lambda, "gains.distance.lambda");
   RequirePositive(options.gains.distance.gamma, "gains.distance.gamma");
   RequirePositive(options.gains.angle.lambda, "gains.angle.lambda");
@@ -102,20 +113,30 @@ FormationController2D::FormationController2D(const ControllerOptions& options, c
           "ControllerOptions.standstill.exit_speed must exceed enter_speed (hysteresis)");
     }
   }
-  SetSlot(slot);
 }
 
-void FormationController2D::SetSlot(const Slot& slot) {
-  RequirePositive(slot.d, "slot.d");
-  if (!std::isfinite(slot.alpha)) throw std::invalid_argument("slot.alpha: must be finite");
-  slot_ = slot;
-  has_branch_ = false;
+ControllerState FormationController2D::Start(const Slot& slot) {
+  RequireValidSlot(slot);
+  ControllerState state;
+  state.slot = slot;
+  return state;
 }
 
-ControlOutput FormationController2D::Compute(const UnicycleState& z,
-                                             const LeaderGeometry& leaders) {
-  ControlOutput out = ComputeUnlimited(z, leaders);
+ControllerState FormationController2D::Reslot(const ControllerState& state, const Slot& slot) {
+  RequireValidSlot(slot);
+  ControllerState next = state;
+  next.slot = slot;
+  next.e_theta_branch.reset();
+  return next;
+}
+
+ControlOutput FormationController2D::Compute(const ControllerState& in, const UnicycleState& z,
+                                             const LeaderGeometry& leaders,
+                                             ControllerState* next) const {
+  ControllerState state = in;
+  ControlOutput out = ComputeUnlimited(state, z, leaders);
   out.saturated = ApplyInputLimits(options_.limits, z, out.input);
+  if (next) *next = state;
   return out;
 }
 
@@ -130,16 +151,18 @@ bool ApplyInputLimits(const InputLimits& l, const UnicycleState& z, UnicycleInpu
   return input.u != wanted.u || input.omega != wanted.omega;
 }
 
-ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
-                                                      const LeaderGeometry& leaders) {
+ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
+                                                      const UnicycleState& z,
+                                                      const LeaderGeometry& leaders) const {
+  const Slot& slot = state.slot;
   ControlOutput out;
   if (!leaders.valid) {
     out.mode = ControlMode::kNoLeaders;
     out.input = BrakingInput(z, options_);
     return out;
   }
-  FormationErrors e = ComputeFormationErrors(z, leaders, slot_);
-  out.pos_err = (z.Position() - SlotPosition(leaders, slot_)).norm();
+  FormationErrors e = ComputeFormationErrors(z, leaders, slot);
+  out.pos_err = (z.Position() - SlotPosition(leaders, slot)).norm();
   const double singular_rho2 = options_.singular_distance * options_.singular_distance;
   const StandstillOptions& st = options_.standstill;
   if (st.enabled) {
@@ -147,19 +170,19 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
     // while the slot itself moves (a slot at rest needs v -> 0, where the feedback
     // linearization is singular: the standstill controller holds it).
     const bool on_leader = e.rho2 < 4.0 * singular_rho2;
-    if (polar_active_) {
+    if (state.polar_active) {
       const Eigen::Vector2d slot_velocity =
-          leaders.vl1.v + slot_.d * leaders.phi_v_dot * HeadingPerp(leaders.phi_v + slot_.alpha);
-      polar_active_ =
+          leaders.vl1.v + slot.d * leaders.phi_v_dot * HeadingPerp(leaders.phi_v + slot.alpha);
+      state.polar_active =
           !(std::abs(z.v) > st.exit_speed && slot_velocity.norm() > st.exit_speed && !on_leader);
     } else {
-      polar_active_ = std::abs(z.v) < st.enter_speed || on_leader;
+      state.polar_active = std::abs(z.v) < st.enter_speed || on_leader;
     }
   }
-  if (polar_active_) {
-    if (e.rho2 > 0.0) ContinueThetaBranch(e);
+  if (state.polar_active) {
+    if (e.rho2 > 0.0) ContinueThetaBranch(e, state.e_theta_branch);
     const PolarControl pc =
-        ComputePolarControl(z, SlotPosition(leaders, slot_), leaders.phi_v, st.gains);
+        ComputePolarControl(z, SlotPosition(leaders, slot), leaders.phi_v, st.gains);
     out.mode = ControlMode::kPolar;
     out.input = pc.input;
     out.errors = e;
@@ -168,12 +191,12 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
   if (e.rho2 < singular_rho2) {
     out.mode = ControlMode::kAtLeaderFallback;
     out.input = BrakingInput(z, options_);
-    if (has_branch_) e.e_theta = e_theta_branch_;
+    if (state.e_theta_branch) e.e_theta = *state.e_theta_branch;
     out.errors = e;
     return out;
   }
 
-  ContinueThetaBranch(e);
+  ContinueThetaBranch(e, state.e_theta_branch);
 
   const ChannelGains& gl = options_.gains.distance;
   const ChannelGains& gt = options_.gains.angle;
@@ -208,14 +231,6 @@ ControlOutput FormationController2D::ComputeUnlimited(const UnicycleState& z,
   }
   out.errors = e;
   return out;
-}
-
-void FormationController2D::ContinueThetaBranch(FormationErrors& e) {
-  // The wrapped value jumps by 2 pi when angle(r) - phi_v crosses the cut; the physical
-  // error does not.
-  if (has_branch_) e.e_theta = e_theta_branch_ + WrapAngle(e.e_theta - e_theta_branch_);
-  e_theta_branch_ = e.e_theta;
-  has_branch_ = true;
 }
 
 double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t) {

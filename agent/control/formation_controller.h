@@ -113,33 +113,50 @@ struct ControlOutput {
   UnicycleInput robust;
 };
 
-/// Per-agent controller. Holds one piece of state: the branch of e_theta, so a wrap of
-/// angle(r) - phi_v - alpha by 2 pi never restarts the transient. The branch is chosen
-/// at the first evaluation after construction or SetSlot (wrapped to (-pi, pi]) and is
-/// continued from then on.
+/// What the law remembers from one evaluation to the next, kept by the caller (the agent
+/// core) and passed in and out of FormationController2D::Compute, which is const:
+///  - the slot it tracks;
+///  - the branch of e_theta, so a wrap of angle(r) - phi_v - alpha by 2 pi never restarts
+///    the transient: chosen at the first evaluation after Start or Reslot (wrapped to
+///    (-pi, pi]) and continued from then on;
+///  - the hysteresis of StandstillOptions: whether the polar law is in force.
+struct ControllerState {
+  Slot slot;
+  /// e_theta on the continuous branch at the latest evaluation that set one; nullopt
+  /// until the first such evaluation after Start or Reslot.
+  std::optional<double> e_theta_branch;
+  bool polar_active = false;
+};
+
+/// The per-agent law. Holds its options only (the parameters); the state it evolves is a
+/// ControllerState passed in and returned, so one evaluation is a function of
+/// (state, z, leaders) and any runner stepping the same inputs gets the same outputs.
 class FormationController2D {
  public:
   /// Throws std::invalid_argument if a gain is not finite and > 0, or an option is
   /// not finite and > 0 (the loader reports config errors; this guards the API).
-  explicit FormationController2D(const ControllerOptions& options, const Slot& slot);
+  explicit FormationController2D(const ControllerOptions& options);
 
-  /// Replaces the slot (reshaping); the e_theta branch restarts from the wrapped value.
-  void SetSlot(const Slot& slot);
-  const Slot& slot() const { return slot_; }
   const ControllerOptions& options() const { return options_; }
 
-  /// Evaluates the law for state z against the leaders of this tick.
-  ControlOutput Compute(const UnicycleState& z, const LeaderGeometry& leaders);
+  /// The state of a law that starts tracking `slot`: no e_theta branch yet, the
+  /// feedback-linearizing law. Throws std::invalid_argument unless slot.d is finite and
+  /// > 0 and slot.alpha finite.
+  static ControllerState Start(const Slot& slot);
+  /// `state` with its slot replaced (reshaping): the e_theta branch restarts from the
+  /// wrapped value, the standstill hysteresis carries over. Validates as Start.
+  static ControllerState Reslot(const ControllerState& state, const Slot& slot);
+
+  /// Evaluates the law for state z against the leaders of this tick, from the law's state
+  /// `in` (made by Start or Reslot). The state after the evaluation goes to `*next`,
+  /// which may be `&in`; nullptr discards it.
+  ControlOutput Compute(const ControllerState& in, const UnicycleState& z,
+                        const LeaderGeometry& leaders, ControllerState* next) const;
 
  private:
-  ControlOutput ComputeUnlimited(const UnicycleState& z, const LeaderGeometry& leaders);
-  /// Moves e.e_theta onto the continuous branch and remembers it.
-  void ContinueThetaBranch(FormationErrors& e);
+  ControlOutput ComputeUnlimited(ControllerState& state, const UnicycleState& z,
+                                 const LeaderGeometry& leaders) const;
   ControllerOptions options_;
-  Slot slot_;
-  bool has_branch_ = false;
-  double e_theta_branch_ = 0.0;
-  bool polar_active_ = false;
 };
 
 /// Clamps `input` to the limits at state z (see InputLimits); true when it changed it.

@@ -117,8 +117,7 @@ std::optional<ControlMode3D> ControlMode3DFromName(std::string_view name) {
   return std::nullopt;
 }
 
-FormationController3D::FormationController3D(const ControllerOptions3D& options,
-                                             const Eigen::Vector3d& slot_b)
+FormationController3D::FormationController3D(const ControllerOptions3D& options)
     : options_(options) {
   RequirePositive(options.gains.j, "gains.j");
   RequirePositive(options.gains.k, "gains.k");
@@ -142,17 +141,19 @@ FormationController3D::FormationController3D(const ControllerOptions3D& options,
                                 std::to_string(options.limits.v_min) + ") must be below v_max (" +
                                 std::to_string(options.limits.v_max) + ")");
   }
-  SetSlot(slot_b);
 }
 
-void FormationController3D::SetSlot(const Eigen::Vector3d& slot_b) {
+ControllerState3D FormationController3D::Start(const Eigen::Vector3d& slot_b) {
   RequireFiniteSlot(slot_b);
-  slot_b_ = slot_b;
+  return ControllerState3D{slot_b};
 }
 
-ControlOutput3D FormationController3D::Compute(const Unicycle3DState& z,
-                                               const LeaderGeometry3D& leaders) const {
-  ControlOutput3D out = ComputeUnlimited(z, leaders);
+ControlOutput3D FormationController3D::Compute(const ControllerState3D& in,
+                                               const Unicycle3DState& z,
+                                               const LeaderGeometry3D& leaders,
+                                               ControllerState3D* next) const {
+  ControlOutput3D out = ComputeUnlimited(in.slot_b, z, leaders);
+  if (next) *next = in;
   const InputLimits3D& l = options_.limits;
   if (l.Unlimited()) return out;
   const Unicycle3DInput wanted = out.input;
@@ -169,7 +170,8 @@ ControlOutput3D FormationController3D::Compute(const Unicycle3DState& z,
   return out;
 }
 
-ControlOutput3D FormationController3D::ComputeUnlimited(const Unicycle3DState& z,
+ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& slot_b,
+                                                        const Unicycle3DState& z,
                                                         const LeaderGeometry3D& leaders) const {
   ControlOutput3D out;
   if (!leaders.valid) {
@@ -177,7 +179,7 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Unicycle3DState& z
     out.input = BrakingInput3D(z, options_);
     return out;
   }
-  const PointKinematics3D ref = SlotReference3D(leaders, slot_b_);
+  const PointKinematics3D ref = SlotReference3D(leaders, slot_b);
   out.E = z.Position() - ref.p;
   out.E_dot = Unicycle3DVelocity(z) - ref.v;
   out.pos_err = out.E.norm();

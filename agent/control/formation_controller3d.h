@@ -145,26 +145,38 @@ struct ControlOutput3D {
   bool saturated = false;  ///< true when InputLimits3D changed the law's output
 };
 
-/// Per-agent 3D controller; stateless apart from its options and slot.
+/// What the 3D law works from besides the leaders and the plant: the slot vector b in
+/// frame B. The law has no memory (no branch, no mode hysteresis), so the state only
+/// changes when the slot does; it is passed in like the 2D ControllerState so both laws
+/// are driven alike.
+struct ControllerState3D {
+  Eigen::Vector3d slot_b = Eigen::Vector3d::Zero();
+};
+
+/// The per-agent 3D law. Holds its options only (the parameters); the slot comes in a
+/// ControllerState3D.
 class FormationController3D {
  public:
   /// Throws std::invalid_argument if a gain or option is not finite and > 0 (limits may
-  /// be infinite), singular_cos is not below 1, v_min is not below v_max, or slot_b is
-  /// not finite.
-  FormationController3D(const ControllerOptions3D& options, const Eigen::Vector3d& slot_b);
+  /// be infinite), singular_cos is not below 1, or v_min is not below v_max.
+  explicit FormationController3D(const ControllerOptions3D& options);
 
-  /// Replaces the slot (reshaping). Throws std::invalid_argument if slot_b is not finite.
-  void SetSlot(const Eigen::Vector3d& slot_b);
-  const Eigen::Vector3d& slot_b() const { return slot_b_; }
   const ControllerOptions3D& options() const { return options_; }
 
-  /// Evaluates the law for state z against the leaders of this tick, then the limits.
-  ControlOutput3D Compute(const Unicycle3DState& z, const LeaderGeometry3D& leaders) const;
+  /// The state of a law that tracks `slot_b` (a start or a reshape alike). Throws
+  /// std::invalid_argument if slot_b is not finite.
+  static ControllerState3D Start(const Eigen::Vector3d& slot_b);
+
+  /// Evaluates the law for state z against the leaders of this tick, then the limits,
+  /// from the law's state `in` (made by Start). The state after the evaluation, which is
+  /// `in` itself (the law is memoryless), goes to `*next` unless that is nullptr.
+  ControlOutput3D Compute(const ControllerState3D& in, const Unicycle3DState& z,
+                          const LeaderGeometry3D& leaders, ControllerState3D* next = nullptr) const;
 
  private:
-  ControlOutput3D ComputeUnlimited(const Unicycle3DState& z, const LeaderGeometry3D& leaders) const;
+  ControlOutput3D ComputeUnlimited(const Eigen::Vector3d& slot_b, const Unicycle3DState& z,
+                                   const LeaderGeometry3D& leaders) const;
   ControllerOptions3D options_;
-  Eigen::Vector3d slot_b_ = Eigen::Vector3d::Zero();
 };
 
 /// The analytic solution of e'' + (j + k) e' + j k e = 0 on each axis from E(0) = e0,

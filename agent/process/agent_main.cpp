@@ -1,8 +1,8 @@
 // swarm-agent: one robot as its own process. Reads the leaders (LeaderState) and only
-// its own slot (FormationSlot filtered to its id), steps its plant with the control law
-// of agent/, publishes its AgentState. It never reads another agent's state. `--model 3d`
-// (a 3D scenario) runs the 3D unicycle with FormationController3D: the slot is
-// FormationSlot.slot_b, the leaders carry z.
+// its own slot (FormationSlot filtered to its id), steps its AgentCore (the same object
+// swarm-sim steps, made from the scenario by MakeAgentCore), publishes its AgentState. It
+// never reads another agent's state. A 3D scenario (`--model 3d`) runs the 3D unicycle
+// with FormationController3D: the slot is FormationSlot.slot_b, the leaders carry z.
 
 #include <malloc.h>
 
@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "agent/control/agent_core.h"
+#include "agent/setup/agent_factory.h"
 #include "idl/dds.h"
 #include "idl/shell.h"
 #include "idl/wire.h"
@@ -66,12 +67,7 @@ class AgentProcess {
       throw std::invalid_argument("--id " + std::to_string(id) + ": the scenario has agents 1.." +
                                   std::to_string(scenario_.AgentCount()));
     }
-    const auto index = static_cast<std::size_t>(id - 1);
-    if (scenario_.model == AgentModel::k3D) {
-      core_3d_.emplace(id, scenario_.agents_3d[index], scenario_.controller_3d);
-    } else {
-      core_.emplace(id, scenario_.agents[index], scenario_.controller, scenario_.disturbance);
-    }
+    core_.emplace(MakeAgentCore(scenario_, id));
     signals_.WakeOnSignal(stop_guard_);
     waitset_.Attach(leader_reader_);
     waitset_.Attach(slot_reader_);
@@ -98,11 +94,7 @@ class AgentProcess {
         std::fprintf(stderr, "swarm-agent %u: dropped slot: %s\n", id_, why->c_str());
         continue;
       }
-      if (core_3d_) {
-        core_3d_->OfferSlot(wire::SlotFromWire(s));
-      } else {
-        core_->OfferSlot(wire::SlotFromWire(s));
-      }
+      core_->OfferSlot(wire::SlotFromWire(s));
     }
   }
 
@@ -128,32 +120,18 @@ class AgentProcess {
     }
   }
 
-  // The two plants behind one interface: the loops below are the same for both.
-  std::optional<std::uint32_t> CurrentEpoch() const {
-    return core_3d_ ? core_3d_->current_epoch() : core_->current_epoch();
-  }
-  bool HasSlotFor(std::uint32_t epoch) const {
-    return core_3d_ ? core_3d_->HasSlotFor(epoch) : core_->HasSlotFor(epoch);
-  }
+  std::optional<std::uint32_t> CurrentEpoch() const { return core_->current_epoch(); }
+  bool HasSlotFor(std::uint32_t epoch) const { return core_->HasSlotFor(epoch); }
   // One control step against the leader sample `s` extrapolated by `tau` (0 in lockstep);
   // returns the AgentState of the step.
   swarm_AgentState StepWith(std::uint32_t epoch, const swarm_LeaderState& s, double tau,
                             std::uint64_t tick, double t, double dt) {
-    if (core_3d_) {
-      const VirtualLeaders3D leaders = wire::Leaders3DFromWire(s);
-      return wire::AgentStateToWire(
-          id_, tick, t,
-          core_3d_->Step(epoch, tau == 0.0 ? leaders : wire::ExtrapolateLeaders3D(leaders, tau),
-                         dt));
-    }
-    const VirtualLeaders sampled = wire::LeadersFromWire(s);
-    const VirtualLeaders leaders = tau == 0.0 ? sampled : wire::ExtrapolateLeaders(sampled, tau);
-    AgentTickReport report = core_->Step(epoch, leaders, t, dt);
-    report.detected = Sees(report.state, leaders);
-    return wire::AgentStateToWire(id_, tick, t, report);
+    const VirtualLeaders3D sampled = wire::Leaders3DFromWire(s);
+    const VirtualLeaders3D leaders =
+        tau == 0.0 ? sampled : wire::ExtrapolateLeaders3D(sampled, tau);
+    return wire::AgentStateToWire(id_, tick, t, core_->Step(epoch, leaders, t, dt));
   }
   swarm_AgentState BrakeWith(std::uint64_t tick, double t, double dt) {
-    if (core_3d_) return wire::AgentStateToWire(id_, tick, t, core_3d_->Brake(dt));
     return wire::AgentStateToWire(id_, tick, t, core_->Brake(t, dt));
   }
 
@@ -373,12 +351,6 @@ class AgentProcess {
     }
   }
 
-  // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
-  bool Sees(const UnicycleState& z, const VirtualLeaders& leaders) const {
-    return scenario_.surveillance.enabled &&
-           Detects(z.Position(), z.theta, leaders.vl1.p, scenario_.surveillance.sensor);
-  }
-
   shell::RunOptions options_;
   std::uint32_t id_;
   std::string latency_log_;
@@ -397,8 +369,7 @@ class AgentProcess {
   dds::ParticipantCounter participant_counter_;
   std::uint16_t participants_ = 0;
   std::int64_t participants_counted_ns_ = 0;
-  std::optional<AgentCore> core_;       // 2D runs
-  std::optional<AgentCore3D> core_3d_;  // 3D runs
+  std::optional<AgentCore> core_;  // made once the id is checked
   std::vector<swarm_LeaderState> leader_buffer_;
   std::vector<swarm_FormationSlot> slot_buffer_;
   // Realtime loop state, shared by the listener (receive thread) and the main thread.

@@ -1,11 +1,12 @@
 // In-process throughput of the control law and the plant: agent-steps per second for
-// N agents on one thread (control-law evaluation + RK4 step per agent per tick), and the
-// cost of one control-law evaluation.
+// N agents on one thread (control-law evaluation + RK4 step per agent per tick), the
+// same through swarm-sim's runner (Simulation::Tick: the agents' cores, 2D and 3D), and
+// the cost of one control-law evaluation.
 //
 //   build/sim/swarm-bench-sim                      # all
 //   build/sim/swarm-bench-sim --benchmark_filter=Tick
 //
-// The "items_per_second" counter of BM_SwarmTick is agent-steps/s.
+// The "items_per_second" counter of BM_SwarmTick and BM_SimulationTick* is agent-steps/s.
 
 #include <benchmark/benchmark.h>
 
@@ -15,7 +16,10 @@
 #include "agent/control/formation_controller.h"
 #include "agent/control/geometry.h"
 #include "agent/control/unicycle.h"
+#include "config/scenario/scenario.h"
+#include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
+#include "sim/runner/simulation.h"
 
 namespace swarm {
 namespace {
@@ -26,8 +30,9 @@ VirtualStructure Leaders() {
 
 // N agents on a polygon of slots, started at random poses around it.
 struct Swarm {
+  FormationController2D law{ControllerOptions{}};
   std::vector<UnicycleState> states;
-  std::vector<FormationController2D> controllers;
+  std::vector<ControllerState> controllers;
 };
 
 Swarm MakeSwarm(std::size_t n) {
@@ -39,7 +44,7 @@ Swarm MakeSwarm(std::size_t n) {
   const double radius = 10.0 + 0.01 * static_cast<double>(n);
   for (std::size_t i = 0; i < n; ++i) {
     const double alpha = kTwoPi * static_cast<double>(i) / static_cast<double>(n);
-    s.controllers.emplace_back(ControllerOptions{}, Slot{radius, alpha});
+    s.controllers.push_back(FormationController2D::Start(Slot{radius, alpha}));
     s.states.push_back({-10 + radius * std::cos(alpha) + 20 * u(rng),
                         -20 + radius * std::sin(alpha) + 20 * u(rng), kPi * u(rng),
                         5 + 3 * u(rng)});
@@ -55,7 +60,8 @@ void BM_SwarmTick(benchmark::State& state) {
   for (auto _ : state) {
     const LeaderGeometry g = ComputeLeaderGeometry(vs.Snapshot().leaders);
     for (std::size_t i = 0; i < n; ++i) {
-      const ControlOutput out = swarm.controllers[i].Compute(swarm.states[i], g);
+      const ControlOutput out =
+          swarm.law.Compute(swarm.controllers[i], swarm.states[i], g, &swarm.controllers[i]);
       swarm.states[i] = StepUnicycleRk4(swarm.states[i], out.input, dt);
     }
     vs.Step(dt);
@@ -66,12 +72,63 @@ void BM_SwarmTick(benchmark::State& state) {
 }
 BENCHMARK(BM_SwarmTick)->Arg(6)->Arg(100)->Arg(10000)->Arg(1000000)->Unit(benchmark::kMicrosecond);
 
+// A scenario of n agents that never ends, for Simulation::Tick: 2D agents on a polygon
+// of slots started at random poses around it (as MakeSwarm), or 3D agents on two rings.
+Scenario BenchScenario(std::size_t n, bool three_d) {
+  std::mt19937_64 rng(42);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  Scenario sc;
+  sc.name = "bench";
+  sc.dt = 0.01;
+  sc.duration = 1e9;
+  sc.leader = ChapterTwoLeaderParams();
+  sc.leader_initial = ChapterTwoLeaderStart();
+  const double radius = 10.0 + 0.01 * static_cast<double>(n);
+  if (three_d) {
+    sc.model = AgentModel::k3D;
+    sc.formation = TwoRingFormation(static_cast<int>(n), radius);
+    for (std::size_t i = 0; i < n; ++i) {
+      const double alpha = kTwoPi * static_cast<double>(i) / static_cast<double>(n);
+      sc.agents_3d.push_back({-10 + radius * std::cos(alpha) + 20 * u(rng),
+                              -20 + radius * std::sin(alpha) + 20 * u(rng), 5 * u(rng),
+                              kPi * u(rng), 0.1 * u(rng), 5 + 3 * u(rng)});
+    }
+    return sc;
+  }
+  sc.formation = RegularPolygonFormation(static_cast<int>(n), radius);
+  for (std::size_t i = 0; i < n; ++i) {
+    const double alpha = kTwoPi * static_cast<double>(i) / static_cast<double>(n);
+    sc.agents.push_back({-10 + radius * std::cos(alpha) + 20 * u(rng),
+                         -20 + radius * std::sin(alpha) + 20 * u(rng), kPi * u(rng),
+                         5 + 3 * u(rng)});
+  }
+  return sc;
+}
+
+void SimulationTick(benchmark::State& state, bool three_d) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  Simulation sim(BenchScenario(n, three_d));
+  for (auto _ : state) {
+    sim.Tick();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  state.counters["agents"] = static_cast<double>(n);
+}
+
+void BM_SimulationTick(benchmark::State& state) { SimulationTick(state, false); }
+BENCHMARK(BM_SimulationTick)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+void BM_SimulationTick3D(benchmark::State& state) { SimulationTick(state, true); }
+BENCHMARK(BM_SimulationTick3D)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
 void BM_ControlLaw(benchmark::State& state) {
   Swarm swarm = MakeSwarm(1024);
   const LeaderGeometry g = ComputeLeaderGeometry(Leaders().Snapshot().leaders);
   std::size_t i = 0;
   for (auto _ : state) {
-    benchmark::DoNotOptimize(swarm.controllers[i].Compute(swarm.states[i], g));
+    benchmark::DoNotOptimize(
+        swarm.law.Compute(swarm.controllers[i], swarm.states[i], g, &swarm.controllers[i]));
     i = (i + 1) & 1023;
   }
 }

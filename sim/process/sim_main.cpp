@@ -9,8 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 
-#include "sim/record/run_recorder.h"
 #include "config/scenario/scenario_loader.h"
+#include "sim/record/run_recorder.h"
 #include "sim/runner/simulation.h"
 
 namespace {
@@ -52,7 +52,7 @@ int Run(int argc, char** argv) {
                         {"agents", scenario.AgentCount()},
                         {"dt", scenario.dt},
                         {"duration", scenario.duration},
-                        {"model", scenario.model == swarm::AgentModel::k3D ? "3d" : "2d"},
+                        {"model", swarm::AgentModelName(scenario.model)},
                         {"target", scenario.surveillance.enabled}};
     if (scenario.surveillance.enabled) {
       const swarm::SurveillanceSetup& sv = scenario.surveillance;
@@ -77,9 +77,6 @@ int Run(int argc, char** argv) {
       recorder.RecordLeaders(tick, t, s);
     };
     observer.on_agent = [&](const swarm::AgentSample& s) { recorder.RecordAgent(tick, t, s); };
-    observer.on_agent_3d = [&](const swarm::AgentSample3D& s) {
-      recorder.RecordAgent3D(tick, t, s);
-    };
     sim.Tick(observer);
   }
   const double wall =

@@ -41,8 +41,7 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
     : dir_(dir),
       scenario_(scenario),
       settle_(static_cast<int>(scenario.AgentCount()), scenario.tolerance),
-      last_(scenario.model == AgentModel::k2D ? scenario.AgentCount() : 0),
-      last_3d_(scenario.model == AgentModel::k3D ? scenario.AgentCount() : 0) {
+      last_(scenario.AgentCount()) {
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
@@ -95,25 +94,45 @@ void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
 }
 
 void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long coverage_tick) {
+  const bool three_d = scenario_.model == AgentModel::k3D;
   const int index = a.id - 1;
-  settle_.Observe(index, t, a.control.pos_err);
+  settle_.Observe(index, t, three_d ? a.control_3d.pos_err : a.control.pos_err);
   last_[static_cast<std::size_t>(index)] = a;
-  if (tally_) {
-    const long group = coverage_tick >= 0 ? coverage_tick : tick;
-    if (group != tally_tick_) {
-      tally_->EndTick();
-      // Coverage ticks no agent reported (stalled realtime agents) are ticks nobody saw
-      // the target in: count them, or a stall would shorten the gaps.
-      for (long g = tally_tick_ + 1; tally_tick_ >= 0 && g < group; ++g) {
-        tally_->BeginTick(static_cast<double>(g) * coverage_dt_);
-        tally_->EndTick();
-      }
-      tally_->BeginTick(t);
-      tally_tick_ = group;
-    }
-    tally_->ObserveAgent(a.id, a.state.v, a.detected);
-  }
+  if (tally_) Tally(tick, t, a, coverage_tick);
   if (!ShouldWrite(tick)) return;
+  if (three_d) {
+    WriteRow3D(t, a);
+  } else {
+    WriteRow(t, a);
+  }
+}
+
+void RunRecorder::RecordAgent3D(long tick, double t, const AgentSample3D& a) {
+  AgentSample sample;
+  sample.id = a.id;
+  sample.model = AgentModel::k3D;
+  sample.state_3d = a.state;
+  sample.control_3d = a.control;
+  RecordAgent(tick, t, sample);
+}
+
+void RunRecorder::Tally(long tick, double t, const AgentSample& a, long coverage_tick) {
+  const long group = coverage_tick >= 0 ? coverage_tick : tick;
+  if (group != tally_tick_) {
+    tally_->EndTick();
+    // Coverage ticks no agent reported (stalled realtime agents) are ticks nobody saw
+    // the target in: count them, or a stall would shorten the gaps.
+    for (long g = tally_tick_ + 1; tally_tick_ >= 0 && g < group; ++g) {
+      tally_->BeginTick(static_cast<double>(g) * coverage_dt_);
+      tally_->EndTick();
+    }
+    tally_->BeginTick(t);
+    tally_tick_ = group;
+  }
+  tally_->ObserveAgent(a.id, a.state.v, a.detected);
+}
+
+void RunRecorder::WriteRow(double t, const AgentSample& a) {
   const std::string mode =
       std::string(ControlModeName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
   // Surveillance runs end the row with the detection flag.
@@ -124,21 +143,17 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long co
                mode.c_str(), detected);
 }
 
-void RunRecorder::RecordAgent3D(long tick, double t, const AgentSample3D& a) {
-  const int index = a.id - 1;
-  settle_.Observe(index, t, a.control.pos_err);
-  last_3d_[static_cast<std::size_t>(index)] = a;
-  if (!ShouldWrite(tick)) return;
+void RunRecorder::WriteRow3D(double t, const AgentSample& a) {
   const std::string mode =
-      std::string(ControlMode3DName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
-  const Unicycle3DState& z = a.state;
-  const Unicycle3DInput& in = a.control.input;
-  const Eigen::Vector3d& e = a.control.E;
+      std::string(ControlMode3DName(a.control_3d.mode)) + (a.control_3d.saturated ? "+sat" : "");
+  const Unicycle3DState& z = a.state_3d;
+  const Unicycle3DInput& in = a.control_3d.input;
+  const Eigen::Vector3d& e = a.control_3d.E;
   std::fprintf(agents_,
                "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
                "%.17g,%s\n",
                t, a.id, z.x, z.y, z.z, z.theta, z.phi, z.v, in.omega, in.tau, in.u, e.x(), e.y(),
-               e.z(), a.control.pos_err, mode.c_str());
+               e.z(), a.control_3d.pos_err, mode.c_str());
 }
 
 RunSummary RunRecorder::Finish(double wall_time_s) {
@@ -176,8 +191,8 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
     AgentSummary a;
     a.id = static_cast<int>(i) + 1;
     if (three_d) {
-      a.final_E = last_3d_[i].control.E;
-      a.final_pos_err = last_3d_[i].control.pos_err;
+      a.final_E = last_[i].control_3d.E;
+      a.final_pos_err = last_[i].control_3d.pos_err;
     } else {
       a.final_e_l = last_[i].control.errors.e_l;
       a.final_e_theta = last_[i].control.errors.e_theta;

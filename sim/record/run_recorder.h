@@ -9,9 +9,9 @@
 #include <string>
 #include <vector>
 
+#include "config/scenario/scenario.h"
 #include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
-#include "config/scenario/scenario.h"
 #include "sim/record/run_samples.h"
 #include "sim/record/surveillance_tally.h"
 
@@ -66,15 +66,20 @@ class RunRecorder {
   void RecordLeaders(long tick, double t, const LeaderSnapshot& leaders);
   /// `coverage_tick` groups samples into coverage ticks when it differs from `tick`
   /// (realtime recordings, whose agents do not share ticks); -1: the same as tick.
+  /// The sample is read as the scenario's model: 3D runs' agents.csv has the columns
+  /// t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode (and leaders.csv the
+  /// leaders' z).
   void RecordAgent(long tick, double t, const AgentSample& sample, long coverage_tick = -1);
-  /// 3D runs: agents.csv has the columns t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,
-  /// pos_err,mode (and leaders.csv the leaders' z).
+  /// A 3D row in the distributed recorder's shape: RecordAgent of the same sample.
   void RecordAgent3D(long tick, double t, const AgentSample3D& sample);
   /// Writes summary.json and closes the files.
   RunSummary Finish(double wall_time_s);
 
  private:
   bool ShouldWrite(long tick) const;
+  void Tally(long tick, double t, const AgentSample& sample, long coverage_tick);
+  void WriteRow(double t, const AgentSample& sample);
+  void WriteRow3D(double t, const AgentSample& sample);
 
   std::string dir_;
   const Scenario& scenario_;
@@ -82,7 +87,6 @@ class RunRecorder {
   std::FILE* leaders_ = nullptr;
   SettleTracker settle_;
   std::vector<AgentSample> last_;
-  std::vector<AgentSample3D> last_3d_;
   std::vector<std::pair<double, Formation>> formations_;
   std::optional<SurveillanceTally> tally_;
   long tally_tick_ = -1;

@@ -4,23 +4,20 @@
 
 #include <vector>
 
-#include "agent/control/formation_controller.h"
+#include "agent/control/agent_core.h"
 #include "agent/control/formation_controller3d.h"
-#include "agent/control/unicycle.h"
 #include "agent/control/unicycle3d.h"
 
 namespace swarm {
 
-/// One agent's row at one tick (state before the step, input applied over the step).
-struct AgentSample {
-  int id = 0;  ///< 1-based
-  UnicycleState state;
-  ControlOutput control;
-  /// Surveillance runs: the target (VL1) lies in this agent's sensor footprint.
-  bool detected = false;
-};
+/// One agent's row at one tick (state before the step, input applied over the step): the
+/// report of the agent's core, as the in-process runner passes it on and the distributed
+/// recorder rebuilds it from AgentState. 2D runs fill id, state, control and detected;
+/// 3D runs id, state_3d and control_3d (and model = AgentModel::k3D).
+using AgentSample = AgentTickReport;
 
-/// A 3D agent's row at one tick.
+/// A 3D agent's row as the distributed recorder builds it (RunRecorder::RecordAgent3D
+/// turns it into an AgentSample).
 struct AgentSample3D {
   int id = 0;  ///< 1-based
   Unicycle3DState state;
