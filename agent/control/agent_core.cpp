@@ -33,25 +33,25 @@ class Dynamics2D final : public AgentDynamics {
                             : FormationController2D::Start(a.slot);
   }
 
-  void Step(const VirtualLeaders3D& leaders3d, double t, double dt,
-            AgentTickReport& report) override {
-    const VirtualLeaders leaders = Planar(leaders3d);
+  void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) override {
     report.state = plant_;
-    report.control =
-        law_.Compute(*law_state_, plant_, ComputeLeaderGeometry(leaders), &*law_state_);
+    report.control = law_.Compute(*law_state_, plant_, leaders.geometry, &*law_state_);
     // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
-    report.detected = sensor_ && Detects(plant_.Position(), plant_.theta, leaders.vl1.p, *sensor_);
+    report.detected =
+        sensor_ && Detects(plant_.Position(), plant_.theta, leaders.planar.vl1.p, *sensor_);
     plant_ = StepUnicycleRk4(plant_, Executed(report.control.input, t), dt);
   }
 
   void Brake(double t, double dt, AgentTickReport& report) override {
-    report.state = plant_;
-    report.control.mode = ControlMode::kNoLeaders;
-    report.control.input = BrakingInput(plant_, law_.options());
+    ControlOutput control;
+    control.mode = ControlMode::kNoLeaders;
+    control.input = BrakingInput(plant_, law_.options());
     // A UAV cannot brake below v_min: the robot's limits bind here too.
-    report.control.saturated =
-        ApplyInputLimits(law_.options().limits, plant_, report.control.input);
-    plant_ = StepUnicycleRk4(plant_, Executed(report.control.input, t), dt);
+    control.saturated = ApplyInputLimits(law_.options().limits, plant_, control.input);
+    report.state = plant_;
+    report.control = control;
+    report.detected = false;
+    plant_ = StepUnicycleRk4(plant_, Executed(control.input, t), dt);
   }
 
  private:
@@ -85,10 +85,9 @@ class Dynamics3D final : public AgentDynamics {
     law_state_ = FormationController3D::Start(a.slot_b);
   }
 
-  void Step(const VirtualLeaders3D& leaders, double /*t*/, double dt,
-            AgentTickReport& report) override {
+  void Step(const StepLeaders& leaders, double /*t*/, double dt, AgentTickReport& report) override {
     report.state_3d = plant_;
-    report.control_3d = law_.Compute(*law_state_, plant_, ComputeLeaderGeometry3D(leaders));
+    report.control_3d = law_.Compute(*law_state_, plant_, leaders.geometry_3d);
     plant_ = StepUnicycle3DRk4(plant_, report.control_3d.input, dt);
   }
 
@@ -109,6 +108,12 @@ class Dynamics3D final : public AgentDynamics {
 
 }  // namespace
 
+StepLeaders::StepLeaders(const VirtualLeaders3D& leaders)
+    : spatial(leaders),
+      planar(Planar(leaders)),
+      geometry(ComputeLeaderGeometry(planar)),
+      geometry_3d(ComputeLeaderGeometry3D(spatial)) {}
+
 SlotAssignment AssignSlot(std::uint32_t epoch, const std::string& formation, const Slot& slot) {
   SlotAssignment a;
   a.epoch = epoch;
@@ -123,20 +128,19 @@ void EpochSlots::Offer(const SlotAssignment& a) {
   slots_[a.epoch] = a;
 }
 
-EpochSlots::Activation EpochSlots::Activate(std::uint32_t epoch) {
+EpochSlots::Activation EpochSlots::Switch(std::uint32_t epoch) {
   const auto it = slots_.find(epoch);
   if (it == slots_.end()) throw std::logic_error("EpochSlots::Activate: no slot for the epoch");
-  const bool changed = current_ != epoch;
-  if (changed) {
-    current_ = epoch;
-    slots_.erase(slots_.begin(), it);  // older epochs can never be needed again
-  }
-  return {it->second, changed};
+  current_ = epoch;
+  slots_.erase(slots_.begin(), it);  // older epochs can never be needed again
+  return {it->second, true};
 }
 
 AgentCore::AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics)
-    : id_(id), dynamics_(std::move(dynamics)) {
+    : dynamics_(std::move(dynamics)) {
   if (!dynamics_) throw std::invalid_argument("AgentCore: no dynamics");
+  report_.id = id;
+  report_.model = dynamics_->model();
 }
 
 void AgentCore::OfferSlot(const SlotAssignment& a) {
@@ -144,28 +148,19 @@ void AgentCore::OfferSlot(const SlotAssignment& a) {
   slots_.Offer(a);
 }
 
-AgentTickReport AgentCore::Report() const {
-  AgentTickReport report;
-  report.id = id_;
-  report.model = dynamics_->model();
-  return report;
-}
-
-AgentTickReport AgentCore::Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t,
-                                double dt) {
+const AgentTickReport& AgentCore::Step(std::uint32_t epoch, const StepLeaders& leaders, double t,
+                                       double dt) {
   const EpochSlots::Activation in_force = slots_.Activate(epoch);
   if (in_force.changed) dynamics_->Track(in_force.assignment);
-  AgentTickReport report = Report();
-  report.epoch = epoch;
-  dynamics_->Step(leaders, t, dt, report);
-  return report;
+  report_.epoch = epoch;
+  dynamics_->Step(leaders, t, dt, report_);
+  return report_;
 }
 
-AgentTickReport AgentCore::Brake(double t, double dt) {
-  AgentTickReport report = Report();
-  report.epoch = slots_.current().value_or(0);
-  dynamics_->Brake(t, dt, report);
-  return report;
+const AgentTickReport& AgentCore::Brake(double t, double dt) {
+  report_.epoch = slots_.current().value_or(0);
+  dynamics_->Brake(t, dt, report_);
+  return report_;
 }
 
 AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const ControllerOptions& options,

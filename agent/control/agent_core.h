@@ -52,9 +52,14 @@ class EpochSlots {
     const SlotAssignment& assignment;
     bool changed;
   };
-  Activation Activate(std::uint32_t epoch);
+  Activation Activate(std::uint32_t epoch) {
+    // The epoch in force is the oldest one kept (older ones are erased, never re-offered).
+    return current_ == epoch ? Activation{slots_.begin()->second, false} : Switch(epoch);
+  }
 
  private:
+  Activation Switch(std::uint32_t epoch);
+
   std::optional<std::uint32_t> current_;
   std::map<std::uint32_t, SlotAssignment> slots_;
 };
@@ -80,6 +85,20 @@ struct AgentTickReport {
   std::uint32_t epoch = 0;
 };
 
+/// The leaders of one step as both models' laws read them: VL1 and VL2 as 3D point
+/// kinematics, their horizontal parts (all a 2D agent tracks; 2D runs carry z = 0) and each
+/// law's leader geometry. Computed once and shared by every agent stepping against the
+/// same leaders (the in-process runner's tick): the geometry is the same for all.
+struct StepLeaders {
+  StepLeaders() = default;
+  explicit StepLeaders(const VirtualLeaders3D& leaders);
+
+  VirtualLeaders3D spatial;
+  VirtualLeaders planar;
+  LeaderGeometry geometry;       ///< ComputeLeaderGeometry(planar)
+  LeaderGeometry3D geometry_3d;  ///< ComputeLeaderGeometry3D(spatial)
+};
+
 /// One agent model: a plant with its state, its formation law with the law's state, and
 /// how a step of them is reported. AgentCore owns one and does the epoch bookkeeping.
 class AgentDynamics {
@@ -90,12 +109,11 @@ class AgentDynamics {
   virtual void CheckSlot(const SlotAssignment& assignment) const = 0;
   /// The slot of `assignment` comes into force (the first one, or a reshape).
   virtual void Track(const SlotAssignment& assignment) = 0;
-  /// Evaluates the law at run time t against `leaders` (3D point kinematics; a 2D agent
-  /// uses their horizontal parts), fills `report` with the state before the step and the
-  /// control, then advances the plant by dt. Called only after Track.
-  virtual void Step(const VirtualLeaders3D& leaders, double t, double dt,
-                    AgentTickReport& report) = 0;
-  /// No usable leader: brakes (see AgentCore::Brake), filling `report` likewise.
+  /// Evaluates the law at run time t against `leaders` and advances the plant by dt. Sets
+  /// every field of `report` its model fills (the state before the step and the control);
+  /// AgentCore keeps the rest. Called only after Track.
+  virtual void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) = 0;
+  /// No usable leader: brakes (see AgentCore::Brake), reported likewise.
   virtual void Brake(double t, double dt, AgentTickReport& report) = 0;
 };
 
@@ -104,8 +122,8 @@ class AgentCore {
   /// `dynamics` must not be null.
   AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics);
 
-  int id() const { return id_; }
-  AgentModel model() const { return dynamics_->model(); }
+  int id() const { return report_.id; }
+  AgentModel model() const { return report_.model; }
 
   /// Stores a slot for its epoch (a newer assignment for the same epoch replaces it).
   /// Epochs older than the one in force are ignored. Throws std::invalid_argument for a
@@ -119,20 +137,25 @@ class AgentCore {
   /// One step at run time t: evaluates the law on the current state against `leaders`
   /// with the slot of `epoch` (switching slot if the epoch changed), then advances the
   /// plant by dt (2D: with the disturbance at t). Requires HasSlotFor(epoch), else throws
-  /// std::logic_error.
-  AgentTickReport Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t, double dt);
+  /// std::logic_error. Returns the step's report, held by the core until its next step
+  /// (one per core and tick, written in place: copy it to keep it).
+  const AgentTickReport& Step(std::uint32_t epoch, const StepLeaders& leaders, double t, double dt);
+  /// The same against leaders given as 3D point kinematics (a 2D agent uses their
+  /// horizontal parts).
+  const AgentTickReport& Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t,
+                              double dt) {
+    return Step(epoch, StepLeaders(leaders), t, dt);
+  }
 
   /// No usable leader: brake to a standstill (design: an agent that loses the leader
   /// stops instead of driving on), 2D along the heading within the input limits, 3D by
-  /// FormationController3D's no-leaders fallback. Reported as no_leaders.
-  AgentTickReport Brake(double t, double dt);
+  /// FormationController3D's no-leaders fallback. Reported as no_leaders, like Step.
+  const AgentTickReport& Brake(double t, double dt);
 
  private:
-  AgentTickReport Report() const;
-
-  int id_;
   std::unique_ptr<AgentDynamics> dynamics_;
   EpochSlots slots_;
+  AgentTickReport report_;  // id and model from construction on
 };
 
 /// A 2D agent (eq. 2.5, FormationController2D). `disturbance` is what this robot's plant

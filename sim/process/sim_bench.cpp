@@ -119,6 +119,23 @@ void SimulationTick(benchmark::State& state, bool three_d) {
 void BM_SimulationTick(benchmark::State& state) { SimulationTick(state, false); }
 BENCHMARK(BM_SimulationTick)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
+// As swarm-sim runs it: every row goes to an observer (here one that sums pos_err).
+void BM_SimulationTickObserved(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  Simulation sim(BenchScenario(n, false));
+  double sum = 0.0;
+  Simulation::TickObserver observer;
+  observer.on_agent = [&sum](const AgentSample& s) { sum += s.control.pos_err; };
+  for (auto _ : state) {
+    sim.Tick(observer);
+    benchmark::ClobberMemory();
+  }
+  benchmark::DoNotOptimize(sum);
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  state.counters["agents"] = static_cast<double>(n);
+}
+BENCHMARK(BM_SimulationTickObserved)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
 void BM_SimulationTick3D(benchmark::State& state) { SimulationTick(state, true); }
 BENCHMARK(BM_SimulationTick3D)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
 

@@ -43,10 +43,10 @@ void Simulation::Tick(const TickObserver& observer) {
   }
   const LeaderSnapshot snap = vs_.Snapshot();
   if (observer.on_leaders) observer.on_leaders(snap);
-  const VirtualLeaders3D leaders = Leaders3DFromSnapshot(snap);
+  const StepLeaders leaders(Leaders3DFromSnapshot(snap));
   const double t = time();
   for (AgentCore& agent : agents_) {
-    const AgentTickReport report = agent.Step(epoch(), leaders, t, scenario_.dt);
+    const AgentTickReport& report = agent.Step(epoch(), leaders, t, scenario_.dt);
     if (observer.on_agent) observer.on_agent(report);
   }
   vs_.Step(scenario_.dt);
