@@ -1,11 +1,18 @@
 #include "agent/control/agent_core.h"
 
 #include <cmath>
+#include <new>
 #include <stdexcept>
+#include <type_traits>
 #include <utility>
 
 namespace swarm {
 namespace {
+
+// The steps build the law's output in the report in place (a placement new of the returned
+// prvalue over the previous output), not copied in once per agent and tick.
+static_assert(std::is_trivially_destructible_v<ControlOutput>);
+static_assert(std::is_trivially_destructible_v<ControlOutput3D>);
 
 // The horizontal parts of 3D leaders: what a 2D agent tracks (2D runs carry z = 0).
 PointKinematics Planar(const PointKinematics3D& k) {
@@ -18,7 +25,12 @@ class Dynamics2D final : public AgentDynamics {
  public:
   Dynamics2D(int id, const UnicycleState& initial, const ControllerOptions& options,
              const InputDisturbance& disturbance, const std::optional<SensorParams>& sensor)
-      : id_(id), plant_(initial), law_(options), disturbance_(disturbance), sensor_(sensor) {}
+      : id_(id),
+        plant_(initial),
+        law_(options),
+        disturbance_(disturbance),
+        disturbed_(!disturbance.Zero()),
+        sensor_(sensor) {}
 
   AgentModel model() const override { return AgentModel::k2D; }
 
@@ -35,7 +47,8 @@ class Dynamics2D final : public AgentDynamics {
 
   void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) override {
     report.state = plant_;
-    report.control = law_.Compute(*law_state_, plant_, leaders.geometry, &*law_state_);
+    new (&report.control)
+        ControlOutput(law_.Compute(*law_state_, plant_, leaders.geometry, &*law_state_));
     // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
     report.detected =
         sensor_ && Detects(plant_.Position(), plant_.theta, leaders.planar.vl1.p, *sensor_);
@@ -56,7 +69,7 @@ class Dynamics2D final : public AgentDynamics {
 
  private:
   UnicycleInput Executed(const UnicycleInput& command, double t) const {
-    return disturbance_.Zero() ? command : Disturbed(command, DisturbanceAt(disturbance_, id_, t));
+    return disturbed_ ? Disturbed(command, DisturbanceAt(disturbance_, id_, t)) : command;
   }
 
   int id_;
@@ -64,6 +77,7 @@ class Dynamics2D final : public AgentDynamics {
   FormationController2D law_;
   std::optional<ControllerState> law_state_;  // from the first slot on
   InputDisturbance disturbance_;
+  bool disturbed_;  // !disturbance_.Zero()
   std::optional<SensorParams> sensor_;
 };
 
@@ -87,7 +101,8 @@ class Dynamics3D final : public AgentDynamics {
 
   void Step(const StepLeaders& leaders, double /*t*/, double dt, AgentTickReport& report) override {
     report.state_3d = plant_;
-    report.control_3d = law_.Compute(*law_state_, plant_, leaders.geometry_3d);
+    new (&report.control_3d)
+        ControlOutput3D(law_.Compute(*law_state_, plant_, leaders.geometry_3d));
     plant_ = StepUnicycle3DRk4(plant_, report.control_3d.input, dt);
   }
 
@@ -146,15 +161,6 @@ AgentCore::AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics)
 void AgentCore::OfferSlot(const SlotAssignment& a) {
   dynamics_->CheckSlot(a);
   slots_.Offer(a);
-}
-
-const AgentTickReport& AgentCore::Step(std::uint32_t epoch, const StepLeaders& leaders, double t,
-                                       double dt) {
-  const EpochSlots::Activation in_force = slots_.Activate(epoch);
-  if (in_force.changed) dynamics_->Track(in_force.assignment);
-  report_.epoch = epoch;
-  dynamics_->Step(leaders, t, dt, report_);
-  return report_;
 }
 
 const AgentTickReport& AgentCore::Brake(double t, double dt) {

@@ -139,7 +139,14 @@ class AgentCore {
   /// plant by dt (2D: with the disturbance at t). Requires HasSlotFor(epoch), else throws
   /// std::logic_error. Returns the step's report, held by the core until its next step
   /// (one per core and tick, written in place: copy it to keep it).
-  const AgentTickReport& Step(std::uint32_t epoch, const StepLeaders& leaders, double t, double dt);
+  const AgentTickReport& Step(std::uint32_t epoch, const StepLeaders& leaders, double t,
+                              double dt) {
+    const EpochSlots::Activation in_force = slots_.Activate(epoch);
+    if (in_force.changed) dynamics_->Track(in_force.assignment);
+    report_.epoch = epoch;
+    dynamics_->Step(leaders, t, dt, report_);
+    return report_;
+  }
   /// The same against leaders given as 3D point kinematics (a 2D agent uses their
   /// horizontal parts).
   const AgentTickReport& Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t,

@@ -133,10 +133,15 @@ ControllerState FormationController2D::Reslot(const ControllerState& state, cons
 ControlOutput FormationController2D::Compute(const ControllerState& in, const UnicycleState& z,
                                              const LeaderGeometry& leaders,
                                              ControllerState* next) const {
-  ControllerState state = in;
-  ControlOutput out = ComputeUnlimited(state, z, leaders);
+  if (next != &in) {
+    // The law evolves its state in place: in a copy of `in`, handed out afterwards.
+    ControllerState state = in;
+    ControlOutput out = Compute(state, z, leaders, &state);
+    if (next) *next = state;
+    return out;
+  }
+  ControlOutput out = ComputeUnlimited(*next, z, leaders);
   out.saturated = ApplyInputLimits(options_.limits, z, out.input);
-  if (next) *next = state;
   return out;
 }
 
