@@ -141,8 +141,7 @@ class AgentCore {
   /// (one per core and tick, written in place: copy it to keep it).
   const AgentTickReport& Step(std::uint32_t epoch, const StepLeaders& leaders, double t,
                               double dt) {
-    const EpochSlots::Activation in_force = slots_.Activate(epoch);
-    if (in_force.changed) dynamics_->Track(in_force.assignment);
+    if (slots_.current() != epoch) dynamics_->Track(slots_.Activate(epoch).assignment);
     report_.epoch = epoch;
     dynamics_->Step(leaders, t, dt, report_);
     return report_;
