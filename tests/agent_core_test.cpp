@@ -245,6 +245,39 @@ TEST(AgentCoreTest, EachModelRefusesTheSlotsItCannotTrack) {
   EXPECT_THROW(AgentCore(1, nullptr), std::invalid_argument);
 }
 
+// StepLeaders derives the 3D geometry from the planar one: it must be what
+// ComputeLeaderGeometry3D gives, to the bit, or the 3D runners would drift apart.
+TEST(AgentCoreTest, StepLeadersGeometryIsEachLawsOwn) {
+  std::uint64_t seed = 7;
+  auto uniform = [&seed](double lo, double hi) {
+    seed = seed * 6364136223846793005ull + 1442695040888963407ull;
+    return lo + (hi - lo) * static_cast<double>(seed >> 11) * 0x1.0p-53;
+  };
+  auto random_point = [&] {
+    PointKinematics3D k;
+    k.p = {uniform(-50, 50), uniform(-50, 50), uniform(-10, 30)};
+    k.v = {uniform(-5, 5), uniform(-5, 5), uniform(-1, 1)};
+    k.a = {uniform(-1, 1), uniform(-1, 1), uniform(-0.2, 0.2)};
+    return k;
+  };
+  for (int i = 0; i < 2000; ++i) {
+    VirtualLeaders3D l{random_point(), random_point()};
+    if (i % 10 == 0) l.vl2.p.head<2>() = l.vl1.p.head<2>();  // no horizontal direction
+    const StepLeaders s(l);
+    const LeaderGeometry3D g3 = ComputeLeaderGeometry3D(l);
+    ASSERT_EQ(s.geometry_3d.valid, g3.valid) << i;
+    ASSERT_EQ(s.geometry_3d.phi_v, g3.phi_v) << i;
+    ASSERT_EQ(s.geometry_3d.phi_v_dot, g3.phi_v_dot) << i;
+    ASSERT_EQ(s.geometry_3d.phi_v_ddot, g3.phi_v_ddot) << i;
+    ASSERT_EQ(s.geometry_3d.vl1.p, g3.vl1.p) << i;
+    ASSERT_EQ(s.geometry_3d.vl1.a, g3.vl1.a) << i;
+    const LeaderGeometry g2 = ComputeLeaderGeometry(Planar(l));
+    ASSERT_EQ(s.geometry.phi_v, g2.phi_v) << i;
+    ASSERT_EQ(s.geometry.phi_v_ddot, g2.phi_v_ddot) << i;
+    ASSERT_EQ(s.geometry.q, g2.q) << i;
+  }
+}
+
 TEST(AgentCoreTest, AssignSlotCarriesTheSlotVector) {
   const SlotAssignment a = AssignSlot(4, "two_ring", {10, 0.5, -3});
   EXPECT_EQ(a.epoch, 4u);

@@ -124,10 +124,16 @@ class Dynamics3D final : public AgentDynamics {
 }  // namespace
 
 StepLeaders::StepLeaders(const VirtualLeaders3D& leaders)
-    : spatial(leaders),
-      planar(Planar(leaders)),
-      geometry(ComputeLeaderGeometry(planar)),
-      geometry_3d(ComputeLeaderGeometry3D(spatial)) {}
+    : spatial(leaders), planar(Planar(leaders)), geometry(ComputeLeaderGeometry(planar)) {
+  // Frame B only yaws: ComputeLeaderGeometry3D takes phi_v and its derivatives from the
+  // horizontal parts of q = r_v2 - r_v1 with the 2D formulas, so they are the planar ones
+  // (the same operations on the same numbers; agent_core_test checks it bit for bit).
+  geometry_3d.vl1 = spatial.vl1;
+  geometry_3d.phi_v = geometry.phi_v;
+  geometry_3d.phi_v_dot = geometry.phi_v_dot;
+  geometry_3d.phi_v_ddot = geometry.phi_v_ddot;
+  geometry_3d.valid = geometry.valid;
+}
 
 SlotAssignment AssignSlot(std::uint32_t epoch, const std::string& formation, const Slot& slot) {
   SlotAssignment a;
@@ -152,10 +158,9 @@ EpochSlots::Activation EpochSlots::Switch(std::uint32_t epoch) {
 }
 
 AgentCore::AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics)
-    : dynamics_(std::move(dynamics)) {
+    : id_(id), model_(AgentModel::k2D), dynamics_(std::move(dynamics)) {
   if (!dynamics_) throw std::invalid_argument("AgentCore: no dynamics");
-  report_.id = id;
-  report_.model = dynamics_->model();
+  model_ = dynamics_->model();
 }
 
 void AgentCore::OfferSlot(const SlotAssignment& a) {
@@ -163,10 +168,11 @@ void AgentCore::OfferSlot(const SlotAssignment& a) {
   slots_.Offer(a);
 }
 
-const AgentTickReport& AgentCore::Brake(double t, double dt) {
-  report_.epoch = slots_.current().value_or(0);
-  dynamics_->Brake(t, dt, report_);
-  return report_;
+AgentTickReport AgentCore::Brake(double t, double dt) {
+  AgentTickReport report;
+  Label(report, slots_.current().value_or(0));
+  dynamics_->Brake(t, dt, report);
+  return report;
 }
 
 AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const ControllerOptions& options,

@@ -96,7 +96,7 @@ struct StepLeaders {
   VirtualLeaders3D spatial;
   VirtualLeaders planar;
   LeaderGeometry geometry;       ///< ComputeLeaderGeometry(planar)
-  LeaderGeometry3D geometry_3d;  ///< ComputeLeaderGeometry3D(spatial)
+  LeaderGeometry3D geometry_3d;  ///< equal to ComputeLeaderGeometry3D(spatial)
 };
 
 /// One agent model: a plant with its state, its formation law with the law's state, and
@@ -122,8 +122,8 @@ class AgentCore {
   /// `dynamics` must not be null.
   AgentCore(int id, std::unique_ptr<AgentDynamics> dynamics);
 
-  int id() const { return report_.id; }
-  AgentModel model() const { return report_.model; }
+  int id() const { return id_; }
+  AgentModel model() const { return model_; }
 
   /// Stores a slot for its epoch (a newer assignment for the same epoch replaces it).
   /// Epochs older than the one in force are ignored. Throws std::invalid_argument for a
@@ -137,31 +137,40 @@ class AgentCore {
   /// One step at run time t: evaluates the law on the current state against `leaders`
   /// with the slot of `epoch` (switching slot if the epoch changed), then advances the
   /// plant by dt (2D: with the disturbance at t). Requires HasSlotFor(epoch), else throws
-  /// std::logic_error. Returns the step's report, held by the core until its next step
-  /// (one per core and tick, written in place: copy it to keep it).
-  const AgentTickReport& Step(std::uint32_t epoch, const StepLeaders& leaders, double t,
-                              double dt) {
+  /// std::logic_error. The step's report goes to `report`: id, model, epoch and every
+  /// field of this core's model are set, the other model's fields are left as they are
+  /// (the in-process runner reuses one report for all its agents, of one model).
+  void Step(std::uint32_t epoch, const StepLeaders& leaders, double t, double dt,
+            AgentTickReport& report) {
     if (slots_.current() != epoch) dynamics_->Track(slots_.Activate(epoch).assignment);
-    report_.epoch = epoch;
-    dynamics_->Step(leaders, t, dt, report_);
-    return report_;
+    Label(report, epoch);
+    dynamics_->Step(leaders, t, dt, report);
   }
   /// The same against leaders given as 3D point kinematics (a 2D agent uses their
-  /// horizontal parts).
-  const AgentTickReport& Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t,
-                              double dt) {
-    return Step(epoch, StepLeaders(leaders), t, dt);
+  /// horizontal parts), the report returned.
+  AgentTickReport Step(std::uint32_t epoch, const VirtualLeaders3D& leaders, double t, double dt) {
+    AgentTickReport report;
+    Step(epoch, StepLeaders(leaders), t, dt, report);
+    return report;
   }
 
   /// No usable leader: brake to a standstill (design: an agent that loses the leader
   /// stops instead of driving on), 2D along the heading within the input limits, 3D by
-  /// FormationController3D's no-leaders fallback. Reported as no_leaders, like Step.
-  const AgentTickReport& Brake(double t, double dt);
+  /// FormationController3D's no-leaders fallback. Reported as no_leaders, with the epoch
+  /// in force (0 before the first).
+  AgentTickReport Brake(double t, double dt);
 
  private:
+  void Label(AgentTickReport& report, std::uint32_t epoch) const {
+    report.id = id_;
+    report.model = model_;
+    report.epoch = epoch;
+  }
+
+  int id_;
+  AgentModel model_;
   std::unique_ptr<AgentDynamics> dynamics_;
   EpochSlots slots_;
-  AgentTickReport report_;  // id and model from construction on
 };
 
 /// A 2D agent (eq. 2.5, FormationController2D). `disturbance` is what this robot's plant

@@ -166,7 +166,8 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
     out.input = BrakingInput(z, options_);
     return out;
   }
-  FormationErrors e = ComputeFormationErrors(z, leaders, slot);
+  const Eigen::Vector2d h = Heading(z.theta);  // h(theta), for the errors and the law
+  FormationErrors e = ComputeFormationErrors(z, h, leaders, slot);
   out.pos_err = (z.Position() - SlotPosition(leaders, slot)).norm();
   const double singular_rho2 = options_.singular_distance * options_.singular_distance;
   const StandstillOptions& st = options_.standstill;
@@ -210,8 +211,8 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
       -(gt.gamma + gt.lambda) * e.e_theta_dot - gt.gamma * gt.lambda * e.e_theta - e.DD;
   const Eigen::Vector2d r_perp(-e.r.y(), e.r.x());
   const Eigen::Vector2d a_star = (F / (2.0 * e.rho2)) * e.r + G * r_perp;
-  const double c = std::cos(z.theta);
-  const double s = std::sin(z.theta);
+  const double c = h.x();                                  // cos(theta)
+  const double s = h.y();                                  // sin(theta)
   const double along = a_star.x() * c + a_star.y() * s;    // a*.h(theta)
   const double across = -a_star.x() * s + a_star.y() * c;  // a*.hp(theta)
 

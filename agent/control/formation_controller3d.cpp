@@ -181,7 +181,9 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& s
   }
   const PointKinematics3D ref = SlotReference3D(leaders, slot_b);
   out.E = z.Position() - ref.p;
-  out.E_dot = Unicycle3DVelocity(z) - ref.v;
+  // One evaluation of the frame at z serves r' = v e_v (Unicycle3DVelocity) and A below.
+  const Unicycle3DFrame f = ComputeUnicycle3DFrame(z);
+  out.E_dot = z.v * f.e_v - ref.v;
   out.pos_err = out.E.norm();
 
   // Stable form of eq. (2.14) for positive gains (see the header): with
@@ -196,11 +198,10 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& s
 
   // A = [v cos(phi) e_th | v e_ph | e_v] with an orthonormal frame, so A^-1 a is three
   // projections, each divided by its column's length.
-  const Unicycle3DFrame f = ComputeUnicycle3DFrame(z);
   const double along = a.dot(f.e_v);
   const double pitch = a.dot(f.e_ph);
   const double yaw = a.dot(f.e_th);
-  const double cos_phi = std::cos(z.phi);
+  const double cos_phi = f.e_ph.z();  // cos(phi)
   const double rate_max = options_.fallback_rate_max;
   const double accel_max = options_.fallback_accel_max;
 

@@ -8,10 +8,15 @@ namespace swarm {
 
 FormationErrors ComputeFormationErrors(const UnicycleState& z, const LeaderGeometry& leaders,
                                        const Slot& slot) {
+  return ComputeFormationErrors(z, Heading(z.theta), leaders, slot);
+}
+
+FormationErrors ComputeFormationErrors(const UnicycleState& z, const Eigen::Vector2d& heading,
+                                       const LeaderGeometry& leaders, const Slot& slot) {
   FormationErrors e;
-  const double c = std::cos(z.theta);
-  const double s = std::sin(z.theta);
-  const Eigen::Vector2d h(c, s);
+  const double c = heading.x();  // cos(theta)
+  const double s = heading.y();  // sin(theta)
+  const Eigen::Vector2d& h = heading;
   const Eigen::Vector2d r(z.x - leaders.vl1.p.x(), z.y - leaders.vl1.p.y());
   const Eigen::Vector2d rd = z.v * h - leaders.vl1.v;
   const double rho2 = r.squaredNorm();

@@ -51,6 +51,10 @@ struct FormationErrors {
 /// the angular terms are set to 0 and the caller must treat the agent as singular.
 FormationErrors ComputeFormationErrors(const UnicycleState& z, const LeaderGeometry& leaders,
                                        const Slot& slot);
+/// The same with h(theta) = [cos theta, sin theta] of z given (Heading(z.theta)), for a
+/// caller that needs it too: the result is the same to the bit.
+FormationErrors ComputeFormationErrors(const UnicycleState& z, const Eigen::Vector2d& heading,
+                                       const LeaderGeometry& leaders, const Slot& slot);
 
 /// The slot's point in frame I: r_i* = r_v1 + d h(phi_v + alpha).
 Eigen::Vector2d SlotPosition(const LeaderGeometry& leaders, const Slot& slot);

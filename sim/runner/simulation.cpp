@@ -46,8 +46,8 @@ void Simulation::Tick(const TickObserver& observer) {
   const StepLeaders leaders(Leaders3DFromSnapshot(snap));
   const double t = time();
   for (AgentCore& agent : agents_) {
-    const AgentTickReport& report = agent.Step(epoch(), leaders, t, scenario_.dt);
-    if (observer.on_agent) observer.on_agent(report);
+    agent.Step(epoch(), leaders, t, scenario_.dt, report_);
+    if (observer.on_agent) observer.on_agent(report_);
   }
   vs_.Step(scenario_.dt);
   ++tick_;

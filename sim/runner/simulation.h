@@ -55,6 +55,7 @@ class Simulation {
   Scenario scenario_;
   VirtualStructure vs_;
   std::vector<AgentCore> agents_;
+  AgentTickReport report_;  // each agent's row in turn, handed to the observer
   long tick_ = 0;
   int formation_index_ = -1;
 };
