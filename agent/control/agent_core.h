@@ -110,8 +110,8 @@ class AgentDynamics {
   /// The slot of `assignment` comes into force (the first one, or a reshape).
   virtual void Track(const SlotAssignment& assignment) = 0;
   /// Evaluates the law at run time t against `leaders` and advances the plant by dt. Sets
-  /// every field of `report` its model fills (the state before the step and the control);
-  /// AgentCore keeps the rest. Called only after Track.
+  /// every field of `report` its model fills (the state before the step and the control)
+  /// and no other (AgentCore sets id, model and epoch). Called only after Track.
   virtual void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) = 0;
   /// No usable leader: brakes (see AgentCore::Brake), reported likewise.
   virtual void Brake(double t, double dt, AgentTickReport& report) = 0;
