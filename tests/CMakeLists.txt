@@ -40,6 +40,8 @@ swarm_add_unit_test(shell_test swarm_shell)
 swarm_add_unit_test(cli_requests_test swarm_coordinator_cli)
 swarm_add_unit_test(status_table_test swarm_coordinator_cli)
 swarm_add_unit_test(plan_surveillance_test swarm_coordinator_cli)
+swarm_add_unit_test(runner_equivalence_test swarm_scenario_loader swarm_record swarm_runner
+  swarm_agent_setup swarm_wire)
 add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")
 

@@ -17,10 +17,11 @@ ALLOWED = {
     "leader/structure": ["agent/control"],
     "coordinator/plan": ["agent/control"],
     "config/scenario": MATH,
+    "agent/setup": MATH + ["config/scenario"],
     "idl": MATH + ["config/scenario"],
     "idl/shell": MATH + ["config/scenario", "idl"],
     "sim/record": MATH + ["config/scenario"],
-    "sim/runner": MATH + ["config/scenario", "sim/record"],
+    "sim/runner": MATH + ["config/scenario", "agent/setup", "sim/record"],
 }
 PROCESSES = ["agent/process", "leader/process", "coordinator/process", "sim/process"]
 LIBRARIES = list(ALLOWED) + ["tests"]
@@ -32,7 +33,8 @@ GENERATED = {"swarm.h": "idl"}
 
 
 def unit_of(path):
-    """The layer unit of a repository path, or None for files outside the layered tree."""
+    """The layer unit of a repository path, or None for files outside the layered tree
+    (test_every_source_has_a_layer keeps that to files that are not sources)."""
     if path.startswith("idl/"):
         name = os.path.basename(path)
         return "idl/shell" if name.startswith(("shell", "signals")) else "idl"
@@ -90,6 +92,11 @@ class LayersTest(unittest.TestCase):
         self.assertGreater(len(files), 50, "the scan found too few sources")
         bad = violations(files)
         self.assertEqual(bad, [], "\n".join("%s:%d: %s" % v for v in bad))
+
+    def test_every_source_has_a_layer(self):
+        # A new folder must be given its place here before its includes are checked.
+        homeless = [p for p in tracked_sources() if unit_of(p) is None]
+        self.assertEqual(homeless, [], "sources outside every layer: %s" % homeless)
 
     def test_the_rules_catch_what_they_should(self):
         bad = violations({
