@@ -251,6 +251,7 @@ std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::ui
 
 AgentObservation AgentStateFromWire(const swarm_AgentState& s, AgentModel model) {
   AgentObservation o;
+  o.model = model;
   o.id = s.agent_id;
   o.tick = s.tick;
   o.t = s.t;
@@ -277,6 +278,19 @@ AgentObservation AgentStateFromWire(const swarm_AgentState& s, AgentModel model)
   o.control.saturated = s.saturated;
   o.detected = s.detected;
   return o;
+}
+
+AgentTickReport AgentObservation::Report() const {
+  AgentTickReport r;
+  r.id = static_cast<int>(id);
+  r.model = model;
+  r.epoch = epoch;
+  r.state = state;
+  r.control = control;
+  r.detected = detected;
+  r.state_3d = state_3d;
+  r.control_3d = control_3d;
+  return r;
 }
 
 swarm_TargetState TargetStateToWire(const TargetObservation& o) {

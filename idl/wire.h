@@ -64,6 +64,11 @@ std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::ui
 /// The sample as the recorder and monitor use it: `state`/`control` in 2D runs,
 /// `state_3d`/`control_3d` in 3D runs.
 struct AgentObservation {
+  /// The agent core's report this sample carries (what the recorder writes, for either
+  /// model).
+  AgentTickReport Report() const;
+
+  AgentModel model = AgentModel::k2D;
   std::uint32_t id = 0;
   std::uint64_t tick = 0;
   double t = 0.0;

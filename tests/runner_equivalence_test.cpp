@@ -280,15 +280,7 @@ void ExpectSameFiles(const Scenario& sc) {
       std::vector<wire::AgentObservation> obs;
       const TickRows rows = distributed.Tick(k, &obs);
       rec.RecordLeaders(k, t, rows.leaders);
-      for (const wire::AgentObservation& o : obs) {
-        if (sc.model == AgentModel::k3D) {
-          rec.RecordAgent3D(k, o.t,
-                            AgentSample3D{static_cast<int>(o.id), o.state_3d, o.control_3d});
-        } else {
-          rec.RecordAgent(k, o.t,
-                          AgentSample{static_cast<int>(o.id), o.state, o.control, o.detected});
-        }
-      }
+      for (const wire::AgentObservation& o : obs) rec.RecordAgent(k, o.t, o.Report());
     }
     rec.Finish(0.0);
   }

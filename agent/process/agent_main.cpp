@@ -50,6 +50,7 @@ class AgentProcess {
         id_(static_cast<std::uint32_t>(id)),
         latency_log_(latency_log),
         scenario_(shell::LoadRunScenario(options)),
+        timing_(shell::TimingOf(options, scenario_)),
         domain_(shell::OpenDomain(dds::ProcessRole::kAgent, options)),
         participant_(domain_.Id(), "swarm-agent " + std::to_string(id)),
         stop_guard_(participant_),
@@ -211,7 +212,7 @@ class AgentProcess {
   // sample has come for 1.5 periods (the leaders extrapolated, then braking once they
   // have been silent for kLeaderTimeout).
   int RunRealtime() {
-    rt_.period = static_cast<std::int64_t>(1e9 / options_.rate_hz);
+    rt_.period = timing_.period_ns;
     rt_.fallback = rt_.period * 3 / 2;
     rt_.last_step = shell::MonotonicNs() - rt_.period;
     // The listener takes the leader's samples; the main thread only wakes for slots, a
@@ -357,6 +358,7 @@ class AgentProcess {
   std::uint32_t id_;
   std::string latency_log_;
   Scenario scenario_;
+  shell::RunTiming timing_;  ///< the leader's tick period, as the leader derives it
   dds::SignalWatcher signals_;
   dds::Domain domain_;
   dds::Participant participant_;

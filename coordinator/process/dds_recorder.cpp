@@ -79,14 +79,7 @@ void DdsRecorder::WriteRealtime() {
 }
 
 void DdsRecorder::Record(long tick, double t, const wire::AgentObservation& o, long coverage_tick) {
-  if (scenario_.model == AgentModel::k3D) {
-    recorder_.RecordAgent3D(tick, t,
-                            AgentSample3D{static_cast<int>(o.id), o.state_3d, o.control_3d});
-  } else {
-    recorder_.RecordAgent(tick, t,
-                          AgentSample{static_cast<int>(o.id), o.state, o.control, o.detected},
-                          coverage_tick);
-  }
+  recorder_.RecordAgent(tick, t, o.Report(), coverage_tick);
 }
 
 }  // namespace swarm

@@ -107,15 +107,6 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long co
   }
 }
 
-void RunRecorder::RecordAgent3D(long tick, double t, const AgentSample3D& a) {
-  AgentSample sample;
-  sample.id = a.id;
-  sample.model = AgentModel::k3D;
-  sample.state_3d = a.state;
-  sample.control_3d = a.control;
-  RecordAgent(tick, t, sample);
-}
-
 void RunRecorder::Tally(long tick, double t, const AgentSample& a, long coverage_tick) {
   const long group = coverage_tick >= 0 ? coverage_tick : tick;
   if (group != tally_tick_) {

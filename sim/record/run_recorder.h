@@ -71,8 +71,6 @@ class RunRecorder {
   /// t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode (and leaders.csv the
   /// leaders' z).
   void RecordAgent(long tick, double t, const AgentSample& sample, long coverage_tick = -1);
-  /// A 3D row in the distributed recorder's shape: RecordAgent of the same sample.
-  void RecordAgent3D(long tick, double t, const AgentSample3D& sample);
   /// Writes summary.json and closes the files.
   RunSummary Finish(double wall_time_s);
 

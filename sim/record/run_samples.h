@@ -16,14 +16,6 @@ namespace swarm {
 /// 3D runs id, state_3d and control_3d (and model = AgentModel::k3D).
 using AgentSample = AgentTickReport;
 
-/// A 3D agent's row as the distributed recorder builds it (RunRecorder::RecordAgent3D
-/// turns it into an AgentSample).
-struct AgentSample3D {
-  int id = 0;  ///< 1-based
-  Unicycle3DState state;
-  ControlOutput3D control;
-};
-
 /// Settle times: per agent, the first time after which pos_err stayed below the
 /// tolerance up to the latest observation, overall and per formation segment.
 class SettleTracker {
