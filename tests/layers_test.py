@@ -83,6 +83,27 @@ def violations(files):
     return found
 
 
+def math_test_violations(files, math_headers):
+    """A test of a layer-0 source (tests/X_test.cpp for a layer-0 X.h) stays in layer 0:
+    no scenario loader, runner or middleware, so the math's tests never link YAML or start
+    DDS. `math_headers` maps X to its header. (file, line, message) per offending include."""
+    found = []
+    for path, text in sorted(files.items()):
+        name = os.path.basename(path)
+        if not (path.startswith("tests/") and name.endswith("_test.cpp")):
+            continue
+        if name[:-len("_test.cpp")] not in math_headers:
+            continue
+        for m in INCLUDE.finditer(text):
+            target = m.group(2)
+            if m.group(1) != '"' or target.startswith("tests/support/"):
+                continue
+            if unit_of(target) not in MATH:
+                line = text.count("\n", 0, m.start()) + 1
+                found.append((path, line, "a layer-0 test includes %s" % target))
+    return found
+
+
 class LayersTest(unittest.TestCase):
     def test_the_tree_keeps_its_layers(self):
         files = {}
@@ -92,6 +113,22 @@ class LayersTest(unittest.TestCase):
         self.assertGreater(len(files), 50, "the scan found too few sources")
         bad = violations(files)
         self.assertEqual(bad, [], "\n".join("%s:%d: %s" % v for v in bad))
+
+    def test_the_math_tests_stay_in_layer_0(self):
+        files = {}
+        for p in tracked_sources():
+            if p.startswith("tests/"):
+                with open(os.path.join(ROOT, p), encoding="utf-8", errors="replace") as f:
+                    files[p] = f.read()
+        math_headers = {os.path.basename(p)[:-2]: p for p in tracked_sources()
+                        if p.endswith(".h") and unit_of(p) in MATH}
+        self.assertIn("robust_redesign", math_headers)
+        bad = math_test_violations(files, math_headers)
+        self.assertEqual(bad, [], "\n".join("%s:%d: %s" % v for v in bad))
+        made_up = {"tests/x_test.cpp": '#include "agent/control/x.h"\n#include "sim/runner/simulation.h"\n',
+                   "tests/y_test.cpp": '#include "sim/runner/simulation.h"\n#include "agent/control/x.h"\n'}
+        self.assertEqual([(p, l) for p, l, _ in math_test_violations(made_up, {"x": "agent/control/x.h"})],
+                         [("tests/x_test.cpp", 2)])
 
     def test_every_source_has_a_layer(self):
         # A new folder must be given its place here before its includes are checked.
