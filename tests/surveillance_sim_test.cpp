@@ -8,8 +8,8 @@
 #include <filesystem>
 #include <string>
 
-#include "sim/record/run_recorder.h"
 #include "config/scenario/scenario_loader.h"
+#include "sim/record/run_recorder.h"
 #include "sim/runner/simulation.h"
 
 namespace swarm {

@@ -534,7 +534,8 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
 }
 
 // disturbance: {omega: CHANNEL, u: CHANNEL, seed}, CHANNEL = {bias, amplitude, frequency,
-// phase, random, random_period}; every part optional and bounded (agent/control/input_disturbance.h).
+// phase, random, random_period}; every part optional and bounded
+// (agent/control/input_disturbance.h).
 void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
   const YAML::Node node = root.Child("disturbance");
   if (!node) return;
