@@ -2,9 +2,8 @@
 <!--
   Cyclone DDS 0.10 loopback configuration with all-to-all (multicast) discovery, for tools
   (ddsperf) and the in-process DDS tests (tests/dds_test.cpp), selected through
-  CYCLONEDDS_URI=file://<this file>; the swarm::dds layer (idl/dds.h,
-  ConfigureFromEnvironment) sets that when it is unset, because without a config Cyclone
-  ranks eth0 above lo and would use it.
+  CYCLONEDDS_URI=file://<this file> (tests/dds_test.cpp sets that when it is unset, because
+  without a config Cyclone ranks eth0 above lo and would use it).
 
   The swarm's own processes do not read this file: each generates its config from
   (domain, discovery, role) in idl/discovery.cpp (star discovery by default; `--discovery

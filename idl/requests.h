@@ -144,6 +144,9 @@ class RequestClient {
   }
 
   bool Pending(uint64_t request_id) const { return pending_.count(request_id) != 0; }
+  /// Stops resending `request_id` (a caller that gave up on it): its outbox and what its
+  /// sample points to may then go.
+  void Forget(uint64_t request_id) { pending_.erase(request_id); }
   uint32_t ClientId() const noexcept { return client_id_; }
   Reader<swarm_CommandAck>& ack_reader() noexcept { return ack_reader_; }
 

@@ -394,10 +394,11 @@ std::optional<std::string> ValidateReshape(const swarm_ReshapeRequest& r, int ag
   }
   const std::string name(dds::BoundedView(r.formation));
   if (name.empty()) return "the formation has no name";
-  // More slots than any run has agents: refused before they are copied.
-  if (r.slots._length > kMaxAgents) {
-    return "formation '" + name + "': " + std::to_string(r.slots._length) + " slots; at most " +
-           std::to_string(kMaxAgents);
+  // The wrong number of slots is refused before they are copied or compared.
+  if (agent_count < 0 || r.slots._length != static_cast<std::uint32_t>(agent_count)) {
+    return "formation '" + name + "'.slots: has " + std::to_string(r.slots._length) +
+           " slots for " + std::to_string(agent_count) +
+           " agents; the slot count must equal the agent count";
   }
   const std::vector<std::string> errors = ValidateFormation(
       ReshapeFromWire(r).formation, agent_count, "formation '" + name + "'", model);

@@ -1,7 +1,8 @@
 #pragma once
 // Conversions between the IDL samples (swarm.idl) and the library types, and the
-// validation every sample read from the wire gets before it reaches a control law. This
-// is the one place where the shells meet the generated types.
+// validation every sample read from the wire gets before it reaches a control law: the
+// stream samples are converted here, and every request is validated here before its
+// handler (coordinator, leader) reads its few plain fields.
 
 #include <cstdint>
 #include <optional>
@@ -108,9 +109,6 @@ TargetObservation TargetStateFromWire(const swarm_TargetState& s);
 TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 
 // Requests (idl/requests.h carries them; these are their contents) ---------------------
-
-/// Longest formation name (ReshapeRequest.formation, FormationSlot.formation: string<32>).
-inline constexpr std::size_t kMaxFormationName = 32;
 
 /// A reshape as the CLI resolves it and the coordinator carries it out.
 struct ReshapeCommand {

@@ -113,17 +113,17 @@ TEST(CliRequestsTest, APathToNothingIsNoSuchFile) {
   EXPECT_FALSE(ResolveReshape("/nonexistent/formation.yaml", -1, RunOf(6)).formation);
 }
 
-TEST(CliRequestsTest, TheTickMustNotHavePassed) {
+TEST(CliRequestsTest, ATickThatHasPassedIsTheRunsToRefuse) {
   RunFacts run = RunOf(6);
   run.leader_tick = 500;
   EXPECT_TRUE(ResolveReshape("line", 501, run).formation);
   EXPECT_TRUE(ResolveReshape("line", -1, run).formation);
-  const ReshapeResolution passed = ResolveReshape("line", 500, run);
-  EXPECT_FALSE(passed.formation);
-  EXPECT_EQ(passed.errors.at(0), "tick 500 has passed (the leader is at tick 500)");
-  EXPECT_FALSE(ResolveReshape("line", -7, run).formation);
-  run.leader_tick.reset();  // leader not heard yet: any tick is ahead
-  EXPECT_TRUE(ResolveReshape("line", 0, run).formation);
+  // The status read may be stale either way: the coordinator refuses (exit 1), as it did
+  // before the CLI resolved formations itself.
+  EXPECT_TRUE(ResolveReshape("line", 500, run).formation);
+  const ReshapeResolution bad = ResolveReshape("line", -7, run);
+  EXPECT_FALSE(bad.formation);
+  EXPECT_EQ(bad.errors.at(0), "--at-tick -7: must be a tick >= 0");
 }
 
 }  // namespace

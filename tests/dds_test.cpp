@@ -646,6 +646,46 @@ TEST(Requests, AnAnswerMayComeLaterAndResendsMeanwhileAreIgnored) {
   EXPECT_EQ(handled, 1);
 }
 
+// A client that gave up on a request forgets it: its answer, should one come, is not
+// reported, and the request is not resent (its outbox may be gone).
+TEST(Requests, AForgottenRequestIsNeitherResentNorAnswered) {
+  const Participant participant(TestDomain());
+  const std::string acks = TopicName("acks_forget");
+  RequestServer server(participant, acks);
+  RequestInbox<swarm_StopRequest> inbox(participant, TopicName("stop_forget"));
+  RequestClient client(participant, std::chrono::milliseconds(1), 6, acks);
+  std::optional<swarm_RequestHeader> held;
+  int handled = 0;
+  {
+    RequestOutbox<swarm_StopRequest> outbox(participant, TopicName("stop_forget"));
+    ASSERT_TRUE(outbox.writer().WaitForReaders(1, kTimeout));
+    ASSERT_TRUE(client.ack_reader().WaitForWriters(1, kTimeout));
+    const uint64_t id = client.Send(outbox, swarm_StopRequest{});
+    const auto until = std::chrono::steady_clock::now() + std::chrono::nanoseconds(kTimeout);
+    while (!held && std::chrono::steady_clock::now() < until) {
+      server.Serve(inbox, [&](const swarm_StopRequest& r) {
+        ++handled;
+        held = r.header;
+      });
+      std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    }
+    ASSERT_TRUE(held);
+    client.Forget(id);
+    EXPECT_FALSE(client.Pending(id));
+  }  // the outbox goes: a resend now would write through a dangling writer
+  std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  client.ResendDue();
+  server.Answer(*held, {true, "", ""});
+  int answered = 0;
+  const auto until = std::chrono::steady_clock::now() + std::chrono::milliseconds(200);
+  while (std::chrono::steady_clock::now() < until) {
+    client.TakeAnswers([&](uint64_t, const CommandAnswer&) { ++answered; });
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  EXPECT_EQ(answered, 0);
+  EXPECT_EQ(handled, 1);
+}
+
 // Lockstep needs every tick, in order: the reliable stream profile delivers a burst of
 // ticks to a reader that only takes afterwards.
 TEST(RoundTrip, ReliableStreamKeepsEveryTickInOrder) {

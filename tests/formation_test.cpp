@@ -263,13 +263,27 @@ TEST(ValidateFormation, EmptySlotListIsRejected) {
 
 TEST(ValidateFormation, WherePrefixesEveryMessage) {
   const Formation f{"f", {{-2, 0}, {1, 1}, {1, 1}}};
-  EXPECT_EQ(ValidateFormation(f, 4, "reshapes[1].formation"),
+  EXPECT_EQ(ValidateFormation(f, 3, "reshapes[1].formation"),
             (std::vector<std::string>{
                 "reshapes[1].formation.slots[0].d = -2: must be finite and > 0",
                 "reshapes[1].formation.slots[1] and slots[2]: are at the same point (0 m "
-                "apart); slots must be distinct",
+                "apart); slots must be distinct"}));
+  // The pairwise rule waits for the right count (it is quadratic in the slots, and a
+  // request from the wire may carry any number of them).
+  EXPECT_EQ(ValidateFormation(f, 4, "reshapes[1].formation"),
+            (std::vector<std::string>{
+                "reshapes[1].formation.slots[0].d = -2: must be finite and > 0",
                 "reshapes[1].formation.slots: has 3 slots for 4 agents; the slot count must "
                 "equal the agent count"}));
+}
+
+TEST(ValidateFormation, TheNameFitsTheWire) {
+  Formation f{std::string(kMaxFormationName, 'n'), {{1, 0}}};
+  EXPECT_TRUE(ValidateFormation(f, 1).empty());
+  f.name += "x";
+  const std::vector<std::string> errors = ValidateFormation(f, 1);
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_NE(errors[0].find("must be at most 32 characters"), std::string::npos) << errors[0];
 }
 
 // ---------------------------------------------------------------- 3D formations

@@ -18,8 +18,12 @@ ALLOWED = {
     "coordinator/plan": ["agent/control"],
     "config/scenario": MATH,
     "agent/setup": MATH + ["config/scenario"],
-    "idl": MATH + ["config/scenario"],
-    "idl/shell": MATH + ["config/scenario", "idl"],
+    # The generic Cyclone layer knows nothing of the swarm; the swarm's topics, QoS,
+    # requests and wire conversions know the math, not the scenario; only the process
+    # support loads one.
+    "idl/dds": [],
+    "idl": MATH + ["idl/dds"],
+    "idl/shell": MATH + ["config/scenario", "idl", "idl/dds"],
     "sim/record": MATH + ["config/scenario"],
     "sim/runner": MATH + ["config/scenario", "agent/setup", "sim/record"],
 }
@@ -37,7 +41,9 @@ def unit_of(path):
     (test_every_source_has_a_layer keeps that to files that are not sources)."""
     if path.startswith("idl/"):
         name = os.path.basename(path)
-        return "idl/shell" if name.startswith(("shell", "signals")) else "idl"
+        if name.startswith(("shell", "signals")):
+            return "idl/shell"
+        return "idl/dds" if name.startswith(("dds.", "discovery.", "command_ledger.")) else "idl"
     for unit in PROCESSES + list(ALLOWED) + ["tests"]:
         if path.startswith(unit + "/"):
             return unit
@@ -139,6 +145,7 @@ class LayersTest(unittest.TestCase):
         bad = violations({
             "agent/control/a.h": '#include "sim/runner/simulation.h"\n#include <dds/dds.h>\n',
             "idl/wire.cpp": '#include "sim/record/run_recorder.h"\n',
+            "idl/dds.h": '#include "idl/topics.h"\n',
             "config/scenario/scenario.h": '#include "idl/dds.h"\n#include <yaml-cpp/yaml.h>\n',
             "agent/process/agent_main.cpp": '#include "leader/process/x.h"\n#include "idl/dds.h"\n',
             "sim/record/r.h": '#include "sim/runner/simulation.h"\n',
@@ -149,7 +156,8 @@ class LayersTest(unittest.TestCase):
                                  ("agent/process/agent_main.cpp", 1),
                                  ("config/scenario/scenario.h", 1),
                                  ("config/scenario/scenario.h", 2),
-                                 ("idl/wire.cpp", 1), ("sim/record/r.h", 1)], bad)
+                                 ("idl/dds.h", 1), ("idl/wire.cpp", 1),
+                                 ("sim/record/r.h", 1)], bad)
 
 
 if __name__ == "__main__":

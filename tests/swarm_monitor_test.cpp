@@ -26,8 +26,6 @@ TEST(SwarmMonitorTest, EpochAndTickProgress) {
   EXPECT_FALSE(m.AllAtTick(10));
   m.Observe(2, 0, 10, 1, 0, 0, 0, ControlMode::kFeedbackLinearization);
   EXPECT_TRUE(m.AllAtTick(10));
-  const std::string table = m.FormatTable(0);
-  EXPECT_NE(table.find("    1  yes"), std::string::npos) << table;
 }
 
 }  // namespace

@@ -30,6 +30,10 @@ namespace swarm {
 namespace {
 
 constexpr double kLeaderTimeout = 1.0;  // s without a leader sample: brake (realtime)
+// A realtime leader sample describing an instant further than this from now is refused:
+// far beyond any delivery delay or leader lag seen (p99 35 ms at N = 500), so only wild
+// stamps are caught.
+constexpr std::int64_t kMaxStampSkewNs = 10'000'000'000;
 constexpr std::int64_t kLivelinessAssertNs = 250'000'000;
 constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, leader streaming
 // Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
@@ -57,9 +61,9 @@ class AgentProcess {
         leader_topic_(participant_),
         slot_topic_(participant_, dds::AgentIdFilter{id_}),
         state_topic_(participant_),
-        leader_reader_(leader_topic_, dds::LeaderStateQos(options.Clock())),
+        leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
         slot_reader_(slot_topic_, dds::SlotQos()),
-        state_writer_(state_topic_, dds::AgentStateQos(options.Clock())),
+        state_writer_(state_topic_, dds::AgentStateQos(timing_.clock)),
         waitset_(participant_),
         participant_counter_(participant_) {
     if (!model.empty() && model != AgentModelName(scenario_.model)) {
@@ -78,7 +82,7 @@ class AgentProcess {
   }
 
   int Run() {
-    const int rc = options_.Clock() == dds::RunClock::kLockstep ? RunLockstep() : RunRealtime();
+    const int rc = timing_.Lockstep() ? RunLockstep() : RunRealtime();
     std::fprintf(stderr,
                  "swarm-agent %u: %ld states published, dropped %ld bad leader samples, %ld bad "
                  "slots, %ld stale ticks\n",
@@ -111,6 +115,15 @@ class AgentProcess {
       if (!why && CurrentEpoch() && s.epoch < *CurrentEpoch()) {
         why = "epoch " + std::to_string(s.epoch) + " is older than the epoch in force (" +
               std::to_string(*CurrentEpoch()) + ")";
+      }
+      // Realtime agents extrapolate the leaders by now - stamp_ns: a wild stamp would put
+      // the leaders at any distance (or overflow) into the law. Comparisons, not a
+      // difference, so no overflow here.
+      if (!why && !timing_.Lockstep() &&
+          (s.stamp_ns > now + kMaxStampSkewNs || s.stamp_ns < now - kMaxStampSkewNs)) {
+        why = "stamp_ns " + std::to_string(s.stamp_ns) + " is more than " +
+              std::to_string(kMaxStampSkewNs / 1'000'000'000) + " s from this host's clock (" +
+              std::to_string(now) + ")";
       }
       if (why) {
         ++counters_.bad_leader;

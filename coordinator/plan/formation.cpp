@@ -101,6 +101,10 @@ std::vector<std::string> ValidateFormation(const Formation& formation, int agent
   const bool three_d = model == AgentModel::k3D;
   std::vector<std::string> errors;
   const auto& slots = formation.slots;
+  if (formation.name.size() > kMaxFormationName) {
+    errors.push_back(where + ".name = " + formation.name + ": must be at most " +
+                     std::to_string(kMaxFormationName) + " characters");
+  }
   if (slots.empty()) errors.push_back(where + ".slots: must hold at least one slot");
   std::vector<bool> usable(slots.size(), false);
   for (std::size_t i = 0; i < slots.size(); ++i) {
@@ -128,7 +132,10 @@ std::vector<std::string> ValidateFormation(const Formation& formation, int agent
     }
     usable[i] = ok;
   }
-  for (std::size_t i = 0; i < slots.size(); ++i) {
+  // Pairwise, so only for the right count: a request with far too many slots must not
+  // cost the coordinator minutes before it is refused.
+  const bool count_ok = static_cast<int>(slots.size()) == agent_count;
+  for (std::size_t i = 0; count_ok && i < slots.size(); ++i) {
     for (std::size_t j = i + 1; j < slots.size(); ++j) {
       if (!usable[i] || !usable[j]) continue;
       const double dist = (SlotVector3D(slots[i]) - SlotVector3D(slots[j])).norm();
@@ -139,7 +146,7 @@ std::vector<std::string> ValidateFormation(const Formation& formation, int agent
       }
     }
   }
-  if (static_cast<int>(slots.size()) != agent_count) {
+  if (!count_ok) {
     errors.push_back(where + ".slots: has " + std::to_string(slots.size()) + " slots for " +
                      std::to_string(agent_count) +
                      " agents; the slot count must equal the agent count");

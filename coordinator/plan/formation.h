@@ -44,8 +44,13 @@ std::optional<Formation> BuiltinFormation(const std::string& name, int agent_cou
 /// Names accepted by BuiltinFormation for the model, for messages.
 std::vector<std::string> BuiltinFormationNames(AgentModel model = AgentModel::k2D);
 
-/// Checks a formation against the rules: at least one slot, slot count == agent_count, no
-/// two slots closer than 1e-6 m in frame B, and per slot
+/// Longest formation name: what the wire carries (swarm.idl's string<32>), so a scenario,
+/// a formation file and a CLI request are held to the same rule.
+inline constexpr std::size_t kMaxFormationName = 32;
+
+/// Checks a formation against the rules: a name of at most kMaxFormationName characters,
+/// at least one slot, slot count == agent_count, no two slots closer than 1e-6 m in frame
+/// B (checked only when the count is right: it is quadratic in the slots), and per slot
 ///  - 2D: d finite and > 0, alpha finite, z == 0 (a 2D agent has no altitude);
 ///  - 3D: d finite and >= 0 (d = 0: straight above or below VL1), alpha and z finite.
 /// Returns one message per violation, each naming the slot ("slots[3].d = -1: must be

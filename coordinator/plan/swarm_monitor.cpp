@@ -69,23 +69,4 @@ bool SwarmMonitor::AllAtTick(std::uint64_t tick) const {
   return true;
 }
 
-std::string SwarmMonitor::FormatTable(std::int64_t now_ns) const {
-  std::string out =
-      "   id  alive   pos_err [m]   e_l [m^2]     e_theta [rad]  mode        last seen\n";
-  char line[160];
-  for (const auto& a : agents_) {
-    if (!a.seen) {
-      std::snprintf(line, sizeof line, "%5d  %-5s   %-12s  %-12s  %-13s  %-10s  never\n", a.id,
-                    "no", "-", "-", "-", "-");
-    } else {
-      const std::string mode = a.ModeName();
-      std::snprintf(line, sizeof line, "%5d  %-5s   %12.3e  %12.3e  %13.3e  %-10s  %.1f s ago\n",
-                    a.id, Alive(a.id, now_ns) ? "yes" : "no", a.pos_err, a.e_l, a.e_theta,
-                    mode.c_str(), static_cast<double>(now_ns - a.last_seen_ns) * 1e-9);
-    }
-    out += line;
-  }
-  return out;
-}
-
 }  // namespace swarm

@@ -53,10 +53,6 @@ class SwarmMonitor {
   bool AllAtTick(std::uint64_t tick) const;
   const std::vector<AgentHealth>& agents() const { return agents_; }
 
-  /// The status table: one row per agent (id, alive, pos_err, e_l, e_theta, mode,
-  /// last seen s ago, tick).
-  std::string FormatTable(std::int64_t now_ns) const;
-
  private:
   /// Agent `id` (1..agent_count); throws std::out_of_range else.
   AgentHealth& Agent(int id);

@@ -15,9 +15,6 @@
 namespace swarm {
 namespace {
 
-static_assert(kMaxReshapeName == wire::kMaxFormationName,
-              "the CLI checks the name length the wire carries");
-
 // A resend (same header) every 0.5 s until answered: a sample written while discovery
 // completes can be lost, and the coordinator carries a request out once.
 constexpr std::chrono::milliseconds kResend{500};
@@ -64,6 +61,8 @@ class CoordinatorSession {
       client_.ResendDue();
     }
     if (!answer) {
+      // The outbox and the request may go once this returns: never resend them.
+      client_.Forget(id);
       std::fprintf(stderr, "swarm-coordinator %s: no acknowledgement within %.1f s\n", verb_,
                    options_.timeout_s);
     }
@@ -79,9 +78,13 @@ class CoordinatorSession {
     request.agents = false;
     const std::optional<CommandAnswer> answer = Ask(outbox, request);
     if (!answer) return std::nullopt;
-    std::optional<RunFacts> facts;
-    if (answer->accepted)
-      facts = RunFactsFromStatus(nlohmann::json::parse(answer->payload, nullptr, false));
+    if (!answer->accepted) {
+      std::fprintf(stderr, "swarm-coordinator %s: status refused: %s\n", verb_,
+                   answer->reason.c_str());
+      return std::nullopt;
+    }
+    std::optional<RunFacts> facts =
+        RunFactsFromStatus(nlohmann::json::parse(answer->payload, nullptr, false));
     if (!facts) std::fprintf(stderr, "swarm-coordinator %s: malformed status answer\n", verb_);
     return facts;
   }

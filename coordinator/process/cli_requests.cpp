@@ -62,16 +62,14 @@ ReshapeResolution ResolveReshape(const std::string& target, std::int64_t at_tick
     r = Builtin(target, run);
     if (!r.formation) return r;
   }
-  if (r.formation->name.size() > kMaxReshapeName) {
+  if (r.formation->name.size() > kMaxFormationName) {
     r.errors.push_back("formation name '" + r.formation->name + "': at most " +
-                       std::to_string(kMaxReshapeName) + " characters");
+                       std::to_string(kMaxFormationName) + " characters");
   }
+  // A tick that has passed is the run's to refuse (exit 1, with the leader's tick at that
+  // moment): the status this CLI read may already be stale.
   if (at_tick < -1) {
     r.errors.push_back("--at-tick " + std::to_string(at_tick) + ": must be a tick >= 0");
-  } else if (at_tick >= 0 && run.leader_tick &&
-             static_cast<std::uint64_t>(at_tick) <= *run.leader_tick) {
-    r.errors.push_back("tick " + std::to_string(at_tick) + " has passed (the leader is at tick " +
-                       std::to_string(*run.leader_tick) + ")");
   }
   if (!r.errors.empty()) r.formation.reset();
   return r;

@@ -14,9 +14,6 @@
 
 namespace swarm {
 
-/// Longest formation name a reshape can carry (ReshapeRequest.formation is string<32>).
-inline constexpr std::size_t kMaxReshapeName = 32;
-
 /// Why the reshape argument cannot name a formation whatever the run: a path (it has a '/'
 /// or ".yaml" in it) to no regular file, "PATH: no such file". nullopt otherwise.
 std::optional<std::string> CheckReshapeTarget(const std::string& target);
@@ -30,8 +27,8 @@ struct ReshapeResolution {
 /// Resolves `target` for the run: an existing regular file is a formation file
 /// (LoadFormationFile: its messages name the file, line and key), anything else a built-in
 /// name (BuiltinFormation, then ValidateFormation), both for run.agent_count agents of
-/// run.model. Also refused: a name longer than kMaxReshapeName, and `at_tick` (>= 0; -1:
-/// the next tick) at or before the leader's latest tick.
+/// run.model. Also refused: a name longer than kMaxFormationName, and `at_tick` < -1 (-1:
+/// the next tick; a tick that has passed is for the coordinator to refuse).
 ReshapeResolution ResolveReshape(const std::string& target, std::int64_t at_tick,
                                  const RunFacts& run);
 

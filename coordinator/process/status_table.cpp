@@ -92,7 +92,9 @@ std::optional<RunFacts> RunFactsFromStatus(const nlohmann::json& j) {
     return std::nullopt;
   }
   if (j.contains("leader") && j["leader"].is_object() && j["leader"].contains("tick")) {
-    facts.leader_tick = j["leader"]["tick"].get<std::uint64_t>();
+    const auto& tick = j["leader"]["tick"];
+    if (!tick.is_number_unsigned()) return std::nullopt;  // malformed, not a crash
+    facts.leader_tick = tick.get<std::uint64_t>();
   }
   return facts;
 }

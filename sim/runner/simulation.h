@@ -40,7 +40,8 @@ class Simulation {
     /// A formation change takes effect at this tick (before its samples).
     std::function<void(const Formation&)> on_formation;
     std::function<void(const LeaderSnapshot&)> on_leaders;
-    /// Every agent's report, in id order (2D and 3D runs alike: see AgentSample).
+    /// Every agent's report, in id order (2D and 3D runs alike: see AgentSample). The
+    /// report is reused for the next agent: valid during the call only (copy to keep).
     std::function<void(const AgentSample&)> on_agent;
   };
 
