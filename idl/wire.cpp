@@ -251,46 +251,34 @@ std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::ui
 
 AgentObservation AgentStateFromWire(const swarm_AgentState& s, AgentModel model) {
   AgentObservation o;
-  o.model = model;
-  o.id = s.agent_id;
   o.tick = s.tick;
   o.t = s.t;
-  o.epoch = s.epoch;
+  AgentTickReport& r = o.report;
+  r.model = model;
+  r.id = static_cast<int>(s.agent_id);
+  r.epoch = s.epoch;
   if (model == AgentModel::k3D) {
-    o.state_3d = {s.p[0], s.p[1], s.p[2], s.theta, s.phi, s.v};
-    o.control_3d.input = {s.omega, s.tau, s.u};
-    o.control_3d.E = Get3(s.e);
-    o.control_3d.pos_err = s.pos_err;
-    o.control_3d.mode = *ControlMode3DFromValue(s.mode);
-    o.control_3d.saturated = s.saturated;
+    r.state_3d = {s.p[0], s.p[1], s.p[2], s.theta, s.phi, s.v};
+    r.control_3d.input = {s.omega, s.tau, s.u};
+    r.control_3d.E = Get3(s.e);
+    r.control_3d.pos_err = s.pos_err;
+    r.control_3d.mode = *ControlMode3DFromValue(s.mode);
+    r.control_3d.saturated = s.saturated;
     // The status table's columns (see AgentStateToWire for 3D).
-    o.control.errors.e_l = s.e_l;
-    o.control.errors.e_theta = s.e_theta;
-    o.control.pos_err = s.pos_err;
+    r.control.errors.e_l = s.e_l;
+    r.control.errors.e_theta = s.e_theta;
+    r.control.pos_err = s.pos_err;
     return o;
   }
-  o.state = {s.p[0], s.p[1], s.theta, s.v};
-  o.control.input = {s.omega, s.u};
-  o.control.errors.e_l = s.e_l;
-  o.control.errors.e_theta = s.e_theta;
-  o.control.pos_err = s.pos_err;
-  o.control.mode = *ControlModeFromValue(s.mode);
-  o.control.saturated = s.saturated;
-  o.detected = s.detected;
+  r.state = {s.p[0], s.p[1], s.theta, s.v};
+  r.control.input = {s.omega, s.u};
+  r.control.errors.e_l = s.e_l;
+  r.control.errors.e_theta = s.e_theta;
+  r.control.pos_err = s.pos_err;
+  r.control.mode = *ControlModeFromValue(s.mode);
+  r.control.saturated = s.saturated;
+  r.detected = s.detected;
   return o;
-}
-
-AgentTickReport AgentObservation::Report() const {
-  AgentTickReport r;
-  r.id = static_cast<int>(id);
-  r.model = model;
-  r.epoch = epoch;
-  r.state = state;
-  r.control = control;
-  r.detected = detected;
-  r.state_3d = state_3d;
-  r.control_3d = control_3d;
-  return r;
 }
 
 swarm_TargetState TargetStateToWire(const TargetObservation& o) {

@@ -62,23 +62,14 @@ swarm_AgentState AgentStateToWire(std::uint32_t agent_id, std::uint64_t tick, do
 /// ControlMode3D for 3D runs).
 std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::uint32_t agent_count,
                                               AgentModel model = AgentModel::k2D);
-/// The sample as the recorder and monitor use it: `state`/`control` in 2D runs,
-/// `state_3d`/`control_3d` in 3D runs.
+/// The sample as the recorder and monitor use it: the agent core's report it carries (one
+/// row type end to end, for either model) and when.
 struct AgentObservation {
-  /// The agent core's report this sample carries (what the recorder writes, for either
-  /// model).
-  AgentTickReport Report() const;
-
-  AgentModel model = AgentModel::k2D;
-  std::uint32_t id = 0;
   std::uint64_t tick = 0;
   double t = 0.0;
-  std::uint32_t epoch = 0;
-  UnicycleState state;
-  ControlOutput control;
-  bool detected = false;
-  Unicycle3DState state_3d;
-  ControlOutput3D control_3d;
+  /// 2D: state, control, detected; 3D: state_3d, control_3d, and the status table's
+  /// |E_xy| / E_z in control.errors.e_l / e_theta with pos_err in control.pos_err.
+  AgentTickReport report;
 };
 /// Requires a sample that passed ValidateAgentState for the same model.
 AgentObservation AgentStateFromWire(const swarm_AgentState& s, AgentModel model = AgentModel::k2D);

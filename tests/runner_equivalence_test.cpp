@@ -280,7 +280,7 @@ void ExpectSameFiles(const Scenario& sc) {
       std::vector<wire::AgentObservation> obs;
       const TickRows rows = distributed.Tick(k, &obs);
       rec.RecordLeaders(k, t, rows.leaders);
-      for (const wire::AgentObservation& o : obs) rec.RecordAgent(k, o.t, o.Report());
+      for (const wire::AgentObservation& o : obs) rec.RecordAgent(k, o.t, o.report);
     }
     rec.Finish(0.0);
   }

@@ -86,8 +86,8 @@ TEST(WireTest, AgentStateIsValidatedForIdValuesAndMode) {
   bad.mode = 77;
   EXPECT_EQ(ValidateAgentState(bad, 6).value(), "AgentState of agent 2: unknown mode 77");
   const AgentObservation o = AgentStateFromWire(s);
-  EXPECT_EQ(o.control.mode, ControlMode::kPolar);
-  EXPECT_EQ(o.state.v, 3);
+  EXPECT_EQ(o.report.control.mode, ControlMode::kPolar);
+  EXPECT_EQ(o.report.state.v, 3);
   EXPECT_EQ(o.tick, 11u);
 }
 
@@ -164,13 +164,13 @@ TEST(WireTest, AgentState3DRoundTripAndValidation) {
   EXPECT_DOUBLE_EQ(s.e_l, 0.5);  // |E_xy|
   EXPECT_EQ(s.e_theta, 1.2);     // E_z
   const AgentObservation o = AgentStateFromWire(s, AgentModel::k3D);
-  EXPECT_EQ(o.state_3d.z, 3);
-  EXPECT_EQ(o.state_3d.phi, 0.1);
-  EXPECT_EQ(o.control_3d.input.tau, -0.3);
-  EXPECT_EQ(o.control_3d.E, r.control_3d.E);
-  EXPECT_EQ(o.control_3d.pos_err, r.control_3d.pos_err);
-  EXPECT_EQ(o.control_3d.mode, ControlMode3D::kClimbSingular);
-  EXPECT_TRUE(o.control_3d.saturated);
+  EXPECT_EQ(o.report.state_3d.z, 3);
+  EXPECT_EQ(o.report.state_3d.phi, 0.1);
+  EXPECT_EQ(o.report.control_3d.input.tau, -0.3);
+  EXPECT_EQ(o.report.control_3d.E, r.control_3d.E);
+  EXPECT_EQ(o.report.control_3d.pos_err, r.control_3d.pos_err);
+  EXPECT_EQ(o.report.control_3d.mode, ControlMode3D::kClimbSingular);
+  EXPECT_TRUE(o.report.control_3d.saturated);
   swarm_AgentState bad = s;
   bad.e[1] = kNaN;
   EXPECT_EQ(ValidateAgentState(bad, 6, AgentModel::k3D).value(),

@@ -104,14 +104,15 @@ void CoordinatorDaemon::TakeAgents() {
       continue;
     }
     const wire::AgentObservation o = wire::AgentStateFromWire(s, scenario_.model);
-    if (scenario_.model == AgentModel::k3D) {
-      monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control_3d.pos_err,
-                       o.control.errors.e_l, o.control.errors.e_theta, o.control_3d.mode);
+    const AgentTickReport& r = o.report;
+    if (r.model == AgentModel::k3D) {
+      monitor_.Observe(r.id, now, o.tick, r.epoch, r.control_3d.pos_err, r.control.errors.e_l,
+                       r.control.errors.e_theta, r.control_3d.mode);
     } else {
-      monitor_.Observe(static_cast<int>(o.id), now, o.tick, o.epoch, o.control.pos_err,
-                       o.control.errors.e_l, o.control.errors.e_theta, o.control.mode);
+      monitor_.Observe(r.id, now, o.tick, r.epoch, r.control.pos_err, r.control.errors.e_l,
+                       r.control.errors.e_theta, r.control.mode);
     }
-    monitor_.ObserveParticipants(static_cast<int>(o.id), s.participants);
+    monitor_.ObserveParticipants(r.id, s.participants);
     if (recorder_) recorder_->AddAgent(o);
   }
 }

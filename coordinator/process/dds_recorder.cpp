@@ -27,7 +27,7 @@ void DdsRecorder::AddAgent(const wire::AgentObservation& o) {
   if (lockstep_) {
     auto& row = agents_[o.tick];
     if (row.empty()) row.resize(scenario_.AgentCount());
-    row[o.id - 1] = o;
+    row[static_cast<std::size_t>(o.report.id - 1)] = o;
     Flush();
   } else {
     realtime_agents_.push_back(o);
@@ -64,8 +64,9 @@ void DdsRecorder::Flush() {
 }
 
 void DdsRecorder::WriteRealtime() {
-  std::sort(realtime_agents_.begin(), realtime_agents_.end(),
-            [](const auto& a, const auto& b) { return a.t < b.t || (a.t == b.t && a.id < b.id); });
+  std::sort(realtime_agents_.begin(), realtime_agents_.end(), [](const auto& a, const auto& b) {
+    return a.t < b.t || (a.t == b.t && a.report.id < b.report.id);
+  });
   std::size_t li = 0;
   for (const auto& o : realtime_agents_) {
     while (li < realtime_leaders_.size() && realtime_leaders_[li].t <= o.t) {
@@ -79,7 +80,7 @@ void DdsRecorder::WriteRealtime() {
 }
 
 void DdsRecorder::Record(long tick, double t, const wire::AgentObservation& o, long coverage_tick) {
-  recorder_.RecordAgent(tick, t, o.Report(), coverage_tick);
+  recorder_.RecordAgent(tick, t, o.report, coverage_tick);
 }
 
 }  // namespace swarm
