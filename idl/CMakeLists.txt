@@ -51,5 +51,5 @@ target_link_libraries(swarm_signals PUBLIC swarm_dds PRIVATE swarm_warnings)
 # loading the scenario, the run's timing, the catch-once main.
 add_library(swarm_shell STATIC shell.cpp)
 target_link_libraries(swarm_shell
-  PUBLIC swarm_topics swarm_discovery swarm_scenario_loader CLI11::CLI11
+  PUBLIC swarm_topics swarm_signals swarm_discovery swarm_scenario_loader CLI11::CLI11
   PRIVATE swarm_warnings)

@@ -44,7 +44,8 @@ Qos LockstepStreamQos();
 /// LeaderState: lockstep LockstepStreamQos(); realtime the freshest sample
 /// (StreamQos(kBestEffort)). Writer and readers must agree: a reliable reader does not
 /// match a best-effort writer. In realtime the final stop = true sample may be lost like
-/// any other: treat the leader's liveliness loss as a stop too.
+/// any other: the coordinator treats the leader's liveliness loss as the run's end (agents
+/// brake after 1 s without samples and keep running).
 Qos LeaderStateQos(RunClock clock);
 /// TargetState: as LeaderStateQos.
 Qos TargetStateQos(RunClock clock);

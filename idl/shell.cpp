@@ -109,6 +109,15 @@ dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>
   }
 }
 
+ProcessSession::ProcessSession(dds::ProcessRole role, const std::optional<std::uint32_t>& domain_id,
+                               const std::optional<std::string>& discovery,
+                               const std::string& identity)
+    : domain(OpenDomain(role, domain_id, discovery)),
+      participant(domain.Id(), identity),
+      stop_guard(participant) {
+  signals.WakeOnSignal(stop_guard);
+}
+
 Scenario LoadRunScenario(const RunOptions& options) {
   return LoadScenarioFile(options.scenario, options.agent_count);
 }

@@ -13,6 +13,7 @@
 #include "config/scenario/scenario.h"
 #include "idl/dds.h"
 #include "idl/discovery.h"
+#include "idl/signals.h"
 #include "idl/topics.h"
 
 namespace swarm::shell {
@@ -62,6 +63,21 @@ dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>
 inline dds::Domain OpenDomain(dds::ProcessRole role, const RunOptions& options) {
   return OpenDomain(role, options.domain, options.discovery);
 }
+
+/// What every process shell sets up first, in this order: the signal watcher (before any
+/// DDS thread exists, so signals reach it), the process's domain (OpenDomain), its one
+/// participant, and a guard condition a signal triggers, for the shell's waitset.
+struct ProcessSession {
+  ProcessSession(dds::ProcessRole role, const std::optional<std::uint32_t>& domain_id,
+                 const std::optional<std::string>& discovery, const std::string& identity);
+  ProcessSession(dds::ProcessRole role, const RunOptions& options, const std::string& identity)
+      : ProcessSession(role, options.domain, options.discovery, identity) {}
+
+  dds::SignalWatcher signals;
+  dds::Domain domain;
+  dds::Participant participant;
+  dds::GuardCondition stop_guard;
+};
 
 /// Loads the scenario with the -n override; throws ConfigError.
 Scenario LoadRunScenario(const RunOptions& options);

@@ -23,7 +23,6 @@
 #include "idl/dds.h"
 #include "idl/qos.h"
 #include "idl/shell.h"
-#include "idl/signals.h"
 #include "idl/wire.h"
 
 namespace swarm {
@@ -55,17 +54,15 @@ class AgentProcess {
         latency_log_(latency_log),
         scenario_(shell::LoadRunScenario(options)),
         timing_(shell::TimingOf(options, scenario_)),
-        domain_(shell::OpenDomain(dds::ProcessRole::kAgent, options)),
-        participant_(domain_.Id(), "swarm-agent " + std::to_string(id)),
-        stop_guard_(participant_),
-        leader_topic_(participant_),
-        slot_topic_(participant_, dds::AgentIdFilter{id_}),
-        state_topic_(participant_),
+        session_(dds::ProcessRole::kAgent, options, "swarm-agent " + std::to_string(id)),
+        leader_topic_(session_.participant),
+        slot_topic_(session_.participant, dds::AgentIdFilter{id_}),
+        state_topic_(session_.participant),
         leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
         slot_reader_(slot_topic_, dds::SlotQos()),
         state_writer_(state_topic_, dds::AgentStateQos(timing_.clock)),
-        waitset_(participant_),
-        participant_counter_(participant_) {
+        waitset_(session_.participant),
+        participant_counter_(session_.participant) {
     if (!model.empty() && model != AgentModelName(scenario_.model)) {
       throw std::invalid_argument("--model " + model + ": the scenario " + options.scenario +
                                   " is model " + AgentModelName(scenario_.model));
@@ -75,10 +72,9 @@ class AgentProcess {
                                   std::to_string(scenario_.AgentCount()));
     }
     core_.emplace(MakeAgentCore(scenario_, id));
-    signals_.WakeOnSignal(stop_guard_);
     waitset_.Attach(leader_reader_);
     waitset_.Attach(slot_reader_);
-    waitset_.Attach(stop_guard_);
+    waitset_.Attach(session_.stop_guard);
   }
 
   int Run() {
@@ -180,7 +176,7 @@ class AgentProcess {
     std::deque<swarm_LeaderState> pending;
     std::vector<std::pair<swarm_LeaderState, std::int64_t>> fresh;
     std::uint64_t next_tick = 0;
-    while (!signals_.StopRequested()) {
+    while (!session_.signals.StopRequested()) {
       waitset_.Wait(DDS_MSECS(200));
       TakeSlots();
       fresh.clear();
@@ -237,7 +233,7 @@ class AgentProcess {
     std::int64_t wait = idle_wait;
     {
       dds::DataAvailableListener listener(leader_reader_.Handle(), [this] { OnLeaderData(); });
-      while (!signals_.StopRequested()) {
+      while (!session_.signals.StopRequested()) {
         waitset_.Wait(wait);
         if (listener.Failed()) {
           throw std::runtime_error("leader sample handling failed: " + listener.FailureMessage());
@@ -276,7 +272,7 @@ class AgentProcess {
     }
     if (!newer && !rt_.stop_seen) return;
     StepRealtime(shell::MonotonicNs());
-    if (rt_.stop_seen) stop_guard_.Trigger();  // the main thread waits for acks and exits
+    if (rt_.stop_seen) session_.stop_guard.Trigger();  // the main thread waits for acks and exits
   }
 
   // One realtime step from the last one to `t_now` (call with rt_mutex_ held).
@@ -371,11 +367,8 @@ class AgentProcess {
   std::uint32_t id_;
   std::string latency_log_;
   Scenario scenario_;
-  shell::RunTiming timing_;  ///< the leader's tick period, as the leader derives it
-  dds::SignalWatcher signals_;
-  dds::Domain domain_;
-  dds::Participant participant_;
-  dds::GuardCondition stop_guard_;
+  shell::RunTiming timing_;        ///< the leader's tick period, as the leader derives it
+  shell::ProcessSession session_;  ///< signals, domain, participant, stop guard
   dds::Topic<swarm_LeaderState> leader_topic_;
   dds::Topic<swarm_FormationSlot> slot_topic_;
   dds::Topic<swarm_AgentState> state_topic_;

@@ -24,26 +24,23 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
       timing_(shell::TimingOf(options, scenario_)),
       n_(static_cast<int>(scenario_.AgentCount())),
       monitor_(n_, kAgentLeaseNs),
-      domain_(shell::OpenDomain(dds::ProcessRole::kCoordinator, options)),
-      participant_(domain_.Id(), "swarm-coordinator"),
-      stop_guard_(participant_),
-      slot_topic_(participant_),
-      state_topic_(participant_),
-      leader_topic_(participant_),
+      session_(dds::ProcessRole::kCoordinator, options, "swarm-coordinator"),
+      slot_topic_(session_.participant),
+      state_topic_(session_.participant),
+      leader_topic_(session_.participant),
       slot_writer_(slot_topic_, dds::SlotQos()),
       state_reader_(state_topic_, dds::AgentStateQos(timing_.clock)),
       leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
-      server_(participant_),
-      reshape_inbox_(participant_),
-      guide_inbox_(participant_),
-      status_inbox_(participant_),
-      stop_inbox_(participant_),
-      leader_(participant_, kLeaderResend),
-      epoch_outbox_(participant_),
-      guide_outbox_(participant_, dds::kLeaderGuideTopic),
-      stop_outbox_(participant_, dds::kLeaderStopTopic),
-      waitset_(participant_) {
-  signals_.WakeOnSignal(stop_guard_);
+      server_(session_.participant),
+      reshape_inbox_(session_.participant),
+      guide_inbox_(session_.participant),
+      status_inbox_(session_.participant),
+      stop_inbox_(session_.participant),
+      leader_(session_.participant, kLeaderResend),
+      epoch_outbox_(session_.participant),
+      guide_outbox_(session_.participant, dds::kLeaderGuideTopic),
+      stop_outbox_(session_.participant, dds::kLeaderStopTopic),
+      waitset_(session_.participant) {
   waitset_.Attach(state_reader_);
   waitset_.Attach(leader_reader_);
   waitset_.Attach(reshape_inbox_.reader());
@@ -51,7 +48,7 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
   waitset_.Attach(status_inbox_.reader());
   waitset_.Attach(stop_inbox_.reader());
   waitset_.Attach(leader_.ack_reader());
-  waitset_.Attach(stop_guard_);
+  waitset_.Attach(session_.stop_guard);
   formations_[0] = scenario_.formation;
   if (!run_dir_.empty()) recorder_.emplace(run_dir_, scenario_, timing_);
 }
@@ -60,7 +57,7 @@ int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
   PublishSlots(0, scenario_.formation);
   bool leader_seen = false;
-  while (!signals_.StopRequested() && !leader_stopped_) {
+  while (!session_.signals.StopRequested() && !leader_stopped_) {
     waitset_.Wait(DDS_MSECS(100));
     TakeAgents();
     TakeLeader();
@@ -81,7 +78,7 @@ int CoordinatorDaemon::Run() {
   if (leader_stopped_ && last_leader_) {
     const bool lockstep = timing_.Lockstep();
     const std::int64_t until = shell::MonotonicNs() + (lockstep ? DDS_SECS(5) : DDS_MSECS(300));
-    while (!signals_.StopRequested() && shell::MonotonicNs() < until &&
+    while (!session_.signals.StopRequested() && shell::MonotonicNs() < until &&
            !(lockstep && monitor_.AllAtTick(last_leader_->tick))) {
       waitset_.Wait(DDS_MSECS(50));
       TakeAgents();

@@ -19,7 +19,6 @@
 #include "idl/dds.h"
 #include "idl/requests.h"
 #include "idl/shell.h"
-#include "idl/signals.h"
 #include "idl/topics.h"
 
 namespace swarm {
@@ -66,10 +65,7 @@ class CoordinatorDaemon {
   shell::RunTiming timing_;
   int n_;
   SwarmMonitor monitor_;
-  dds::SignalWatcher signals_;
-  dds::Domain domain_;
-  dds::Participant participant_;
-  dds::GuardCondition stop_guard_;
+  shell::ProcessSession session_;  ///< signals, domain, participant, stop guard
   dds::Topic<swarm_FormationSlot> slot_topic_;
   dds::Topic<swarm_AgentState> state_topic_;
   dds::Topic<swarm_LeaderState> leader_topic_;

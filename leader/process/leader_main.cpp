@@ -18,7 +18,6 @@
 #include "idl/qos.h"
 #include "idl/requests.h"
 #include "idl/shell.h"
-#include "idl/signals.h"
 #include "idl/topics.h"
 #include "idl/wire.h"
 #include "leader/structure/epoch_schedule.h"
@@ -35,20 +34,17 @@ class LeaderProcess {
         scenario_(shell::LoadRunScenario(options)),
         timing_(shell::TimingOf(options, scenario_)),
         vs_(scenario_.leader, scenario_.leader_initial),
-        domain_(shell::OpenDomain(dds::ProcessRole::kLeader, options)),
-        participant_(domain_.Id(), "swarm-leader"),
-        stop_guard_(participant_),
-        leader_topic_(participant_),
-        state_topic_(participant_),
-        target_topic_(participant_),
+        session_(dds::ProcessRole::kLeader, options, "swarm-leader"),
+        leader_topic_(session_.participant),
+        state_topic_(session_.participant),
+        target_topic_(session_.participant),
         leader_writer_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
-        server_(participant_),
-        epoch_inbox_(participant_),
-        guide_inbox_(participant_, dds::kLeaderGuideTopic),
-        stop_inbox_(participant_, dds::kLeaderStopTopic),
-        waitset_(participant_),
+        server_(session_.participant),
+        epoch_inbox_(session_.participant),
+        guide_inbox_(session_.participant, dds::kLeaderGuideTopic),
+        stop_inbox_(session_.participant, dds::kLeaderStopTopic),
+        waitset_(session_.participant),
         agent_ticks_(scenario_.AgentCount(), -1) {
-    signals_.WakeOnSignal(stop_guard_);
     // Only a lockstep leader reads AgentState (the ticks, for pacing): a second reader of
     // it would double the agents' traffic in realtime for nothing.
     if (timing_.Lockstep()) {
@@ -63,7 +59,7 @@ class LeaderProcess {
     waitset_.Attach(epoch_inbox_.reader());
     waitset_.Attach(guide_inbox_.reader());
     waitset_.Attach(stop_inbox_.reader());
-    waitset_.Attach(stop_guard_);
+    waitset_.Attach(session_.stop_guard);
     std::vector<std::int64_t> holds;
     if (timing_.Lockstep()) {
       for (const auto& r : scenario_.reshapes) holds.push_back(timing_.TickOf(r.t));
@@ -80,7 +76,7 @@ class LeaderProcess {
     std::int64_t last_progress = wait_start;
     while (leader_writer_.PublicationMatchedCount() < readers ||
            (target_reader_ && target_reader_->SubscriptionMatchedCount() < 1)) {
-      if (signals_.StopRequested()) return 0;
+      if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
         std::fprintf(stderr,
                      "swarm-leader: only %u of %u readers (agents + coordinator%s) matched "
@@ -104,7 +100,7 @@ class LeaderProcess {
     // after it (else realtime ticks would fall due while waiting and then burst).
     while (target_reader_ &&
            !(lockstep ? target_ticks_.count(0) != 0 : latest_target_.has_value())) {
-      if (signals_.StopRequested()) return 0;
+      if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
         std::fprintf(stderr, "swarm-leader: no target state after %.0f s; giving up\n",
                      start_timeout_);
@@ -120,7 +116,7 @@ class LeaderProcess {
     std::int64_t last_warning = start_ns;
     for (std::int64_t k = 0; k <= last; ++k) {
       // Wait until tick k may go out, serving commands meanwhile.
-      while (!signals_.StopRequested() && !stop_requested_) {
+      while (!session_.signals.StopRequested() && !stop_requested_) {
         ServiceCommands(k);
         TakeAgentTicks();
         TakeTargets(lockstep);
@@ -147,7 +143,7 @@ class LeaderProcess {
         }
         waitset_.Wait(wait_ns);
       }
-      const bool stop = signals_.StopRequested() || stop_requested_ || k == last;
+      const bool stop = session_.signals.StopRequested() || stop_requested_ || k == last;
       if (target_reader_) {
         RideTarget(k, lockstep, start_ns + k * period_ns, timing_.TimeOf(k));
       }
@@ -274,10 +270,7 @@ class LeaderProcess {
   shell::RunTiming timing_;
   VirtualStructure vs_;
   EpochSchedule schedule_;
-  dds::SignalWatcher signals_;
-  dds::Domain domain_;
-  dds::Participant participant_;
-  dds::GuardCondition stop_guard_;
+  shell::ProcessSession session_;  ///< signals, domain, participant, stop guard
   dds::Topic<swarm_LeaderState> leader_topic_;
   dds::Topic<swarm_AgentState> state_topic_;
   dds::Topic<swarm_TargetState> target_topic_;

@@ -36,29 +36,24 @@ struct ProbeOptions {
   std::string out;
 };
 
-// What both ends share: the domain in the role's config, the LeaderState topic, and a
-// waitset woken by SIGINT/SIGTERM. Members in destruction order (participant last).
+// What both ends share: the process session in the role's config (signals, domain,
+// participant, stop guard), the LeaderState topic, and a waitset woken by SIGINT/SIGTERM.
 struct ProbeSession {
   ProbeSession(dds::ProcessRole role, const ProbeOptions& o, const std::string& identity)
-      : domain(shell::OpenDomain(role, o.domain, o.discovery)),
-        participant(domain.Id(), identity),
-        topic(participant),
-        stop(participant),
-        waitset(participant) {
-    signals.WakeOnSignal(stop);
-    waitset.Attach(stop);
+      : process(role, o.domain, o.discovery, identity),
+        topic(process.participant),
+        waitset(process.participant) {
+    waitset.Attach(process.stop_guard);
   }
-  dds::SignalWatcher signals;
-  dds::Domain domain;
-  dds::Participant participant;
+  shell::ProcessSession process;
   dds::Topic<swarm_LeaderState> topic;
-  dds::GuardCondition stop;
   dds::WaitSet waitset;
 };
 
 int Publish(const ProbeOptions& o) {
   ProbeSession session(dds::ProcessRole::kLeader, o, "swarm-dds-probe pub");
-  auto& [signals, domain, participant, topic, stop, waitset] = session;
+  auto& [process, topic, waitset] = session;
+  const dds::SignalWatcher& signals = process.signals;
   dds::Writer<swarm_LeaderState> writer(topic, dds::LeaderStateQos(dds::RunClock::kRealtime));
   // Like the leader: the clock starts once every subscriber is matched.
   const std::int64_t match_deadline =
@@ -98,7 +93,9 @@ int Publish(const ProbeOptions& o) {
 
 int Subscribe(const ProbeOptions& o) {
   ProbeSession session(dds::ProcessRole::kAgent, o, "swarm-dds-probe sub");
-  auto& [signals, domain, participant, topic, stop, waitset] = session;
+  auto& [process, topic, waitset] = session;
+  const dds::SignalWatcher& signals = process.signals;
+  dds::GuardCondition& stop = process.stop_guard;
   dds::Reader<swarm_LeaderState> reader(topic, dds::LeaderStateQos(dds::RunClock::kRealtime));
   struct Sample {
     std::uint64_t tick;

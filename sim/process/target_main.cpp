@@ -17,7 +17,6 @@
 #include "idl/dds.h"
 #include "idl/qos.h"
 #include "idl/shell.h"
-#include "idl/signals.h"
 #include "idl/wire.h"
 #include "leader/structure/virtual_structure.h"
 
@@ -31,28 +30,25 @@ class TargetProcess {
         start_timeout_(start_timeout),
         scenario_(shell::LoadRunScenario(options)),
         timing_(shell::TimingOf(options, scenario_)),
-        domain_(shell::OpenDomain(dds::ProcessRole::kTarget, options)),
-        participant_(domain_.Id(), "swarm-target"),
-        stop_guard_(participant_),
-        target_topic_(participant_),
-        leader_topic_(participant_),
+        session_(dds::ProcessRole::kTarget, options, "swarm-target"),
+        target_topic_(session_.participant),
+        leader_topic_(session_.participant),
         target_writer_(target_topic_, dds::TargetStateQos(timing_.clock)),
         leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
-        waitset_(participant_) {
+        waitset_(session_.participant) {
     if (!scenario_.surveillance.enabled) {
       throw std::invalid_argument("scenario " + options.scenario +
                                   " has no surveillance section: there is no target to fly");
     }
     vs_.emplace(scenario_.leader, scenario_.leader_initial);
-    signals_.WakeOnSignal(stop_guard_);
     waitset_.Attach(leader_reader_);
-    waitset_.Attach(stop_guard_);
+    waitset_.Attach(session_.stop_guard);
   }
 
   int Run() {
     const auto deadline = shell::MonotonicNs() + static_cast<std::int64_t>(start_timeout_ * 1e9);
     while (target_writer_.PublicationMatchedCount() < 1) {
-      if (signals_.StopRequested()) return 0;
+      if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
         std::fprintf(stderr, "swarm-target: no leader matched after %.0f s; giving up\n",
                      start_timeout_);
@@ -71,12 +67,12 @@ class TargetProcess {
   int RunLockstep() {
     const std::int64_t last = timing_.last_tick;
     for (std::int64_t k = 0; k <= last; ++k) {
-      while (!signals_.StopRequested() && !leader_stopped_ && leader_tick_ < k - window_) {
+      while (!session_.signals.StopRequested() && !leader_stopped_ && leader_tick_ < k - window_) {
         waitset_.Wait(DDS_MSECS(100));
         TakeLeaders();
       }
       TakeLeaders();
-      if (signals_.StopRequested() || leader_stopped_) return 0;
+      if (session_.signals.StopRequested() || leader_stopped_) return 0;
       Publish(k, timing_.TimeOf(k), shell::MonotonicNs());
       if (k < last) vs_->Step(timing_.dt);
     }
@@ -86,7 +82,7 @@ class TargetProcess {
   int RunRealtime() {
     const std::int64_t period_ns = timing_.period_ns;
     // Before the run starts: the initial state, repeated, so the leader has tick 0.
-    while (!signals_.StopRequested() && !leader_start_ns_) {
+    while (!session_.signals.StopRequested() && !leader_start_ns_) {
       Publish(0, 0.0, shell::MonotonicNs());
       waitset_.Wait(period_ns);
       TakeLeaders();
@@ -97,12 +93,12 @@ class TargetProcess {
     for (std::int64_t k = 1; k <= last && !leader_stopped_; ++k) {
       vs_->Step(timing_.dt);
       const std::int64_t due = *leader_start_ns_ + k * period_ns;
-      for (std::int64_t now = shell::MonotonicNs(); now < due && !signals_.StopRequested();
+      for (std::int64_t now = shell::MonotonicNs(); now < due && !session_.signals.StopRequested();
            now = shell::MonotonicNs()) {
         waitset_.Wait(due - now);
         TakeLeaders();
       }
-      if (signals_.StopRequested()) return 0;
+      if (session_.signals.StopRequested()) return 0;
       Publish(k, timing_.TimeOf(k), due);
     }
     return 0;
@@ -141,10 +137,7 @@ class TargetProcess {
   Scenario scenario_;
   shell::RunTiming timing_;
   std::optional<VirtualStructure> vs_;
-  dds::SignalWatcher signals_;
-  dds::Domain domain_;
-  dds::Participant participant_;
-  dds::GuardCondition stop_guard_;
+  shell::ProcessSession session_;  ///< signals, domain, participant, stop guard
   dds::Topic<swarm_TargetState> target_topic_;
   dds::Topic<swarm_LeaderState> leader_topic_;
   dds::Writer<swarm_TargetState> target_writer_;
