@@ -17,9 +17,6 @@
 
 namespace swarm::wire {
 
-/// Largest agent id a run may use (ids are 1..N).
-inline constexpr std::uint32_t kMaxAgents = 100000;
-
 // LeaderState -------------------------------------------------------------------------
 
 /// 2D and 3D runs alike: the z components of the leaders' p, v, a carry the common

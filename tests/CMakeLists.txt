@@ -6,6 +6,10 @@ add_library(swarm_test_support STATIC support/test_support.cpp)
 target_include_directories(swarm_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(swarm_test_support PUBLIC GTest::gtest PRIVATE swarm_warnings)
 target_compile_definitions(swarm_test_support PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+# The repository's scenarios for the tests that load them (links the YAML loader).
+add_library(swarm_test_scenarios STATIC support/scenarios.cpp)
+target_link_libraries(swarm_test_scenarios
+  PUBLIC swarm_scenario swarm_test_support PRIVATE swarm_scenario_loader swarm_warnings)
 
 # One GoogleTest executable per source file under test. Math tests never start DDS.
 function(swarm_add_unit_test name)
@@ -21,13 +25,13 @@ swarm_add_unit_test(formation_controller_test swarm_agent_control swarm_leader_s
 swarm_add_unit_test(virtual_structure_test swarm_leader_structure)
 swarm_add_unit_test(formation_test swarm_coordinator_plan)
 swarm_add_unit_test(scenario_loader_test swarm_scenario_loader)
-swarm_add_unit_test(simulation_test swarm_scenario_loader swarm_record swarm_runner)
+swarm_add_unit_test(simulation_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner)
 swarm_add_unit_test(sim_cli_test swarm_runner)
 swarm_add_unit_test(agent_core_test swarm_agent_control)
 swarm_add_unit_test(polar_controller_test swarm_agent_control)
 swarm_add_unit_test(robust_redesign_test swarm_agent_control)
-swarm_add_unit_test(robust_run_test swarm_scenario_loader swarm_runner)
-swarm_add_unit_test(surveillance_sim_test swarm_scenario_loader swarm_record swarm_runner)
+swarm_add_unit_test(robust_run_test swarm_test_scenarios swarm_scenario_loader swarm_runner)
+swarm_add_unit_test(surveillance_sim_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner)
 swarm_add_unit_test(formation_controller3d_test swarm_agent_control)
 swarm_add_unit_test(epoch_schedule_test swarm_leader_structure)
 swarm_add_unit_test(swarm_monitor_test swarm_coordinator_plan)
@@ -41,7 +45,7 @@ swarm_add_unit_test(shell_test swarm_shell)
 swarm_add_unit_test(cli_requests_test swarm_coordinator_cli)
 swarm_add_unit_test(status_table_test swarm_coordinator_cli)
 swarm_add_unit_test(plan_surveillance_test swarm_coordinator_cli)
-swarm_add_unit_test(runner_equivalence_test swarm_scenario_loader swarm_record swarm_runner
+swarm_add_unit_test(runner_equivalence_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
   swarm_agent_setup swarm_wire)
 add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")

@@ -13,12 +13,13 @@
 #include "agent/control/input_disturbance.h"
 #include "config/scenario/scenario_loader.h"
 #include "sim/runner/simulation.h"
+#include "tests/support/scenarios.h"
 #include "tests/support/test_support.h"
 
 namespace swarm {
 namespace {
 
-Scenario Load(const std::string& name) { return LoadScenarioFile(test_support::ConfigPath(name)); }
+Scenario Load(const std::string& name) { return test_support::LoadConfigScenario(name); }
 
 // Largest per-channel |(e, e')| and the input total variation of each agent after t0.
 struct SteadyState {

@@ -22,15 +22,14 @@
 #include "idl/wire.h"
 #include "sim/record/run_recorder.h"
 #include "sim/runner/simulation.h"
+#include "tests/support/scenarios.h"
 
 namespace swarm {
 namespace {
 
 namespace fs = std::filesystem;
 
-Scenario Load(const std::string& name) {
-  return LoadScenarioFile(std::string(SWARM_SOURCE_DIR) + "/config/" + name);
-}
+Scenario Load(const std::string& name) { return test_support::LoadConfigScenario(name); }
 
 // Bitwise equality of doubles (a NaN equals the same NaN).
 bool Same(double a, double b) { return std::memcmp(&a, &b, sizeof a) == 0; }

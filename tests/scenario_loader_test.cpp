@@ -16,8 +16,6 @@ namespace {
 
 using Msgs = std::vector<std::string>;
 
-const std::string kConfigDir = std::string(SWARM_SOURCE_DIR) + "/config/";
-
 // A valid minimal scenario. Line numbers matter: the expected messages below name them.
 //  1 name           6 controller       11 position      16 frame        21 formation
 //  2 dt             7   gains          12 path_heading  17 agents
@@ -91,7 +89,7 @@ std::string WithoutLocation(const std::string& m) {
 // ---------------------------------------------------------------- the shipped configs
 
 TEST(ScenarioLoaderConfigs, Table1HexagonLoadsAsWritten) {
-  const Scenario sc = LoadScenarioFile(kConfigDir + "table1_hexagon.yaml");
+  const Scenario sc = LoadScenarioFile(test_support::ConfigPath("table1_hexagon.yaml"));
   EXPECT_EQ(sc.name, "table1_hexagon");
   EXPECT_DOUBLE_EQ(sc.dt, 0.001);
   EXPECT_DOUBLE_EQ(sc.duration, 60.0);
@@ -147,7 +145,7 @@ TEST(ScenarioLoaderConfigs, Table1HexagonLoadsAsWritten) {
 }
 
 TEST(ScenarioLoaderConfigs, Table3TransformationLoadsAsWritten) {
-  const Scenario sc = LoadScenarioFile(kConfigDir + "table3_transformation.yaml");
+  const Scenario sc = LoadScenarioFile(test_support::ConfigPath("table3_transformation.yaml"));
   EXPECT_EQ(sc.name, "table3_transformation");
   EXPECT_DOUBLE_EQ(sc.dt, 0.001);
   EXPECT_DOUBLE_EQ(sc.duration, 80.0);
@@ -1136,7 +1134,7 @@ TEST(ScenarioLoader3D, TwoRingNeedsAnEvenCount) {
 
 TEST(ScenarioLoader3D, ShippedClimbingScenariosLoad) {
   for (const char* name : {"climbing_two_ring.yaml", "climbing_octahedron_short.yaml"}) {
-    const Scenario sc = LoadScenarioFile(kConfigDir + name);
+    const Scenario sc = LoadScenarioFile(test_support::ConfigPath(name));
     EXPECT_EQ(sc.model, AgentModel::k3D) << name;
   }
 }

@@ -38,11 +38,7 @@ RunResult RunSim(const std::vector<std::string>& args, const std::string& log_di
   return swarm::test_support::RunChild(argv, log_dir, kRunTimeout);
 }
 
-std::string Table1() {
-  const std::string text = ReadAll(swarm::test_support::ConfigPath("table1_hexagon.yaml"));
-  EXPECT_FALSE(text.empty());
-  return text;
-}
+std::string Table1() { return swarm::test_support::ConfigText("table1_hexagon.yaml"); }
 
 bool IsEmptyDir(const std::string& dir) { return fs::is_directory(dir) && fs::is_empty(dir); }
 

@@ -7,13 +7,12 @@
 
 #include "agent/control/geometry.h"
 #include "config/scenario/scenario_loader.h"
+#include "tests/support/scenarios.h"
 
 namespace swarm {
 namespace {
 
-Scenario Load(const std::string& name) {
-  return LoadScenarioFile(std::string(SWARM_SOURCE_DIR) + "/config/" + name);
-}
+Scenario Load(const std::string& name) { return test_support::LoadConfigScenario(name); }
 
 // pos_err per tick and agent of a whole run.
 struct Trace {

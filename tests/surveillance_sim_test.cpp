@@ -11,15 +11,14 @@
 #include "config/scenario/scenario_loader.h"
 #include "sim/record/run_recorder.h"
 #include "sim/runner/simulation.h"
+#include "tests/support/scenarios.h"
 
 namespace swarm {
 namespace {
 
 namespace fs = std::filesystem;
 
-Scenario Load(const std::string& name) {
-  return LoadScenarioFile(std::string(SWARM_SOURCE_DIR) + "/config/" + name);
-}
+Scenario Load(const std::string& name) { return test_support::LoadConfigScenario(name); }
 
 SurveillanceSummary Fly(const Scenario& sc) {
   const fs::path dir =

@@ -29,11 +29,12 @@ std::string Guid(const dds_guid_t& g) {
 TEST(Topology, AgentsNeverSubscribeToAgentState) {
   const auto domain = static_cast<int>(swarm::test_support::TopologyDomain());
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
-  setenv("CYCLONEDDS_URI", "file://" SWARM_SOURCE_DIR "/config/cyclonedds.xml", 1);
+  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
+         1);
   // An outside observer sees who subscribes to what only with all-to-all discovery; star
   // discovery has its own test (tests/multiprocess/test_swarm.py DiscoveryTest).
   setenv("SWARM_DISCOVERY", "mesh", 1);
-  const std::string scenario = SWARM_SOURCE_DIR "/config/table1_hexagon.yaml";
+  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
   // Stopped by PID when the test ends, however it ends.
   std::vector<std::unique_ptr<swarm::test_support::BackgroundChild>> children;
   for (const std::vector<std::string>& argv :

@@ -503,8 +503,7 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
   if (const YAML::Node c = m.Child("count")) {
     long value = 0;
     if (c.IsScalar() && c.Scalar() == "plan") {
-    } else if (!c.IsScalar() || !MapReader::ParseLong(c.Scalar(), &value) || value < 1 ||
-               value > 10000) {
+    } else if (!c.IsScalar() || !ParseLongText(c.Scalar(), &value) || value < 1 || value > 10000) {
       diag.Report(c, "surveillance.count = " + MapReader::Text(c) +
                          ": must be `plan` (the planner's N*) or an integer in [1, 10000]");
     } else {
@@ -548,7 +547,7 @@ void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
   InputDisturbance& d = sc->disturbance;
   if (const YAML::Node seed = m.Child("seed")) {
     long value = 0;
-    if (!seed.IsScalar() || !MapReader::ParseLong(seed.Scalar(), &value) || value < 0) {
+    if (!seed.IsScalar() || !ParseLongText(seed.Scalar(), &value) || value < 0) {
       diag.Report(seed,
                   "disturbance.seed = " + MapReader::Text(seed) + ": must be an integer >= 0");
     } else {

@@ -108,7 +108,7 @@ class MapReader {
     const YAML::Node n = Child(key);
     if (!n) return fallback;
     long value = 0;
-    if (!n.IsScalar() || !ParseLong(n.Scalar(), &value) || value < 1 || value > 1000000000) {
+    if (!n.IsScalar() || !ParseLongText(n.Scalar(), &value) || value < 1 || value > 1000000000) {
       diag_.Report(n, Key(key) + " = " + Text(n) + ": must be an integer >= 1");
       return fallback;
     }
@@ -144,7 +144,7 @@ class MapReader {
     double value = 0.0;
     bool parsed = false;
     if (n.IsScalar()) {
-      parsed = angle ? ParseAngleText(n.Scalar(), &value) : ParseDouble(n.Scalar(), &value);
+      parsed = angle ? ParseAngleText(n.Scalar(), &value) : ParseDoubleText(n.Scalar(), &value);
     }
     if (!parsed) {
       diag.Report(n, key + " = " + Text(n) + ": must be " +
@@ -162,11 +162,6 @@ class MapReader {
     }
     return value;
   }
-
-  static bool ParseDouble(const std::string& text, double* value) {
-    return ParseDoubleText(text, value);
-  }
-  static bool ParseLong(const std::string& text, long* value) { return ParseLongText(text, value); }
 
  private:
   std::string Label() const { return path_.empty() ? "document" : path_; }

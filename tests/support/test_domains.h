@@ -17,8 +17,6 @@
 
 namespace swarm::test_support {
 
-inline constexpr std::uint32_t kMultiprocessFirst = 10;
-inline constexpr std::uint32_t kMultiprocessLast = 99;
 inline constexpr std::uint32_t kHighFirst = 215;
 inline constexpr std::uint32_t kHighLast = 232;
 
