@@ -103,6 +103,43 @@ TEST(SurveillanceSimTest, RecorderCountsUnreportedPeriodsAsGaps) {
   EXPECT_NEAR(s.longest_gap_s, 0.1, 1e-12);
 }
 
+// With a detection hold (realtime recordings), periods nobody reported in are judged by
+// the agents' last readings while those are at most the hold old, gaps after that.
+TEST(SurveillanceSimTest, RecorderHoldsEachAgentsReadingUntilItGoesStale) {
+  Scenario sc = Load("surveillance_fig17.yaml");
+  const fs::path dir = fs::temp_directory_path() / ("swarm-hold-" + std::to_string(::getpid()));
+  RunRecorder rec(dir.string(), sc, 0.05, 0.25);
+  rec.BeginFormation(0.0, sc.formation);
+  AgentSample a{1, sc.agents[0], {}, true};
+  // Periods 2..6 start at most 0.25 s after the reading at 0.06 s; 7..19 do not.
+  for (long bucket : {0L, 1L, 20L}) {
+    rec.RecordAgent(0, 0.05 * static_cast<double>(bucket) + 0.01, a, bucket);
+  }
+  const SurveillanceSummary s = rec.Finish(0.0).surveillance;
+  fs::remove_all(dir);
+  EXPECT_DOUBLE_EQ(s.coverage, 8.0 / 21.0);
+  EXPECT_NEAR(s.longest_gap_s, 13 * 0.05, 1e-12);
+}
+
+// Agents report at slightly different instants: in a period where only a blind agent
+// reported, a seeing agent's reading from just before still stands.
+TEST(SurveillanceSimTest, HeldReadingCoversAPeriodOnlyABlindAgentReportedIn) {
+  Scenario sc = Load("surveillance_fig17.yaml");
+  const fs::path dir = fs::temp_directory_path() / ("swarm-held-" + std::to_string(::getpid()));
+  RunRecorder rec(dir.string(), sc, 0.05, 0.25);
+  rec.BeginFormation(0.0, sc.formation);
+  AgentSample seeing{1, sc.agents[0], {}, true};
+  AgentSample blind{2, sc.agents[1], {}, false};
+  rec.RecordAgent(0, 0.01, seeing, 0);
+  rec.RecordAgent(0, 0.02, blind, 0);
+  rec.RecordAgent(0, 0.06, blind, 1);  // agent 1's report for period 1 comes late, in 2
+  rec.RecordAgent(0, 0.101, seeing, 2);
+  rec.RecordAgent(0, 0.102, blind, 2);
+  const SurveillanceSummary s = rec.Finish(0.0).surveillance;
+  fs::remove_all(dir);
+  EXPECT_DOUBLE_EQ(s.coverage, 1.0);
+}
+
 const std::string kBase =
     "name: s\ndt: 0.01\nduration: 1\n"
     "surveillance:\n"

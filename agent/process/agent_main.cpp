@@ -275,19 +275,40 @@ class AgentProcess {
     if (rt_.stop_seen) session_.stop_guard.Trigger();  // the main thread waits for acks and exits
   }
 
-  // One realtime step from the last one to `t_now` (call with rt_mutex_ held).
+  // One realtime step: the plant from where it is (the instant rt_.last_step) to `t_now`
+  // (call with rt_mutex_ held).
   void StepRealtime(std::int64_t t_now) {
-    // Capped so one late step cannot integrate a long gap in one go, but never below what
-    // the main thread may leave between steps when the leader falls silent (kIdleCheckNs).
-    const double max_dt =
-        static_cast<double>(std::max<std::int64_t>(5 * rt_.period, 2 * kIdleCheckNs)) * 1e-9;
-    const double dt = std::clamp(static_cast<double>(t_now - rt_.last_step) * 1e-9, 0.0, max_dt);
-    rt_.last_step = t_now;
+    // Before the leader's first sample the run has not begun: the robot holds its initial
+    // state, as in lockstep, and the first step starts from the instant t = 0 describes.
+    // Stepping it here would brake a ground robot, and fly a UAV on at v_min, for as long
+    // as the processes take to come up: measured, a UAV started 8 m off its slot when the
+    // leader matched its readers 1.1 s late.
     const std::optional<swarm_LeaderState>& latest = rt_.latest;
-    swarm_AgentState r{};
-    double t = 0.0;
+    if (!latest) {
+      rt_.last_step = t_now;
+      return;
+    }
+    if (!rt_.started) {
+      rt_.started = true;
+      rt_.last_step = std::min(
+          t_now, latest->stamp_ns - static_cast<std::int64_t>(std::llround(latest->t * 1e9)));
+    }
+    // Capped so one late step cannot integrate a long gap in one go (the rest of the gap is
+    // dropped, not flown), but never below what the main thread may leave between steps
+    // when the leader falls silent (kIdleCheckNs).
+    const std::int64_t max_step_ns = std::max<std::int64_t>(5 * rt_.period, 2 * kIdleCheckNs);
+    const std::int64_t t_start = std::clamp(rt_.last_step, t_now - max_step_ns, t_now);
+    const double dt = static_cast<double>(t_now - t_start) * 1e-9;
+    rt_.last_step = t_now;
+    // The report describes the plant where the step starts, at t_start, and the law sees
+    // the leaders at that same instant (the sample extrapolated, possibly backwards): the
+    // held input then drives the plant over [t_start, t_now]. Comparing the plant at
+    // t_start with the leaders at t_now instead was a common lag of one period in every
+    // agent's errors (about 1e-3 rad in e_theta at 20 Hz).
+    const double tau = static_cast<double>(t_start - latest->stamp_ns) * 1e-9;
+    const double t = latest->t + tau;
     const bool leader_fresh =
-        latest && static_cast<double>(t_now - rt_.latest_received) * 1e-9 < kLeaderTimeout;
+        static_cast<double>(t_now - rt_.latest_received) * 1e-9 < kLeaderTimeout;
     std::optional<std::uint32_t> epoch;
     if (leader_fresh) {
       if (HasSlotFor(latest->epoch)) {
@@ -296,9 +317,8 @@ class AgentProcess {
         epoch = CurrentEpoch();  // the new slot is on its way: keep the old one
       }
     }
+    swarm_AgentState r{};
     if (epoch) {
-      const double tau = static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
-      t = latest->t + tau;
       // The robot's own control loop runs at the scenario's dt between messages (the
       // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
       // control period, not of the message period.
@@ -309,14 +329,10 @@ class AgentProcess {
         StepWith(*epoch, *latest, tau + i * h, rt_.tick, t + i * h, h);
       }
     } else {
-      t = latest ? latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9 : 0.0;
       r = BrakeWith(rt_.tick, t, dt);
     }
-    // Nothing to report before the first leader sample: the errors are undefined.
-    if (latest) {
-      Publish(r);
-      ++rt_.tick;
-    }
+    Publish(r);
+    ++rt_.tick;
   }
 
   // One leader sample taken at `taken_ns`: its tick, when, and how old it was by the
@@ -386,7 +402,8 @@ class AgentProcess {
   struct RealtimeState {
     std::int64_t period = 0;
     std::int64_t fallback = 0;
-    std::int64_t last_step = 0;
+    std::int64_t last_step = 0;  // the instant the plant's state describes
+    bool started = false;        // the first step (from t = 0) has been taken
     std::optional<swarm_LeaderState> latest;
     std::int64_t latest_received = 0;
     std::uint64_t tick = 0;

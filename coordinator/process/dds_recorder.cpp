@@ -4,13 +4,21 @@
 #include <cmath>
 
 namespace swarm {
+namespace {
+// Realtime: how long an agent's last sensor reading stands for it when it has not reported
+// since (descheduled for a few periods). The agents' main thread steps at least every
+// 250 ms while the process runs, so a reading older than that is from a stalled or lost
+// agent, and sees nothing.
+constexpr double kDetectionHoldS = 0.25;
+}  // namespace
 
 DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
                          const shell::RunTiming& timing)
     : scenario_(scenario),
       lockstep_(timing.Lockstep()),
       period_(timing.dt),
-      recorder_(dir, scenario_, timing.dt) {}
+      recorder_(dir, scenario_, timing.dt,
+                timing.Lockstep() ? std::nullopt : std::optional<double>(kDetectionHoldS)) {}
 
 void DdsRecorder::AddLeader(const swarm_LeaderState& s, const Formation& formation) {
   Leader l{wire::SnapshotFromWire(s), s.epoch, s.t};

@@ -37,7 +37,7 @@ nlohmann::json TimeOrNull(double t) {
 }  // namespace
 
 RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
-                         std::optional<double> coverage_dt)
+                         std::optional<double> coverage_dt, std::optional<double> detection_hold_s)
     : dir_(dir),
       scenario_(scenario),
       settle_(static_cast<int>(scenario.AgentCount()), scenario.tolerance),
@@ -60,7 +60,8 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
     std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
   }
   if (scenario.surveillance.enabled) {
-    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_);
+    tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_,
+                   detection_hold_s);
   }
 }
 
@@ -111,8 +112,9 @@ void RunRecorder::Tally(long tick, double t, const AgentSample& a, long coverage
   const long group = coverage_tick >= 0 ? coverage_tick : tick;
   if (group != tally_tick_) {
     tally_->EndTick();
-    // Coverage ticks no agent reported (stalled realtime agents) are ticks nobody saw
-    // the target in: count them, or a stall would shorten the gaps.
+    // Coverage ticks no agent reported in (realtime agents descheduled) are counted too:
+    // by the agents' held readings, which see nothing once older than the hold, so a
+    // stalled or lost swarm still shows as a gap.
     for (long g = tally_tick_ + 1; tally_tick_ >= 0 && g < group; ++g) {
       tally_->BeginTick(static_cast<double>(g) * coverage_dt_);
       tally_->EndTick();
@@ -120,7 +122,7 @@ void RunRecorder::Tally(long tick, double t, const AgentSample& a, long coverage
     tally_->BeginTick(t);
     tally_tick_ = group;
   }
-  tally_->ObserveAgent(a.id, a.state.v, a.detected);
+  tally_->ObserveAgent(a.id, t, a.state.v, a.detected);
 }
 
 void RunRecorder::WriteRow(double t, const AgentSample& a) {

@@ -54,8 +54,11 @@ class RunRecorder {
   /// `coverage_dt`: the time one recorded tick stands for (default: the scenario's dt; a
   /// realtime recording's is the leader period): the coverage tally's tick and
   /// summary.json's dt.
+  /// `detection_hold_s`: realtime recordings, how long an agent's sensor reading stands
+  /// for it (see SurveillanceTally).
   RunRecorder(const std::string& dir, const Scenario& scenario,
-              std::optional<double> coverage_dt = std::nullopt);
+              std::optional<double> coverage_dt = std::nullopt,
+              std::optional<double> detection_hold_s = std::nullopt);
   ~RunRecorder();
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;

@@ -2,6 +2,7 @@
 // The per-tick tally of a surveillance run (chapter IV): what the record of a run says
 // about whether the target was kept in sight.
 
+#include <optional>
 #include <vector>
 
 #include "agent/control/sensor_footprint.h"
@@ -12,11 +13,20 @@ namespace swarm {
 /// Per-tick tally of a surveillance run: coverage (fraction of ticks at least one agent
 /// sees the target), the longest gap, and breaches of the speed band. Agents of one tick
 /// are reported between BeginTick and EndTick.
+///
+/// Realtime recordings (`hold_s` set) do not share ticks: each agent's sensor reading
+/// holds from its report until its next one, so a tick is seen when any agent's latest
+/// reading, at most hold_s old, sees the target. A tick in which some or all agents
+/// happened not to report (a process descheduled for a period) is then judged by what
+/// their sensors last read, not counted as a gap; an agent silent for longer than hold_s
+/// sees nothing.
 class SurveillanceTally {
  public:
-  SurveillanceTally(const SurveillanceSetup& setup, int agent_count, double dt);
+  SurveillanceTally(const SurveillanceSetup& setup, int agent_count, double dt,
+                    std::optional<double> hold_s = std::nullopt);
   void BeginTick(double t);
-  void ObserveAgent(int id, double speed, bool detected);
+  /// `t`: when the sample describes (used by the held readings only).
+  void ObserveAgent(int id, double t, double speed, bool detected);
   void EndTick();
 
   const CoverageTracker& coverage() const { return coverage_; }
@@ -28,7 +38,16 @@ class SurveillanceTally {
   std::vector<double> DetectionFractions() const;
 
  private:
+  struct HeldReading {
+    double t = 0.0;
+    bool detected = false;
+    bool any = false;  ///< a reading has come
+  };
+  bool AnyHeldSees(double t) const;
+
   SurveillanceSetup setup_;
+  std::optional<double> hold_s_;
+  std::vector<HeldReading> held_;
   CoverageTracker coverage_;
   std::vector<long> breach_ticks_;
   std::vector<long> detected_ticks_;

@@ -285,6 +285,19 @@ class SurveillanceTest(unittest.TestCase):
         sv = self.load_summary(run)
         self.assertGreaterEqual(sv["coverage"], 0.98)
         self.assertEqual(sv["speed_breach_ticks"], 0)
+        # The run begins where swarm-sim's does, however long the processes took to come
+        # up: each agent's first row is its initial state at t = 0 (agents hold it until
+        # the leader's first sample; UAVs used to fly on at v_min meanwhile).
+        sim_dir = os.path.join(run.dir, "sim")
+        subprocess.run([SIM, scenario, "--out", sim_dir, "--no-plots", "-q"], check=True,
+                       timeout=60)
+        def first_rows(path):
+            first = {}
+            for row in read_rows(path)[1:]:
+                first.setdefault(row[1], row[:6])  # t, agent, x, y, theta, v
+            return first
+        self.assertEqual(first_rows(os.path.join(run.run_dir, "agents.csv")),
+                         first_rows(os.path.join(sim_dir, "agents.csv")))
 
 
 class FeatureLockstepTest(unittest.TestCase):
