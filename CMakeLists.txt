@@ -38,6 +38,7 @@ find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
 find_package(CycloneDDS REQUIRED)
 
 # Sources include each other from the repository root ("agent/control/unicycle.h").

@@ -47,9 +47,14 @@ target_link_libraries(swarm_wire
 add_library(swarm_signals STATIC signals.cpp)
 target_link_libraries(swarm_signals PUBLIC swarm_dds PRIVATE swarm_warnings)
 
+# ... process logs (spdlog, time and level on every line, --log-level) ...
+add_library(swarm_log STATIC log.cpp)
+target_include_directories(swarm_log PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(swarm_log PUBLIC spdlog::spdlog CLI11::CLI11 PRIVATE swarm_warnings)
+
 # ... and what the shells share: run options and their environment, opening the domain,
 # loading the scenario, the run's timing, the catch-once main.
 add_library(swarm_shell STATIC shell.cpp)
 target_link_libraries(swarm_shell
-  PUBLIC swarm_topics swarm_signals swarm_discovery swarm_scenario_loader CLI11::CLI11
+  PUBLIC swarm_topics swarm_signals swarm_discovery swarm_scenario_loader swarm_log CLI11::CLI11
   PRIVATE swarm_warnings)

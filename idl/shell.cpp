@@ -25,6 +25,7 @@ void AddRunOptions(CLI::App& app, RunOptions& o) {
   app.add_option("--rate", o.rate_hz, "loop rate of the realtime clock, Hz")
       ->check(CLI::Range(0.1, 10000.0));
   AddDomainOption(app, o.domain, o.discovery);
+  AddLogLevelOption(app, o.log_level);
 }
 
 void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain,
@@ -111,8 +112,10 @@ dds::Domain OpenDomain(dds::ProcessRole role, const std::optional<std::uint32_t>
 
 ProcessSession::ProcessSession(dds::ProcessRole role, const std::optional<std::uint32_t>& domain_id,
                                const std::optional<std::string>& discovery,
-                               const std::string& identity)
-    : domain(OpenDomain(role, domain_id, discovery)),
+                               const std::string& identity,
+                               const std::optional<std::string>& log_level)
+    : log(identity, log_level),
+      domain(OpenDomain(role, domain_id, discovery)),
       participant(domain.Id(), identity),
       stop_guard(participant) {
   signals.WakeOnSignal(stop_guard);

@@ -13,6 +13,7 @@
 #include "config/scenario/scenario.h"
 #include "idl/dds.h"
 #include "idl/discovery.h"
+#include "idl/log.h"
 #include "idl/signals.h"
 #include "idl/topics.h"
 
@@ -25,11 +26,12 @@ struct RunOptions {
   double rate_hz = 20.0;           ///< realtime loop rate
   std::optional<std::uint32_t> domain;
   std::optional<std::string> discovery;  ///< "star" or "mesh"; default $SWARM_DISCOVERY, star
+  std::optional<std::string> log_level;  ///< --log-level; default $SWARM_LOG_LEVEL, info
 
   dds::RunClock Clock() const;
 };
 
-/// Adds --scenario, -n, --clock, --rate, --domain, --discovery to `app`.
+/// Adds --scenario, -n, --clock, --rate, --domain, --discovery, --log-level to `app`.
 void AddRunOptions(CLI::App& app, RunOptions& options);
 /// Adds --domain and --discovery only (CLI clients).
 void AddDomainOption(CLI::App& app, std::optional<std::uint32_t>& domain,
@@ -65,15 +67,18 @@ inline dds::Domain OpenDomain(dds::ProcessRole role, const RunOptions& options) 
 }
 
 /// What every process shell sets up first, in this order: the signal watcher (before any
-/// DDS thread exists, so signals reach it), the process's domain (OpenDomain), its one
-/// participant, and a guard condition a signal triggers, for the shell's waitset.
+/// DDS thread exists, so signals reach it), its log (idl/log.h, lines named `identity`),
+/// the process's domain (OpenDomain), its one participant, and a guard condition a
+/// signal triggers, for the shell's waitset.
 struct ProcessSession {
   ProcessSession(dds::ProcessRole role, const std::optional<std::uint32_t>& domain_id,
-                 const std::optional<std::string>& discovery, const std::string& identity);
+                 const std::optional<std::string>& discovery, const std::string& identity,
+                 const std::optional<std::string>& log_level);
   ProcessSession(dds::ProcessRole role, const RunOptions& options, const std::string& identity)
-      : ProcessSession(role, options.domain, options.discovery, identity) {}
+      : ProcessSession(role, options.domain, options.discovery, identity, options.log_level) {}
 
   dds::SignalWatcher signals;
+  ProcessLog log;  ///< before the domain, which may fail and say why
   dds::Domain domain;
   dds::Participant participant;
   dds::GuardCondition stop_guard;

@@ -79,10 +79,8 @@ class AgentProcess {
 
   int Run() {
     const int rc = timing_.Lockstep() ? RunLockstep() : RunRealtime();
-    std::fprintf(stderr,
-                 "swarm-agent %u: %ld states published, dropped %ld bad leader samples, %ld bad "
-                 "slots, %ld stale ticks\n",
-                 id_, counters_.published, counters_.bad_leader, counters_.bad_slot,
+    spdlog::info("{} states published, dropped {} bad leader samples, {} bad slots, {} stale ticks",
+                 counters_.published, counters_.bad_leader, counters_.bad_slot,
                  counters_.stale_ticks);
     ReportLatency();
     return rc;
@@ -94,7 +92,7 @@ class AgentProcess {
     for (const auto& s : slot_buffer_) {
       if (auto why = wire::ValidateSlot(s, id_, scenario_.model)) {
         ++counters_.bad_slot;
-        std::fprintf(stderr, "swarm-agent %u: dropped slot: %s\n", id_, why->c_str());
+        spdlog::warn("dropped slot: {}", *why);
         continue;
       }
       core_->OfferSlot(wire::SlotFromWire(s));
@@ -124,7 +122,7 @@ class AgentProcess {
       if (why) {
         ++counters_.bad_leader;
         if (counters_.bad_leader <= 10) {
-          std::fprintf(stderr, "swarm-agent %u: dropped leader sample: %s\n", id_, why->c_str());
+          spdlog::warn("dropped leader sample: {}", *why);
         }
         continue;
       }
@@ -187,11 +185,10 @@ class AgentProcess {
         if (s.tick < expected) {
           ++counters_.stale_ticks;  // a duplicate (e.g. a restarted leader): ignore
         } else if (s.tick > expected) {
-          std::fprintf(stderr,
-                       "swarm-agent %u: lockstep tick %llu arrived while %llu was expected; "
-                       "the run cannot be reproduced\n",
-                       id_, static_cast<unsigned long long>(s.tick),
-                       static_cast<unsigned long long>(expected));
+          spdlog::error(
+              "lockstep tick {} arrived while {} was expected; the run cannot be "
+              "reproduced",
+              s.tick, expected);
           return 1;
         } else {
           pending.push_back(s);
@@ -366,9 +363,8 @@ class AgentProcess {
                  sorted[static_cast<std::size_t>(q * static_cast<double>(sorted.size() - 1))]) *
              1e-3;
     };
-    std::fprintf(
-        stderr, "swarm-agent %u: leader->agent latency median %.1f us, p99 %.1f us (%zu samples)\n",
-        id_, at(0.5), at(0.99), sorted.size());
+    spdlog::info("leader->agent latency median {:.1f} us, p99 {:.1f} us ({} samples)", at(0.5),
+                 at(0.99), sorted.size());
     if (!latency_log_.empty()) {
       // One line per sample: tick, take time (CLOCK_MONOTONIC ns), transport latency and
       // age since the due time (ns). scripts/bench_swarm windows them by the take time.

@@ -78,23 +78,21 @@ class LeaderProcess {
            (target_reader_ && target_reader_->SubscriptionMatchedCount() < 1)) {
       if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
-        std::fprintf(stderr,
-                     "swarm-leader: only %u of %u readers (agents + coordinator%s) matched "
-                     "after %.0f s; giving up\n",
-                     leader_writer_.PublicationMatchedCount(), readers,
-                     target_reader_ ? " + target" : "", start_timeout_);
+        spdlog::error(
+            "only {} of {} readers (agents + coordinator{}) matched after {:.0f} s; giving up",
+            leader_writer_.PublicationMatchedCount(), readers, target_reader_ ? " + target" : "",
+            start_timeout_);
         return 1;
       }
       if (shell::MonotonicNs() - last_progress > DDS_SECS(5)) {
         last_progress = shell::MonotonicNs();
-        std::fprintf(stderr, "swarm-leader: %u of %u readers matched\n",
-                     leader_writer_.PublicationMatchedCount(), readers);
+        spdlog::info("{} of {} readers matched", leader_writer_.PublicationMatchedCount(), readers);
       }
       waitset_.Wait(DDS_MSECS(50));
       ServiceCommands(0);
     }
-    std::fprintf(stderr, "swarm-leader: all %u readers matched after %.2f s; tick 0 goes out\n",
-                 readers, static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9);
+    spdlog::info("all {} readers matched after {:.2f} s; tick 0 goes out", readers,
+                 static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9);
     const bool lockstep = timing_.Lockstep();
     // Surveillance: the target's first state fixes where VL1 starts; the clock starts
     // after it (else realtime ticks would fall due while waiting and then burst).
@@ -102,8 +100,7 @@ class LeaderProcess {
            !(lockstep ? target_ticks_.count(0) != 0 : latest_target_.has_value())) {
       if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
-        std::fprintf(stderr, "swarm-leader: no target state after %.0f s; giving up\n",
-                     start_timeout_);
+        spdlog::error("no target state after {:.0f} s; giving up", start_timeout_);
         return 1;
       }
       waitset_.Wait(DDS_MSECS(50));
@@ -130,8 +127,7 @@ class LeaderProcess {
           wait_ns = DDS_MSECS(100);
           if (now - last_warning > DDS_SECS(10)) {
             last_warning = now;
-            std::fprintf(stderr, "swarm-leader: tick %lld waits for %s\n",
-                         static_cast<long long>(k),
+            spdlog::info("tick {} waits for {}", k,
                          held           ? "the epoch of a scheduled reshape"
                          : target_ready ? "the slowest agent"
                                         : "the target");
@@ -164,10 +160,8 @@ class LeaderProcess {
     leader_writer_.WaitForAcks(DDS_SECS(2));
     ServiceCommands(next_tick_);  // acknowledge a stop that ended the run
     server_.WaitForAcks(DDS_SECS(1));
-    std::fprintf(stderr,
-                 "swarm-leader: published ticks 0..%lld; %ld bad agent samples, %ld bad target "
-                 "samples\n",
-                 static_cast<long long>(next_tick_ - 1), bad_agent_samples_, bad_target_samples_);
+    spdlog::info("published ticks 0..{}; {} bad agent samples, {} bad target samples",
+                 next_tick_ - 1, bad_agent_samples_, bad_target_samples_);
     return 0;
   }
 
@@ -218,7 +212,7 @@ class LeaderProcess {
       const double age = static_cast<double>(due_ns - latest_target_->stamp_ns) * 1e-9;
       if (std::abs(age) > 1.0 && due_ns - last_stale_warning_ns_ > DDS_SECS(5)) {
         last_stale_warning_ns_ = due_ns;
-        std::fprintf(stderr, "swarm-leader: the target's latest sample is %.1f s old\n", age);
+        spdlog::warn("the target's latest sample is {:.1f} s old", age);
       }
       // Tick 0 is the target held at its start until this clock began: it describes t = 0
       // whatever its stamp, so its age at tick k is t. Otherwise extrapolate by the age.
@@ -248,7 +242,7 @@ class LeaderProcess {
 
   void Answer(const swarm_RequestHeader& header, const char* what,
               const std::optional<std::string>& refusal) {
-    if (refusal) std::fprintf(stderr, "swarm-leader: refused %s: %s\n", what, refusal->c_str());
+    if (refusal) spdlog::warn("refused {}: {}", what, *refusal);
     server_.Answer(header, {!refusal, refusal.value_or(""), ""});
   }
 

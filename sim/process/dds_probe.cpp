@@ -29,6 +29,7 @@ namespace {
 struct ProbeOptions {
   std::optional<std::uint32_t> domain;
   std::optional<std::string> discovery;
+  std::optional<std::string> log_level;
   double rate_hz = 20.0;
   double duration_s = 30.0;
   int subscribers = 0;
@@ -40,7 +41,7 @@ struct ProbeOptions {
 // participant, stop guard), the LeaderState topic, and a waitset woken by SIGINT/SIGTERM.
 struct ProbeSession {
   ProbeSession(dds::ProcessRole role, const ProbeOptions& o, const std::string& identity)
-      : process(role, o.domain, o.discovery, identity),
+      : process(role, o.domain, o.discovery, identity, o.log_level),
         topic(process.participant),
         waitset(process.participant) {
     waitset.Attach(process.stop_guard);
@@ -61,13 +62,13 @@ int Publish(const ProbeOptions& o) {
   while (writer.PublicationMatchedCount() < static_cast<std::uint32_t>(o.subscribers)) {
     if (signals.StopRequested()) return 0;
     if (shell::MonotonicNs() > match_deadline) {
-      std::fprintf(stderr, "swarm-dds-probe pub: %u of %d subscribers matched; giving up\n",
-                   writer.PublicationMatchedCount(), o.subscribers);
+      spdlog::error("{} of {} subscribers matched; giving up", writer.PublicationMatchedCount(),
+                    o.subscribers);
       return 1;
     }
     waitset.Wait(DDS_MSECS(50));
   }
-  std::fprintf(stderr, "swarm-dds-probe pub: all %d subscribers matched\n", o.subscribers);
+  spdlog::info("all {} subscribers matched", o.subscribers);
   const auto period = static_cast<std::int64_t>(1e9 / o.rate_hz);
   const auto last = static_cast<std::uint64_t>(o.duration_s * o.rate_hz);
   const std::int64_t start = shell::MonotonicNs();
@@ -86,8 +87,7 @@ int Publish(const ProbeOptions& o) {
     s.sent_ns = shell::MonotonicNs();
     writer.Write(s);
   }
-  std::fprintf(stderr, "swarm-dds-probe pub: published %llu samples\n",
-               static_cast<unsigned long long>(last + 1));
+  spdlog::info("published {} samples", last + 1);
   return 0;
 }
 
@@ -128,7 +128,7 @@ int Subscribe(const ProbeOptions& o) {
   std::ofstream out(o.out);
   for (const Sample& s : samples) out << s.tick << ' ' << s.taken_ns << ' ' << s.latency_ns << '\n';
   if (!out) {
-    std::fprintf(stderr, "swarm-dds-probe sub: cannot write %s\n", o.out.c_str());
+    spdlog::error("cannot write {}", o.out);
     return 1;
   }
   return 0;
@@ -144,6 +144,7 @@ int main(int argc, char** argv) {
     swarm::ProbeOptions o;
     CLI::App* pub = app.add_subcommand("pub", "publish LeaderState samples");
     swarm::shell::AddDomainOption(*pub, o.domain, o.discovery);
+    swarm::shell::AddLogLevelOption(*pub, o.log_level);
     pub->add_option("--rate", o.rate_hz, "Hz")->check(CLI::Range(0.1, 10000.0));
     pub->add_option("--duration", o.duration_s, "s of publishing")->check(CLI::Range(0.1, 3600.0));
     pub->add_option("--subscribers", o.subscribers, "wait for this many subscribers first")
@@ -152,6 +153,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0.1, 3600.0));
     CLI::App* sub = app.add_subcommand("sub", "take samples, write their latencies at exit");
     swarm::shell::AddDomainOption(*sub, o.domain, o.discovery);
+    swarm::shell::AddLogLevelOption(*sub, o.log_level);
     sub->add_option("--out", o.out, "latency file")->required();
     try {
       app.parse(argc, argv);

@@ -50,16 +50,14 @@ class TargetProcess {
     while (target_writer_.PublicationMatchedCount() < 1) {
       if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
-        std::fprintf(stderr, "swarm-target: no leader matched after %.0f s; giving up\n",
-                     start_timeout_);
+        spdlog::error("no leader matched after {:.0f} s; giving up", start_timeout_);
         return 1;
       }
       waitset_.Wait(DDS_MSECS(50));
     }
     const int rc = timing_.Lockstep() ? RunLockstep() : RunRealtime();
     target_writer_.WaitForAcks(DDS_SECS(2));
-    std::fprintf(stderr, "swarm-target: published ticks 0..%lld; %ld bad leader samples\n",
-                 static_cast<long long>(published_ - 1), bad_leader_);
+    spdlog::info("published ticks 0..{}; {} bad leader samples", published_ - 1, bad_leader_);
     return rc;
   }
 
