@@ -8,6 +8,7 @@ add_library(swarm_scenario STATIC
   scenario/surveillance.cpp
   scenario/scenario_rules.cpp
   scenario/scalar_text.cpp
+  scenario/did_you_mean.cpp
   scenario/config_error.cpp)
 target_include_directories(swarm_scenario PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_scenario

@@ -24,5 +24,8 @@ add_executable(swarm-coordinator
   process/coordinator_daemon.cpp
   process/dds_recorder.cpp
   process/cli_client.cpp)
+# The runs folder `scripts/swarm` uses without SWARM_RUNS_DIR (scripts/swarmtools/paths.py),
+# where the CLI finds the live run's record.
+target_compile_definitions(swarm-coordinator PRIVATE SWARM_REPO_RUNS_DIR="${PROJECT_SOURCE_DIR}/runs")
 target_link_libraries(swarm-coordinator PRIVATE swarm_coordinator_cli swarm_shell swarm_signals
   swarm_qos swarm_requests swarm_wire swarm_record nlohmann_json::nlohmann_json swarm_warnings)

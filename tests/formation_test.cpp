@@ -40,7 +40,7 @@ TEST(FormationShapes, HexagonIsTableII) {
 
 TEST(FormationShapes, HexagonIsRegularWithSideEqualToRadius) {
   for (double d : {10.0, 2.5}) {
-    const Formation f = HexagonFormation(d);
+    const Formation f = HexagonFormation(6, d);
     ASSERT_EQ(f.slots.size(), 6u);
     for (std::size_t i = 0; i < 6; ++i) {
       EXPECT_DOUBLE_EQ(f.slots[i].d, d);
@@ -157,7 +157,7 @@ TEST(BuiltinFormation, NamesListsEveryBuiltin) {
 
 TEST(ValidateFormation, ValidBuiltinsGiveNoErrors) {
   EXPECT_TRUE(ValidateFormation(HexagonFormation(), 6).empty());
-  EXPECT_TRUE(ValidateFormation(HexagonFormation(0.5), 6).empty());
+  EXPECT_TRUE(ValidateFormation(HexagonFormation(6, 0.5), 6).empty());
   EXPECT_TRUE(ValidateFormation(LineFormation(), 6).empty());
   EXPECT_TRUE(ValidateFormation(TriangleFormation(), 6).empty());
   for (int n = 1; n <= 12; ++n) {

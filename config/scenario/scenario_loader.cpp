@@ -7,6 +7,7 @@
 
 #include "agent/control/geometry.h"
 #include "agent/control/number_text.h"
+#include "config/scenario/did_you_mean.h"
 #include "config/scenario/scenario_rules.h"
 #include "config/scenario/yaml_reader.h"
 
@@ -74,7 +75,20 @@ std::optional<Slot> ReadSlot(Diagnostics& diag, const YAML::Node& node, const st
   return slot;
 }
 
-// formation: NAME | {name, slots: [...]} | {shape: polygon, radius, phase}
+// The message for a formation or shape name that is not built in (or not for this model).
+std::string UnknownFormation(const std::string& name, AgentModel model, const char* what,
+                             const std::string& alternative = "") {
+  const std::vector<std::string> names = BuiltinFormationNames(model);
+  const std::vector<std::string> all = BuiltinFormationNames(AgentModel::k3D);
+  if (model == AgentModel::k2D && std::find(all.begin(), all.end(), name) != all.end()) {
+    return name + ": a 3D " + what + ": only for model 3d (this run is 2d)";
+  }
+  return name + ": unknown " + what + " (built-in: " + JoinNames(names) + alternative + ")" +
+         DidYouMean(name, names);
+}
+
+// formation: NAME | {name, slots: [...]} | {shape: NAME, spacing} (any built-in but the 3D
+//            ones) | {shape: polygon, radius | spacing, phase}
 //            | 3D: {shape: two_ring, radius, height, phase} | {shape: octahedron, radius}
 std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node,
                                        const std::string& path, int agent_count, AgentModel model) {
@@ -82,14 +96,10 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
     std::string why;
     auto f = BuiltinFormation(node.Scalar(), agent_count, model, &why);
     if (!f) {
-      if (!why.empty()) {
-        diag.Report(node, path + " = " + node.Scalar() + ": " + why);
-        return std::nullopt;
-      }
-      std::string names;
-      for (const auto& n : BuiltinFormationNames(model)) names += (names.empty() ? "" : ", ") + n;
-      diag.Report(node, path + " = " + node.Scalar() + ": unknown formation (built-in: " + names +
-                            "; or a mapping with slots)");
+      diag.Report(node, path + " = " +
+                            (why.empty() ? UnknownFormation(node.Scalar(), model, "formation",
+                                                            "; or a mapping with slots")
+                                         : node.Scalar() + ": " + why));
       return std::nullopt;
     }
     ReportFormationErrors(diag, node, ValidateFormation(*f, agent_count, path, model));
@@ -100,34 +110,57 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
   Formation f;
   if (map.Has("shape")) {
     const std::string shape = map.String("shape", std::nullopt);
-    const bool three_d = model == AgentModel::k3D;
-    if (shape != "polygon" && !(three_d && (shape == "two_ring" || shape == "octahedron"))) {
+    const std::vector<std::string> names = BuiltinFormationNames(model);
+    if (std::find(names.begin(), names.end(), shape) == names.end()) {
       diag.Report(map.Child("shape"),
-                  map.Key("shape") + " = " + shape +
-                      (three_d ? ": unknown shape (known: polygon, two_ring, octahedron)"
-                       : shape == "two_ring" || shape == "octahedron"
-                           ? ": a 3D shape: only for model 3d (this run is 2d)"
-                           : ": unknown shape (known: polygon)"));
+                  map.Key("shape") + " = " + UnknownFormation(shape, model, "shape"));
       return std::nullopt;
     }
     const std::size_t before = diag.count();
-    const double radius = map.Number("radius", 10.0, Rule::kPositive);
-    if (shape == "octahedron") {
-      f = OctahedronFormation(radius);
-    } else if (shape == "two_ring") {
-      const double height = map.Number("height", 5.0, Rule::kNonNegative);
-      const double phase = map.Angle("phase", 0.0);
-      if (agent_count < 4 || agent_count % 2 != 0) {
-        diag.Report(map.Child("shape"), map.Key("shape") +
-                                            " = two_ring: needs an even agent "
-                                            "count >= 4 (the run has " +
-                                            std::to_string(agent_count) + ")");
+    if (shape == "octahedron" || shape == "two_ring" ||
+        (shape == "polygon" && map.Has("radius"))) {
+      if (map.Has("spacing")) {
+        diag.Report(map.Child("spacing"),
+                    map.Key("spacing") + ": " +
+                        (shape == "polygon" ? "give radius or spacing, not both"
+                                            : "not for " + shape + " (its size is its radius)"));
         return std::nullopt;
       }
-      f = TwoRingFormation(agent_count, radius, height, phase);
+      const double radius = map.Number("radius", 10.0, Rule::kPositive);
+      if (shape == "octahedron") {
+        f = OctahedronFormation(radius);
+      } else if (shape == "two_ring") {
+        const double height = map.Number("height", 5.0, Rule::kNonNegative);
+        const double phase = map.Angle("phase", 0.0);
+        if (agent_count < 4 || agent_count % 2 != 0) {
+          diag.Report(map.Child("shape"), map.Key("shape") +
+                                              " = two_ring: needs an even agent "
+                                              "count >= 4 (the run has " +
+                                              std::to_string(agent_count) + ")");
+          return std::nullopt;
+        }
+        f = TwoRingFormation(agent_count, radius, height, phase);
+      } else {
+        f = RegularPolygonFormation(agent_count, radius, map.Angle("phase", 0.0));
+      }
     } else {
-      const double phase = map.Angle("phase", 0.0);
-      f = RegularPolygonFormation(agent_count, radius, phase);
+      // The generated shapes: their spacing (the least distance between two slots) or the
+      // shape's default; a polygon also turns by its phase.
+      std::optional<double> spacing;
+      if (map.Has("spacing")) spacing = map.Number("spacing", std::nullopt, Rule::kPositive);
+      const double phase = shape == "polygon" ? map.Angle("phase", 0.0) : 0.0;
+      if (diag.count() != before) return std::nullopt;
+      std::string why;
+      auto built = BuiltinFormation(shape, agent_count, model, &why, spacing);
+      if (!built) {
+        diag.Report(spacing ? map.Child("spacing") : map.Child("shape"),
+                    spacing ? map.Key(why) : map.Key("shape") + " = " + shape + ": " + why);
+        return std::nullopt;
+      }
+      f = *built;
+      if (phase != 0.0) {
+        f = RegularPolygonFormation(agent_count, f.slots.front().d, phase);
+      }
     }
     f.name = map.String("name", shape);
     if (diag.count() != before) return std::nullopt;

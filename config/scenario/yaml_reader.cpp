@@ -1,6 +1,8 @@
 #include "config/scenario/yaml_reader.h"
 
+#include <filesystem>
 #include <fstream>
+#include <system_error>
 
 namespace swarm::yaml_reader {
 
@@ -16,6 +18,11 @@ YAML::Node LoadYaml(Diagnostics& diag, const std::string& text) {
 }
 
 std::string ReadFile(const std::string& path) {
+  // A directory opens as an empty stream, which would read as "document: must be a mapping".
+  std::error_code ec;
+  if (std::filesystem::is_directory(path, ec)) {
+    throw ConfigError({path + ": is a directory (a scenario or formation is a YAML file)"});
+  }
   std::ifstream in(path);
   if (!in) throw ConfigError({path + ": cannot open file"});
   std::ostringstream ss;

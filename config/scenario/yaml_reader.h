@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "config/scenario/config_error.h"
+#include "config/scenario/did_you_mean.h"
 #include "config/scenario/scalar_text.h"
 
 namespace swarm::yaml_reader {
@@ -171,7 +172,9 @@ class MapReader {
     for (const auto& kv : node_) {
       const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
       if (used_.count(key) == 0) {
-        diag_.Report(kv.first, Key(key) + ": unknown key");
+        // The keys this reader asked for are the ones it knows here.
+        diag_.Report(kv.first, Key(key) + ": unknown key" +
+                                   DidYouMean(key, std::vector<std::string>(used_.begin(), used_.end())));
       }
     }
   }

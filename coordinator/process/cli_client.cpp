@@ -105,6 +105,21 @@ class CoordinatorSession {
   dds::WaitSet waitset_;
 };
 
+// The options with the run's domain and discovery mode (LocateRun), or nullopt after
+// saying that no run was found (exit 2: nothing to wait for).
+std::optional<ClientOptions> Located(const ClientOptions& o, const char* verb) {
+  std::string why;
+  const std::optional<ClientTarget> target = LocateRun(o.domain, o.discovery, o.runs_dir, &why);
+  if (!target) {
+    std::fprintf(stderr, "swarm-coordinator %s: %s\n", verb, why.c_str());
+    return std::nullopt;
+  }
+  ClientOptions located = o;
+  located.domain = target->domain;
+  located.discovery = target->discovery;
+  return located;
+}
+
 // Prints the outcome of a request; returns the exit status.
 int Report(const char* verb, const std::optional<CommandAnswer>& answer) {
   if (!answer) return 3;
@@ -119,8 +134,10 @@ int Report(const char* verb, const std::optional<CommandAnswer>& answer) {
 
 // Sends one request the coordinator acts on and prints the outcome.
 template <class Request>
-int Command(const ClientOptions& o, const char* verb, const Request& request) {
-  CoordinatorSession session(o, verb);
+int Command(const ClientOptions& options, const char* verb, const Request& request) {
+  const std::optional<ClientOptions> o = Located(options, verb);
+  if (!o) return 2;
+  CoordinatorSession session(*o, verb);
   dds::RequestOutbox<Request> outbox(session.participant());
   if (!session.Connect(outbox)) return 3;
   return Report(verb, session.Ask(outbox, request));
@@ -128,18 +145,22 @@ int Command(const ClientOptions& o, const char* verb, const Request& request) {
 
 }  // namespace
 
-int ReshapeCommandLine(const ClientOptions& o, const std::string& target, std::int64_t at_tick) {
+int ReshapeCommandLine(const ClientOptions& options, const std::string& target,
+                       std::int64_t at_tick, std::optional<double> spacing) {
   constexpr const char* kVerb = "reshape";
-  // What needs no run first: a path to nothing is refused before DDS starts.
-  if (auto why = CheckReshapeTarget(target)) {
+  // What needs no run first: a path to nothing, an unknown name or a bad spacing is
+  // refused before the run is looked for.
+  if (auto why = CheckReshapeArguments(target, spacing)) {
     std::fprintf(stderr, "swarm-coordinator %s: %s\n", kVerb, why->c_str());
     return 2;
   }
-  CoordinatorSession session(o, kVerb);
+  const std::optional<ClientOptions> o = Located(options, kVerb);
+  if (!o) return 2;
+  CoordinatorSession session(*o, kVerb);
   dds::RequestOutbox<swarm_ReshapeRequest> outbox(session.participant());
   const std::optional<RunFacts> run = session.AskRunFacts();
   if (!run) return 3;
-  ReshapeResolution resolved = ResolveReshape(target, at_tick, *run);
+  ReshapeResolution resolved = ResolveReshape(target, at_tick, *run, spacing);
   if (!resolved.formation) {
     for (const auto& e : resolved.errors) {
       std::fprintf(stderr, "swarm-coordinator %s: %s\n", kVerb, e.c_str());
@@ -163,8 +184,10 @@ int GuideCommandLine(const ClientOptions& o, double speed, double omega) {
   return Command(o, "guide", request);
 }
 
-int StatusCommandLine(const ClientOptions& o, bool json) {
-  CoordinatorSession session(o, "status");
+int StatusCommandLine(const ClientOptions& options, bool json) {
+  const std::optional<ClientOptions> o = Located(options, "status");
+  if (!o) return 2;
+  CoordinatorSession session(*o, "status");
   dds::RequestOutbox<swarm_StatusRequest> outbox(session.participant());
   if (!session.Connect(outbox)) return 3;
   swarm_StatusRequest request{};

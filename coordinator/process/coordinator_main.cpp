@@ -9,8 +9,10 @@
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 #include "coordinator/process/cli_client.h"
+#include "coordinator/process/cli_requests.h"
 #include "coordinator/process/coordinator_daemon.h"
 #include "coordinator/process/plan_surveillance.h"
 #include "idl/discovery.h"
@@ -40,13 +42,17 @@ int Main(int argc, char** argv) {
   };
   std::string target;
   std::int64_t at_tick = -1;
+  std::optional<double> spacing;
   CLI::App* reshape =
       app.add_subcommand("reshape", "change the formation (built-in name or YAML file)");
   reshape
       ->add_option("formation", target,
-                   "hexagon, line, triangle, polygon (3D runs: also octahedron, two_ring), "
-                   "or a file")
+                   "hexagon, line, triangle, polygon, grid, wedge (3D runs: also octahedron, "
+                   "two_ring), or a file")
       ->required();
+  reshape->add_option("--spacing", spacing,
+                      "a built-in shape's least distance between slots, m (default: the "
+                      "shape's; coordinator/plan/formation.h)");
   reshape->add_option("--at-tick", at_tick, "lockstep: the leader tick the change lands on")
       ->check(CLI::NonNegativeNumber);
   add_client(reshape);
@@ -66,12 +72,13 @@ int Main(int argc, char** argv) {
       "plan-surveillance", "N*, slots and Theta' range for surveilling a moving target (ch. IV)");
   plan->add_option("--vmin", plan_args.v_min, "V_min, UAV speed floor, m/s (> 0)");
   plan->add_option("--vmax", plan_args.v_max, "V_max, UAV speed cap, m/s (> V_min)");
-  plan->add_option("--gamma", plan_args.gamma, "sensor opening angle, rad, in (0, 2 pi)");
+  plan->add_option("--gamma", plan_args.gamma,
+                   "sensor opening angle, rad, in (0, 2 pi); a number or k*pi/m, e.g. pi/2");
   plan->add_option("--vt", plan_args.v_target, "target speed v_t, m/s (>= 0)");
   plan->add_option("--range", plan_args.range, "sensor range L_min:L_max, m (default 8:12)");
   plan->add_option("--radius", plan_args.radius, "circle radius d, m (default mid-range)");
   plan->add_option("--alpha1", plan_args.alpha_1,
-                   "first slot angle, rad (default 0 in case I, pi/4 in case II)");
+                   "first slot angle, rad, e.g. pi/4 (default 0 in case I, pi/4 in case II)");
   plan->add_flag("--json", plan_args.json, "print JSON");
   plan->add_flag("--verify", plan_args.verify,
                  "search the smallest N that covers every phase and print it beside N*");
@@ -88,11 +95,25 @@ int Main(int argc, char** argv) {
       ->check(CLI::IsMember({"coordinator", "leader", "target", "agent", "client"}));
   shell::AddDomainOption(*dds_config, config_domain, config_discovery);
 
+  // Misspelt commands and options are named with a suggestion before CLI11 parses (it
+  // would say "A subcommand is required"); every usage error exits 2.
+  std::vector<CommandOptions> commands;
+  for (const CLI::App* sub : app.get_subcommands([](CLI::App*) { return true; })) {
+    CommandOptions c{sub->get_name(), {}};
+    for (const CLI::Option* opt : sub->get_options()) {
+      for (const auto& n : opt->get_lnames()) c.options.push_back("--" + n);
+      for (const auto& n : opt->get_snames()) c.options.push_back("-" + n);
+    }
+    commands.push_back(std::move(c));
+  }
+  if (auto why = CheckCommandWords(std::vector<std::string>(argv + 1, argv + argc), commands)) {
+    std::fprintf(stderr, "swarm-coordinator: %s (see swarm-coordinator --help)\n", why->c_str());
+    return 2;
+  }
   try {
     app.parse(argc, argv);
   } catch (const CLI::ParseError& e) {
-    const int code = app.exit(e);
-    return code != 0 && plan->parsed() ? 2 : code;  // plan-surveillance: bad arguments exit 2
+    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a usage error: 2, whatever CLI11's code
   }
   if (*plan) return PlanSurveillanceCommand(plan_args, std::cout, std::cerr);
   if (*dds_config) {
@@ -112,7 +133,8 @@ int Main(int argc, char** argv) {
     CoordinatorDaemon coordinator(run_options, run_dir, manual);
     return coordinator.Run();
   }
-  if (*reshape) return ReshapeCommandLine(client, target, at_tick);
+  client.runs_dir = RunsDir(SWARM_REPO_RUNS_DIR);
+  if (*reshape) return ReshapeCommandLine(client, target, at_tick, spacing);
   if (*guide) return GuideCommandLine(client, speed, omega);
   if (*status) return StatusCommandLine(client, json_out);
   return StopCommandLine(client);

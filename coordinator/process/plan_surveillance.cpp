@@ -10,6 +10,7 @@
 #include <optional>
 #include <vector>
 
+#include "config/scenario/scalar_text.h"
 #include "coordinator/plan/surveillance_planner.h"
 
 namespace swarm {
@@ -31,13 +32,14 @@ __attribute__((format(printf, 2, 3))) void Print(std::ostream& os, const char* f
 }
 
 // A whole-string double, or a message naming the option and the text.
+// A number, or with `angle` an angle ("pi/2", "0.25pi"), read by the scenario files' rules
+// (config/scenario/scalar_text.h), so `--gamma pi/2` means what `gamma: pi/2` does.
 std::optional<std::string> ParseNumberArg(const std::string& option, const std::string& text,
-                                          double& out) {
-  const char* begin = text.c_str();
-  char* end = nullptr;
-  out = std::strtod(begin, &end);
-  if (text.empty() || end != begin + text.size()) {
-    return option + " = '" + text + "': must be a number";
+                                          double& out, bool angle) {
+  const bool parsed = angle ? ParseAngleText(text, &out) : ParseDoubleText(text, &out);
+  if (!parsed) {
+    return option + " = '" + text + "': must be " +
+           (angle ? "an angle (a number or k*pi/m, e.g. pi/2)" : "a number");
   }
   return std::nullopt;
 }
@@ -177,12 +179,12 @@ int PlanSurveillanceCommand(const PlanSurveillanceArgs& args, std::ostream& out,
   std::vector<std::string> errors;
   std::vector<std::string> unparsed;  // options whose text was no number: not validated
   auto number = [&](const std::string& option, const std::string& text, double& value,
-                    bool required) {
+                    bool required, bool angle = false) {
     if (text.empty() && required) {
       errors.push_back(option + " is required");
       unparsed.push_back(option.substr(0, option.find(' ')));
     } else if (!text.empty()) {
-      if (auto why = ParseNumberArg(option, text, value)) {
+      if (auto why = ParseNumberArg(option, text, value, angle)) {
         errors.push_back(*why);
         unparsed.push_back(option.substr(0, option.find(' ')));
       }
@@ -190,7 +192,7 @@ int PlanSurveillanceCommand(const PlanSurveillanceArgs& args, std::ostream& out,
   };
   number("--vmin", args.v_min, in.v_min, true);
   number("--vmax", args.v_max, in.v_max, true);
-  number("--gamma", args.gamma, in.gamma, true);
+  number("--gamma", args.gamma, in.gamma, true, true);
   number("--vt", args.v_target, in.v_target, true);
   if (!args.range.empty()) {
     const auto colon = args.range.find(':');
@@ -209,7 +211,7 @@ int PlanSurveillanceCommand(const PlanSurveillanceArgs& args, std::ostream& out,
   }
   if (!args.alpha_1.empty()) {
     double a = 0.0;
-    number("--alpha1", args.alpha_1, a, false);
+    number("--alpha1", args.alpha_1, a, false, true);
     in.alpha_1 = a;
   }
   for (std::string m : ValidateSurveillanceInputs(in, "")) {

@@ -104,6 +104,67 @@ def run_is_live(run):
     return any(is_ours(r.pid, r.start, r.binary) for r in recorded(run))
 
 
+def run_is_active(run):
+    """run_is_live, or a launcher still starting it (recorded, alive, state "starting"):
+    `up` writes run.json before it spawns the first process."""
+    lp = run.get("launcher_pid")
+    return run_is_live(run) or (run.get("state") == "starting" and isinstance(lp, int)
+                                and lp > 1 and procfs.alive(lp))
+
+
+def newest_start(run):
+    """The latest recorded start time (clock ticks since boot) of the run's processes."""
+    return max((r.start for r in recorded(run) if r.start is not None), default=-1)
+
+
+def find_active_run(base=None):
+    """The run dir of the active run under `base` (default paths.runs_dir()): the one
+    <runs>/current points at if it is active (run_is_active), else the newest active one
+    (by its processes' start times); None if no run is active. swarm-coordinator's CLI
+    looks for the run the same way (coordinator/process/cli_requests.h, FindLiveRun), but
+    needs the coordinator itself alive."""
+    base = Path(base) if base is not None else paths.runs_dir()
+    if not base.is_dir():
+        return None
+
+    def active(d):
+        try:
+            run = read_run(d)
+        except Fail:
+            return None
+        return run if run_is_active(run) else None
+
+    cur = base / "current"
+    if cur.is_dir() and active(cur) is not None:
+        return cur.resolve()
+    best, best_start = None, None
+    for d in base.iterdir():
+        if d.name == "current" or not d.is_dir():
+            continue
+        run = active(d)
+        if run is not None and (best is None or newest_start(run) > best_start):
+            best, best_start = d.resolve(), newest_start(run)
+    return best
+
+
+def observed_state(run, alive):
+    """The run's state as its processes show it: run.json's "state" is written by the
+    launcher, which a detached run no longer has, so a "running" run whose processes have
+    all exited (after `swarm-coordinator stop`, or its scenario's end) is "ended", and one
+    whose coordinator is gone while others still run is "ending". `alive`: {name: bool}
+    of the recorded processes."""
+    state = run.get("state", "?")
+    if state not in ("starting", "running"):
+        return state
+    if state == "starting" and run_is_active(run):
+        return state
+    if not any(alive.values()):
+        return "ended"
+    if not alive.get("coordinator", False):
+        return "ending"
+    return state
+
+
 def live_domains(base=None):
     """{domain: run dir} of the live runs under `base` (default paths.runs_dir())."""
     used = {}
