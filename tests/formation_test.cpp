@@ -5,10 +5,12 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <string>
 #include <vector>
 
 #include "agent/control/geometry.h"
+#include "agent/control/number_text.h"
 
 namespace swarm {
 namespace {
@@ -149,8 +151,168 @@ TEST(BuiltinFormation, UnknownNameIsNullopt) {
 
 TEST(BuiltinFormation, NamesListsEveryBuiltin) {
   const std::vector<std::string> names = BuiltinFormationNames();
-  EXPECT_EQ(names, (std::vector<std::string>{"hexagon", "line", "triangle", "polygon"}));
+  EXPECT_EQ(names,
+            (std::vector<std::string>{"hexagon", "line", "triangle", "polygon", "grid", "wedge"}));
+  EXPECT_EQ(names, SpacedFormationNames());
   for (const auto& n : names) EXPECT_TRUE(BuiltinFormation(n, 6).has_value()) << n;
+}
+
+// ---------------------------------------------------------------- shapes for any N
+
+double MinPairwiseDistance(const Formation& f) {
+  double least = std::numeric_limits<double>::infinity();
+  for (std::size_t i = 0; i < f.slots.size(); ++i) {
+    for (std::size_t j = i + 1; j < f.slots.size(); ++j) {
+      least = std::min(least, (SlotVector3D(f.slots[i]) - SlotVector3D(f.slots[j])).norm());
+    }
+  }
+  return least;
+}
+
+// Bit for bit: the scenarios and the lockstep runs of today keep their slots.
+void ExpectExactSlots(const Formation& f, const std::vector<Slot>& expected) {
+  ASSERT_EQ(f.slots.size(), expected.size());
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    EXPECT_EQ(f.slots[i].d, expected[i].d) << f.name << " slot " << i;
+    EXPECT_EQ(f.slots[i].alpha, expected[i].alpha) << f.name << " slot " << i;
+    EXPECT_EQ(f.slots[i].z, 0.0) << f.name << " slot " << i;
+  }
+}
+
+TEST(ShapesForAnyN, SixAgentShapesAreThePapersBitForBit) {
+  const std::vector<Slot> hexagon = {{10, kPi / 6},      {10, kPi / 2},  {10, 5 * kPi / 6},
+                                     {10, -5 * kPi / 6}, {10, -kPi / 2}, {10, -kPi / 6}};
+  const std::vector<Slot> line = {{3, 0}, {9, 0}, {15, 0}, {3, kPi}, {9, kPi}, {15, kPi}};
+  const double mid = 15.0 * std::sin(kPi / 6);
+  const std::vector<Slot> triangle = {{15, 0},    {mid, kPi / 3},     {15, 2 * kPi / 3},
+                                      {mid, kPi}, {15, -2 * kPi / 3}, {mid, -kPi / 3}};
+  for (AgentModel model : {AgentModel::k2D, AgentModel::k3D}) {
+    ExpectExactSlots(*BuiltinFormation("hexagon", 6, model), hexagon);
+    ExpectExactSlots(*BuiltinFormation("line", 6, model), line);
+    ExpectExactSlots(*BuiltinFormation("triangle", 6, model), triangle);
+    ExpectExactSlots(*BuiltinFormation("polygon", 6, model),
+                     RegularPolygonFormation(6, 10.0).slots);
+  }
+  ExpectExactSlots(HexagonFormation(), hexagon);
+  ExpectExactSlots(LineFormation(), line);
+  ExpectExactSlots(TriangleFormation(), triangle);
+  // The defaults are the spacings the paper's shapes have.
+  EXPECT_NEAR(MinPairwiseDistance(HexagonFormation()), kHexagonSpacing, 1e-12);
+  EXPECT_NEAR(MinPairwiseDistance(LineFormation()), kLineSpacing, 1e-12);
+  EXPECT_NEAR(MinPairwiseDistance(TriangleFormation()), 15.0 * std::sqrt(3.0) / 2, 1e-12);
+}
+
+TEST(ShapesForAnyN, EveryShapeHasNDistinctSlotsAtLeastTheSpacingApart) {
+  for (AgentModel model : {AgentModel::k2D, AgentModel::k3D}) {
+    for (const std::string& shape : SpacedFormationNames()) {
+      for (int n : {1, 2, 3, 4, 5, 6, 7, 8, 30, 500}) {
+        for (std::optional<double> spacing :
+             {std::optional<double>(), std::optional<double>(2.0)}) {
+          SCOPED_TRACE(shape + " n = " + std::to_string(n) + " spacing " +
+                       (spacing ? std::to_string(*spacing) : "default") +
+                       (model == AgentModel::k3D ? " 3d" : " 2d"));
+          std::string why;
+          const auto f = BuiltinFormation(shape, n, model, &why, spacing);
+          ASSERT_TRUE(f.has_value()) << why;
+          EXPECT_EQ(f->name, shape);
+          ASSERT_EQ(f->slots.size(), static_cast<std::size_t>(n));
+          // Valid for the run: d > 0 in 2D, distinct (ValidateFormation's kMinSlotDistance).
+          EXPECT_EQ(ValidateFormation(*f, n, "formation", model), std::vector<std::string>{});
+          if (n == 1) continue;
+          double rule = 0.0;  // the least distance the shape promises
+          if (spacing) {
+            rule = *spacing;
+          } else if (shape == "polygon") {
+            rule = 2.0 * 10.0 * std::sin(kPi / n);
+          } else if (shape == "triangle") {
+            rule = 15.0 * std::sqrt(3.0) / 2;
+          } else {
+            rule = shape == "hexagon" ? kHexagonSpacing : kLineSpacing;  // line, grid, wedge: 6
+          }
+          EXPECT_GE(MinPairwiseDistance(*f), rule * (1 - 1e-12));
+          // Neighbours are at the spacing (not merely further), but for a polygon's
+          // default radius and a thinned last ring or triangle outline.
+          if (spacing && !(shape == "hexagon" || shape == "triangle")) {
+            EXPECT_NEAR(MinPairwiseDistance(*f), rule, 1e-9 * rule);
+          }
+        }
+      }
+    }
+  }
+}
+
+TEST(ShapesForAnyN, LineIsOnTheAxisSpacedAlternatingAhead) {
+  const Formation f = LineFormation(30, 2.0);
+  ASSERT_EQ(f.slots.size(), 30u);
+  for (std::size_t i = 0; i < 30; ++i) {
+    EXPECT_NEAR(PointOf(f.slots[i]).y(), 0.0, 1e-12);
+    EXPECT_DOUBLE_EQ(f.slots[i].d, 1.0 + 2.0 * static_cast<double>(i % 15));
+    EXPECT_EQ(f.slots[i].alpha, i < 15 ? 0.0 : kPi);
+  }
+  const Formation odd = LineFormation(7, 2.0);  // one more ahead than behind
+  EXPECT_EQ(odd.slots[3].alpha, 0.0);
+  EXPECT_EQ(odd.slots[4].alpha, kPi);
+}
+
+TEST(ShapesForAnyN, HexagonFillsRingsFromTheInside) {
+  const Formation f = HexagonFormation(18, 3.0);  // rings 1 and 2 exactly
+  ASSERT_EQ(f.slots.size(), 18u);
+  for (std::size_t i = 0; i < 6; ++i) EXPECT_DOUBLE_EQ(f.slots[i].d, 3.0);
+  for (std::size_t i = 6; i < 18; ++i) {
+    // Ring 2: vertices at 2 s, edge midpoints at 2 s cos(pi/6).
+    const double expected = (i - 6) % 2 == 0 ? 6.0 : 6.0 * std::cos(kPi / 6);
+    EXPECT_NEAR(f.slots[i].d, expected, 1e-12) << i;
+  }
+  const Formation partial = HexagonFormation(9, 3.0);  // 3 of ring 2's 12, spread out
+  EXPECT_NEAR(partial.slots[6].alpha, kPi / 6, 1e-12);
+  EXPECT_NEAR(partial.slots[7].alpha, 5 * kPi / 6, 1e-12);
+  EXPECT_NEAR(partial.slots[8].alpha, -kPi / 2, 1e-12);
+}
+
+TEST(ShapesForAnyN, TriangleIsAnOutlineWithAVertexAhead) {
+  const Formation f = TriangleFormation(9, 2.0);  // three steps per edge
+  ASSERT_EQ(f.slots.size(), 9u);
+  const double radius = 3 * 2.0 / std::sqrt(3.0);
+  for (std::size_t v : {0u, 3u, 6u}) EXPECT_NEAR(f.slots[v].d, radius, 1e-12);
+  EXPECT_EQ(f.slots[0].alpha, 0.0);
+  // Every slot on an edge: at distance inradius from VL1 along the edge's normal.
+  for (std::size_t i = 0; i < 9; ++i) {
+    const double normal = kPi / 3 + 2 * kPi / 3 * static_cast<double>(i / 3);
+    EXPECT_NEAR(PointOf(f.slots[i]).dot(Heading(normal)), radius / 2, 1e-12) << i;
+  }
+}
+
+TEST(ShapesForAnyN, GridAvoidsVL1AndWedgeTrails) {
+  const Formation grid = GridFormation(9, 2.0);  // 3 x 3: its centre would be VL1
+  for (const Slot& s : grid.slots) EXPECT_GT(s.d, 0.5);
+  EXPECT_NEAR(MinPairwiseDistance(grid), 2.0, 1e-12);
+  const Formation wedge = WedgeFormation(5, 2.0);
+  for (const Slot& s : wedge.slots) EXPECT_LT(PointOf(s).x(), 0.0);  // behind VL1
+  EXPECT_NEAR(wedge.slots[4].d, 6.0, 1e-12);
+}
+
+TEST(ShapesForAnyN, PolygonSpacingIsTheChord) {
+  const auto f = BuiltinFormation("polygon", 30, AgentModel::k2D, nullptr, 2.0);
+  ASSERT_TRUE(f.has_value());
+  EXPECT_NEAR(f->slots[0].d, PolygonRadiusForSpacing(30, 2.0), 1e-12);
+  EXPECT_NEAR((PointOf(f->slots[0]) - PointOf(f->slots[1])).norm(), 2.0, 1e-12);
+}
+
+TEST(ShapesForAnyN, SpacingBelowTheMinimumIsRefused) {
+  for (const std::string& shape : SpacedFormationNames()) {
+    std::string why;
+    EXPECT_FALSE(BuiltinFormation(shape, 30, AgentModel::k2D, &why, 1e-9).has_value()) << shape;
+    EXPECT_EQ(why, "spacing = " + NumberText(1e-9) +
+                       ": must be finite and >= 1e-6 m (slots closer than that are one point)");
+    EXPECT_FALSE(
+        BuiltinFormation(shape, 30, AgentModel::k2D, &why, std::numeric_limits<double>::quiet_NaN())
+            .has_value());
+    EXPECT_FALSE(BuiltinFormation(shape, 30, AgentModel::k2D, &why, -1.0).has_value());
+  }
+  EXPECT_TRUE(BuiltinFormation("line", 30, AgentModel::k2D, nullptr, kMinSlotDistance));
+  std::string why;
+  EXPECT_FALSE(BuiltinFormation("two_ring", 8, AgentModel::k3D, &why, 2.0).has_value());
+  EXPECT_EQ(why, "takes no spacing (its size is its radius)");
 }
 
 // ---------------------------------------------------------------- ValidateFormation

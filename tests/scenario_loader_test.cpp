@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "agent/control/geometry.h"
+#include "agent/control/number_text.h"
 #include "tests/support/test_support.h"
 
 namespace swarm {
@@ -357,15 +358,18 @@ TEST(ScenarioLoaderRules, MissingRequiredKey) {
 TEST(ScenarioLoaderRules, UnknownKey) {
   // A typo of an optional key: only the unknown key.
   EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "tolerence: 0.001")),
-            (Msgs{"mini.yaml:5:1: tolerence: unknown key"}));
+            (Msgs{"mini.yaml:5:1: tolerence: unknown key; did you mean 'tolerance'?"}));
   EXPECT_EQ(ErrorsOf(With(kMini, "  frame_angle: 0", "  frame_angel: 0")),
-            (Msgs{"mini.yaml:14:3: leader.frame_angel: unknown key"}));
+            (Msgs{"mini.yaml:14:3: leader.frame_angel: unknown key; did you mean 'frame_angle'?"}));
   // A typo of a required key: missing and unknown.
   EXPECT_EQ(ErrorsOf(With(kMini, "theta: pi/2", "theat: pi/2")),
             (Msgs{"mini.yaml:19:5: agents[1].theta: is required (an angle)",
-                  "mini.yaml:19:19: agents[1].theat: unknown key"}));
+                  "mini.yaml:19:19: agents[1].theat: unknown key; did you mean 'theta'?"}));
   EXPECT_EQ(ErrorsOf(With(kMini, "    angle: {", "    angel: {")),
-            (Msgs{"mini.yaml:9:5: controller.gains.angel: unknown key"}));
+            (Msgs{"mini.yaml:9:5: controller.gains.angel: unknown key; did you mean 'angle'?"}));
+  // Nothing near: no suggestion.
+  EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "colour: blue")),
+            (Msgs{"mini.yaml:5:1: colour: unknown key"}));
 }
 
 TEST(ScenarioLoaderRules, NotANumber) {
@@ -543,12 +547,17 @@ TEST(ScenarioLoaderRules, AgentFieldMustBeFinite) {
 TEST(ScenarioLoaderRules, UnknownFormationNameListsBuiltins) {
   EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: hexagn")),
             (Msgs{"mini.yaml:21:12: formation = hexagn: unknown formation (built-in: hexagon, "
-                  "line, triangle, polygon; or a mapping with slots)"}));
+                  "line, triangle, polygon, grid, wedge; or a mapping with slots); did you mean "
+                  "'hexagon'?"}));
 }
 
 TEST(ScenarioLoaderRules, UnknownFormationShape) {
   EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: {shape: star}")),
-            (Msgs{"mini.yaml:21:20: formation.shape = star: unknown shape (known: polygon)"}));
+            (Msgs{"mini.yaml:21:20: formation.shape = star: unknown shape (built-in: hexagon, "
+                  "line, triangle, polygon, grid, wedge)"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: {shape: two_ring}")),
+            (Msgs{"mini.yaml:21:20: formation.shape = two_ring: a 3D shape: only for model 3d "
+                  "(this run is 2d)"}));
 }
 
 const std::string kCustomFormation =
@@ -609,10 +618,70 @@ TEST(ScenarioLoaderRules, SlotCountMustEqualAgentCount) {
   EXPECT_EQ(ErrorsOf(MiniWithSlots("    - {d: 6, alpha: -2pi/3}\n", "")),
             (Msgs{"mini.yaml:22:3: formation.slots: has 2 slots for 3 agents; the slot count "
                   "must equal the agent count"}));
-  // A built-in of the wrong size.
-  EXPECT_EQ(ErrorsOf(With(kMini, "formation: polygon", "formation: hexagon")),
-            (Msgs{"mini.yaml:21:12: formation.slots: has 6 slots for 3 agents; the slot count "
-                  "must equal the agent count"}));
+}
+
+// ---------------------------------------------------------------- shapes for any count
+
+// kMini with `count` generated agents and the given formation.
+std::string GeneratedWith(int count, const std::string& formation) {
+  return With(
+      With(kMini, kAgents,
+           "agents: {generate: {count: " + std::to_string(count) + ", radius: 50, speed: 1}}\n"),
+      "formation: polygon\n", "formation: " + formation + "\n");
+}
+
+TEST(ScenarioLoaderShapes, NamesAndSpacedShapesForAnyAgentCount) {
+  for (int n : {1, 2, 3, 7, 30, 500}) {
+    for (const std::string& shape : SpacedFormationNames()) {
+      SCOPED_TRACE(shape + " for " + std::to_string(n));
+      const Scenario plain = ParseScenario(GeneratedWith(n, shape), "gen.yaml");
+      EXPECT_EQ(plain.formation.name, shape);
+      EXPECT_EQ(plain.formation.slots.size(), static_cast<std::size_t>(n));
+      const Scenario spaced =
+          ParseScenario(GeneratedWith(n, "{shape: " + shape + ", spacing: 2}"), "gen.yaml");
+      const auto expected = BuiltinFormation(shape, n, AgentModel::k2D, nullptr, 2.0);
+      ASSERT_TRUE(expected.has_value());
+      ASSERT_EQ(spaced.formation.slots.size(), expected->slots.size());
+      for (std::size_t i = 0; i < expected->slots.size(); ++i) {
+        EXPECT_EQ(spaced.formation.slots[i].d, expected->slots[i].d) << i;
+        EXPECT_EQ(spaced.formation.slots[i].alpha, expected->slots[i].alpha) << i;
+      }
+    }
+  }
+  // -n overrides the generated count, and the shape follows.
+  EXPECT_EQ(ParseScenario(GeneratedWith(6, "line"), "gen.yaml", 30).formation.slots.size(), 30u);
+  // A polygon by spacing may still turn by a phase.
+  const Scenario turned =
+      ParseScenario(GeneratedWith(4, "{shape: polygon, spacing: 2, phase: pi/4}"), "gen.yaml");
+  EXPECT_DOUBLE_EQ(turned.formation.slots[0].alpha, kPi / 4);
+  EXPECT_DOUBLE_EQ(turned.formation.slots[0].d, PolygonRadiusForSpacing(4, 2.0));
+}
+
+TEST(ScenarioLoaderShapes, BadSpacingIsRefusedNamingTheKey) {
+  EXPECT_EQ(ErrorsOf(GeneratedWith(30, "{shape: line, spacing: 1e-9}")),
+            (Msgs{"mini.yaml:18:35: formation.spacing = " + NumberText(1e-9) +
+                  ": must be finite and >= 1e-6 m (slots closer than that are one point)"}));
+  EXPECT_EQ(ErrorsOf(GeneratedWith(30, "{shape: line, spacing: -2}")),
+            (Msgs{"mini.yaml:18:35: formation.spacing = -2: must be > 0"}));
+  EXPECT_EQ(ErrorsOf(GeneratedWith(30, "{shape: polygon, spacing: 2, radius: 3}")),
+            (Msgs{"mini.yaml:18:38: formation.spacing: give radius or spacing, not both"}));
+  EXPECT_EQ(ErrorsOf(GeneratedWith(30, "{shape: line, spacnig: 2}")),
+            (Msgs{"mini.yaml:18:26: formation.spacnig: unknown key; did you mean 'spacing'?"}));
+  EXPECT_EQ(ErrorsOf(GeneratedWith(30, "{shape: pentagon}")),
+            (Msgs{"mini.yaml:18:20: formation.shape = pentagon: unknown shape (built-in: "
+                  "hexagon, line, triangle, polygon, grid, wedge); did you mean 'hexagon'?"}));
+}
+
+TEST(ScenarioLoaderShapes, ADirectoryIsNamedAsOne) {
+  TempDir dir;
+  ASSERT_FALSE(dir.path().empty());
+  try {
+    LoadScenarioFile(dir.path());
+    FAIL() << "no ConfigError";
+  } catch (const ConfigError& e) {
+    EXPECT_EQ(e.messages(), (Msgs{dir.path() + ": is a directory (a scenario or formation is a "
+                                               "YAML file)"}));
+  }
 }
 
 TEST(ScenarioLoaderRules, SlotListMustNotBeEmpty) {
@@ -652,10 +721,10 @@ TEST(ScenarioLoaderRules, ReshapeAtTimeZeroGivesOneMessage) {
 }
 
 TEST(ScenarioLoaderRules, ReshapeFormationIsValidated) {
-  EXPECT_EQ(
-      ErrorsOf(kMini + With(kReshapes, "{t: 2, formation: polygon}", "{t: 2, formation: line}")),
-      (Msgs{"mini.yaml:23:23: reshapes[0].formation.slots: has 6 slots for 3 agents; the "
-            "slot count must equal the agent count"}));
+  EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 2, formation: polygon}",
+                                  "{t: 2, formation: {name: one, slots: [{d: 1, alpha: 0}]}}")),
+            (Msgs{"mini.yaml:23:23: reshapes[0].formation.slots: has 1 slots for 3 agents; the "
+                  "slot count must equal the agent count"}));
   EXPECT_EQ(ErrorsOf(kMini + With(kReshapes, "{t: 2, formation: polygon}", "{t: 2}")),
             (Msgs{"mini.yaml:23:5: reshapes[0].formation: is required (a formation name or "
                   "{name, slots})"}));
@@ -699,10 +768,10 @@ TEST(ScenarioLoaderRules, SeveralErrorsAreReportedTogether) {
     const Msgs expected = {
         "many.yaml:2:5: dt = 0: must be > 0",
         "many.yaml:5:12: tolerance = -1: must be > 0",
-        "many.yaml:14:3: leader.frame_angel: unknown key",
+        "many.yaml:14:3: leader.frame_angel: unknown key; did you mean 'frame_angle'?",
         "many.yaml:20:35: agents[2].v = .nan: must be finite",
         "many.yaml:21:12: formation = hexagn: unknown formation (built-in: hexagon, line, "
-        "triangle, polygon; or a mapping with slots)",
+        "triangle, polygon, grid, wedge; or a mapping with slots); did you mean 'hexagon'?",
     };
     EXPECT_EQ(e.messages(), expected);
     std::string joined;
@@ -772,7 +841,7 @@ TEST(FormationLoader, ParseFormationErrors) {
   EXPECT_EQ(FormationErrorsOf("[1, 2]\n", 1), (Msgs{"f.yaml:1:1: formation: must be a mapping"}));
   EXPECT_EQ(FormationErrorsOf("square", 4),
             (Msgs{"f.yaml:1:1: formation = square: unknown formation (built-in: hexagon, line, "
-                  "triangle, polygon; or a mapping with slots)"}));
+                  "triangle, polygon, grid, wedge; or a mapping with slots)"}));
 }
 
 TEST(FormationLoader, LoadFormationFileReadsCustomSlots) {

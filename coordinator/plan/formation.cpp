@@ -23,7 +23,8 @@ Slot SlotAt(const Eigen::Vector2d& p) { return {p.norm(), std::atan2(p.y(), p.x(
 std::vector<Slot> TakeEvenly(const std::vector<Slot>& places, int count) {
   std::vector<Slot> out;
   const auto total = static_cast<long>(places.size());
-  for (long i = 0; i < count; ++i) out.push_back(places[static_cast<std::size_t>(i * total / count)]);
+  for (long i = 0; i < count; ++i)
+    out.push_back(places[static_cast<std::size_t>(i * total / count)]);
   return out;
 }
 
@@ -38,9 +39,10 @@ Slot EdgePoint(double inradius, double midpoint_alpha, double u) {
 }  // namespace
 
 std::optional<std::string> CheckSpacing(double spacing) {
+  static_assert(kMinSlotDistance == 1e-6, "the message below names the minimum");
   if (std::isfinite(spacing) && spacing >= kMinSlotDistance) return std::nullopt;
-  return "spacing = " + NumberText(spacing) + ": must be finite and >= " +
-         NumberText(kMinSlotDistance) + " m (slots closer than that are one point)";
+  return "spacing = " + NumberText(spacing) +
+         ": must be finite and >= 1e-6 m (slots closer than that are one point)";
 }
 
 Formation HexagonFormation(int n, double spacing) {
@@ -52,7 +54,8 @@ Formation HexagonFormation(int n, double spacing) {
       places.push_back({radius, kHexagonVertexAlpha[j]});
       const Eigen::Vector2d a = radius * Heading(kHexagonVertexAlpha[j]);
       const Eigen::Vector2d b = radius * Heading(kHexagonVertexAlpha[(j + 1) % 6]);
-      for (int k = 1; k < ring; ++k) places.push_back(SlotAt(a + (b - a) * (static_cast<double>(k) / ring)));
+      for (int k = 1; k < ring; ++k)
+        places.push_back(SlotAt(a + (b - a) * (static_cast<double>(k) / ring)));
     }
     const int left = n - static_cast<int>(f.slots.size());
     for (const Slot& s : TakeEvenly(places, std::min(left, 6 * ring))) f.slots.push_back(s);
