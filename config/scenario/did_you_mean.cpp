@@ -30,7 +30,7 @@ std::optional<std::string> NearestName(std::string_view word,
     const std::size_t distance = EditDistance(word, c);
     if (distance == 0) return std::nullopt;
     const std::size_t longer = std::max(word.size(), c.size());
-    const std::size_t allowed = std::max<std::size_t>(1, 2 * longer / 5);
+    const std::size_t allowed = 2 * longer / 5;  // none for names of two characters
     if (distance <= allowed && (!best || distance < best_distance)) {
       best = c;
       best_distance = distance;

@@ -117,8 +117,7 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
       return std::nullopt;
     }
     const std::size_t before = diag.count();
-    if (shape == "octahedron" || shape == "two_ring" ||
-        (shape == "polygon" && map.Has("radius"))) {
+    if (shape == "octahedron" || shape == "two_ring" || (shape == "polygon" && map.Has("radius"))) {
       if (map.Has("spacing")) {
         diag.Report(map.Child("spacing"),
                     map.Key("spacing") + ": " +

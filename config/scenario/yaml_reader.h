@@ -173,8 +173,9 @@ class MapReader {
       const std::string key = kv.first.IsScalar() ? kv.first.Scalar() : "?";
       if (used_.count(key) == 0) {
         // The keys this reader asked for are the ones it knows here.
-        diag_.Report(kv.first, Key(key) + ": unknown key" +
-                                   DidYouMean(key, std::vector<std::string>(used_.begin(), used_.end())));
+        diag_.Report(kv.first,
+                     Key(key) + ": unknown key" +
+                         DidYouMean(key, std::vector<std::string>(used_.begin(), used_.end())));
       }
     }
   }

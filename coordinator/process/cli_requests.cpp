@@ -142,8 +142,7 @@ ReshapeResolution ResolveReshape(const std::string& target, std::int64_t at_tick
   }
   if (IsRegularFile(target)) {
     if (spacing) {
-      r.errors.push_back("--spacing: only for a built-in name (" + target +
-                         " has its own slots)");
+      r.errors.push_back("--spacing: only for a built-in name (" + target + " has its own slots)");
       return r;
     }
     try {
@@ -188,7 +187,7 @@ bool IsRecordedProcess(long pid, long long start_ticks, const std::string& binar
   if (rest.size() < 20) return false;
   const std::string& state = rest[0];
   if (state == "Z" || state == "X" || state == "x") return false;  // no running process
-  long start = 0;  // field 22
+  long start = 0;                                                  // field 22
   if (!ParseLongText(rest[19], &start) || static_cast<long long>(start) != start_ticks) {
     return false;
   }
@@ -236,8 +235,9 @@ std::optional<ClientTarget> LocateRun(const std::optional<std::uint32_t>& domain
   const std::optional<RunRecord> run = FindLiveRun(runs_dir, &none);
   if (!run) {
     if (why) {
-      *why = none + "; start one with scripts/swarm up, or name its domain (--domain N or "
-                    "SWARM_DOMAIN)";
+      *why = none +
+             "; start one with scripts/swarm up, or name its domain (--domain N or "
+             "SWARM_DOMAIN)";
     }
     return std::nullopt;
   }
@@ -280,4 +280,3 @@ std::optional<std::string> CheckCommandWords(const std::vector<std::string>& arg
 }
 
 }  // namespace swarm
-

@@ -33,8 +33,7 @@ struct ReshapeResolution {
 /// `spacing` (reshape --spacing) goes to a built-in name (BuiltinFormation; refused with a
 /// formation file, which has its own slots).
 ReshapeResolution ResolveReshape(const std::string& target, std::int64_t at_tick,
-                                 const RunFacts& run,
-                                 std::optional<double> spacing = std::nullopt);
+                                 const RunFacts& run, std::optional<double> spacing = std::nullopt);
 
 /// Why `target` with `spacing` is refused whatever the run, checked before looking for it:
 /// a path to no file (CheckReshapeTarget), a name that is not built in for any model (with
@@ -66,9 +65,9 @@ std::optional<RunRecord> FindLiveRun(const std::string& runs_dir, std::string* w
 
 /// Where a CLI client looks for the coordinator.
 struct ClientTarget {
-  std::optional<std::uint32_t> domain;    ///< nullopt: $SWARM_DOMAIN (shell::ResolveDomain)
-  std::optional<std::string> discovery;   ///< nullopt: $SWARM_DISCOVERY, else star
-  std::optional<std::string> run_dir;     ///< set when the run record was used
+  std::optional<std::uint32_t> domain;   ///< nullopt: $SWARM_DOMAIN (shell::ResolveDomain)
+  std::optional<std::string> discovery;  ///< nullopt: $SWARM_DISCOVERY, else star
+  std::optional<std::string> run_dir;    ///< set when the run record was used
 };
 
 /// --domain if given, else $SWARM_DOMAIN if set, else the live run's record in `runs_dir`
