@@ -427,6 +427,57 @@ class RunDirTest(TempDirCase):
         self.assertRegex(c.name, r"^table1-\d{8}-\d{6}$")
 
 
+class ActiveRunTest(TempDirCase):
+    """Which run `swarm status` / `down` act on, and what they say with none running."""
+
+    def write(self, name, run):
+        d = self.tmp / name
+        d.mkdir()
+        runs.write_run(d, run)
+        return d
+
+    def test_active_run_and_observed_state(self):
+        self.assertIsNone(runs.find_active_run(self.tmp / "missing"))
+        self.assertIsNone(runs.find_active_run(self.tmp))
+        popen, start = self.stand_in()
+        dead = {"domain": 61, "state": "running",
+                "pids": {"agents": {"1": pid_max() + 1}}, "start_times": {"agents": {"1": 1}}}
+        old = self.write("old", dead)
+        self.assertIsNone(runs.point_current(old, self.tmp))
+        self.assertIsNone(runs.find_active_run(self.tmp))       # current is not live
+        self.assertEqual(runs.observed_state(dead, {"agent-1": False}), "ended")
+        live = dict(dead, pids={"agents": {"1": popen.pid}},
+                    start_times={"agents": {"1": start}})
+        new = self.write("new", live)
+        self.assertEqual(runs.find_active_run(self.tmp), new.resolve())  # the newest live
+        self.assertEqual(runs.observed_state(live, {"agent-1": True}), "ending")  # no coordinator
+        self.assertEqual(runs.observed_state(dict(live, state="stopped"), {"agent-1": True}),
+                         "stopped")
+
+    def swarm(self, *args):
+        env = dict(os.environ, SWARM_RUNS_DIR=str(self.tmp))
+        return subprocess.run([sys.executable, str(paths.SWARM)] + list(args), env=env,
+                              capture_output=True, text=True, timeout=60)
+
+    def test_status_and_down_with_nothing_running_exit_0(self):
+        for cmd in ("status", "down"):
+            out = self.swarm(cmd)
+            self.assertEqual(out.returncode, 0, out.stderr)
+            self.assertEqual(out.stdout, f"no swarm running in {self.tmp}\n")
+        # A run that ended without its launcher (detached, then stopped): not "running".
+        ended = self.write("ended", {"domain": 61, "state": "running",
+                                     "pids": {"coordinator": pid_max() + 1},
+                                     "start_times": {"coordinator": 1}})
+        self.assertIsNone(runs.point_current(ended, self.tmp))
+        out = self.swarm("status")
+        self.assertEqual(out.returncode, 0, out.stderr)
+        self.assertEqual(out.stdout, f"no swarm running in {self.tmp}\n"
+                                     f"last run: {ended.resolve()} (state ended)\n")
+        out = self.swarm("status", "--run-dir", str(ended))
+        self.assertIn("state ended", out.stdout)
+        self.assertNotIn("state running", out.stdout)
+
+
 # ---------------------------------------------------------------------------- the rest
 
 class DomainTest(unittest.TestCase):

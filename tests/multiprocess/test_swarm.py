@@ -433,9 +433,20 @@ class CliErrorTest(unittest.TestCase):
             before = run.wait_for(lambda s: s["alive"] == 6 and s["leader"], 60, "6 agents")
             epoch = before["leader"]["epoch"]
 
+            # Usage errors exit 2 at once, naming what is near.
             out = run.cli("reshape", "pentagram")
-            self.assertNotEqual(out.returncode, 0)
+            self.assertEqual(out.returncode, 2, out.stderr)
             self.assertIn("unknown formation 'pentagram'", out.stderr)
+            out = run.cli("reshap", "line")
+            self.assertEqual(out.returncode, 2, out.stderr)
+            self.assertIn("did you mean 'reshape'?", out.stderr)
+            # Without SWARM_DOMAIN the CLI finds the run from its record.
+            env = dict(run.env)
+            env.pop("SWARM_DOMAIN")
+            out = subprocess.run([COORDINATOR, "status", "--json"], env=env,
+                                 capture_output=True, text=True, timeout=30)
+            self.assertEqual(out.returncode, 0, out.stderr)
+            self.assertEqual(json.loads(out.stdout)["agent_count"], 6)
 
             bad = os.path.join(run.dir, "bad.yaml")
             with open(bad, "w") as f:
@@ -464,7 +475,7 @@ class CliErrorTest(unittest.TestCase):
             self.assertEqual(out.returncode, 0, out.stderr)
             run.wait_for(lambda s: s["leader"]["epoch"] == epoch + 1, 10, "the new epoch")
             out = run.cli("guide", "--speed", "nan", "--omega", "0")
-            self.assertNotEqual(out.returncode, 0)
+            self.assertEqual(out.returncode, 2, out.stderr)
             out = run.cli("guide", "--speed", "2", "--omega", "0.1")
             self.assertEqual(out.returncode, 0, out.stderr)
 
@@ -477,6 +488,12 @@ class CliErrorTest(unittest.TestCase):
                 summary = json.load(f)
             self.assertEqual([c["formation"] for c in summary["formation_changes"]],
                              ["hexagon", "line"])
+            # The launcher is gone (detached): status reads the processes, not run.json.
+            out = subprocess.run([SWARM, "status"], env=run.env, capture_output=True,
+                                 text=True, timeout=60)
+            self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+            self.assertIn("no swarm running in", out.stdout)
+            self.assertNotIn("state running", out.stdout + out.stderr)
         finally:
             run.down()
 
@@ -488,6 +505,16 @@ class CliErrorTest(unittest.TestCase):
         self.assertNotEqual(out.returncode, 0)
         self.assertIn("no coordinator answered", out.stderr)
         self.assertLess(time.monotonic() - start, 20)
+        # No domain named and no run recorded: said at once, exit 2.
+        env.pop("SWARM_DOMAIN")
+        env["SWARM_RUNS_DIR"] = tempfile.mkdtemp(prefix="swarm-test-runs-")
+        start = time.monotonic()
+        out = subprocess.run([COORDINATOR, "stop"], env=env, capture_output=True, text=True,
+                             timeout=30)
+        self.assertEqual(out.returncode, 2, out.stderr)
+        self.assertIn("no swarm running in " + env["SWARM_RUNS_DIR"], out.stderr)
+        self.assertLess(time.monotonic() - start, 1.0)
+        os.rmdir(env["SWARM_RUNS_DIR"])
 
 
 if __name__ == "__main__":
