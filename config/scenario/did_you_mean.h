@@ -16,8 +16,8 @@ namespace swarm {
 std::size_t EditDistance(std::string_view a, std::string_view b);
 
 /// The candidate nearest to `word`, if it is near enough to be a misspelling of it: at most
-/// 2/5 of the longer name's characters edited (rounded down: "-x" is no "-n"), so "reshap" finds "reshape"
-/// and "pentagon" finds "hexagon", but "square" finds nothing among the formation names.
+/// 2/5 of the longer name's characters edited (rounded down: "-x" is no "-n"), so "reshap" finds
+/// "reshape" and "pentagon" finds "hexagon", but "square" finds nothing among the formation names.
 /// Ties go to the first candidate; an exact match is no suggestion (nullopt).
 std::optional<std::string> NearestName(std::string_view word,
                                        const std::vector<std::string>& candidates);
