@@ -77,6 +77,12 @@ add_dependencies(topology_test swarm-agent swarm-coordinator)
 add_test(NAME multiprocess.topology COMMAND topology_test)
 set_tests_properties(multiprocess.topology PROPERTIES LABELS multiprocess TIMEOUT 90 RUN_SERIAL TRUE)
 
+# Every command of README.md's code blocks, as written (tests/readme_test.py): the
+# normal build's paths, so scripts/test --sanitize leaves it out (label readme).
+add_test(NAME readme.commands COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/readme_test.py)
+set_tests_properties(readme.commands PROPERTIES LABELS "multiprocess;readme" RUN_SERIAL TRUE
+  TIMEOUT 900)
+
 # The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
 # per test class, run serially so one run's processes do not starve another's.
 foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest)

@@ -68,7 +68,7 @@ int CoordinatorDaemon::Run() {
     RunSchedule();
     // A leader that vanished without its stop sample ends the run too.
     if (leader_seen && leader_reader_.SubscriptionMatchedCount() == 0) {
-      std::fprintf(stderr, "swarm-coordinator: the leader is gone; finishing\n");
+      spdlog::warn("the leader is gone; finishing");
       break;
     }
   }
@@ -96,8 +96,7 @@ void CoordinatorDaemon::TakeAgents() {
   for (const auto& s : state_buffer_) {
     if (auto why = wire::ValidateAgentState(s, static_cast<std::uint32_t>(n_), scenario_.model)) {
       ++bad_samples_;
-      if (bad_samples_ <= 10)
-        std::fprintf(stderr, "swarm-coordinator: dropped: %s\n", why->c_str());
+      if (bad_samples_ <= 10) spdlog::warn("dropped: {}", *why);
       continue;
     }
     const wire::AgentObservation o = wire::AgentStateFromWire(s, scenario_.model);
@@ -119,14 +118,13 @@ void CoordinatorDaemon::TakeLeader() {
   for (const auto& s : leader_buffer_) {
     if (auto why = wire::ValidateLeaderState(s)) {
       ++bad_samples_;
-      std::fprintf(stderr, "swarm-coordinator: dropped leader sample: %s\n", why->c_str());
+      spdlog::warn("dropped leader sample: {}", *why);
       continue;
     }
     const auto f = formations_.find(s.epoch);
     if (f == formations_.end()) {
       ++bad_samples_;
-      std::fprintf(stderr, "swarm-coordinator: leader sample of unknown epoch %u dropped\n",
-                   s.epoch);
+      spdlog::warn("leader sample of unknown epoch {} dropped", s.epoch);
       continue;
     }
     if (recorder_) recorder_->AddLeader(s, f->second);
@@ -162,7 +160,7 @@ void CoordinatorDaemon::ServeRequests() {
 
 void CoordinatorDaemon::OnReshape(const swarm_ReshapeRequest& r) {
   auto refuse = [&](const std::string& why) {
-    std::fprintf(stderr, "swarm-coordinator: refused reshape: %s\n", why.c_str());
+    spdlog::warn("refused reshape: {}", why);
     server_.Answer(r.header, {false, why, ""});
   };
   // The CLI checked all of this for the run; the wire is not trusted, and time has passed.
@@ -205,8 +203,7 @@ void CoordinatorDaemon::StartReshape(const Formation& f, std::int64_t at_tick,
   request.epoch = epoch;
   request.at_tick = at_tick;
   pending_ = PendingReshape{epoch, leader_.Send(epoch_outbox_, request), client};
-  std::fprintf(stderr, "swarm-coordinator: reshape to %s as epoch %u (from tick %lld)\n",
-               f.name.c_str(), epoch, static_cast<long long>(at_tick));
+  spdlog::info("reshape to {} as epoch {} (from tick {})", f.name, epoch, at_tick);
 }
 
 void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer) {
@@ -220,8 +217,7 @@ void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer) {
     // leader's epoch sequence has no gap.
     formations_.erase(pending_->epoch);
     next_epoch_ = pending_->epoch;
-    std::fprintf(stderr, "swarm-coordinator: leader refused epoch %u: %s\n", pending_->epoch,
-                 leader_answer.reason.c_str());
+    spdlog::warn("leader refused epoch {}: {}", pending_->epoch, leader_answer.reason);
   }
   pending_.reset();
 }
@@ -269,14 +265,14 @@ void CoordinatorDaemon::Finish(double wall) {
         << FormatStatus(StatusJson(Facts(), monitor_, shell::MonotonicNs(), true))
         << FormatRunSummary(summary, scenario_.tolerance);
     if (PlotRun(run_dir_) != 0) {
-      std::fprintf(stderr, "swarm-coordinator: plotting %s failed\n", run_dir_.c_str());
+      spdlog::error("plotting {} failed", run_dir_);
     }
   }
   if (stop_client_) {
     server_.Answer(*stop_client_, {true, "", "stopped"});
     server_.WaitForAcks(DDS_SECS(1));
   }
-  std::fprintf(stderr, "swarm-coordinator: finished; %ld bad samples dropped\n", bad_samples_);
+  spdlog::info("finished; {} bad samples dropped", bad_samples_);
 }
 
 }  // namespace swarm
