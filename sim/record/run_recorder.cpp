@@ -48,6 +48,7 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
   agents_ = OpenForWrite(dir + "/agents.csv");
   leaders_ = OpenForWrite(dir + "/leaders.csv");
+  mcap_ = std::make_unique<RunMcap>(dir + "/run.mcap", scenario);
   if (scenario.model == AgentModel::k3D) {
     std::fputs("t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode\n", agents_);
     std::fputs("t,vl1_x,vl1_y,vl1_z,vl2_x,vl2_y,vl2_z,frame_angle,path_heading,speed\n", leaders_);
@@ -76,10 +77,12 @@ bool RunRecorder::ShouldWrite(long tick) const {
 void RunRecorder::BeginFormation(double t, const Formation& formation) {
   settle_.BeginSegment(t);
   formations_.emplace_back(t, formation);
+  mcap_->BeginFormation(formation);
 }
 
 void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
   if (!ShouldWrite(tick)) return;
+  mcap_->RecordLeaders(t, s);
   if (scenario_.model == AgentModel::k3D) {
     // Both leaders fly at the VS altitude.
     const double z = s.vertical.z;
@@ -100,6 +103,7 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long co
   last_[static_cast<std::size_t>(index)] = a;
   if (tally_) Tally(tick, t, a, coverage_tick);
   if (!ShouldWrite(tick)) return;
+  mcap_->RecordAgent(t, a);
   if (three_d) {
     WriteRow3D(t, a);
   } else {
@@ -151,6 +155,7 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
   std::fclose(agents_);
   std::fclose(leaders_);
   agents_ = leaders_ = nullptr;
+  mcap_->Finish();
 
   RunSummary summary;
   summary.scenario = scenario_.name;

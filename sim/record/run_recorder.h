@@ -1,7 +1,7 @@
 #pragma once
 // Writes a run's agents.csv, leaders.csv and summary.json (the formats the plots and the
-// tests read). Used by swarm-sim and by the recorder of the distributed run, so both
-// produce the same files.
+// tests read), and run.mcap with the same rows for Foxglove (sim/record/run_mcap.h). Used by
+// swarm-sim and by the recorder of the distributed run, so both produce the same files.
 
 #include <cstdio>
 #include <memory>
@@ -12,6 +12,7 @@
 #include "config/scenario/scenario.h"
 #include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
+#include "sim/record/run_mcap.h"
 #include "sim/record/run_samples.h"
 #include "sim/record/surveillance_tally.h"
 
@@ -49,7 +50,7 @@ struct RunSummary {
 
 class RunRecorder {
  public:
-  /// Creates `dir` if needed and opens the CSV files; throws std::runtime_error naming
+  /// Creates `dir` if needed and opens the CSV files and run.mcap; throws std::runtime_error naming
   /// the path on failure.
   /// `coverage_dt`: the time one recorded tick stands for (default: the scenario's dt; a
   /// realtime recording's is the leader period): the coverage tally's tick and
@@ -71,7 +72,7 @@ class RunRecorder {
   /// t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode (and leaders.csv the
   /// leaders' z).
   void RecordAgent(long tick, double t, const AgentSample& sample, long coverage_tick = -1);
-  /// Writes summary.json and closes the files.
+  /// Writes summary.json and closes the files (run.mcap gets its summary and footer).
   RunSummary Finish(double wall_time_s);
 
  private:
@@ -84,6 +85,7 @@ class RunRecorder {
   const Scenario& scenario_;
   std::FILE* agents_ = nullptr;
   std::FILE* leaders_ = nullptr;
+  std::unique_ptr<RunMcap> mcap_;
   SettleTracker settle_;
   std::vector<AgentSample> last_;
   std::vector<std::pair<double, Formation>> formations_;
