@@ -45,6 +45,7 @@ swarm_add_unit_test(shell_test swarm_shell)
 swarm_add_unit_test(cli_requests_test swarm_coordinator_cli)
 swarm_add_unit_test(status_table_test swarm_coordinator_cli)
 swarm_add_unit_test(plan_surveillance_test swarm_coordinator_cli)
+swarm_add_unit_test(mcap_writer_test swarm_record)
 swarm_add_unit_test(runner_equivalence_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
   swarm_agent_setup swarm_wire)
 add_dependencies(sim_cli_test swarm-sim)
@@ -57,6 +58,11 @@ foreach(py_check layers_test docs_citations_test)
   add_test(NAME repo.${py_check} COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/${py_check}.py)
   set_tests_properties(repo.${py_check} PROPERTIES LABELS unit TIMEOUT 60)
 endforeach()
+# run.mcap of a swarm-sim run read back with @mcap/core (node; scripts/setup installs the
+# reader into tests/mcap/node_modules, and the test fails, not skips, without it).
+add_test(NAME repo.run_mcap COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/mcap/run_mcap_test.py)
+set_tests_properties(repo.run_mcap PROPERTIES LABELS unit TIMEOUT 120
+  ENVIRONMENT "SWARM_SIM_EXE=$<TARGET_FILE:swarm-sim>")
 # The Python package the launcher, the benchmark and the multi-process tests share.
 add_test(NAME repo.swarmtools
          COMMAND /usr/bin/python3 ${PROJECT_SOURCE_DIR}/scripts/swarmtools/test_swarmtools.py)

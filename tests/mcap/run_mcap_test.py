@@ -46,8 +46,8 @@ class RunMcapTest(unittest.TestCase):
         self.assertEqual(schemas["swarm.AgentState"]["fields"],
                          ["t", "agent", "epoch", "x", "y", "theta", "v", "omega", "u", "e_l",
                           "e_theta", "pos_err", "mode", "saturated", "detected"])
-        self.assertEqual(len(doc["leaders"]), len(open(os.path.join(run_dir, "leaders.csv"))
-                                                  .readlines()) - 1)
+        with open(os.path.join(run_dir, "leaders.csv")) as f:
+            self.assertEqual(len(doc["leaders"]), len(f.readlines()) - 1)
         # The slot cube is where the agent should be: its distance to the agent's arrow
         # is the agent's pos_err (both to the rounding of the scene's micrometre).
         rows = {(a["log_time"], a["agent"]): a for a in doc["agents"]}
@@ -64,7 +64,7 @@ class RunMcapTest(unittest.TestCase):
         self.assertEqual(len(doc["scene"]["/scene/agents"]), 4 / 0.05 + 1)
 
     def test_3d_run_reads_back_equal_to_agents_csv(self):
-        run_dir = self.run_sim("climbing_octahedron_short.yaml", "duration: 15", "duration: 2")
+        run_dir = self.run_sim("climbing_octahedron_short.yaml", "duration: 15", "duration: 10")
         doc = mcap_check.check_run_mcap(self, run_dir, 6)
         names = [s["name"] for s in doc["schemas"]]
         self.assertEqual(names, ["swarm.AgentState3D", "swarm.LeaderState3D",

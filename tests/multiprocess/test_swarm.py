@@ -21,6 +21,9 @@ sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)),
 from swarmtools import paths, procfs, runs  # noqa: E402
 from swarmtools import status as coordinator_status  # noqa: E402
 from swarmtools.domains import DOMAIN_MAX  # noqa: E402
+# run.mcap read back with @mcap/core: <repo>/tests/mcap.
+sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)), os.pardir, "mcap"))
+import mcap_check  # noqa: E402
 
 REPO = str(paths.REPO)
 BUILD = os.environ.get("SWARM_BUILD_DIR", os.path.join(REPO, "build"))
@@ -139,6 +142,9 @@ class LockstepTest(unittest.TestCase):
             summary = json.load(f)
         self.assertEqual([c["formation"] for c in summary["formation_changes"]],
                          ["hexagon", "line", "triangle"])
+        # The recorder's run.mcap holds the samples it wrote to agents.csv, decoded by a
+        # reader swarmform did not write, and the Foxglove scene of the 6 agents.
+        mcap_check.check_run_mcap(self, run.run_dir, 6)
 
 
 def compare_recordings(test, run_dir, sim_dir):
