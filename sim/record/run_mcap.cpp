@@ -2,8 +2,12 @@
 
 #include <Eigen/Geometry>
 #include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <nlohmann/json.hpp>
+#include <string_view>
+#include <system_error>
+#include <tuple>
 
 #include "agent/control/formation_controller.h"
 #include "agent/control/formation_controller3d.h"
@@ -14,7 +18,7 @@
 namespace swarm {
 namespace {
 
-// Ordered: fields keep the order of agents.csv and the IDL, for the humans reading them.
+// Ordered: the schemas list the fields in the order of agents.csv and of the messages.
 using json = nlohmann::ordered_json;
 
 struct Field {
@@ -107,45 +111,151 @@ std::uint64_t Nanoseconds(double t) {
   return std::isfinite(t) && t > 0.0 ? static_cast<std::uint64_t>(std::llround(t * 1e9)) : 0;
 }
 
-json Time(std::uint64_t ns) { return {{"sec", ns / 1000000000ULL}, {"nsec", ns % 1000000000ULL}}; }
+/// One JSON object written straight into a string: every row of a run goes through
+/// here, and a DOM (nlohmann) per row cost four times the simulation itself.
+class JsonObject {
+ public:
+  explicit JsonObject(std::string& out) : out_(out) { out_ += '{'; }
+  ~JsonObject() { out_ += '}'; }
+  JsonObject(const JsonObject&) = delete;
+  JsonObject& operator=(const JsonObject&) = delete;
 
-/// Scene coordinates: the micrometre is far below what a panel shows, and keeps the
-/// numbers short.
-double Rounded(double x) { return std::isfinite(x) ? std::round(x * 1e6) / 1e6 : 0.0; }
+  /// The shortest text that reads back as the same double; null for NaN and infinities
+  /// (JSON has no such numbers).
+  JsonObject& Number(const char* key, double v) {
+    Key(key);
+    AppendNumber(out_, v);
+    return *this;
+  }
+  /// Fixed-point with 6 decimals (scene coordinates: the micrometre is far below what a
+  /// panel shows, and keeps the messages short).
+  JsonObject& Micrometres(const char* key, double v) {
+    Key(key);
+    char buf[64];
+    const auto r = std::isfinite(v)
+                       ? std::to_chars(buf, buf + sizeof buf, v, std::chars_format::fixed, 6)
+                       : std::to_chars_result{buf, std::errc::invalid_argument};
+    if (r.ec == std::errc()) {
+      out_.append(buf, r.ptr);
+    } else {
+      AppendNumber(out_, v);  // null, or a value too large for fixed-point text
+    }
+    return *this;
+  }
+  JsonObject& Integer(const char* key, long long v) {
+    Key(key);
+    out_ += std::to_string(v);
+    return *this;
+  }
+  JsonObject& Bool(const char* key, bool v) {
+    Key(key);
+    out_ += v ? "true" : "false";
+    return *this;
+  }
+  /// Our strings (ids, mode names, "world") need no escapes but quotes and backslashes.
+  JsonObject& String(const char* key, std::string_view v) {
+    Key(key);
+    out_ += '"';
+    for (const char c : v) {
+      if (c == '"' || c == '\\') out_ += '\\';
+      out_ += c;
+    }
+    out_ += '"';
+    return *this;
+  }
+  /// A value that is already JSON text.
+  JsonObject& Raw(const char* key, std::string_view text) {
+    Key(key);
+    out_ += text;
+    return *this;
+  }
+  /// The key of a nested value the caller writes next (an object or an array).
+  std::string& Nested(const char* key) {
+    Key(key);
+    return out_;
+  }
 
-json Vector3(const Eigen::Vector3d& p) {
-  return {{"x", Rounded(p.x())}, {"y", Rounded(p.y())}, {"z", Rounded(p.z())}};
+  static void AppendNumber(std::string& out, double v) {
+    if (!std::isfinite(v)) {
+      out += "null";
+      return;
+    }
+    char buf[64];
+    const auto r = std::to_chars(buf, buf + sizeof buf, v);
+    out.append(buf, r.ptr);
+  }
+
+ private:
+  void Key(const char* key) {
+    if (!first_) out_ += ',';
+    first_ = false;
+    out_ += '"';
+    out_ += key;
+    out_ += "\":";
+  }
+
+  std::string& out_;
+  bool first_ = true;
+};
+
+void AppendTime(std::string& out, std::uint64_t ns) {
+  JsonObject(out)
+      .Integer("sec", static_cast<long long>(ns / 1000000000ULL))
+      .Integer("nsec", static_cast<long long>(ns % 1000000000ULL));
 }
 
-json Pose(const Eigen::Vector3d& position, const Eigen::Quaterniond& q) {
-  return {{"position", Vector3(position)},
-          {"orientation", {{"x", q.x()}, {"y", q.y()}, {"z", q.z()}, {"w", q.w()}}}};
+void AppendVector3(std::string& out, const Eigen::Vector3d& p) {
+  JsonObject(out).Micrometres("x", p.x()).Micrometres("y", p.y()).Micrometres("z", p.z());
 }
 
-json Color(double r, double g, double b, double a) {
-  return {{"r", r}, {"g", g}, {"b", b}, {"a", a}};
+void AppendPose(std::string& out, const Eigen::Vector3d& position, const Eigen::Quaterniond& q) {
+  JsonObject pose(out);
+  AppendVector3(pose.Nested("position"), position);
+  JsonObject(pose.Nested("orientation"))
+      .Number("x", q.x())
+      .Number("y", q.y())
+      .Number("z", q.z())
+      .Number("w", q.w());
 }
 
-/// A foxglove.SceneEntity with every field the schema lists (the primitives empty).
-json Entity(std::uint64_t ns, const std::string& id, json metadata) {
-  return {{"timestamp", Time(ns)},
-          {"frame_id", "world"},
-          {"id", id},
-          {"lifetime", {{"sec", 0}, {"nsec", 0}}},  // until replaced
-          {"frame_locked", false},
-          {"metadata", std::move(metadata)},
-          {"arrows", json::array()},
-          {"cubes", json::array()},
-          {"spheres", json::array()},
-          {"cylinders", json::array()},
-          {"lines", json::array()},
-          {"triangles", json::array()},
-          {"texts", json::array()},
-          {"models", json::array()}};
+struct Rgba {
+  double r, g, b, a;
+};
+
+void AppendColor(std::string& out, const Rgba& c) {
+  JsonObject(out).Number("r", c.r).Number("g", c.g).Number("b", c.b).Number("a", c.a);
 }
 
-json KeyValue(const std::string& key, const std::string& value) {
-  return {{"key", key}, {"value", value}};
+void AppendSize(std::string& out, double edge) {
+  JsonObject(out).Number("x", edge).Number("y", edge).Number("z", edge);
+}
+
+/// A foxglove.SceneEntity with every field the schema lists: `primitives` (e.g.
+/// "arrows") holds `primitive_array` (JSON), the other primitive arrays are empty.
+std::string Entity(std::uint64_t ns, const std::string& id,
+                   const std::vector<std::pair<const char*, std::string>>& metadata,
+                   const char* primitives, const std::string& primitive_array) {
+  std::string out;
+  out.reserve(256 + primitive_array.size());
+  {
+    JsonObject e(out);
+    AppendTime(e.Nested("timestamp"), ns);
+    e.String("frame_id", "world").String("id", id);
+    AppendTime(e.Nested("lifetime"), 0);  // 0: until replaced
+    e.Bool("frame_locked", false);
+    std::string& m = e.Nested("metadata");
+    m += '[';
+    for (std::size_t i = 0; i < metadata.size(); ++i) {
+      if (i > 0) m += ',';
+      JsonObject(m).String("key", metadata[i].first).String("value", metadata[i].second);
+    }
+    m += ']';
+    for (const char* kind :
+         {"arrows", "cubes", "spheres", "cylinders", "lines", "triangles", "texts", "models"}) {
+      e.Raw(kind, std::string_view(kind) == primitives ? primitive_array : "[]");
+    }
+  }
+  return out;
 }
 
 /// Heading theta about z, then the climb angle phi (nose up: about -y).
@@ -223,102 +333,113 @@ void RunMcap::RecordLeaders(double t, const LeaderSnapshot& s) {
   FlushScene();
   leaders_ = s;
   const std::uint64_t ns = Nanoseconds(t);
-  json row = {{"t", t},
-              {"vl1_x", s.leaders.vl1.p.x()},
-              {"vl1_y", s.leaders.vl1.p.y()},
-              {"vl2_x", s.leaders.vl2.p.x()},
-              {"vl2_y", s.leaders.vl2.p.y()},
-              {"frame_angle", s.vs.frame_angle},
-              {"path_heading", s.vs.path_heading},
-              {"speed", s.vs.speed}};
   // Both leaders fly at the VS altitude (as in leaders.csv).
   const double z = three_d_ ? s.vertical.z : 0.0;
-  if (three_d_) {
-    row["vl1_z"] = z;
-    row["vl2_z"] = z;
+  std::string row;
+  {
+    JsonObject r(row);
+    r.Number("t", t).Number("vl1_x", s.leaders.vl1.p.x()).Number("vl1_y", s.leaders.vl1.p.y());
+    if (three_d_) r.Number("vl1_z", z);
+    r.Number("vl2_x", s.leaders.vl2.p.x()).Number("vl2_y", s.leaders.vl2.p.y());
+    if (three_d_) r.Number("vl2_z", z);
+    r.Number("frame_angle", s.vs.frame_angle)
+        .Number("path_heading", s.vs.path_heading)
+        .Number("speed", s.vs.speed);
   }
-  writer_.WriteMessage(leaders_channel_, ns, ns, row.dump());
+  writer_.WriteMessage(leaders_channel_, ns, ns, row);
 
   if (!SceneDue(leaders_scene_index_, t)) return;
   const Eigen::Vector3d vl1(s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), z);
   const Eigen::Vector3d vl2(s.leaders.vl2.p.x(), s.leaders.vl2.p.y(), z);
   const Eigen::Quaterniond identity = Eigen::Quaterniond::Identity();
-  const double size = marker_size_;
   std::vector<std::string> entities;
-  for (const auto& [id, p, color] : {std::tuple{"vl1", vl1, Color(0.9, 0.2, 0.2, 1.0)},
-                                     std::tuple{"vl2", vl2, Color(1.0, 0.6, 0.1, 1.0)}}) {
-    json e = Entity(ns, id, json::array({KeyValue("leader", id)}));
-    e["spheres"].push_back({{"pose", Pose(p, identity)},
-                            {"size", {{"x", size}, {"y", size}, {"z", size}}},
-                            {"color", color}});
-    entities.push_back(e.dump());
+  for (const auto& [id, p, color] : {std::tuple{"vl1", vl1, Rgba{0.9, 0.2, 0.2, 1.0}},
+                                     std::tuple{"vl2", vl2, Rgba{1.0, 0.6, 0.1, 1.0}}}) {
+    std::string sphere = "[";
+    {
+      JsonObject o(sphere);
+      AppendPose(o.Nested("pose"), p, identity);
+      AppendSize(o.Nested("size"), marker_size_);
+      AppendColor(o.Nested("color"), color);
+    }
+    sphere += ']';
+    entities.push_back(Entity(ns, id, {{"leader", id}}, "spheres", sphere));
   }
-  json line = Entity(ns, "vl1_vl2", json::array());
-  line["lines"].push_back({{"type", 0},  // LINE_STRIP
-                           {"pose", Pose(Eigen::Vector3d::Zero(), identity)},
-                           {"thickness", 0.2 * size},
-                           {"scale_invariant", false},
-                           {"points", json::array({Vector3(vl1), Vector3(vl2)})},
-                           {"color", Color(0.6, 0.6, 0.6, 1.0)},
-                           {"colors", json::array()},
-                           {"indices", json::array()}});
-  entities.push_back(line.dump());
+  std::string line = "[";
+  {
+    JsonObject o(line);
+    o.Integer("type", 0);  // LINE_STRIP
+    AppendPose(o.Nested("pose"), Eigen::Vector3d::Zero(), identity);
+    o.Number("thickness", 0.2 * marker_size_).Bool("scale_invariant", false);
+    std::string& points = o.Nested("points");
+    points += '[';
+    AppendVector3(points, vl1);
+    points += ',';
+    AppendVector3(points, vl2);
+    points += ']';
+    AppendColor(o.Nested("color"), {0.6, 0.6, 0.6, 1.0});
+    o.Raw("colors", "[]").Raw("indices", "[]");
+  }
+  line += ']';
+  entities.push_back(Entity(ns, "vl1_vl2", {}, "lines", line));
   writer_.WriteMessage(scene_leaders_channel_, ns, ns, SceneUpdate(entities));
 }
 
 void RunMcap::RecordAgent(double t, const AgentSample& a) {
   const std::uint64_t ns = Nanoseconds(t);
-  json row;
+  std::string row;
   Eigen::Vector3d position;
   Eigen::Quaterniond heading;
-  std::string mode;
+  std::string_view mode;
   if (three_d_) {
     const Unicycle3DState& z = a.state_3d;
     const ControlOutput3D& c = a.control_3d;
-    mode = std::string(ControlMode3DName(c.mode));
-    row = {{"t", t},
-           {"agent", a.id},
-           {"epoch", a.epoch},
-           {"x", z.x},
-           {"y", z.y},
-           {"z", z.z},
-           {"theta", z.theta},
-           {"phi", z.phi},
-           {"v", z.v},
-           {"omega", c.input.omega},
-           {"tau", c.input.tau},
-           {"u", c.input.u},
-           {"ex", c.E.x()},
-           {"ey", c.E.y()},
-           {"ez", c.E.z()},
-           {"pos_err", c.pos_err},
-           {"mode", mode},
-           {"saturated", c.saturated}};
+    mode = ControlMode3DName(c.mode);
+    JsonObject(row)
+        .Number("t", t)
+        .Integer("agent", a.id)
+        .Integer("epoch", a.epoch)
+        .Number("x", z.x)
+        .Number("y", z.y)
+        .Number("z", z.z)
+        .Number("theta", z.theta)
+        .Number("phi", z.phi)
+        .Number("v", z.v)
+        .Number("omega", c.input.omega)
+        .Number("tau", c.input.tau)
+        .Number("u", c.input.u)
+        .Number("ex", c.E.x())
+        .Number("ey", c.E.y())
+        .Number("ez", c.E.z())
+        .Number("pos_err", c.pos_err)
+        .String("mode", mode)
+        .Bool("saturated", c.saturated);
     position = {z.x, z.y, z.z};
     heading = HeadingQuaternion(z.theta, z.phi);
   } else {
     const UnicycleState& z = a.state;
     const ControlOutput& c = a.control;
-    mode = std::string(ControlModeName(c.mode));
-    row = {{"t", t},
-           {"agent", a.id},
-           {"epoch", a.epoch},
-           {"x", z.x},
-           {"y", z.y},
-           {"theta", z.theta},
-           {"v", z.v},
-           {"omega", c.input.omega},
-           {"u", c.input.u},
-           {"e_l", c.errors.e_l},
-           {"e_theta", c.errors.e_theta},
-           {"pos_err", c.pos_err},
-           {"mode", mode},
-           {"saturated", c.saturated},
-           {"detected", a.detected}};
+    mode = ControlModeName(c.mode);
+    JsonObject(row)
+        .Number("t", t)
+        .Integer("agent", a.id)
+        .Integer("epoch", a.epoch)
+        .Number("x", z.x)
+        .Number("y", z.y)
+        .Number("theta", z.theta)
+        .Number("v", z.v)
+        .Number("omega", c.input.omega)
+        .Number("u", c.input.u)
+        .Number("e_l", c.errors.e_l)
+        .Number("e_theta", c.errors.e_theta)
+        .Number("pos_err", c.pos_err)
+        .String("mode", mode)
+        .Bool("saturated", c.saturated)
+        .Bool("detected", a.detected);
     position = {z.x, z.y, 0.0};
     heading = HeadingQuaternion(z.theta, 0.0);
   }
-  writer_.WriteMessage(agents_channel_, ns, ns, row.dump());
+  writer_.WriteMessage(agents_channel_, ns, ns, row);
 
   const auto index = static_cast<std::size_t>(a.id - 1);
   if (index >= agent_scene_index_.size() || !SceneDue(agent_scene_index_[index], t)) return;
@@ -326,15 +447,19 @@ void RunMcap::RecordAgent(double t, const AgentSample& a) {
   pending_t_ = t;
   const std::string id = std::to_string(a.id);
   const double size = marker_size_;
-  json agent =
-      Entity(ns, "agent/" + id, json::array({KeyValue("agent", id), KeyValue("mode", mode)}));
-  agent["arrows"].push_back({{"pose", Pose(position, heading)},
-                             {"shaft_length", 0.7 * size},
-                             {"shaft_diameter", 0.15 * size},
-                             {"head_length", 0.3 * size},
-                             {"head_diameter", 0.3 * size},
-                             {"color", Color(0.2, 0.5, 1.0, 1.0)}});
-  pending_agents_.push_back(agent.dump());
+  std::string arrow = "[";
+  {
+    JsonObject o(arrow);
+    AppendPose(o.Nested("pose"), position, heading);
+    o.Number("shaft_length", 0.7 * size)
+        .Number("shaft_diameter", 0.15 * size)
+        .Number("head_length", 0.3 * size)
+        .Number("head_diameter", 0.3 * size);
+    AppendColor(o.Nested("color"), {0.2, 0.5, 1.0, 1.0});
+  }
+  arrow += ']';
+  pending_agents_.push_back(
+      Entity(ns, "agent/" + id, {{"agent", id}, {"mode", std::string(mode)}}, "arrows", arrow));
 
   // Where the agent should be: its slot of the formation in force, from the latest
   // leaders (eq. 2.3; 3D: r_v1 + Rz(phi_v) b), drawn in frame B's orientation.
@@ -354,11 +479,15 @@ void RunMcap::RecordAgent(double t, const AgentSample& a) {
     slot_position = {p.x(), p.y(), 0.0};
     frame_yaw = g.phi_v;
   }
-  json cube = Entity(ns, "slot/" + id, json::array({KeyValue("agent", id)}));
-  cube["cubes"].push_back({{"pose", Pose(slot_position, HeadingQuaternion(frame_yaw, 0.0))},
-                           {"size", {{"x", 0.5 * size}, {"y", 0.5 * size}, {"z", 0.5 * size}}},
-                           {"color", Color(0.2, 0.8, 0.3, 0.5)}});
-  pending_slots_.push_back(cube.dump());
+  std::string cube = "[";
+  {
+    JsonObject o(cube);
+    AppendPose(o.Nested("pose"), slot_position, HeadingQuaternion(frame_yaw, 0.0));
+    AppendSize(o.Nested("size"), 0.5 * size);
+    AppendColor(o.Nested("color"), {0.2, 0.8, 0.3, 0.5});
+  }
+  cube += ']';
+  pending_slots_.push_back(Entity(ns, "slot/" + id, {{"agent", id}}, "cubes", cube));
 }
 
 void RunMcap::FlushScene() {
