@@ -288,27 +288,17 @@ RunMcap::RunMcap(const std::string& path, const Scenario& scenario)
       marker_size_(MarkerSize(scenario.formation)),
       writer_(path, "", "swarmform sim/record/mcap_writer"),
       agent_scene_index_(scenario.AgentCount(), -1) {
+  // One schema per message type; a run's agents and leaders are all of its model.
+  const char* agent_type = three_d_ ? "swarm.AgentState3D" : "swarm.AgentState";
+  const char* leader_type = three_d_ ? "swarm.LeaderState3D" : "swarm.LeaderState";
   const std::uint16_t agent_schema =
-      three_d_
-          ? writer_.AddSchema(
-                "swarm.AgentState3D", "jsonschema",
-                JsonSchema("swarm.AgentState3D",
-                           "One 3D agent at one recorded tick (an agents.csv row)", kAgentFields3D))
-          : writer_.AddSchema(
-                "swarm.AgentState", "jsonschema",
-                JsonSchema("swarm.AgentState", "One agent at one recorded tick (an agents.csv row)",
-                           kAgentFields2D));
-  const std::uint16_t leader_schema =
-      three_d_ ? writer_.AddSchema(
-                     "swarm.LeaderState3D", "jsonschema",
-                     JsonSchema("swarm.LeaderState3D",
-                                "Both virtual leaders at one recorded tick (a leaders.csv row)",
-                                kLeaderFields3D))
-               : writer_.AddSchema(
-                     "swarm.LeaderState", "jsonschema",
-                     JsonSchema("swarm.LeaderState",
-                                "Both virtual leaders at one recorded tick (a leaders.csv row)",
-                                kLeaderFields2D));
+      writer_.AddSchema(agent_type, "jsonschema",
+                        JsonSchema(agent_type, "One agent at one recorded tick (an agents.csv row)",
+                                   three_d_ ? kAgentFields3D : kAgentFields2D));
+  const std::uint16_t leader_schema = writer_.AddSchema(
+      leader_type, "jsonschema",
+      JsonSchema(leader_type, "Both virtual leaders at one recorded tick (a leaders.csv row)",
+                 three_d_ ? kLeaderFields3D : kLeaderFields2D));
   const std::uint16_t scene_schema =
       writer_.AddSchema("foxglove.SceneUpdate", "jsonschema", foxglove::kSceneUpdateJsonSchema);
   agents_channel_ = writer_.AddChannel(agent_schema, "/swarm/agents", "json");
