@@ -46,6 +46,8 @@ swarm_add_unit_test(cli_requests_test swarm_coordinator_cli)
 swarm_add_unit_test(status_table_test swarm_coordinator_cli)
 swarm_add_unit_test(plan_surveillance_test swarm_coordinator_cli)
 swarm_add_unit_test(mcap_writer_test swarm_record)
+swarm_add_unit_test(run_mcap_test swarm_test_scenarios swarm_scenario_loader swarm_record
+  nlohmann_json::nlohmann_json)
 swarm_add_unit_test(runner_equivalence_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
   swarm_agent_setup swarm_wire)
 add_dependencies(sim_cli_test swarm-sim)
