@@ -39,6 +39,11 @@ find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(CycloneDDS REQUIRED)
+find_package(Threads REQUIRED)
+# cpp-httplib: Debian builds it as a library; its .pc carries the feature defines the
+# library was built with (the header's classes must match it).
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # Sources include each other from the repository root ("agent/control/unicycle.h").
 set(SWARM_INCLUDE_ROOT ${PROJECT_SOURCE_DIR})

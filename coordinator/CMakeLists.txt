@@ -4,6 +4,18 @@ add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/swarm_monitor.
 target_include_directories(swarm_coordinator_plan PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_coordinator_plan PUBLIC swarm_agent_control Eigen3::Eigen PRIVATE swarm_warnings)
 
+# coordinator/view/: the live view's model, its JSON and the page; the replay of a run
+# folder. No DDS and no HTTP: tested alone (layer 2, beside sim/record).
+add_library(swarm_view STATIC
+  view/view_model.cpp
+  view/view_json.cpp
+  view/run_replay.cpp
+  view/view_page.cpp)
+target_include_directories(swarm_view PUBLIC ${SWARM_INCLUDE_ROOT})
+target_link_libraries(swarm_view
+  PUBLIC swarm_coordinator_plan swarm_leader_structure swarm_agent_control Eigen3::Eigen
+  PRIVATE nlohmann_json::nlohmann_json swarm_warnings)
+
 # coordinator/process/ (layer 3): the coordinator process. Its parts that need no DDS are a
 # library of their own, tested without DDS: the command line's arguments resolved and
 # checked for the run (cli_requests), the status JSON and table (status_table), and
@@ -17,6 +29,11 @@ target_link_libraries(swarm_coordinator_cli
   PUBLIC swarm_coordinator_plan swarm_scenario_loader nlohmann_json::nlohmann_json
   PRIVATE swarm_warnings)
 
+# The view's HTTP server (cpp-httplib): no DDS either, so its test runs without a domain.
+add_library(swarm_view_server STATIC process/view_server.cpp)
+target_link_libraries(swarm_view_server PUBLIC swarm_view PRIVATE PkgConfig::HTTPLIB Threads::Threads
+  swarm_warnings)
+
 # The process: CLI wiring (coordinator_main), the daemon (coordinator_daemon), its
 # recording of the run (dds_recorder) and the CLI's client of the daemon (cli_client).
 add_executable(swarm-coordinator
@@ -25,4 +42,5 @@ add_executable(swarm-coordinator
   process/dds_recorder.cpp
   process/cli_client.cpp)
 target_link_libraries(swarm-coordinator PRIVATE swarm_coordinator_cli swarm_shell swarm_signals
-  swarm_qos swarm_requests swarm_wire swarm_record nlohmann_json::nlohmann_json swarm_warnings)
+  swarm_qos swarm_requests swarm_wire swarm_record swarm_view_server nlohmann_json::nlohmann_json
+  swarm_warnings)

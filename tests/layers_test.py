@@ -26,7 +26,12 @@ ALLOWED = {
     "idl/shell": MATH + ["config/scenario", "idl", "idl/dds"],
     "sim/record": MATH + ["config/scenario"],
     "sim/runner": MATH + ["config/scenario", "agent/setup", "sim/record"],
+    # The live view's model, JSON and page, and the replay of a run folder: no DDS and
+    # no HTTP (the server is coordinator/process/view_server).
+    "coordinator/view": MATH,
 }
+# Layer-2 libraries that must stay free of the middleware and the HTTP server.
+NO_MIDDLEWARE = {"coordinator/view": re.compile(r"^(dds/|httplib|swarm\.h)")}
 PROCESSES = ["agent/process", "leader/process", "coordinator/process", "sim/process"]
 LIBRARIES = list(ALLOWED) + ["tests"]
 # Headers that are not the math's business (system includes).
@@ -72,6 +77,8 @@ def violations(files):
             if kind == "<" or target_unit is None:
                 if unit in MATH and FOREIGN.match(target):
                     found.append((path, line, "layer 0 (%s) includes %s" % (unit, target)))
+                if unit in NO_MIDDLEWARE and NO_MIDDLEWARE[unit].match(target):
+                    found.append((path, line, "%s includes %s" % (unit, target)))
                 if target.startswith("yaml-cpp/") and not path.startswith(
                         ("config/scenario/scenario_loader", "config/scenario/yaml_reader")):
                     found.append((path, line, "yaml-cpp outside the scenario loader: %s" % target))
@@ -150,12 +157,15 @@ class LayersTest(unittest.TestCase):
             "agent/process/agent_main.cpp": '#include "leader/process/x.h"\n#include "idl/dds.h"\n',
             "sim/record/r.h": '#include "sim/runner/simulation.h"\n',
             "leader/structure/v.h": '#include "agent/control/geometry.h"\n',
+            "coordinator/view/m.h": '#include <httplib.h>\n#include "idl/wire.h"\n'
+                                    '#include "coordinator/plan/formation.h"\n',
         })
         where = sorted((p, l) for p, l, _ in bad)
         self.assertEqual(where, [("agent/control/a.h", 1), ("agent/control/a.h", 2),
                                  ("agent/process/agent_main.cpp", 1),
                                  ("config/scenario/scenario.h", 1),
                                  ("config/scenario/scenario.h", 2),
+                                 ("coordinator/view/m.h", 1), ("coordinator/view/m.h", 2),
                                  ("idl/dds.h", 1), ("idl/wire.cpp", 1),
                                  ("sim/record/r.h", 1)], bad)
 

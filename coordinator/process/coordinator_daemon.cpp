@@ -17,7 +17,7 @@ constexpr std::chrono::milliseconds kLeaderResend{1000};
 }  // namespace
 
 CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std::string& run_dir,
-                                     bool manual)
+                                     bool manual, std::optional<int> view_port)
     : run_dir_(run_dir),
       manual_reshapes_(manual),
       scenario_(shell::LoadRunScenario(options)),
@@ -51,6 +51,31 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
   waitset_.Attach(session_.stop_guard);
   formations_[0] = scenario_.formation;
   if (!run_dir_.empty()) recorder_.emplace(run_dir_, scenario_, timing_);
+  if (view_port) StartView(*view_port);
+}
+
+void CoordinatorDaemon::StartView(int port) {
+  view::ViewSetup setup;
+  setup.scenario = scenario_.name;
+  setup.model = scenario_.model;
+  setup.agent_count = n_;
+  setup.dt = timing_.dt;
+  setup.duration = scenario_.duration;
+  setup.lockstep = timing_.Lockstep();
+  if (scenario_.surveillance.enabled) setup.sensor = scenario_.surveillance.sensor;
+  setup.lease_ns = kAgentLeaseNs;
+  view_ = std::make_unique<view::LiveView>(setup, shell::MonotonicNs());
+  view_server_ = std::make_unique<view::ViewServer>(*view_, port);
+  const std::string url = view_server_->Url();
+  std::fprintf(stderr, "swarm-coordinator: view: %s\n", url.c_str());
+  if (!run_dir_.empty()) {
+    // Written whole, then renamed: the launcher never reads half a URL.
+    const std::string path = run_dir_ + "/view.url";
+    std::ofstream(path + ".tmp") << url << "\n";
+    if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0) {
+      std::fprintf(stderr, "swarm-coordinator: cannot write %s\n", path.c_str());
+    }
+  }
 }
 
 int CoordinatorDaemon::Run() {
@@ -93,6 +118,7 @@ int CoordinatorDaemon::Run() {
 void CoordinatorDaemon::TakeAgents() {
   const std::int64_t now = shell::MonotonicNs();
   state_reader_.Take(state_buffer_, 1024);
+  view_agents_.clear();
   for (const auto& s : state_buffer_) {
     if (auto why = wire::ValidateAgentState(s, static_cast<std::uint32_t>(n_), scenario_.model)) {
       ++bad_samples_;
@@ -111,6 +137,24 @@ void CoordinatorDaemon::TakeAgents() {
     }
     monitor_.ObserveParticipants(r.id, s.participants);
     if (recorder_) recorder_->AddAgent(o);
+    if (view_) {
+      const bool three_d = r.model == AgentModel::k3D;
+      view::AgentView v;
+      v.tick = o.tick;
+      v.t = o.t;
+      v.x = three_d ? r.state_3d.x : r.state.x;
+      v.y = three_d ? r.state_3d.y : r.state.y;
+      v.theta = three_d ? r.state_3d.theta : r.state.theta;
+      v.pos_err = three_d ? r.control_3d.pos_err : r.control.pos_err;
+      v.detected = r.detected;
+      view_agents_.emplace_back(r.id, v);
+    }
+  }
+  if (view_ && !state_buffer_.empty()) {
+    view_->Update([&](view::ViewModel& m) {
+      for (const auto& [id, v] : view_agents_) m.ObserveAgent(id, v, now);
+      m.Advance(now);
+    });
   }
 }
 
@@ -130,6 +174,13 @@ void CoordinatorDaemon::TakeLeader() {
       continue;
     }
     if (recorder_) recorder_->AddLeader(s, f->second);
+    if (view_) {
+      const view::LeaderView l = view::LeaderViewOf(s.tick, s.epoch, wire::SnapshotFromWire(s));
+      view_->Update([&](view::ViewModel& m) {
+        m.ObserveLeader(l);
+        m.Advance(shell::MonotonicNs());
+      });
+    }
     if (!last_leader_ || s.tick >= last_leader_->tick) last_leader_ = s;
     if (s.stop) leader_stopped_ = true;
   }
@@ -240,6 +291,7 @@ void CoordinatorDaemon::RunSchedule() {
 }
 
 void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f) {
+  if (view_) view_->Update([&](view::ViewModel& m) { m.ObserveFormation(epoch, f); });
   for (int i = 0; i < n_; ++i) {
     slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
                                         f.slots[static_cast<std::size_t>(i)]));
@@ -272,6 +324,7 @@ void CoordinatorDaemon::Finish(double wall) {
       std::fprintf(stderr, "swarm-coordinator: plotting %s failed\n", run_dir_.c_str());
     }
   }
+  if (view_server_) view_server_->Finish();
   if (stop_client_) {
     server_.Answer(*stop_client_, {true, "", "stopped"});
     server_.WaitForAcks(DDS_SECS(1));

@@ -3,10 +3,11 @@
 // the agents (the status), records the run (DdsRecorder), carries out the scenario's
 // scheduled reshapes and serves the CLI's requests (reshape, guide, status, stop),
 // relaying to the leader what is the leader's (the epoch switch of a reshape, guide,
-// stop).
+// stop), and with --view serves the live view (view_server.h).
 
 #include <cstdint>
 #include <map>
+#include <memory>
 #include <optional>
 #include <string>
 #include <vector>
@@ -16,6 +17,7 @@
 #include "coordinator/plan/swarm_monitor.h"
 #include "coordinator/process/dds_recorder.h"
 #include "coordinator/process/status_table.h"
+#include "coordinator/process/view_server.h"
 #include "idl/dds.h"
 #include "idl/requests.h"
 #include "idl/shell.h"
@@ -26,9 +28,10 @@ namespace swarm {
 class CoordinatorDaemon {
  public:
   /// `run_dir`: where the recording goes (empty: none); `manual_reshapes`: leave the
-  /// scenario's reshapes to the CLI.
+  /// scenario's reshapes to the CLI; `view_port`: serve the live view on 127.0.0.1 at
+  /// this port (0: a free one; its URL goes to stderr and to RUN_DIR/view.url).
   CoordinatorDaemon(const shell::RunOptions& options, const std::string& run_dir,
-                    bool manual_reshapes);
+                    bool manual_reshapes, std::optional<int> view_port = std::nullopt);
   /// Until the leader's last tick (or its loss, or a signal); then writes the recording.
   int Run();
 
@@ -55,6 +58,7 @@ class CoordinatorDaemon {
   void CompleteReshape(const CommandAnswer& leader_answer);
   void RunSchedule();
   void PublishSlots(std::uint32_t epoch, const Formation& f);
+  void StartView(int port);
   // Status and the end.
   StatusFacts Facts() const;
   void Finish(double wall);
@@ -97,6 +101,10 @@ class CoordinatorDaemon {
   long bad_samples_ = 0;
   std::vector<swarm_AgentState> state_buffer_;
   std::vector<swarm_LeaderState> leader_buffer_;
+  // The live view: the model the server reads (declared first: destroyed after it).
+  std::unique_ptr<view::LiveView> view_;
+  std::unique_ptr<view::ViewServer> view_server_;
+  std::vector<std::pair<int, view::AgentView>> view_agents_;  ///< one batch's samples
 };
 
 }  // namespace swarm

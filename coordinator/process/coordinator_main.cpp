@@ -1,8 +1,12 @@
 // swarm-coordinator: the command line's wiring. `run` is the daemon (coordinator_daemon.h);
 // reshape, guide, status and stop are its clients (cli_client.h); plan-surveillance is
-// computed locally (plan_surveillance.h); dds-config prints a role's Cyclone config.
+// computed locally (plan_surveillance.h); dds-config prints a role's Cyclone config;
+// view serves a finished run folder to the browser (view_server.h).
+
+#include <pthread.h>
 
 #include <CLI/CLI.hpp>
+#include <csignal>
 #include <cstdint>
 #include <cstdio>
 #include <iostream>
@@ -13,11 +17,32 @@
 #include "coordinator/process/cli_client.h"
 #include "coordinator/process/coordinator_daemon.h"
 #include "coordinator/process/plan_surveillance.h"
+#include "coordinator/process/view_server.h"
 #include "idl/discovery.h"
 #include "idl/shell.h"
 
 namespace swarm {
 namespace {
+
+// `view RUN_DIR`: serves the recording until SIGINT or SIGTERM. The signals are blocked
+// before the server's threads start (they inherit the mask), so only sigwait takes them.
+int ViewCommand(const std::string& run_dir, int port) {
+  sigset_t signals;
+  sigemptyset(&signals);
+  sigaddset(&signals, SIGINT);
+  sigaddset(&signals, SIGTERM);
+  pthread_sigmask(SIG_BLOCK, &signals, nullptr);
+  view::RunReplay replay = view::LoadRunReplay(run_dir);
+  const std::size_t frames = replay.frames.size();
+  view::ViewServer server(std::move(replay), port);
+  std::printf("view: %s\n", server.Url().c_str());
+  std::fprintf(stderr, "swarm-coordinator view: %zu frames of %s; Ctrl-C stops\n", frames,
+               run_dir.c_str());
+  std::fflush(stdout);
+  int received = 0;
+  sigwait(&signals, &received);
+  return 0;
+}
 
 int Main(int argc, char** argv) {
   CLI::App app{"swarm-coordinator: formation coordinator daemon (run) and its command line"};
@@ -32,6 +57,11 @@ int Main(int argc, char** argv) {
   run->add_option("--run-dir", run_dir, "write agents.csv, leaders.csv, summary.json, plots here");
   run->add_flag("--manual-reshapes", manual,
                 "do not carry out the scenario's reshapes (the CLI will)");
+  std::optional<int> view_port;
+  run->add_option("--view", view_port,
+                  "serve the live view on 127.0.0.1:PORT (0: a free port; the URL goes to "
+                  "stderr and RUN_DIR/view.url)")
+      ->check(CLI::Range(0, 65535));
 
   auto add_client = [&](CLI::App* sub) {
     shell::AddDomainOption(*sub, client.domain, client.discovery);
@@ -76,6 +106,15 @@ int Main(int argc, char** argv) {
   plan->add_flag("--verify", plan_args.verify,
                  "search the smallest N that covers every phase and print it beside N*");
 
+  std::string view_dir;
+  int replay_port = 0;
+  CLI::App* view = app.add_subcommand(
+      "view", "serve a finished run folder (agents.csv, leaders.csv, summary.json) to the "
+              "browser, with play/pause");
+  view->add_option("run_dir", view_dir, "the run folder")->required()->check(CLI::ExistingDirectory);
+  view->add_option("--port", replay_port, "port on 127.0.0.1 (default 0: a free one)")
+      ->check(CLI::Range(0, 65535));
+
   std::string config_role;
   std::optional<std::uint32_t> config_domain;
   std::optional<std::string> config_discovery;
@@ -109,9 +148,10 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (*run) {
-    CoordinatorDaemon coordinator(run_options, run_dir, manual);
+    CoordinatorDaemon coordinator(run_options, run_dir, manual, view_port);
     return coordinator.Run();
   }
+  if (*view) return ViewCommand(view_dir, replay_port);
   if (*reshape) return ReshapeCommandLine(client, target, at_tick);
   if (*guide) return GuideCommandLine(client, speed, omega);
   if (*status) return StatusCommandLine(client, json_out);
