@@ -47,6 +47,8 @@ swarm_add_unit_test(status_table_test swarm_coordinator_cli)
 swarm_add_unit_test(plan_surveillance_test swarm_coordinator_cli)
 swarm_add_unit_test(runner_equivalence_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
   swarm_agent_setup swarm_wire)
+swarm_add_unit_test(view_model_test swarm_view nlohmann_json::nlohmann_json)
+swarm_add_unit_test(view_server_test swarm_view_server PkgConfig::HTTPLIB nlohmann_json::nlohmann_json)
 add_dependencies(sim_cli_test swarm-sim)
 target_compile_definitions(sim_cli_test PRIVATE SWARM_SIM_EXE="$<TARGET_FILE:swarm-sim>")
 
@@ -79,7 +81,7 @@ set_tests_properties(multiprocess.topology PROPERTIES LABELS multiprocess TIMEOU
 
 # The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
 # per test class, run serially so one run's processes do not starve another's.
-foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest)
+foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest)
   add_test(NAME multiprocess.${mp_case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
   set_tests_properties(multiprocess.${mp_case} PROPERTIES

@@ -109,9 +109,12 @@ int Main(int argc, char** argv) {
   std::string view_dir;
   int replay_port = 0;
   CLI::App* view = app.add_subcommand(
-      "view", "serve a finished run folder (agents.csv, leaders.csv, summary.json) to the "
-              "browser, with play/pause");
-  view->add_option("run_dir", view_dir, "the run folder")->required()->check(CLI::ExistingDirectory);
+      "view",
+      "serve a finished run folder (agents.csv, leaders.csv, summary.json) to the "
+      "browser, with play/pause");
+  view->add_option("run_dir", view_dir, "the run folder")
+      ->required()
+      ->check(CLI::ExistingDirectory);
   view->add_option("--port", replay_port, "port on 127.0.0.1 (default 0: a free one)")
       ->check(CLI::Range(0, 65535));
 

@@ -1,6 +1,7 @@
 #include "coordinator/process/view_server.h"
 
 #include <httplib.h>
+#include <sys/socket.h>
 #include <time.h>
 
 #include <cerrno>
@@ -81,6 +82,12 @@ void ViewServer::Bind(int port) {
   // A page that goes away mid-write must not end the process (httplib writes with plain
   // send()); nothing else in the coordinator relies on SIGPIPE.
   std::signal(SIGPIPE, SIG_IGN);
+  // httplib's default also sets SO_REUSEPORT, with which a second server would share a
+  // port in use (and split its pages) instead of being refused.
+  server_->set_socket_options([](int sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   // Loopback only: the view is for the machine's own user.
   if (port == 0) {
     port_ = server_->bind_to_any_port("127.0.0.1");
@@ -108,15 +115,13 @@ void ViewServer::Routes() {
   server_->Get("/", page);
   server_->Get("/index.html", page);
   server_->Get("/api/mode", [this](const httplib::Request&, httplib::Response& res) {
-    Reply(res, 200, replay_ ? "{\"mode\":\"replay\"}" : "{\"mode\":\"live\"}",
-          "application/json");
+    Reply(res, 200, replay_ ? "{\"mode\":\"replay\"}" : "{\"mode\":\"live\"}", "application/json");
   });
   if (replay_) {
     server_->Get("/api/replay/init", [this](const httplib::Request&, httplib::Response& res) {
       Reply(res, 200, replay_init_, "application/json");
     });
-    server_->Get("/api/replay/frame", [this](const httplib::Request& req,
-                                             httplib::Response& res) {
+    server_->Get("/api/replay/frame", [this](const httplib::Request& req, httplib::Response& res) {
       const std::string text = req.get_param_value("i");
       char* end = nullptr;
       errno = 0;
@@ -128,7 +133,8 @@ void ViewServer::Routes() {
                          std::to_string(replay_->frames.size() - 1) + "\n",
                      "text/plain");
       }
-      Reply(res, 200, EncodeFrame(replay_->frames[static_cast<std::size_t>(i)], {}),
+      // A replay's pages seek: every frame carries its slots.
+      Reply(res, 200, EncodeFrame(replay_->frames[static_cast<std::size_t>(i)], {}, true),
             "application/json");
     });
     return;
@@ -164,9 +170,8 @@ void ViewServer::Routes() {
             return sink.write(init.data(), init.size());
           }
           std::unique_lock<std::mutex> lock(mutex_);
-          changed_.wait_for(lock, std::chrono::seconds(1), [&] {
-            return stopping_ || finished_ || frame_seq_ > stream->seq;
-          });
+          changed_.wait_for(lock, std::chrono::seconds(1),
+                            [&] { return stopping_ || finished_ || frame_seq_ > stream->seq; });
           if (stopping_) return false;
           if (frame_seq_ > stream->seq) {
             const auto event = frame_event_;
@@ -195,8 +200,11 @@ void ViewServer::Routes() {
 }
 
 std::string ViewServer::InitEvent() {
-  const std::string init = live_->Read(
-      [](const ViewModel& m) { return EncodeInit(m.setup(), m.HistorySince(0)); });
+  const std::int64_t now = NowNs();
+  const std::string init = live_->Read([&](const ViewModel& m) {
+    const ViewFrame f = m.Frame(now, 0.0);
+    return EncodeInit(m.setup(), m.HistorySince(0), std::nullopt, FormationOf{f.epoch, f.slots});
+  });
   return Event("init", init);
 }
 
@@ -211,7 +219,14 @@ void ViewServer::EncodeOnce() {
     rows_end = m.HistoryEnd();
     return 0;
   });
-  auto event = std::make_shared<const std::string>(Event("frame", EncodeFrame(frame, rows)));
+  // Slots go out when the epoch changes (and in every page's init): 500 slots would
+  // otherwise be a third of each frame.
+  const bool with_slots =
+      !encoded_epoch_ || *encoded_epoch_ != frame.epoch || encoded_formation_ != frame.formation;
+  encoded_epoch_ = frame.epoch;
+  encoded_formation_ = frame.formation;
+  auto event =
+      std::make_shared<const std::string>(Event("frame", EncodeFrame(frame, rows, with_slots)));
   {
     std::lock_guard<std::mutex> lock(mutex_);
     encoded_rows_ = rows_end;

@@ -49,8 +49,8 @@ class LiveView {
 
 /// What the encoder has done, for benchmarks and tests.
 struct ViewServerStats {
-  std::uint64_t frames = 0;      ///< frames encoded
-  std::size_t last_bytes = 0;    ///< size of the newest frame event
+  std::uint64_t frames = 0;       ///< frames encoded
+  std::size_t last_bytes = 0;     ///< size of the newest frame event
   std::uint64_t total_bytes = 0;  ///< of every frame event encoded
 };
 
@@ -96,7 +96,10 @@ class ViewServer {
   std::shared_ptr<const std::string> frame_event_;
   std::uint64_t frame_seq_ = 0;
   std::uint64_t encoded_rows_ = 0;  ///< history rows already sent in a frame
-  bool encoding_ = true;  ///< the encoder thread runs (until Finish)
+  // The epoch and formation of the newest encoded frame (encoder thread only).
+  std::optional<std::uint32_t> encoded_epoch_;
+  std::string encoded_formation_;
+  bool encoding_ = true;   ///< the encoder thread runs (until Finish)
   bool finished_ = false;  ///< the last frame is out: streams end
   bool stopping_ = false;
   int open_streams_ = 0;

@@ -116,7 +116,8 @@ Summary ReadSummary(const std::string& path) {
     s.model = j.value("model", "2d") == "3d" ? AgentModel::k3D : AgentModel::k2D;
     s.dt = j.value("dt", 0.0);
     s.duration = j.value("duration", 0.0);
-    if (j.contains("agents") && j["agents"].is_array()) s.agents = static_cast<int>(j["agents"].size());
+    if (j.contains("agents") && j["agents"].is_array())
+      s.agents = static_cast<int>(j["agents"].size());
     if (j.contains("surveillance") && j["surveillance"].contains("sensor")) {
       const auto& js = j["surveillance"]["sensor"];
       SensorParams p;
@@ -129,8 +130,8 @@ Summary ReadSummary(const std::string& path) {
       FormationChange change{c.at("t").get<double>(), c.at("formation").get<std::string>(), {}};
       const auto& slots = j.at("slots").at(change.name);
       for (const auto& slot : slots) {
-        change.slots.push_back({slot.at("d").get<double>(), slot.at("alpha").get<double>(),
-                                slot.value("z", 0.0)});
+        change.slots.push_back(
+            {slot.at("d").get<double>(), slot.at("alpha").get<double>(), slot.value("z", 0.0)});
       }
       s.changes.push_back(std::move(change));
     }
@@ -150,8 +151,8 @@ struct AgentRow {
 
 std::vector<AgentRow> ReadAgents(const std::string& path) {
   CsvFile csv(path);
-  const int t = csv.Column("t"), id = csv.Column("agent"), x = csv.Column("x"),
-            y = csv.Column("y"), theta = csv.Column("theta"), err = csv.Column("pos_err"),
+  const int t = csv.Column("t"), id = csv.Column("agent"), x = csv.Column("x"), y = csv.Column("y"),
+            theta = csv.Column("theta"), err = csv.Column("pos_err"),
             detected = csv.Column("detected", false);
   std::vector<AgentRow> rows;
   while (csv.Next()) {
@@ -196,7 +197,8 @@ std::vector<LeaderView> ReadLeaders(const std::string& path) {
   if (rows.empty()) throw std::runtime_error(path + ": no rows");
   // The recording has psi, not psi': the turn rate between rows.
   for (std::size_t k = 0; k < rows.size(); ++k) {
-    const std::size_t a = k == 0 ? 0 : k - 1, b = k == 0 ? std::min<std::size_t>(1, rows.size() - 1) : k;
+    const std::size_t a = k == 0 ? 0 : k - 1,
+                      b = k == 0 ? std::min<std::size_t>(1, rows.size() - 1) : k;
     rows[k].turn_rate =
         a == b ? 0.0 : (rows[b].path_heading - rows[a].path_heading) / (rows[b].t - rows[a].t);
   }
@@ -218,9 +220,7 @@ RunReplay LoadRunReplay(const std::string& run_dir) {
   for (const auto& r : agents) n = std::max(n, r.id);
   if (n < 1) throw std::runtime_error(run_dir + "/agents.csv: no agents");
   setup.agent_count = n;
-  setup.dt = summary.dt > 0.0 ? summary.dt
-             : leaders.size() > 1 ? leaders[1].t - leaders[0].t
-                                  : 1.0;
+  setup.dt = summary.dt > 0.0 ? summary.dt : leaders.size() > 1 ? leaders[1].t - leaders[0].t : 1.0;
   setup.duration = summary.duration > 0.0 ? summary.duration : leaders.back().t;
   setup.lockstep = true;
   setup.sensor = summary.sensor;

@@ -74,6 +74,19 @@ void AppendHistory(std::string& out, const std::vector<HistoryRow>& rows) {
   out += ']';
 }
 
+void AppendSlots(std::string& out, const std::vector<Slot>& slots) {
+  out += '[';
+  for (std::size_t i = 0; i < slots.size(); ++i) {
+    if (i) out += ',';
+    out += '[';
+    AppendFixed(out, slots[i].d, 7);
+    out += ',';
+    AppendFixed(out, slots[i].alpha, 7);
+    out += ']';
+  }
+  out += ']';
+}
+
 }  // namespace
 
 std::string JsonString(const std::string& text) {
@@ -96,7 +109,7 @@ std::string JsonString(const std::string& text) {
 }
 
 std::string EncodeInit(const ViewSetup& setup, const std::vector<HistoryRow>& history,
-                       const std::optional<ReplayRange>& replay) {
+                       const std::optional<ReplayRange>& replay, const FormationOf& formation) {
   std::string out = "{\"mode\":";
   out += replay ? "\"replay\"" : "\"live\"";
   out += ",\"scenario\":" + JsonString(setup.scenario);
@@ -127,6 +140,9 @@ std::string EncodeInit(const ViewSetup& setup, const std::vector<HistoryRow>& hi
   AppendExact(out, setup.history_period);
   out += ",\"hist\":";
   AppendHistory(out, history);
+  out += ",\"epoch\":" + std::to_string(formation.epoch);
+  out += ",\"slots\":";
+  AppendSlots(out, formation.slots);
   if (replay) {
     out += ",\"frames\":" + std::to_string(replay->frames);
     out += ",\"t_first\":";
@@ -138,7 +154,8 @@ std::string EncodeInit(const ViewSetup& setup, const std::vector<HistoryRow>& hi
   return out;
 }
 
-std::string EncodeFrame(const ViewFrame& f, const std::vector<HistoryRow>& history) {
+std::string EncodeFrame(const ViewFrame& f, const std::vector<HistoryRow>& history,
+                        bool with_slots) {
   std::string out;
   out.reserve(64 + f.agents.size() * 48 + f.slots.size() * 20);
   out += "{\"tick\":" + std::to_string(f.tick);
@@ -148,16 +165,11 @@ std::string EncodeFrame(const ViewFrame& f, const std::vector<HistoryRow>& histo
   AppendFixed(out, f.wall_s, 3);
   out += ",\"epoch\":" + std::to_string(f.epoch);
   out += ",\"formation\":" + JsonString(f.formation);
-  out += ",\"slots\":[";
-  for (std::size_t i = 0; i < f.slots.size(); ++i) {
-    if (i) out += ',';
-    out += '[';
-    AppendFixed(out, f.slots[i].d, 7);
-    out += ',';
-    AppendFixed(out, f.slots[i].alpha, 7);
-    out += ']';
+  if (with_slots) {
+    out += ",\"slots\":";
+    AppendSlots(out, f.slots);
   }
-  out += "],\"leader\":";
+  out += ",\"leader\":";
   if (f.leader) {
     const LeaderView& l = *f.leader;
     out += '[';

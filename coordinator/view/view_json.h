@@ -6,12 +6,14 @@
 //
 //   init:  {"mode":"live"|"replay","scenario":..,"model":"2d"|"3d","n":N,"dt":..,
 //           "duration":..,"lockstep":bool,"sensor":null|{"gamma","l_min","l_max","mount"},
-//           "history_period":..,"hist":[row..]}, a replay's also "frames":K,"t_first",
-//           "t_last" (its frame count and first and last run time)
-//   frame: {"tick":k,"t":..,"wall":..,"epoch":e,"formation":"..","slots":[[d,alpha],..],
+//           "history_period":..,"hist":[row..],"epoch":e,"slots":[[d,alpha],..]}: the
+//           epoch in force and its slots; a replay's also "frames":K,"t_first","t_last"
+//           (its frame count and first and last run time)
+//   frame: {"tick":k,"t":..,"wall":..,"epoch":e,"formation":"..",["slots":[[d,alpha],..],]
 //           "leader":null|[vl1x,vl1y,vl2x,vl2y,Theta_B,psi,v_VS,psi'],
 //           "agents":[null|[x,y,theta,pos_err,flags],..],"hist":[row..]}
-//          flags: 1 alive, 2 detected
+//          flags: 1 alive, 2 detected; "slots" only when asked for (live: when the
+//          epoch changes, the page keeps them)
 //   row:   [index,t,x1,y1,e1,x2,y2,e2,..] (null for an agent not heard yet)
 //
 // Positions and headings carry 7 decimals (the page's state equals the recording to
@@ -33,10 +35,18 @@ struct ReplayRange {
   double t_last = 0.0;
 };
 
-/// `replay`: given for a replay (mode kReplay), none live.
+/// An epoch and its slots.
+struct FormationOf {
+  std::uint32_t epoch = 0;
+  std::vector<Slot> slots;
+};
+
+/// `replay`: given for a replay, none live; `formation`: the one in force.
 std::string EncodeInit(const ViewSetup& setup, const std::vector<HistoryRow>& history,
-                       const std::optional<ReplayRange>& replay = std::nullopt);
-std::string EncodeFrame(const ViewFrame& frame, const std::vector<HistoryRow>& history);
+                       const std::optional<ReplayRange>& replay = std::nullopt,
+                       const FormationOf& formation = {});
+std::string EncodeFrame(const ViewFrame& frame, const std::vector<HistoryRow>& history,
+                        bool with_slots);
 
 /// A JSON string literal of `text` (quotes, backslashes and control characters escaped;
 /// bytes >= 0x80 passed through, so valid UTF-8 stays valid).

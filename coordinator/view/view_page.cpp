@@ -61,7 +61,7 @@ function addHistory(rows) {
 }
 
 function onInit(init) {
-  S.init = init; S.hist = []; S.nextRow = 0;
+  S.init = init; S.hist = []; S.nextRow = 0; S.slots = {epoch: init.epoch, slots: init.slots || []};
   addHistory(init.hist);
   document.getElementById('title').textContent = 'swarmform view: ' + init.scenario;
   document.title = 'swarmform: ' + init.scenario;
@@ -69,6 +69,9 @@ function onInit(init) {
 }
 
 function onFrame(frame, bytes) {
+  // Live frames carry slots only when the epoch changes: the page keeps the newest.
+  if (frame.slots) S.slots = {epoch: frame.epoch, slots: frame.slots};
+  else frame.slots = S.slots && S.slots.epoch === frame.epoch ? S.slots.slots : [];
   S.frame = frame; S.frames++; S.bytes += bytes; S.lastBytes = bytes; S.rateN++;
   addHistory(frame.hist);
   const now = performance.now();

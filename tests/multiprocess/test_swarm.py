@@ -33,7 +33,8 @@ CONFIG = os.path.join(REPO, "config")
 
 def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h (where every test
-    # domain range is listed).
+    # domain range is listed). Offsets in use: 1..9, 11..14 (FeatureLockstepTest), 20
+    # (ViewTest).
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -488,6 +489,89 @@ class CliErrorTest(unittest.TestCase):
         self.assertNotEqual(out.returncode, 0)
         self.assertIn("no coordinator answered", out.stderr)
         self.assertLess(time.monotonic() - start, 20)
+
+
+class ViewTest(unittest.TestCase):
+    """The live view in headless Chromium (tests/multiprocess/cdp.py): a lockstep run of 6
+    agent processes with --view and the CLI's reshapes, so the leader holds before each
+    reshape tick and the page's frame stands still at a known tick. At both holds the page
+    shows the 6 agents at agents.csv's positions of that tick (to 1e-6) and the formation
+    in force; at the end it has the last tick and was told the run ended; the console
+    logged no error; the recording still equals swarm-sim's byte for byte."""
+
+    EDITS = (("dt: 0.001", "dt: 0.01"), ("duration: 80", "duration: 3"),
+             ("record_every: 20", "record_every: 1"), ("{t: 20, formation: line}", "{t: 1, formation: line}"),
+             ("{t: 50, formation: triangle}", "{t: 2, formation: triangle}"))
+
+    def scenario(self):
+        with open(os.path.join(CONFIG, "table3_transformation.yaml")) as f:
+            text = f.read()
+        for old, new in self.EDITS:
+            self.assertEqual(text.count(old), 1, old)
+            text = text.replace(old, new)
+        folder = tempfile.mkdtemp(prefix="swarm-test-")
+        self.addCleanup(shutil.rmtree, folder, True)
+        path = os.path.join(folder, "view_transformation.yaml")
+        with open(path, "w") as f:
+            f.write(text)
+        return path
+
+    def wait_page(self, browser, predicate, timeout, what):
+        deadline = time.monotonic() + timeout
+        state = None
+        while time.monotonic() < deadline:
+            state = browser.evaluate("window.swarmView ? window.swarmView.state() : null")
+            if state and predicate(state):
+                return state
+            time.sleep(0.1)
+        self.fail("timed out after %.0f s waiting for the page to show %s; it shows %s"
+                  % (timeout, what, json.dumps(state)[:1000]))
+
+    def test_page_shows_the_recorded_positions(self):
+        import cdp   # noqa: E402 (beside this file)
+        scenario = self.scenario()
+        start = time.monotonic()
+        run = Run(self, scenario, ["--clock", "lockstep", "--manual-reshapes", "--view"],
+                  domain_for(20))
+        held = []
+        try:
+            url = run.info.get("view")
+            self.assertRegex(url or "", r"^http://127\.0\.0\.1:\d+/$")
+            with cdp.Browser() as browser:
+                browser.navigate(url)
+                for tick, formation, following in ((100, "hexagon", "line"),
+                                                   (200, "line", "triangle")):
+                    state = self.wait_page(browser, lambda s: s.get("tick") == tick - 1, 20,
+                                           "the hold at tick %d" % (tick - 1))
+                    self.assertEqual(state["mode"], "live")
+                    self.assertEqual(state["formation"], formation)
+                    held.append(state)
+                    out = run.cli("reshape", following, "--at-tick", str(tick), "--timeout", "10")
+                    self.assertEqual(out.returncode, 0, out.stderr)
+                last = self.wait_page(browser, lambda s: s.get("ended"), 20, "the end of the run")
+                self.assertEqual(last["tick"], 300)
+                self.assertEqual(last["formation"], "triangle")
+                self.assertEqual(browser.errors(), [])
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 30),
+                            "the run did not finish")
+        finally:
+            run.down()
+        rows = read_rows(os.path.join(run.run_dir, "agents.csv"))
+        header = rows[0]
+        col = {name: header.index(name) for name in ("t", "agent", "x", "y", "theta")}
+        for state in held + [last]:
+            at_t = {int(r[col["agent"]]): r for r in rows[1:]
+                    if abs(float(r[col["t"]]) - state["t"]) < 1e-9}
+            self.assertEqual(sorted(at_t), [1, 2, 3, 4, 5, 6], "agents.csv at t = %r" % state["t"])
+            self.assertEqual([a["id"] for a in state["agents"]], [1, 2, 3, 4, 5, 6])
+            for a in state["agents"]:
+                row = at_t[a["id"]]
+                self.assertTrue(a["alive"] or state is last, a)
+                for key in ("x", "y", "theta"):
+                    self.assertAlmostEqual(a[key], float(row[col[key]]), delta=1e-6,
+                                           msg="agent %d %s at t = %r" % (a["id"], key, state["t"]))
+        equals_simulation(self, run, scenario)
+        self.assertLess(time.monotonic() - start, 60)
 
 
 if __name__ == "__main__":
