@@ -87,6 +87,10 @@ TEST(ViewModelTest, ALostAgentNoLongerHoldsTheFrameBack) {
   EXPECT_TRUE(f.agents[0].alive);
   EXPECT_FALSE(f.agents[1].alive);
   EXPECT_EQ(f.agents[1].tick, 3u);  // drawn at its last state
+  // Agent 1 answered the leader's newest tick: silent while the leader holds, not lost.
+  EXPECT_TRUE(m.Frame(60 * kSecond, 0).agents[0].alive);
+  m.ObserveLeader(Leader(9));
+  EXPECT_FALSE(m.Frame(60 * kSecond, 0).agents[0].alive);
 }
 
 TEST(ViewModelTest, RealtimeFrameShowsEachAgentsNewestState) {

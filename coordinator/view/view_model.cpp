@@ -57,7 +57,11 @@ void ViewModel::ObserveAgent(int id, const AgentView& sample, std::int64_t now_n
 }
 
 bool ViewModel::Alive(const AgentTrack& a, std::int64_t now_ns) const {
-  return a.latest.heard && now_ns - a.heard_ns <= setup_.lease_ns;
+  if (!a.latest.heard) return false;
+  if (now_ns - a.heard_ns <= setup_.lease_ns) return true;
+  // A lockstep agent that answered the leader's newest tick has nothing to say until the
+  // next one (a leader holding before a reshape tick): waiting, not lost.
+  return setup_.lockstep && latest_leader_ && a.latest.tick >= latest_leader_->tick;
 }
 
 const AgentView& ViewModel::AgentAt(const AgentTrack& a, std::uint64_t tick) const {

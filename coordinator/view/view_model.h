@@ -39,7 +39,8 @@ struct ViewSetup {
   bool lockstep = true;
   /// Surveillance runs: the sensor whose footprints the page draws (VL1 is the target).
   std::optional<SensorParams> sensor;
-  /// An agent not heard for this long is shown lost.
+  /// An agent not heard for this long is shown lost (in lockstep, unless it has answered
+  /// the leader's newest tick: then it waits for the leader).
   std::int64_t lease_ns = 1'500'000'000;
   /// Run time between history rows (trails, sparklines), s.
   double history_period = 0.25;
