@@ -37,7 +37,7 @@ button,select{background:#232a36;color:#d8dee9;border:1px solid #3b4556;border-r
 <script>
 (function () {
 'use strict';
-const MAX_ROWS = 480, TRAIL_ROWS = 120, SPARK_ROWS = 120;
+const MAX_ROWS = 480, TRAIL_ROWS = 60, SPARK_ROWS = 120;
 const S = {init: null, frame: null, hist: [], nextRow: 0, frames: 0, bytes: 0, lastBytes: 0,
            rateT: performance.now(), rateN: 0, fps: 0, ended: false, connected: false,
            replay: {index: 0, playing: true, busy: false, pos: 0}};

@@ -496,8 +496,9 @@ class ViewTest(unittest.TestCase):
     agent processes with --view and the CLI's reshapes, so the leader holds before each
     reshape tick and the page's frame stands still at a known tick. At both holds the page
     shows the 6 agents at agents.csv's positions of that tick (to 1e-6) and the formation
-    in force; at the end it has the last tick and was told the run ended; the console
-    logged no error; the recording still equals swarm-sim's byte for byte."""
+    in force; at the end it has the last tick and was told the run ended; the replay of
+    the run folder (`swarm-coordinator view`) plays and pauses at agents.csv's positions;
+    the console logged no error; the recording still equals swarm-sim's byte for byte."""
 
     EDITS = (("dt: 0.001", "dt: 0.01"), ("duration: 80", "duration: 3"),
              ("record_every: 20", "record_every: 1"), ("{t: 20, formation: line}", "{t: 1, formation: line}"),
@@ -527,6 +528,36 @@ class ViewTest(unittest.TestCase):
         self.fail("timed out after %.0f s waiting for the page to show %s; it shows %s"
                   % (timeout, what, json.dumps(state)[:1000]))
 
+    def replay(self, browser, run_dir):
+        """`swarm-coordinator view RUN_DIR` in the browser: it plays, and pauses on the
+        button; returns the paused page's state."""
+        view = subprocess.Popen([COORDINATOR, "view", run_dir, "--port", "0"],
+                                stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+                                stderr=subprocess.DEVNULL, text=True)
+        try:
+            line = view.stdout.readline().strip()
+            self.assertRegex(line, r"^view: http://127\.0\.0\.1:\d+/$")
+            browser.navigate(line.split(" ", 1)[1])
+            self.wait_page(browser, lambda s: s.get("mode") == "replay" and s.get("frames", 0) >= 3,
+                           20, "the replay playing")
+            browser.evaluate("document.getElementById('play').click()")
+            time.sleep(0.3)   # a frame requested before the click may still land
+            paused = browser.evaluate("window.swarmView.state()")
+            time.sleep(0.5)
+            self.assertEqual(browser.evaluate("window.swarmView.state()")["tick"], paused["tick"],
+                             "the replay went on after pause")
+            self.assertEqual(len(paused["agents"]), 6)
+            return paused
+        finally:
+            view.stdout.close()
+            view.terminate()   # by its PID
+            try:
+                self.assertEqual(view.wait(10), 0)
+            except subprocess.TimeoutExpired:
+                view.kill()
+                view.wait(10)
+                self.fail("swarm-coordinator view did not stop on SIGTERM")
+
     def test_page_shows_the_recorded_positions(self):
         import cdp   # noqa: E402 (beside this file)
         scenario = self.scenario()
@@ -552,14 +583,16 @@ class ViewTest(unittest.TestCase):
                 self.assertEqual(last["tick"], 300)
                 self.assertEqual(last["formation"], "triangle")
                 self.assertEqual(browser.errors(), [])
-            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 30),
-                            "the run did not finish")
+                self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 30),
+                                "the run did not finish")
+                replayed = self.replay(browser, run.run_dir)
+                self.assertEqual(browser.errors(), [])
         finally:
             run.down()
         rows = read_rows(os.path.join(run.run_dir, "agents.csv"))
         header = rows[0]
         col = {name: header.index(name) for name in ("t", "agent", "x", "y", "theta")}
-        for state in held + [last]:
+        for state in held + [last, replayed]:
             at_t = {int(r[col["agent"]]): r for r in rows[1:]
                     if abs(float(r[col["t"]]) - state["t"]) < 1e-9}
             self.assertEqual(sorted(at_t), [1, 2, 3, 4, 5, 6], "agents.csv at t = %r" % state["t"])
