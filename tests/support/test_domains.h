@@ -3,7 +3,8 @@
 // its fixed ports (7400 + 250 d and up) lie below the kernel's ephemeral port range
 // (idl/discovery.h, dds::CheckDomain): 0..101 and 215..232 on a default Linux range.
 //   0            the default of a user's run (SWARM_DOMAIN unset): no test uses it
-//   10..99       the multi-process tests (tests/multiprocess/test_swarm.py, domain_for) and
+//   10..99       the multi-process tests (tests/multiprocess/test_swarm.py, domain_for, whose
+//                comment lists the offsets in use, ViewTest's 20 among them) and
 //                the launcher's automatic domains (scripts/swarm), one run per domain
 //   100..101,    the in-process DDS tests (tests/dds_test.cpp), chosen by pid so two
 //   215..232     ctest jobs rarely share one; their topic names carry the pid, so sharing
