@@ -22,15 +22,16 @@ table{border-collapse:collapse;width:100%} td{padding:1px 4px;vertical-align:top
 button,select{background:#232a36;color:#d8dee9;border:1px solid #3b4556;border-radius:3px;padding:2px 8px}
 #sparkwrap{flex:1;overflow-y:auto;border:1px solid #2b3240;min-height:80px}
 #legend{color:#8895a7;font-size:12px} .lost{color:#ff6b6b} .ok{color:#7bd88f}
+#tip{position:fixed;pointer-events:none;background:#232a36;border:1px solid #3b4556;border-radius:3px;padding:4px 6px;font-size:12px;white-space:pre}
 </style></head>
-<body><div id="main"><canvas id="world"></canvas>
+<body><div id="tip" hidden></div><div id="main"><canvas id="world"></canvas>
 <div id="side">
 <h1 id="title">swarmform view</h1>
 <table id="facts"></table>
 <div id="replay" hidden><button id="play">pause</button>
 <select id="speed"><option value="0.25">0.25x</option><option value="1" selected>1x</option><option value="4">4x</option><option value="16">16x</option></select>
 <input type="range" id="seek" min="0" max="0" value="0"></div>
-<div id="legend">&#9650; agent &amp; trail &middot; &#9675; its slot &middot; &#9632; VL1 &middot; &#9633; VL2 &middot; x<sub>B</sub>, y<sub>B</sub>: frame B. Wheel: zoom, drag: pan, double-click: fit.</div>
+<div id="legend">&#9650; agent &amp; trail &middot; &#9675; its slot &middot; &#9632; VL1 &middot; &#9633; VL2 &middot; x<sub>B</sub>, y<sub>B</sub>: frame B. Hover: an agent and its slot (d, &alpha;). Wheel: zoom, drag: pan, double-click: fit.</div>
 <h2>pos_err per agent (log scale, last <span id="histspan">-</span>)</h2>
 <div id="sparkwrap"><canvas id="spark"></canvas></div>
 </div></div>
@@ -146,6 +147,7 @@ function draw() {
   if (f.leader) drawLeaders(f, w, h, !!sensor);
   f.agents.forEach((a, i) => { if (a) drawAgent(a, i, w, h); });
   drawScale(w, h);
+  updateTip(w, h);
   updateFacts();
   if (sparkDirty) drawSparklines();
 }
@@ -239,10 +241,39 @@ function drawAgent(a, i, w, h) {
   if (S.frame.agents.length <= 40 || V.scale > 8) { wctx.fillStyle = '#d8dee9'; wctx.fillText(String(i + 1), x + 8, y - 6); }
 }
 
+// The agent under the pointer: its state and its slot, (d, alpha) and where that is.
+let hover = null;
+function updateTip(w, h) {
+  const tip = document.getElementById('tip'), f = S.frame;
+  if (!hover || !f) { tip.hidden = true; return; }
+  let best = -1, bestD = 14;
+  f.agents.forEach((a, i) => {
+    if (!a) return;
+    const d = Math.hypot(sx(a[0], w) - hover[0], sy(a[1], h) - hover[1]);
+    if (d < bestD) { bestD = d; best = i; }
+  });
+  if (best < 0) { tip.hidden = true; return; }
+  const a = f.agents[best], s = f.slots[best], p = slotPoint(f, best);
+  tip.textContent = 'agent ' + (best + 1) + ((a[4] & 1) ? '' : ' (lost)') + ((a[4] & 2) ? ', sees the target' : '') +
+    '\nx ' + fmt(a[0], 3) + ' m, y ' + fmt(a[1], 3) + ' m, theta ' + fmt(a[2], 3) + ' rad' +
+    '\npos_err ' + fmt(a[3], 4) + ' m' +
+    (s ? '\nslot d ' + fmt(s[0], 3) + ' m, alpha ' + fmt(s[1], 4) + ' rad' : '') +
+    (p ? '\nslot at (' + fmt(p[0], 3) + ', ' + fmt(p[1], 3) + ')' : '');
+  const r = world.getBoundingClientRect();
+  tip.style.left = (r.left + hover[0] + 14) + 'px'; tip.style.top = (r.top + hover[1] + 10) + 'px';
+  tip.hidden = false;
+}
+world.addEventListener('mousemove', e => {
+  const r = world.getBoundingClientRect();
+  hover = [e.clientX - r.left, e.clientY - r.top];
+  requestDraw();
+});
+world.addEventListener('mouseleave', () => { hover = null; requestDraw(); });
+
 function updateFacts() {
   const f = S.frame, init = S.init, rows = [];
   const add = (k, v) => rows.push('<tr><td>' + k + '</td><td>' + v + '</td></tr>');
-  add('mode', init ? init.mode + (init.mode === 'live' ? (S.ended ? ' (run finished)' : S.connected ? '' : ' (disconnected)') : '') + ', ' + init.model + ', ' + (init.lockstep ? 'lockstep' : 'realtime') : '-');
+  add('mode', init ? init.mode + (init.mode === 'live' ? (S.ended ? ' (run finished)' : S.connected ? '' : ' (disconnected)') : '') + ', ' + init.model + (init.mode === 'live' ? ', ' + (init.lockstep ? 'lockstep' : 'realtime') : '') : '-');
   if (f) {
     add('run time', fmt(f.t, 2) + ' s of ' + fmt(init ? init.duration : null, 1) + ' (tick ' + f.tick + ')');
     if (f.wall !== null) add('wall time', fmt(f.wall, 1) + ' s');
@@ -368,6 +399,13 @@ window.swarmView = {
     f.agents.forEach((a, i) => { if (a) agents.push({id: i + 1, x: a[0], y: a[1], theta: a[2], pos_err: a[3], alive: (a[4] & 1) !== 0}); });
     return {mode: S.init ? S.init.mode : null, t: f.t, tick: f.tick, epoch: f.epoch, formation: f.formation,
             frames: S.frames, bytes: S.bytes, ended: S.ended, agents};
+  },
+  /// Where agent `id` is drawn, in CSS pixels of the page (for pointer tests).
+  screen(id) {
+    const a = S.frame && S.frame.agents[id - 1];
+    if (!a) return null;
+    const r = world.getBoundingClientRect();
+    return [r.left + sx(a[0], world.clientWidth), r.top + sy(a[1], world.clientHeight)];
   },
 };
 
