@@ -21,6 +21,16 @@ TEST(EpochScheduleTest, NextTickWhenNoTickIsGiven) {
   EXPECT_EQ(s.EpochAt(42), 1u);
 }
 
+// Two reshapes before the leader's next tick (the CLI right after `swarm up --detach`):
+// the second lands on the tick after the first's instead of being refused.
+TEST(EpochScheduleTest, AsSoonAsPossibleComesAfterAPendingSwitch) {
+  EpochSchedule s;
+  EXPECT_FALSE(s.Request(1, -1, 0).has_value());
+  EXPECT_FALSE(s.Request(2, -1, 0).has_value());
+  EXPECT_EQ(s.EpochAt(0), 1u);
+  EXPECT_EQ(s.EpochAt(1), 2u);
+}
+
 TEST(EpochScheduleTest, RefusesGapsPastTicksAndOutOfOrderSwitches) {
   EpochSchedule s;
   EXPECT_EQ(s.Request(2, 10, 0).value(), "epoch 2 requested, expected 1");

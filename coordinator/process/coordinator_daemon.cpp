@@ -67,13 +67,13 @@ void CoordinatorDaemon::StartView(int port) {
   view_ = std::make_unique<view::LiveView>(setup, shell::MonotonicNs());
   view_server_ = std::make_unique<view::ViewServer>(*view_, port);
   const std::string url = view_server_->Url();
-  std::fprintf(stderr, "swarm-coordinator: view: %s\n", url.c_str());
+  spdlog::info("view: {}", url);
   if (!run_dir_.empty()) {
     // Written whole, then renamed: the launcher never reads half a URL.
     const std::string path = run_dir_ + "/view.url";
     std::ofstream(path + ".tmp") << url << "\n";
     if (std::rename((path + ".tmp").c_str(), path.c_str()) != 0) {
-      std::fprintf(stderr, "swarm-coordinator: cannot write %s\n", path.c_str());
+      spdlog::error("cannot write {}", path);
     }
   }
 }

@@ -14,7 +14,9 @@ std::optional<std::string> EpochSchedule::Request(std::uint32_t epoch, std::int6
     return "epoch " + std::to_string(epoch) + " requested, expected " +
            std::to_string(last_requested_ + 1);
   }
-  const std::int64_t at = tick < 0 ? next_tick : tick;
+  // "As soon as possible" comes after a switch still pending: two reshapes sent before
+  // the leader's next tick (e.g. before the run has started) land on consecutive ticks.
+  const std::int64_t at = tick < 0 ? std::max(next_tick, last_switch_tick_ + 1) : tick;
   if (at < next_tick) {
     return "tick " + std::to_string(at) + " has passed (next tick is " + std::to_string(next_tick) +
            ")";

@@ -18,7 +18,8 @@ class EpochSchedule {
   /// `hold_ticks`: ticks at which to wait for an epoch request (empty in realtime).
   explicit EpochSchedule(std::vector<std::int64_t> hold_ticks = {});
 
-  /// Requests `epoch` from `tick` (tick < 0: the next tick to publish). Refused, with the
+  /// Requests `epoch` from `tick` (tick < 0: the next tick to publish, or the tick after
+  /// a switch still pending if that is later). Refused, with the
   /// reason, unless epoch is the last requested epoch + 1 and tick is not before
   /// `next_tick` nor before the last requested switch.
   std::optional<std::string> Request(std::uint32_t epoch, std::int64_t tick,
