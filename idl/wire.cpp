@@ -53,6 +53,16 @@ swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snap, std::uint64_t ti
 
 std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s) {
   if (!std::isfinite(s.t)) return "LeaderState.t is not finite";
+  // Bounds no run comes near (a year of run time; a tick a microsecond for 30 years),
+  // so that a hostile sample cannot overflow the arithmetic on t (ns) and on ticks.
+  if (std::abs(s.t) > kMaxRunTimeS) {
+    return "LeaderState.t = " + std::to_string(s.t) + " is beyond +-" +
+           std::to_string(kMaxRunTimeS) + " s";
+  }
+  if (s.tick > kMaxTick) {
+    return "LeaderState.tick = " + std::to_string(s.tick) + " is beyond " +
+           std::to_string(kMaxTick);
+  }
   if (!Finite(s.vl1_p) || !Finite(s.vl1_v) || !Finite(s.vl1_a) || !Finite(s.vl2_p) ||
       !Finite(s.vl2_v) || !Finite(s.vl2_a)) {
     return "LeaderState: a leader position, velocity or acceleration is not finite";
@@ -227,6 +237,9 @@ std::optional<std::string> ValidateAgentState(const swarm_AgentState& s, std::ui
   if (!std::isfinite(s.t) || !Finite(s.p) || !std::isfinite(s.theta) || !std::isfinite(s.v) ||
       !std::isfinite(s.omega) || !std::isfinite(s.u)) {
     return "AgentState of agent " + std::to_string(s.agent_id) + ": state is not finite";
+  }
+  if (std::abs(s.t) > kMaxRunTimeS || s.tick > kMaxTick) {
+    return "AgentState of agent " + std::to_string(s.agent_id) + ": t or tick beyond the bounds";
   }
   // Errors may legitimately be NaN-free only; pos_err NaN would poison the monitor.
   if (!std::isfinite(s.e_l) || !std::isfinite(s.e_theta) || !std::isfinite(s.pos_err)) {

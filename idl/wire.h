@@ -24,7 +24,11 @@ namespace swarm::wire {
 swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snapshot, std::uint64_t tick, double t,
                                     std::uint32_t epoch, std::uint8_t run_clock, bool stop,
                                     std::int64_t stamp_ns);
-/// Why the sample is unusable (non-finite field, unknown clock), or nullopt.
+/// Bounds of a leader sample's time and tick (ValidateLeaderState): far beyond any run.
+inline constexpr double kMaxRunTimeS = 3.2e7;                     // a year
+inline constexpr std::uint64_t kMaxTick = 1'000'000'000'000'000;  // 1e15
+/// Why the sample is unusable (non-finite field, t or tick beyond the bounds, unknown
+/// clock), or nullopt.
 std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s);
 VirtualLeaders LeadersFromWire(const swarm_LeaderState& s);
 /// The leaders with their z components, for 3D agents.

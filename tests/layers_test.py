@@ -46,7 +46,7 @@ def unit_of(path):
     (test_every_source_has_a_layer keeps that to files that are not sources)."""
     if path.startswith("idl/"):
         name = os.path.basename(path)
-        if name.startswith(("shell", "signals")):
+        if name.startswith(("shell", "signals", "log.", "command_line")):
             return "idl/shell"
         return "idl/dds" if name.startswith(("dds.", "discovery.", "command_ledger.")) else "idl"
     for unit in PROCESSES + list(ALLOWED) + ["tests"]:

@@ -42,6 +42,21 @@ TEST(WireTest, LeaderStateWithNaNOrUnknownClockIsRejected) {
   EXPECT_EQ(ValidateLeaderState(s).value(), "LeaderState.run_clock = 9 is unknown");
 }
 
+// A time or tick no run comes near would overflow the agents' ns arithmetic and the
+// view's tick loops: refused at the wire.
+TEST(WireTest, LeaderStateBeyondTheTimeOrTickBoundsIsRejected) {
+  swarm_LeaderState s = GoodLeader();
+  s.t = 1e12;
+  EXPECT_TRUE(ValidateLeaderState(s).has_value());
+  s = GoodLeader();
+  s.tick = std::numeric_limits<std::uint64_t>::max();
+  EXPECT_TRUE(ValidateLeaderState(s).has_value());
+  s = GoodLeader();
+  s.t = kMaxRunTimeS;
+  s.tick = kMaxTick;
+  EXPECT_FALSE(ValidateLeaderState(s).has_value());
+}
+
 TEST(WireTest, ExtrapolationIsConstantAcceleration) {
   const VirtualLeaders l = ExtrapolateLeaders(LeadersFromWire(GoodLeader()), 2.0);
   EXPECT_DOUBLE_EQ(l.vl1.p.x(), 1 + 0.5 * 0.1 * 4);

@@ -20,6 +20,7 @@
 
 #include "agent/control/agent_core.h"
 #include "agent/setup/agent_factory.h"
+#include "idl/command_line.h"
 #include "idl/dds.h"
 #include "idl/qos.h"
 #include "idl/shell.h"
@@ -285,7 +286,8 @@ class AgentProcess {
       rt_.last_step = t_now;
       return;
     }
-    if (!rt_.started) {
+    const bool first = !rt_.started;
+    if (first) {
       rt_.started = true;
       rt_.last_step = std::min(
           t_now, latest->stamp_ns - static_cast<std::int64_t>(std::llround(latest->t * 1e9)));
@@ -293,7 +295,10 @@ class AgentProcess {
     // Capped so one late step cannot integrate a long gap in one go (the rest of the gap is
     // dropped, not flown), but never below what the main thread may leave between steps
     // when the leader falls silent (kIdleCheckNs).
-    const std::int64_t max_step_ns = std::max<std::int64_t>(5 * rt_.period, 2 * kIdleCheckNs);
+    // The first step flies the whole way from t = 0 however late the first sample was
+    // handled (up to kLeaderTimeout), so a run always begins at its initial state.
+    const std::int64_t max_step_ns = std::max<std::int64_t>(
+        first ? static_cast<std::int64_t>(kLeaderTimeout * 1e9) : 5 * rt_.period, 2 * kIdleCheckNs);
     const std::int64_t t_start = std::clamp(rt_.last_step, t_now - max_step_ns, t_now);
     const double dt = static_cast<double>(t_now - t_start) * 1e-9;
     rt_.last_step = t_now;
@@ -437,11 +442,7 @@ int main(int argc, char** argv) {
     app.add_option("--latency-log", latency_log,
                    "write leader->agent latencies (ns) here (default: "
                    "$SWARM_LATENCY_DIR/agent-ID.latency if that is set)");
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
+    if (auto exit_status = swarm::shell::ParseCommandLine(app, argc, argv)) return *exit_status;
     if (const char* dir = std::getenv("SWARM_LATENCY_DIR"); latency_log.empty() && dir && *dir) {
       latency_log = std::string(dir) + "/agent-" + std::to_string(id) + ".latency";
     }

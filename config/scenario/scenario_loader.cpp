@@ -152,8 +152,11 @@ std::optional<Formation> ReadFormation(Diagnostics& diag, const YAML::Node& node
       std::string why;
       auto built = BuiltinFormation(shape, agent_count, model, &why, spacing);
       if (!built) {
-        diag.Report(spacing ? map.Child("spacing") : map.Child("shape"),
-                    spacing ? map.Key(why) : map.Key("shape") + " = " + shape + ": " + why);
+        // CheckSpacing's reason names the spacing itself ("spacing = ..."); any other is
+        // about the shape.
+        const bool about_spacing = spacing && why.rfind("spacing = ", 0) == 0;
+        diag.Report(about_spacing ? map.Child("spacing") : map.Child("shape"),
+                    about_spacing ? map.Key(why) : map.Key("shape") + " = " + shape + ": " + why);
         return std::nullopt;
       }
       f = *built;

@@ -53,9 +53,9 @@ Formation RegularPolygonFormation(int n, double radius, double phase = 0.0);
 /// spacing / (2 sin(pi/n)); n = 1: spacing; n = 2: spacing / 2.
 double PolygonRadiusForSpacing(int n, double spacing);
 /// A square grid centred on VL1: ceil(sqrt(n)) columns along the frame's axis, rows filled
-/// from the front (alpha = pi/2 side first), `spacing` apart. When the grid's centre is a
-/// grid point (odd columns and odd rows) the grid is shifted half a spacing ahead, since
-/// that point would be VL1 itself (d = 0, refused in 2D).
+/// from the frame's left (the alpha = pi/2 side, +y) first, `spacing` apart. When the grid's centre
+/// is a grid point (odd columns and odd rows) the grid is shifted half a spacing ahead, since that
+/// point would be VL1 itself (d = 0, refused in 2D).
 Formation GridFormation(int n, double spacing = kGridSpacing);
 /// A V behind VL1 (VL1 at its apex): two arms at +-30 degrees from the backward axis (a
 /// 60 degree V), slot 2k on the left arm and 2k+1 on the right, both at d = (k+1) spacing.

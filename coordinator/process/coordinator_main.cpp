@@ -20,6 +20,7 @@
 #include "coordinator/process/coordinator_daemon.h"
 #include "coordinator/process/plan_surveillance.h"
 #include "coordinator/process/view_server.h"
+#include "idl/command_line.h"
 #include "idl/discovery.h"
 #include "idl/shell.h"
 
@@ -152,11 +153,7 @@ int Main(int argc, char** argv) {
     std::fprintf(stderr, "swarm-coordinator: %s (see swarm-coordinator --help)\n", why->c_str());
     return 2;
   }
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::ParseError& e) {
-    return app.exit(e) == 0 ? 0 : 2;  // --help: 0; a usage error: 2, whatever CLI11's code
-  }
+  if (auto exit_status = shell::ParseCommandLine(app, argc, argv)) return *exit_status;
   if (*plan) return PlanSurveillanceCommand(plan_args, std::cout, std::cerr);
   if (*dds_config) {
     const std::uint32_t domain = shell::ResolveDomain(config_domain);

@@ -6,10 +6,12 @@
 namespace swarm {
 namespace {
 // Realtime: how long an agent's last sensor reading stands for it when it has not reported
-// since (descheduled for a few periods). The agents' main thread steps at least every
-// 250 ms while the process runs, so a reading older than that is from a stalled or lost
-// agent, and sees nothing.
-constexpr double kDetectionHoldS = 0.25;
+// since (descheduled for a few periods). While its process runs, an agent steps on each
+// leader sample, and on its own every 1.5 periods once samples stop, looking at most
+// every 250 ms (agent_main.cpp's kIdleCheckNs): its reports are never further apart than
+// 250 ms + 1.5 periods. A reading older than that, plus one period, is from a stalled or
+// lost agent, and sees nothing.
+double DetectionHoldS(double period_s) { return 0.25 + 2.5 * period_s; }
 }  // namespace
 
 DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
@@ -17,8 +19,9 @@ DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
     : scenario_(scenario),
       lockstep_(timing.Lockstep()),
       period_(timing.dt),
-      recorder_(dir, scenario_, timing.dt,
-                timing.Lockstep() ? std::nullopt : std::optional<double>(kDetectionHoldS)) {}
+      recorder_(
+          dir, scenario_, timing.dt,
+          timing.Lockstep() ? std::nullopt : std::optional<double>(DetectionHoldS(timing.dt))) {}
 
 void DdsRecorder::AddLeader(const swarm_LeaderState& s, const Formation& formation) {
   Leader l{wire::SnapshotFromWire(s), s.epoch, s.t};

@@ -105,6 +105,9 @@ void ViewServer::Bind(int port) {
 std::string ViewServer::Url() const { return "http://127.0.0.1:" + std::to_string(port_) + "/"; }
 
 void ViewServer::Routes() {
+  // Each open page holds one worker for its event stream: room for 32 (httplib's default
+  // pool of about 8 would let a few stale tabs block the page itself).
+  server_->new_task_queue = [] { return new httplib::ThreadPool(kHttpWorkers); };
   server_->set_exception_handler(
       [](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
         Reply(res, 500, "internal error\n", "text/plain");
@@ -174,10 +177,26 @@ void ViewServer::Routes() {
                             [&] { return stopping_ || finished_ || frame_seq_ > stream->seq; });
           if (stopping_) return false;
           if (frame_seq_ > stream->seq) {
-            const auto event = frame_event_;
+            const std::uint64_t missed = frame_seq_ - stream->seq;
             stream->seq = frame_seq_;
+            if (missed == 1) {
+              const auto event = frame_event_;
+              lock.unlock();
+              return sink.write(event->data(), event->size());
+            }
+            if (missed <= recent_events_.size()) {
+              // This page fell behind: every frame it missed, in order.
+              std::string events;
+              for (std::size_t i = recent_events_.size() - missed; i < recent_events_.size(); ++i) {
+                events += *recent_events_[i];
+              }
+              lock.unlock();
+              return sink.write(events.data(), events.size());
+            }
+            // Further behind than the frames kept: start the page over (as a new one).
             lock.unlock();
-            return sink.write(event->data(), event->size());
+            const std::string init = InitEvent();
+            return sink.write(init.data(), init.size());
           }
           if (finished_) {
             lock.unlock();
@@ -233,6 +252,8 @@ void ViewServer::EncodeOnce() {
     stats_.frames++;
     stats_.last_bytes = event->size();
     stats_.total_bytes += event->size();
+    recent_events_.push_back(event);
+    if (recent_events_.size() > kCatchUpFrames) recent_events_.pop_front();
     frame_event_ = std::move(event);
     ++frame_seq_;
   }
@@ -275,7 +296,9 @@ void ViewServer::Finish(int wait_ms) {
 
 ViewServerStats ViewServer::Stats() const {
   std::lock_guard<std::mutex> lock(mutex_);
-  return stats_;
+  ViewServerStats stats = stats_;
+  stats.open_streams = open_streams_;
+  return stats;
 }
 
 }  // namespace swarm::view

@@ -9,6 +9,7 @@
 
 #include <condition_variable>
 #include <cstdint>
+#include <deque>
 #include <memory>
 #include <mutex>
 #include <optional>
@@ -52,11 +53,13 @@ struct ViewServerStats {
   std::uint64_t frames = 0;       ///< frames encoded
   std::size_t last_bytes = 0;     ///< size of the newest frame event
   std::uint64_t total_bytes = 0;  ///< of every frame event encoded
+  int open_streams = 0;           ///< pages connected to /events now
 };
 
 class ViewServer {
  public:
   static constexpr int kEncodeHz = 20;
+  static constexpr std::size_t kHttpWorkers = 32;  ///< concurrent requests and pages
 
   /// Live: serves `live` (which must outlive the server). `port` 0: any free port.
   /// Throws std::runtime_error when the port cannot be bound.
@@ -95,6 +98,11 @@ class ViewServer {
   std::condition_variable changed_;
   std::shared_ptr<const std::string> frame_event_;
   std::uint64_t frame_seq_ = 0;
+  /// The newest frame events (the last is frame_event_): a page that fell behind gets
+  /// the ones it missed, since each carries only its own history rows and a change of
+  /// slots; one further behind than this starts over from an init.
+  static constexpr std::size_t kCatchUpFrames = 64;
+  std::deque<std::shared_ptr<const std::string>> recent_events_;
   std::uint64_t encoded_rows_ = 0;  ///< history rows already sent in a frame
   // The epoch and formation of the newest encoded frame (encoder thread only).
   std::optional<std::uint32_t> encoded_epoch_;

@@ -15,6 +15,9 @@
 namespace swarm::view {
 namespace {
 
+// Replayed run times are refused beyond this (no recorded run comes near it).
+constexpr double kMaxReplayTimeS = 1e9;
+
 // More agents than any run could have: a corrupt id must not allocate gigabytes.
 constexpr long kMaxAgentId = 100000;
 constexpr double kLostAfterS = 1.5;  // as the live view's lease
@@ -185,7 +188,9 @@ std::vector<LeaderView> ReadLeaders(const std::string& path) {
   while (csv.Next()) {
     LeaderView l;
     l.t = csv.Number(t);
-    if (!std::isfinite(l.t)) csv.Fail("t is not finite");
+    if (!std::isfinite(l.t) || std::abs(l.t) > kMaxReplayTimeS) {
+      csv.Fail("t is not a finite time within +-1e9 s");
+    }
     if (!rows.empty() && l.t <= rows.back().t) csv.Fail("t does not increase");
     l.vl1 = {csv.Number(x1), csv.Number(y1)};
     l.vl2 = {csv.Number(x2), csv.Number(y2)};
@@ -236,7 +241,12 @@ RunReplay LoadRunReplay(const std::string& run_dir) {
     ViewFrame f;
     f.leader = l0;
     LeaderView& l = *f.leader;
-    l.tick = static_cast<std::uint64_t>(std::max(0.0, std::round(l.t / setup.dt)));
+    const double tick = std::max(0.0, std::round(l.t / setup.dt));
+    if (!(tick < 1e15)) {
+      throw std::runtime_error(run_dir + ": t = " + std::to_string(l.t) +
+                               " over dt = " + std::to_string(setup.dt) + " is beyond any tick");
+    }
+    l.tick = static_cast<std::uint64_t>(tick);
     while (change + 1 < summary.changes.size() &&
            summary.changes[change + 1].t <= l.t + kTimeSlack) {
       ++change;
@@ -270,7 +280,12 @@ RunReplay LoadRunReplay(const std::string& run_dir) {
         }
       }
       replay.history.push_back(std::move(row));
-      while (next_row_t <= l.t + kTimeSlack) next_row_t += setup.history_period;
+      // The next multiple of the period after l.t, in closed form (a loop of additions
+      // would not end on a jump in t that dwarfs the period).
+      next_row_t =
+          leaders.front().t +
+          (std::floor((l.t + kTimeSlack - leaders.front().t) / setup.history_period) + 1.0) *
+              setup.history_period;
     }
     replay.frames.push_back(std::move(f));
   }

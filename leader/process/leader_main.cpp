@@ -14,6 +14,7 @@
 #include <string>
 #include <vector>
 
+#include "idl/command_line.h"
 #include "idl/dds.h"
 #include "idl/qos.h"
 #include "idl/requests.h"
@@ -303,11 +304,7 @@ int main(int argc, char** argv) {
         ->check(CLI::Range(0, 200));
     app.add_option("--start-timeout", start_timeout, "s to wait for all agents and the coordinator")
         ->check(CLI::Range(0.1, 3600.0));
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      return app.exit(e);
-    }
+    if (auto exit_status = swarm::shell::ParseCommandLine(app, argc, argv)) return *exit_status;
     swarm::LeaderProcess process(options, window, start_timeout);
     return process.Run();
   });

@@ -17,6 +17,7 @@
 #include <string>
 #include <vector>
 
+#include "idl/command_line.h"
 #include "idl/dds.h"
 #include "idl/qos.h"
 #include "idl/shell.h"
@@ -155,12 +156,7 @@ int main(int argc, char** argv) {
     swarm::shell::AddDomainOption(*sub, o.domain, o.discovery);
     swarm::shell::AddLogLevelOption(*sub, o.log_level);
     sub->add_option("--out", o.out, "latency file")->required();
-    try {
-      app.parse(argc, argv);
-    } catch (const CLI::ParseError& e) {
-      const int code = app.exit(e);
-      return code == 0 ? 0 : 2;
-    }
+    if (auto exit_status = swarm::shell::ParseCommandLine(app, argc, argv)) return *exit_status;
     return *pub ? swarm::Publish(o) : swarm::Subscribe(o);
   });
 }

@@ -1,19 +1,60 @@
 // swarm-sim: runs a whole scenario in one process and writes agents.csv, leaders.csv,
 // summary.json and the plots to --out.
 
+#include <unistd.h>
+
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <chrono>
 #include <cstdio>
 #include <cstdlib>
 #include <iostream>
 #include <nlohmann/json.hpp>
 #include <optional>
+#include <string>
 
 #include "config/scenario/scenario_loader.h"
+#include "idl/command_line.h"
 #include "sim/record/run_recorder.h"
 #include "sim/runner/simulation.h"
 
 namespace {
+
+// A progress line on stderr while the run goes, only when stderr is a terminal (logs and
+// pipes stay clean): bar, run time, wall time and ETA, redrawn at most 4 times a second.
+class ProgressLine {
+ public:
+  ProgressLine(bool enabled, double duration)
+      : enabled_(enabled), duration_(duration), start_(std::chrono::steady_clock::now()) {}
+
+  void Update(double t) {
+    if (!enabled_) return;
+    const auto now = std::chrono::steady_clock::now();
+    if (drawn_ && now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    drawn_ = true;
+    const double fraction = duration_ > 0.0 ? std::clamp(t / duration_, 0.0, 1.0) : 1.0;
+    const double elapsed = std::chrono::duration<double>(now - start_).count();
+    const double eta = fraction > 0.0 ? elapsed * (1.0 - fraction) / fraction : 0.0;
+    constexpr int kWidth = 30;
+    const int filled = static_cast<int>(fraction * kWidth);
+    std::fprintf(stderr, "\rswarm-sim [%-*s] %3.0f%%  t %.1f/%.1f s  %.0f s, ETA %.0f s ", kWidth,
+                 std::string(static_cast<std::size_t>(filled), '#').c_str(), 100.0 * fraction, t,
+                 duration_, elapsed, eta);
+    std::fflush(stderr);
+  }
+  /// Clears the line (before the summary is printed).
+  void Done() {
+    if (enabled_ && drawn_) std::fprintf(stderr, "\r\033[K");
+  }
+
+ private:
+  bool enabled_;
+  double duration_;
+  std::chrono::steady_clock::time_point start_;
+  std::chrono::steady_clock::time_point last_{};
+  bool drawn_ = false;
+};
 
 int Run(int argc, char** argv) {
   CLI::App app{"swarm-sim: run a formation scenario in one process"};
@@ -33,7 +74,7 @@ int Run(int argc, char** argv) {
       ->excludes(out_option);
   app.add_option("-n", agent_count, "agent count override (as the process shells take it)")
       ->check(CLI::Range(1, 1000000));
-  CLI11_PARSE(app, argc, argv);
+  if (auto exit_status = swarm::shell::ParseCommandLine(app, argc, argv)) return *exit_status;
   if (!describe && out_dir.empty()) {
     std::cerr << "swarm-sim: --out is required (or --describe)\n";
     return 2;
@@ -68,6 +109,7 @@ int Run(int argc, char** argv) {
   swarm::Simulation sim(scenario);
   swarm::RunRecorder recorder(out_dir, scenario);
   recorder.BeginFormation(0.0, scenario.formation);
+  ProgressLine progress(!quiet && ::isatty(STDERR_FILENO) == 1, scenario.duration);
   while (!sim.done()) {
     const long tick = sim.tick();
     const double t = sim.time();
@@ -78,7 +120,9 @@ int Run(int argc, char** argv) {
     };
     observer.on_agent = [&](const swarm::AgentSample& s) { recorder.RecordAgent(tick, t, s); };
     sim.Tick(observer);
+    progress.Update(sim.time());
   }
+  progress.Done();
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   const swarm::RunSummary summary = recorder.Finish(wall);
