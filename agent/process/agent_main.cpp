@@ -36,6 +36,9 @@ constexpr double kLeaderTimeout = 1.0;  // s without a leader sample: brake (rea
 constexpr std::int64_t kMaxStampSkewNs = 10'000'000'000;
 constexpr std::int64_t kLivelinessAssertNs = 250'000'000;
 constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, leader streaming
+// The longest gap from t = 0 a realtime agent's first step flies (kept samples: 10 s at
+// 100 Hz is 1000 of them); a later start begins that far back, from the initial state.
+constexpr std::int64_t kMaxCatchUpNs = 10'000'000'000;
 // Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
 constexpr std::size_t kMaxLatencySamples = 1 << 16;
 
@@ -265,6 +268,12 @@ class AgentProcess {
         rt_.latest = s;
         rt_.latest_received = received;
         newer = true;
+        if (!rt_.started) {
+          rt_.before_start.push_back(s);
+          while (rt_.before_start.front().stamp_ns < s.stamp_ns - kMaxCatchUpNs) {
+            rt_.before_start.pop_front();
+          }
+        }
       }
       rt_.stop_seen = rt_.stop_seen || s.stop;
     }
@@ -286,19 +295,24 @@ class AgentProcess {
       rt_.last_step = t_now;
       return;
     }
-    const bool first = !rt_.started;
-    if (first) {
+    std::deque<swarm_LeaderState> catch_up;
+    if (!rt_.started) {
+      // Nor does it move before it knows its slot: the coordinator's slots can come a
+      // second or two after the leader's first samples (the agent discovers the two hubs
+      // apart). Measured: an agent braking for that second started a UAV 7 m off its slot.
+      if (!HasSlotFor(latest->epoch) && !CurrentEpoch()) return;
       rt_.started = true;
       rt_.last_step = std::min(
           t_now, latest->stamp_ns - static_cast<std::int64_t>(std::llround(latest->t * 1e9)));
+      catch_up.swap(rt_.before_start);
     }
     // Capped so one late step cannot integrate a long gap in one go (the rest of the gap is
     // dropped, not flown), but never below what the main thread may leave between steps
-    // when the leader falls silent (kIdleCheckNs).
-    // The first step flies the whole way from t = 0 however late the first sample was
-    // handled (up to kLeaderTimeout), so a run always begins at its initial state.
-    const std::int64_t max_step_ns = std::max<std::int64_t>(
-        first ? static_cast<std::int64_t>(kLeaderTimeout * 1e9) : 5 * rt_.period, 2 * kIdleCheckNs);
+    // when the leader falls silent (kIdleCheckNs). The first step flies the whole way from
+    // t = 0 (up to kMaxCatchUpNs) against the leader samples of that time.
+    const std::int64_t max_step_ns = !catch_up.empty()
+                                         ? kMaxCatchUpNs
+                                         : std::max<std::int64_t>(5 * rt_.period, 2 * kIdleCheckNs);
     const std::int64_t t_start = std::clamp(rt_.last_step, t_now - max_step_ns, t_now);
     const double dt = static_cast<double>(t_now - t_start) * 1e-9;
     rt_.last_step = t_now;
@@ -323,12 +337,23 @@ class AgentProcess {
     if (epoch) {
       // The robot's own control loop runs at the scenario's dt between messages (the
       // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
-      // control period, not of the message period.
+      // control period, not of the message period. A catch-up takes each sub-step's
+      // leaders from the newest sample of its time.
       const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
       const double h = dt / substeps;
-      r = StepWith(*epoch, *latest, tau, rt_.tick, t, h);
-      for (int i = 1; i < substeps; ++i) {
-        StepWith(*epoch, *latest, tau + i * h, rt_.tick, t + i * h, h);
+      std::size_t k = 0;
+      for (int i = 0; i < substeps; ++i) {
+        const std::int64_t at = t_start + static_cast<std::int64_t>(std::llround(i * h * 1e9));
+        const swarm_LeaderState* sample = &*latest;
+        if (!catch_up.empty()) {
+          while (k + 1 < catch_up.size() && catch_up[k + 1].stamp_ns <= at) ++k;
+          if (catch_up[k].stamp_ns <= at || k == 0) sample = &catch_up[k];
+        }
+        const double sample_tau = static_cast<double>(at - sample->stamp_ns) * 1e-9;
+        const std::uint32_t step_epoch = HasSlotFor(sample->epoch) ? sample->epoch : *epoch;
+        swarm_AgentState step =
+            StepWith(step_epoch, *sample, sample_tau, rt_.tick, sample->t + sample_tau, h);
+        if (i == 0) r = step;
       }
     } else {
       r = BrakeWith(rt_.tick, t, dt);
@@ -405,6 +430,8 @@ class AgentProcess {
     std::int64_t fallback = 0;
     std::int64_t last_step = 0;  // the instant the plant's state describes
     bool started = false;        // the first step (from t = 0) has been taken
+    // Before that: the leader samples since t = 0, which the first step flies against.
+    std::deque<swarm_LeaderState> before_start;
     std::optional<swarm_LeaderState> latest;
     std::int64_t latest_received = 0;
     std::uint64_t tick = 0;
