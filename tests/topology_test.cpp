@@ -92,8 +92,11 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
     }
     if (n > 0) dds_return_loan(subscriptions, subs, n);
     seen = by_identity();
+    // An agent subscribes to LeaderState once it has its first slot: wait for both.
     if (seen["swarm-agent 1"].count("swarm_FormationSlot") &&
         seen["swarm-agent 2"].count("swarm_FormationSlot") &&
+        seen["swarm-agent 1"].count("swarm_LeaderState") &&
+        seen["swarm-agent 2"].count("swarm_LeaderState") &&
         seen["swarm-coordinator"].count("swarm_AgentState")) {
       break;
     }

@@ -46,6 +46,8 @@ class EpochSlots {
   /// epochs older than the one in force are ignored.
   void Offer(const SlotAssignment& assignment);
   bool Has(std::uint32_t epoch) const { return slots_.count(epoch) != 0; }
+  /// Some slot has been offered (for any epoch).
+  bool Any() const { return !slots_.empty(); }
   std::optional<std::uint32_t> current() const { return current_; }
   /// Puts `epoch` in force (requires Has(epoch)); `changed` is true when it was not.
   struct Activation {
@@ -131,6 +133,7 @@ class AgentCore {
   /// shell validates first).
   void OfferSlot(const SlotAssignment& assignment);
   bool HasSlotFor(std::uint32_t epoch) const { return slots_.Has(epoch); }
+  bool HasAnySlot() const { return slots_.Any(); }
   /// Epoch the controller currently tracks (nullopt before the first tick).
   std::optional<std::uint32_t> current_epoch() const { return slots_.current(); }
 

@@ -62,7 +62,6 @@ class AgentProcess {
         leader_topic_(session_.participant),
         slot_topic_(session_.participant, dds::AgentIdFilter{id_}),
         state_topic_(session_.participant),
-        leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
         slot_reader_(slot_topic_, dds::SlotQos()),
         state_writer_(state_topic_, dds::AgentStateQos(timing_.clock)),
         waitset_(session_.participant),
@@ -76,12 +75,12 @@ class AgentProcess {
                                   std::to_string(scenario_.AgentCount()));
     }
     core_.emplace(MakeAgentCore(scenario_, id));
-    waitset_.Attach(leader_reader_);
     waitset_.Attach(slot_reader_);
     waitset_.Attach(session_.stop_guard);
   }
 
   int Run() {
+    if (!WaitForFirstSlot()) return 0;
     const int rc = timing_.Lockstep() ? RunLockstep() : RunRealtime();
     spdlog::info("{} states published, dropped {} bad leader samples, {} bad slots, {} stale ticks",
                  counters_.published, counters_.bad_leader, counters_.bad_slot,
@@ -91,6 +90,22 @@ class AgentProcess {
   }
 
  private:
+  // The leader starts the run once every agent's LeaderState reader has matched: this
+  // agent creates its reader only when it has its first slot from the coordinator, so
+  // the run never starts with an agent that does not know its place. (Measured before:
+  // slots a second behind the leader's first samples, the agent discovering the two hubs
+  // apart; a UAV braking meanwhile started 7 m off its slot.) False on a stop request.
+  bool WaitForFirstSlot() {
+    while (!core_->HasAnySlot()) {
+      if (session_.signals.StopRequested()) return false;
+      waitset_.Wait(DDS_MSECS(100));
+      TakeSlots();
+    }
+    leader_reader_.emplace(leader_topic_, dds::LeaderStateQos(timing_.clock));
+    waitset_.Attach(*leader_reader_);
+    return true;
+  }
+
   void TakeSlots() {
     slot_reader_.Take(slot_buffer_);
     for (const auto& s : slot_buffer_) {
@@ -106,7 +121,7 @@ class AgentProcess {
   // Takes leader samples; appends valid ones to `out`. A sample of an epoch older than
   // the one this agent already runs cannot come from the current leader: dropped.
   void TakeLeaders(std::vector<std::pair<swarm_LeaderState, std::int64_t>>& out) {
-    leader_reader_.Take(leader_buffer_);
+    leader_reader_->Take(leader_buffer_);
     const std::int64_t now = shell::MonotonicNs();
     for (const auto& s : leader_buffer_) {
       std::optional<std::string> why = wire::ValidateLeaderState(s);
@@ -227,13 +242,13 @@ class AgentProcess {
     rt_.last_step = shell::MonotonicNs() - rt_.period;
     // The listener takes the leader's samples; the main thread only wakes for slots, a
     // signal, the end of the run or a silent leader.
-    waitset_.DetachHandle(leader_reader_.DataCondition());
+    waitset_.DetachHandle(leader_reader_->DataCondition());
     // While samples flow the main thread looks in every kIdleCheck only; once the leader
     // has been silent for 1.5 periods it steps every 1.5 periods until samples return.
     const std::int64_t idle_wait = std::max<std::int64_t>(rt_.fallback, kIdleCheckNs);
     std::int64_t wait = idle_wait;
     {
-      dds::DataAvailableListener listener(leader_reader_.Handle(), [this] { OnLeaderData(); });
+      dds::DataAvailableListener listener(leader_reader_->Handle(), [this] { OnLeaderData(); });
       while (!session_.signals.StopRequested()) {
         waitset_.Wait(wait);
         if (listener.Failed()) {
@@ -414,7 +429,8 @@ class AgentProcess {
   dds::Topic<swarm_LeaderState> leader_topic_;
   dds::Topic<swarm_FormationSlot> slot_topic_;
   dds::Topic<swarm_AgentState> state_topic_;
-  dds::Reader<swarm_LeaderState> leader_reader_;
+  // Created once the first slot is here (WaitForFirstSlot).
+  std::optional<dds::Reader<swarm_LeaderState>> leader_reader_;
   dds::Reader<swarm_FormationSlot> slot_reader_;
   dds::Writer<swarm_AgentState> state_writer_;
   dds::WaitSet waitset_;
