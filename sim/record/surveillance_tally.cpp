@@ -25,7 +25,7 @@ void SurveillanceTally::BeginTick(double t) {
 void SurveillanceTally::ObserveAgent(int id, double t, double speed, bool detected) {
   const auto i = static_cast<std::size_t>(id - 1);
   if (i >= breach_ticks_.size()) return;
-  held_[i] = {t, detected, true};
+  held_[i] = {t, detected};
   constexpr double kSlack = 1e-9;  // the limiter approaches the bound exponentially
   if (!(speed >= setup_.v_min - kSlack && speed <= setup_.v_max + kSlack)) ++breach_ticks_[i];
   min_speed_ = std::min(min_speed_, speed);
@@ -35,9 +35,8 @@ void SurveillanceTally::ObserveAgent(int id, double t, double speed, bool detect
 }
 
 bool SurveillanceTally::AnyHeldSees(double t) const {
-  return std::any_of(held_.begin(), held_.end(), [&](const HeldReading& r) {
-    return r.any && r.detected && t - r.t <= *hold_s_;
-  });
+  return std::any_of(held_.begin(), held_.end(),
+                     [&](const HeldReading& r) { return r.detected && t - r.t <= *hold_s_; });
 }
 
 void SurveillanceTally::EndTick() {

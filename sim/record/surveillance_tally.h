@@ -38,10 +38,9 @@ class SurveillanceTally {
   std::vector<double> DetectionFractions() const;
 
  private:
-  struct HeldReading {
+  struct HeldReading {  ///< before an agent's first report: sees nothing
     double t = 0.0;
     bool detected = false;
-    bool any = false;  ///< a reading has come
   };
   bool AnyHeldSees(double t) const;
 
