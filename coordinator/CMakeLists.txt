@@ -1,6 +1,7 @@
 # coordinator/plan/: formation shapes, the surveillance planner and the swarm monitor.
 # Layer 0: Eigen only.
-add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/swarm_monitor.cpp plan/surveillance_planner.cpp)
+add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/swarm_monitor.cpp plan/surveillance_planner.cpp
+  plan/membership.cpp)
 target_include_directories(swarm_coordinator_plan PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_coordinator_plan PUBLIC swarm_agent_control Eigen3::Eigen PRIVATE swarm_warnings)
 
