@@ -28,6 +28,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace swarm::dds {
@@ -302,7 +303,15 @@ class Reader : public Entity {
   /// and dropped). The sample is a reader loan, valid only during the call: copy what you
   /// keep. The loan is returned even if fn throws. Returns the number of valid samples.
   template <class F>
-  uint32_t TakeEach(F&& fn, uint32_t max = kDefaultTakeMax);
+  uint32_t TakeEach(F&& fn, uint32_t max = kDefaultTakeMax) {
+    return TakeEach(std::forward<F>(fn), [](const dds_sample_info_t&) {}, max);
+  }
+  /// As above, and calls on_state(const dds_sample_info_t&) for each invalid sample: an
+  /// instance-state notification (e.g. NOT_ALIVE_NO_WRITERS: every writer of the
+  /// instance is gone or has lost its liveliness); info.instance_handle names the
+  /// instance, as on the valid samples of it.
+  template <class F, class G>
+  uint32_t TakeEach(F&& fn, G&& on_state, uint32_t max);
 
   /// Replaces `out` with up to `max` taken valid samples; returns out.size(). Only for
   /// types without pointers (TopicTraits<T>::kHasHeapMembers false): use TakeEach for
@@ -449,8 +458,8 @@ std::string_view BoundedView(const char (&src)[N]) noexcept {
 }
 
 template <class T>
-template <class F>
-uint32_t Reader<T>::TakeEach(F&& fn, uint32_t max) {
+template <class F, class G>
+uint32_t Reader<T>::TakeEach(F&& fn, G&& on_state, uint32_t max) {
   if (max == 0) detail::ThrowZeroMax();
   // Null pointers ask dds_take for a loan of Cyclone's own buffers; no copy into ours.
   loans_.assign(max, nullptr);
@@ -469,7 +478,10 @@ uint32_t Reader<T>::TakeEach(F&& fn, uint32_t max) {
   } guard{Handle(), loans_.data(), n};
   uint32_t valid = 0;
   for (std::size_t i = 0; i < static_cast<std::size_t>(n); ++i) {
-    if (!infos_[i].valid_data) continue;
+    if (!infos_[i].valid_data) {
+      on_state(infos_[i]);
+      continue;
+    }
     fn(*static_cast<const T*>(loans_[i]), infos_[i]);
     ++valid;
   }

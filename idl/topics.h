@@ -33,6 +33,7 @@ SWARM_UNKEYED_TOPIC(EpochSwitchRequest, false);
 SWARM_UNKEYED_TOPIC(GuideRequest, false);
 SWARM_UNKEYED_TOPIC(StatusRequest, false);
 SWARM_UNKEYED_TOPIC(StopRequest, false);
+SWARM_UNKEYED_TOPIC(RemoveRequest, false);
 SWARM_UNKEYED_TOPIC(CommandAck, true);
 
 #undef SWARM_UNKEYED_TOPIC

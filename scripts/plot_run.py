@@ -200,6 +200,30 @@ def plot_side(data, out):
     plt.close(fig)
 
 
+# Events of a realtime DDS run (summary.json "events", also events.csv), marked on the
+# time plots: (color, label).
+EVENT_MARKS = {"agent_lost": ("tab:red", "lost {agent}"),
+               "agent_joined": ("tab:green", "joined {agent}"),
+               "agent_leaving": ("tab:orange", "leaving {agent}"),
+               "leader_lost": ("tab:purple", "leader lost"),
+               "leader_back": ("tab:purple", "leader back"),
+               "replan": ("0.4", "re-plan")}
+
+
+def mark_events(ax, data, label=True):
+    """Dotted lines at the run's events (agents lost, joined, re-plans, the leader)."""
+    for e in data["summary"].get("events") or []:
+        style = EVENT_MARKS.get(e.get("event"))
+        if style is None or not isinstance(e.get("t"), (int, float)):
+            continue
+        color, text = style
+        ax.axvline(e["t"], color=color, ls=":", lw=0.9)
+        if label:
+            ax.text(e["t"], 0.0, " " + text.format(agent=e.get("agent", "")),
+                    transform=ax.get_xaxis_transform(), va="bottom", ha="left", fontsize=6,
+                    color=color, rotation=90)
+
+
 def plot_errors(data, out):
     ids, n = data["ids"], len(data["ids"])
     overlay = n > MAX_ROWS
@@ -226,6 +250,7 @@ def plot_errors(data, out):
         for ax in row:
             ax.tick_params(which="both", labelsize=7)
             ax.grid(True, which="major", lw=0.3, alpha=0.5)
+            mark_events(ax, data, label=r == len(axes) - 1)
             for t, form in reshapes:
                 ax.axvline(t, color="0.4", ls="--", lw=0.8)
                 if r == 0:  # label reshape lines once, along the top edge
@@ -297,7 +322,9 @@ def plot_surveillance(data, run_dir, out):
     ax2.set_title(f"coverage {sv['coverage']:.4f}, longest gap {sv['longest_gap_s']:.2f} s",
                   fontsize=10)
     ax2.grid(True, lw=0.3, alpha=0.5)
+    mark_events(ax2, data)
     ax3 = fig.add_subplot(2, 2, 4, sharex=ax2)
+    mark_events(ax3, data, label=False)
     for i, c in zip(ids, colors):
         ag = data["agents"][i]
         ax3.plot(ag["t"], ag["v"], color=c, lw=0.8)

@@ -39,6 +39,8 @@ constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, lea
 // The longest gap from t = 0 a realtime agent's first step flies (kept samples: 10 s at
 // 100 Hz is 1000 of them); a later start begins that far back, from the initial state.
 constexpr std::int64_t kMaxCatchUpNs = 10'000'000'000;
+// An agent whose first leader sample is this far into the run came into a running swarm.
+constexpr std::int64_t kLateStartNs = 1'000'000'000;
 // Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
 constexpr std::size_t kMaxLatencySamples = 1 << 16;
 
@@ -315,11 +317,36 @@ class AgentProcess {
       // Nor does it move before it knows its slot: the coordinator's slots can come a
       // second or two after the leader's first samples (the agent discovers the two hubs
       // apart). Measured: an agent braking for that second started a UAV 7 m off its slot.
-      if (!HasSlotFor(latest->epoch) && !CurrentEpoch()) return;
+      if (!HasSlotFor(latest->epoch) && !CurrentEpoch()) {
+        // Joining a running swarm (started again after a loss, or by `swarm add`): its
+        // slot is of an older epoch than the leader's, the coordinator plans it one once it
+        // hears the agent. So it stands where it is and reports that (once a period, mode
+        // no_leaders), and its first step starts from now.
+        if (t_now - rt_.last_hold_report >= rt_.period) {
+          const double t_hold =
+              latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
+          Publish(BrakeWith(rt_.tick++, t_hold, 0.0));
+          rt_.last_hold_report = t_now;
+          rt_.joining = true;
+        }
+        rt_.last_step = t_now;
+        return;
+      }
       rt_.started = true;
-      rt_.last_step = std::min(
-          t_now, latest->stamp_ns - static_cast<std::int64_t>(std::llround(latest->t * 1e9)));
-      catch_up.swap(rt_.before_start);
+      if (rt_.joining) {
+        rt_.before_start.clear();  // flown from now, from where it stands
+      } else {
+        // From t = 0 (the first samples may be lost: best effort), or for an agent started
+        // again into a running swarm whose slot is still in force (its first sample a
+        // second or more into the run), from the first leader sample it took.
+        const std::int64_t run_start =
+            latest->stamp_ns - static_cast<std::int64_t>(std::llround(latest->t * 1e9));
+        const std::int64_t first_seen =
+            rt_.before_start.empty() ? run_start : rt_.before_start.front().stamp_ns;
+        rt_.last_step =
+            std::min(t_now, first_seen - run_start > kLateStartNs ? first_seen : run_start);
+        catch_up.swap(rt_.before_start);
+      }
     }
     // Capped so one late step cannot integrate a long gap in one go (the rest of the gap is
     // dropped, not flown), but never below what the main thread may leave between steps
@@ -446,6 +473,8 @@ class AgentProcess {
     std::int64_t fallback = 0;
     std::int64_t last_step = 0;  // the instant the plant's state describes
     bool started = false;        // the first step (from t = 0) has been taken
+    bool joining = false;        // it came into a running swarm and waited for a slot
+    std::int64_t last_hold_report = 0;
     // Before that: the leader samples since t = 0, which the first step flies against.
     std::deque<swarm_LeaderState> before_start;
     std::optional<swarm_LeaderState> latest;

@@ -12,6 +12,7 @@
 #include "agent/control/unicycle3d.h"
 #include "config/scenario/surveillance.h"
 #include "coordinator/plan/formation.h"
+#include "coordinator/plan/membership.h"
 #include "leader/structure/virtual_structure.h"
 
 namespace swarm {
@@ -27,6 +28,8 @@ struct Scenario {
   double duration = 10.0;   ///< s
   int record_every = 1;     ///< write one row per agent every this many ticks
   double tolerance = 1e-3;  ///< pos_err threshold for the settle time, m
+  /// Realtime runs: what the coordinator does when an agent is lost (`on_agent_loss`).
+  AgentLossPolicy on_agent_loss = AgentLossPolicy::kRespace;
   /// 2D: `agents` and `controller` are used; 3D: `agents_3d` and `controller_3d` (and
   /// `agents` stays empty).
   AgentModel model = AgentModel::k2D;

@@ -535,12 +535,20 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
   const std::optional<double> alpha_1 =
       m.Has("alpha_1") ? std::optional<double>(m.Angle("alpha_1", std::nullopt)) : std::nullopt;
   std::optional<int> count;
+  int spares = 0;
   if (const YAML::Node c = m.Child("count")) {
     long value = 0;
-    if (c.IsScalar() && c.Scalar() == "plan") {
-    } else if (!c.IsScalar() || !ParseLongText(c.Scalar(), &value) || value < 1 || value > 10000) {
+    const std::string text = c.IsScalar() ? c.Scalar() : "";
+    // `plan+K`: N* and K spares, so that the swarm survives K lost UAVs still covering.
+    const bool plan_plus = text.rfind("plan+", 0) == 0;
+    if (text == "plan") {
+    } else if (plan_plus && ParseLongText(text.substr(5), &value) && value >= 0 && value <= 100) {
+      spares = static_cast<int>(value);
+    } else if (plan_plus || !c.IsScalar() || !ParseLongText(text, &value) || value < 1 ||
+               value > 10000) {
       diag.Report(c, "surveillance.count = " + MapReader::Text(c) +
-                         ": must be `plan` (the planner's N*) or an integer in [1, 10000]");
+                         ": must be `plan` (the planner's N*), `plan+K` (N* and K spares, K in "
+                         "[0, 100]) or an integer in [1, 10000]");
     } else {
       count = static_cast<int>(value);
     }
@@ -560,6 +568,7 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
   request.radius = radius;
   request.alpha_1 = alpha_1;
   request.count = count;
+  request.spares = spares;
   request.half = half;
   request.frame_angle = frame_angle;
   request.agent_count = agent_count;
@@ -728,6 +737,17 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
   }
   sc.record_every = root.PositiveInteger("record_every", 1);
   sc.tolerance = root.Number("tolerance", 1e-3, Rule::kPositive);
+  if (root.Has("on_agent_loss")) {
+    const std::string policy = root.String("on_agent_loss", std::nullopt);
+    if (auto p = AgentLossPolicyFromName(policy)) {
+      sc.on_agent_loss = *p;
+    } else {
+      diag.Report(root.Child("on_agent_loss"),
+                  "on_agent_loss = " + policy +
+                      ": must be keep (survivors keep their slots) or respace (the formation "
+                      "re-planned for the survivors)");
+    }
+  }
   if (sc.dt > 0.0 && sc.duration > 0.0 && sc.duration / sc.dt > 1e9) {
     diag.Report(root.Child("duration"), "duration / dt = " + std::to_string(sc.duration / sc.dt) +
                                             ": must be at most 1e9 ticks");

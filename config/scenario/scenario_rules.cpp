@@ -89,13 +89,17 @@ std::vector<RuleViolation> DeriveSurveillance(const SurveillanceRequest& rq, Sce
              why + " (or give an explicit count and spacing to run with gaps)", false}};
   }
   s.count_from_plan = !rq.count;
-  const int n = rq.count.value_or(s.n_star);
+  s.spares = rq.count ? 0 : rq.spares;
+  const int n = rq.count.value_or(s.n_star + s.spares);
   s.half_circle =
       rq.half.value_or(result.plan && result.plan->surveillance_case == SurveillanceCase::kCaseII);
   if (rq.agent_count && *rq.agent_count != n) {
     return {{"surveillance",
              "surveillance: the run has " + std::to_string(n) + " UAVs (" +
-                 (rq.count ? "surveillance.count" : "the planner's N*") + "), but " +
+                 (rq.count ? "surveillance.count"
+                           : s.spares ? "the planner's N* and spares"
+                                      : "the planner's N*") +
+                 "), but " +
                  std::to_string(*rq.agent_count) + " were asked for (-n)",
              false}};
   }

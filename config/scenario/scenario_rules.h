@@ -35,6 +35,7 @@ struct SurveillanceRequest {
   std::optional<double> radius;   ///< surveillance.radius; default (l_min + l_max) / 2
   std::optional<double> alpha_1;  ///< first slot angle
   std::optional<int> count;       ///< an explicit UAV count; nullopt: the planner's N*
+  int spares = 0;                 ///< `plan+K`: the planner's N* and K spares
   std::optional<bool> half;       ///< spacing pi / N (case II) instead of 2 pi / N
   double frame_angle = 0.0;
   std::optional<int> agent_count;  ///< a process's -n

@@ -36,7 +36,8 @@ struct SurveillanceSetup {
   int n_naive = 0;
   double theta_rate_min = 0.0;
   double theta_rate_max = 0.0;
-  bool count_from_plan = true;  ///< the agent count is the planner's N*
+  bool count_from_plan = true;  ///< the agent count is the planner's N* (+ spares)
+  int spares = 0;               ///< `count: plan+K`: K UAVs beyond N*
   bool half_circle = false;     ///< slots spaced pi/N (case II), else 2 pi/N
 };
 

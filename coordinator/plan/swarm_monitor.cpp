@@ -55,8 +55,10 @@ int SwarmMonitor::AliveCount(std::int64_t now_ns) const {
   return n;
 }
 
-bool SwarmMonitor::AllReached(std::uint32_t epoch) const {
+bool SwarmMonitor::AllReached(std::uint32_t epoch, const std::vector<bool>& among) const {
   for (const auto& a : agents_) {
+    const auto i = static_cast<std::size_t>(a.id - 1);
+    if (!among.empty() && (i >= among.size() || !among[i])) continue;
     if (!a.seen || a.epoch < epoch) return false;
   }
   return true;

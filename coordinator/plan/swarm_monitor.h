@@ -47,8 +47,9 @@ class SwarmMonitor {
 
   bool Alive(int id, std::int64_t now_ns) const;
   int AliveCount(std::int64_t now_ns) const;
-  /// True if every agent has reported a sample of `epoch` or later.
-  bool AllReached(std::uint32_t epoch) const;
+  /// True if every agent (with `among`: every agent whose flag is set, index id - 1) has
+  /// reported a sample of `epoch` or later.
+  bool AllReached(std::uint32_t epoch, const std::vector<bool>& among = {}) const;
   /// True if every agent has reported tick `tick` or later.
   bool AllAtTick(std::uint64_t tick) const;
   const std::vector<AgentHealth>& agents() const { return agents_; }

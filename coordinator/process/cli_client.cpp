@@ -206,4 +206,23 @@ int StatusCommandLine(const ClientOptions& options, bool json) {
 
 int StopCommandLine(const ClientOptions& o) { return Command(o, "stop", swarm_StopRequest{}); }
 
+int RemoveCommandLine(const ClientOptions& options, int id) {
+  constexpr const char* kVerb = "remove";
+  const std::optional<ClientOptions> o = Located(options, kVerb);
+  if (!o) return 2;
+  CoordinatorSession session(*o, kVerb);
+  dds::RequestOutbox<swarm_RemoveRequest> outbox(session.participant());
+  const std::optional<RunFacts> run = session.AskRunFacts();
+  if (!run) return 3;
+  if (id < 1 || id > run->agent_count) {
+    std::fprintf(stderr, "swarm-coordinator %s: agent %d: the run has agents 1..%d\n", kVerb, id,
+                 run->agent_count);
+    return 2;
+  }
+  if (!session.Connect(outbox)) return 3;
+  swarm_RemoveRequest request{};
+  request.agent = static_cast<std::uint32_t>(id);
+  return Report(kVerb, session.Ask(outbox, request));
+}
+
 }  // namespace swarm

@@ -1,5 +1,5 @@
 #pragma once
-// swarm-coordinator reshape | guide | status | stop: the command line as a client of the
+// swarm-coordinator reshape | guide | status | stop | remove: the command line as a client of the
 // coordinator. Each checks its arguments locally (cli_requests.h), sends its typed request
 // and waits for the acknowledgement (idl/requests.h), and prints the outcome. The run is
 // found by --domain, $SWARM_DOMAIN or the live run's record (LocateRun). Exit status:
@@ -26,5 +26,7 @@ int ReshapeCommandLine(const ClientOptions& options, const std::string& target,
 int GuideCommandLine(const ClientOptions& options, double speed, double omega);
 int StatusCommandLine(const ClientOptions& options, bool json);
 int StopCommandLine(const ClientOptions& options);
+/// Agent `id` leaves the formation (checked against the run's agent count first).
+int RemoveCommandLine(const ClientOptions& options, int id);
 
 }  // namespace swarm

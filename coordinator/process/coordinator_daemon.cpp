@@ -1,5 +1,7 @@
 #include "coordinator/process/coordinator_daemon.h"
 
+#include <algorithm>
+#include <cmath>
 #include <cstdio>
 #include <fstream>
 
@@ -13,6 +15,11 @@ constexpr std::int64_t kAgentLeaseNs = 1'500'000'000;  // alive if heard within 
 // Requests to the leader are resent each second until it answers (it answers a resend
 // with its first answer).
 constexpr std::chrono::milliseconds kLeaderResend{1000};
+// Realtime: the leader is lost when silent this long (or its writer's 1 s liveliness
+// lease has expired): the agents brake after the same 1 s (agent_main.cpp kLeaderTimeout).
+constexpr std::int64_t kLeaderSilenceNs = 1'000'000'000;
+// A braking agent counts as at a standstill (or at its band's v_min) within this, m/s.
+constexpr double kStandstillSpeed = 0.05;
 
 }  // namespace
 
@@ -36,20 +43,25 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
       guide_inbox_(session_.participant),
       status_inbox_(session_.participant),
       stop_inbox_(session_.participant),
+      remove_inbox_(session_.participant),
       leader_(session_.participant, kLeaderResend),
       epoch_outbox_(session_.participant),
       guide_outbox_(session_.participant, dds::kLeaderGuideTopic),
       stop_outbox_(session_.participant, dds::kLeaderStopTopic),
-      waitset_(session_.participant) {
+      waitset_(session_.participant),
+      membership_(n_) {
   waitset_.Attach(state_reader_);
   waitset_.Attach(leader_reader_);
   waitset_.Attach(reshape_inbox_.reader());
   waitset_.Attach(guide_inbox_.reader());
   waitset_.Attach(status_inbox_.reader());
   waitset_.Attach(stop_inbox_.reader());
+  waitset_.Attach(remove_inbox_.reader());
   waitset_.Attach(leader_.ack_reader());
   waitset_.Attach(session_.stop_guard);
   formations_[0] = scenario_.formation;
+  designs_[0] = scenario_.formation;
+  members_by_epoch_[0] = std::vector<bool>(static_cast<std::size_t>(n_), true);
   if (!run_dir_.empty()) recorder_.emplace(run_dir_, scenario_, timing_);
   if (view_port) StartView(*view_port);
 }
@@ -80,7 +92,7 @@ void CoordinatorDaemon::StartView(int port) {
 
 int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
-  PublishSlots(0, scenario_.formation);
+  PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
   bool leader_seen = false;
   while (!session_.signals.StopRequested() && !leader_stopped_) {
     waitset_.Wait(DDS_MSECS(100));
@@ -90,9 +102,14 @@ int CoordinatorDaemon::Run() {
     TakeLeaderAnswers();
     leader_.ResendDue();
     ServeRequests();
+    const std::int64_t now = shell::MonotonicNs();
+    WatchLeader(now);
+    WatchMembers(now);
     RunSchedule();
-    // A leader that vanished without its stop sample ends the run too.
-    if (leader_seen && leader_reader_.SubscriptionMatchedCount() == 0) {
+    // Lockstep: a leader that vanished without its stop sample ends the run (it cannot
+    // be resumed: swarm-sim's ticks are gone). Realtime: the swarm waits for a restarted
+    // leader (status: leader lost) until stopped.
+    if (timing_.Lockstep() && leader_seen && leader_reader_.SubscriptionMatchedCount() == 0) {
       spdlog::warn("the leader is gone; finishing");
       break;
     }
@@ -135,6 +152,7 @@ void CoordinatorDaemon::TakeAgents() {
                        r.control.errors.e_theta, r.control.mode);
     }
     monitor_.ObserveParticipants(r.id, s.participants);
+    WatchBraking(r.id, r.model == AgentModel::k3D ? r.state_3d.v : r.state.v, now);
     if (recorder_) recorder_->AddAgent(o);
     if (view_) {
       const bool three_d = r.model == AgentModel::k3D;
@@ -171,7 +189,14 @@ void CoordinatorDaemon::TakeLeader() {
       spdlog::warn("leader sample of unknown epoch {} dropped", s.epoch);
       continue;
     }
-    if (recorder_) recorder_->AddLeader(s, f->second);
+    leader_heard_ns_ = shell::MonotonicNs();
+    if (leader_lost_) {
+      leader_lost_ = false;
+      braking_since_ns_.reset();
+      spdlog::info("the leader is back at tick {}, t = {:.3f} s", s.tick, s.t);
+      Event(s.t, "leader_back", 0, s.epoch, "tick " + std::to_string(s.tick));
+    }
+    if (recorder_) recorder_->AddLeader(s, f->second, members_by_epoch_[s.epoch]);
     if (view_) {
       const view::LeaderView l = view::LeaderViewOf(s.tick, s.epoch, wire::SnapshotFromWire(s));
       view_->Update([&](view::ViewModel& m) {
@@ -207,6 +232,7 @@ void CoordinatorDaemon::ServeRequests() {
         r.header, {true, "", StatusJson(Facts(), monitor_, shell::MonotonicNs(), r.agents).dump()});
   });
   server_.Serve(stop_inbox_, [this](const swarm_StopRequest& r) { OnStop(r); });
+  server_.Serve(remove_inbox_, [this](const swarm_RemoveRequest& r) { OnRemove(r); });
 }
 
 void CoordinatorDaemon::OnReshape(const swarm_ReshapeRequest& r) {
@@ -240,21 +266,164 @@ void CoordinatorDaemon::OnGuide(const swarm_GuideRequest& r) {
 void CoordinatorDaemon::OnStop(const swarm_StopRequest& r) {
   stop_client_ = r.header;
   leader_.Send(stop_outbox_, swarm_StopRequest{});
-  if (!last_leader_) leader_stopped_ = true;  // no leader yet: finish at once
+  // No leader yet, or it is lost: nobody would send the stop sample; finish at once.
+  if (!last_leader_ || leader_lost_) leader_stopped_ = true;
+}
+
+void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
+  auto refuse = [&](const std::string& why) {
+    spdlog::warn("refused remove: {}", why);
+    server_.Answer(r.header, {false, why, ""});
+  };
+  const long id = static_cast<long>(r.agent);
+  if (id < 1 || id > n_) {
+    return refuse("agent " + std::to_string(id) + ": the run has agents 1.." + std::to_string(n_));
+  }
+  if (timing_.Lockstep()) {
+    return refuse("a lockstep run cannot change its members (swarm-sim would differ)");
+  }
+  if (pending_) {
+    return refuse("a reshape (epoch " + std::to_string(pending_->epoch) +
+                  ") is in progress; try again");
+  }
+  if (!membership_.IsMember(static_cast<int>(id))) {
+    return refuse("agent " + std::to_string(id) + " is not in the formation (" +
+                  MemberStateName(membership_.State(static_cast<int>(id))) + ")");
+  }
+  if (membership_.MemberCount() == 1) return refuse("agent " + std::to_string(id) + " is the last one");
+  membership_.Leave(static_cast<int>(id));
+  spdlog::info("agent {} leaves the formation", id);
+  Event(RunTimeNow(shell::MonotonicNs()), MembershipChangeName(MembershipChange::Kind::kLeaving),
+        static_cast<int>(id), -1, "removed from the CLI");
+  // The answer waits for the leader to put the re-planned epoch in force.
+  Replan(r.header);
 }
 
 // ---- reshapes ----
 
-void CoordinatorDaemon::StartReshape(const Formation& f, std::int64_t at_tick,
-                                     std::optional<swarm_RequestHeader> client) {
+void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_tick,
+                                     std::optional<swarm_RequestHeader> client, const char* why) {
   const std::uint32_t epoch = next_epoch_++;
-  formations_[epoch] = f;
-  PublishSlots(epoch, f);
+  // Lockstep runs keep every agent (a lost one ends the run); realtime runs plan the
+  // formation for its members by the scenario's policy (membership.h).
+  const bool respace =
+      !timing_.Lockstep() && scenario_.on_agent_loss == AgentLossPolicy::kRespace;
+  std::vector<bool> members = respace ? membership_.Mask()
+                                      : std::vector<bool>(static_cast<std::size_t>(n_), true);
+  RespacedFormation plan = RespaceFormation(design, members, scenario_.model);
+  designs_[epoch] = design;
+  formations_[epoch] = plan.formation;
+  members_by_epoch_[epoch] = members;
+  PublishSlots(epoch, plan.formation, members);
   swarm_EpochSwitchRequest request{};
   request.epoch = epoch;
   request.at_tick = at_tick;
   pending_ = PendingReshape{epoch, leader_.Send(epoch_outbox_, request), client};
-  spdlog::info("reshape to {} as epoch {} (from tick {})", f.name, epoch, at_tick);
+  const int m = static_cast<int>(std::count(members.begin(), members.end(), true));
+  std::string detail = design.name + " for " + std::to_string(m) + " of " + std::to_string(n_) +
+                       " agents (" + RespaceRuleName(plan.rule) + ")";
+  if (scenario_.surveillance.enabled) {
+    // Chapter IV: N* UAVs on the circle cover the target (eq. 4.13); fewer leave gaps.
+    const int n_star = scenario_.surveillance.n_star;
+    detail += m >= n_star ? "; covered: " + std::to_string(m) + " >= N* = " + std::to_string(n_star)
+                          : "; NOT covered: " + std::to_string(m) + " < N* = " +
+                                std::to_string(n_star);
+  }
+  spdlog::info("{} to {} as epoch {} (from tick {}): {}", why, design.name, epoch, at_tick, detail);
+  if (std::string(why) != "reshape" || m < n_) {
+    Event(last_leader_ ? RunTimeNow(shell::MonotonicNs()) : 0.0, why, 0, epoch, detail);
+  }
+}
+
+void CoordinatorDaemon::Replan(std::optional<swarm_RequestHeader> client) {
+  const std::uint32_t current = next_epoch_ - 1;
+  replan_wanted_ = false;
+  StartReshape(designs_.at(current), -1, client, "replan");
+}
+
+// ---- membership and the leader's health ----
+
+double CoordinatorDaemon::RunTimeNow(std::int64_t now_ns) const {
+  if (!last_leader_) return 0.0;
+  return last_leader_->t + static_cast<double>(std::max<std::int64_t>(now_ns - leader_heard_ns_, 0)) * 1e-9;
+}
+
+void CoordinatorDaemon::Event(double t, const std::string& what, int agent, std::int64_t epoch,
+                              const std::string& detail) {
+  RunEvent e{t, what, agent, epoch, detail};
+  events_.push_back(e);
+  if (recorder_) recorder_->NoteEvent(e);
+}
+
+void CoordinatorDaemon::WatchMembers(std::int64_t now) {
+  // Lockstep runs cannot lose an agent (the leader ends the run naming it), and nobody is
+  // lost before the run has begun.
+  if (timing_.Lockstep() || !last_leader_) return;
+  for (const MembershipChange& c : membership_.Update(monitor_, now)) {
+    const char* what = MembershipChangeName(c.kind);
+    std::string detail;
+    switch (c.kind) {
+      case MembershipChange::Kind::kLost:
+        detail = "silent for " + std::to_string(kAgentLeaseNs / 1'000'000) + " ms";
+        spdlog::warn("agent {} lost: {}", c.id, detail);
+        break;
+      case MembershipChange::Kind::kRejoined:
+        detail = "heard again";
+        spdlog::info("agent {} joins the formation", c.id);
+        break;
+      default:
+        detail = "its process has stopped";
+        spdlog::info("agent {} has left", c.id);
+        break;
+    }
+    Event(RunTimeNow(now), what, c.id, -1, detail);
+    if (c.kind == MembershipChange::Kind::kLost || c.kind == MembershipChange::Kind::kRejoined) {
+      replan_wanted_ = true;
+    }
+  }
+  if (!replan_wanted_ || pending_) return;
+  replan_wanted_ = false;
+  if (scenario_.on_agent_loss != AgentLossPolicy::kRespace) return;
+  if (members_by_epoch_.at(next_epoch_ - 1) == membership_.Mask()) return;
+  if (membership_.MemberCount() == 0) return;
+  Replan(std::nullopt);
+}
+
+void CoordinatorDaemon::WatchLeader(std::int64_t now) {
+  if (!last_leader_ || leader_lost_ || leader_stopped_) return;
+  // A lockstep leader may hold for a long time (waiting for the slowest agent or a
+  // reshape's epoch): there only its writer's liveliness says it is gone.
+  const bool silent = !timing_.Lockstep() && now - leader_heard_ns_ > kLeaderSilenceNs;
+  const bool gone = leader_reader_.LivelinessChanged().alive_count == 0;
+  if (!silent && !gone) return;
+  leader_lost_ = true;
+  braking_since_ns_ = leader_heard_ns_;
+  braked_.assign(static_cast<std::size_t>(n_), false);
+  const std::string detail = "last tick " + std::to_string(last_leader_->tick) +
+                             (gone ? "; its writer is not alive" : "; silent for 1 s");
+  spdlog::warn("leader lost: {}", detail);
+  Event(RunTimeNow(now), "leader_lost", 0, last_leader_->epoch, detail);
+}
+
+void CoordinatorDaemon::WatchBraking(int id, double speed, std::int64_t now) {
+  if (!braking_since_ns_) return;
+  // A UAV with a speed band brakes to v_min, never below (docs/design.md section 5).
+  const double v_min = scenario_.model == AgentModel::k3D ? scenario_.controller_3d.limits.v_min
+                                                          : scenario_.controller.limits.v_min;
+  const double floor = std::isfinite(v_min) ? std::max(v_min, 0.0) : 0.0;
+  braked_[static_cast<std::size_t>(id - 1)] = std::abs(speed) <= floor + kStandstillSpeed;
+  for (int i = 1; i <= n_; ++i) {
+    if (membership_.IsMember(i) && monitor_.Alive(i, now) && !braked_[static_cast<std::size_t>(i - 1)]) {
+      return;
+    }
+  }
+  const double after = static_cast<double>(now - *braking_since_ns_) * 1e-9;
+  char detail[96];
+  std::snprintf(detail, sizeof detail, "every member at %s %.2f s after the leader's last sample",
+                floor > 0.0 ? "its v_min" : "a standstill", after);
+  spdlog::info("{}", detail);
+  Event(RunTimeNow(now), "braked", 0, -1, detail);
+  braking_since_ns_.reset();
 }
 
 void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer) {
@@ -267,6 +436,8 @@ void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer) {
     // The slots of the refused epoch stay unused; the next reshape reuses its number so the
     // leader's epoch sequence has no gap.
     formations_.erase(pending_->epoch);
+    designs_.erase(pending_->epoch);
+    members_by_epoch_.erase(pending_->epoch);
     next_epoch_ = pending_->epoch;
     spdlog::warn("leader refused epoch {}: {}", pending_->epoch, leader_answer.reason);
   }
@@ -278,7 +449,7 @@ void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer) {
 void CoordinatorDaemon::RunSchedule() {
   if (manual_reshapes_ || pending_ || next_scheduled_ >= scenario_.reshapes.size()) return;
   const std::uint32_t current = next_epoch_ - 1;
-  if (!monitor_.AllReached(current)) return;
+  if (!monitor_.AllReached(current, members_by_epoch_.at(current))) return;
   const FormationChange& change = scenario_.reshapes[next_scheduled_];
   const bool lockstep = timing_.Lockstep();
   if (!lockstep && (!last_leader_ || last_leader_->t + 1e-9 < change.t)) return;
@@ -286,9 +457,13 @@ void CoordinatorDaemon::RunSchedule() {
   StartReshape(change.formation, lockstep ? timing_.TickOf(change.t) : -1, std::nullopt);
 }
 
-void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f) {
+void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
+                                     const std::vector<bool>& members) {
   if (view_) view_->Update([&](view::ViewModel& m) { m.ObserveFormation(epoch, f); });
   for (int i = 0; i < n_; ++i) {
+    // A non-member keeps its last slot in the writer's history: restarted, it starts from
+    // that one, is heard, and is given a slot of its own in a new epoch.
+    if (!members[static_cast<std::size_t>(i)]) continue;
     slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
                                         f.slots[static_cast<std::size_t>(i)]));
   }
@@ -304,7 +479,12 @@ StatusFacts CoordinatorDaemon::Facts() const {
     const auto f = formations_.find(last_leader_->epoch);
     facts.leader = StatusFacts::Leader{last_leader_->tick, last_leader_->t, last_leader_->epoch,
                                        f == formations_.end() ? "?" : f->second.name};
+    facts.leader->lost = leader_lost_;
+    facts.leader->silent_s =
+        static_cast<double>(shell::MonotonicNs() - leader_heard_ns_) * 1e-9;
   }
+  for (int id = 1; id <= n_; ++id) facts.members.push_back(membership_.State(id));
+  if (scenario_.surveillance.enabled) facts.n_star = scenario_.surveillance.n_star;
   if (pending_) facts.pending_reshape = pending_->epoch;
   facts.bad_samples = bad_samples_;
   return facts;
@@ -313,9 +493,19 @@ StatusFacts CoordinatorDaemon::Facts() const {
 void CoordinatorDaemon::Finish(double wall) {
   if (recorder_) {
     const RunSummary summary = recorder_->Finish(wall);
-    std::ofstream(run_dir_ + "/status.txt")
-        << FormatStatus(StatusJson(Facts(), monitor_, shell::MonotonicNs(), true))
-        << FormatRunSummary(summary, scenario_.tolerance);
+    std::ofstream status(run_dir_ + "/status.txt");
+    status << FormatStatus(StatusJson(Facts(), monitor_, shell::MonotonicNs(), true))
+           << FormatRunSummary(summary, scenario_.tolerance);
+    if (!events_.empty()) status << "events (events.csv):\n";
+    for (const RunEvent& e : events_) {
+      char t[32];
+      std::snprintf(t, sizeof t, "%9.3f s", e.t);
+      status << "  " << t << "  " << e.what;
+      if (e.agent > 0) status << " agent " << e.agent;
+      if (e.epoch >= 0) status << " epoch " << e.epoch;
+      if (!e.detail.empty()) status << ": " << e.detail;
+      status << "\n";
+    }
     if (PlotRun(run_dir_) != 0) {
       spdlog::error("plotting {} failed", run_dir_);
     }

@@ -14,6 +14,7 @@
 
 #include "config/scenario/scenario.h"
 #include "coordinator/plan/formation.h"
+#include "coordinator/plan/membership.h"
 #include "coordinator/plan/swarm_monitor.h"
 #include "coordinator/process/dds_recorder.h"
 #include "coordinator/process/status_table.h"
@@ -52,12 +53,23 @@ class CoordinatorDaemon {
   void OnReshape(const swarm_ReshapeRequest& r);
   void OnGuide(const swarm_GuideRequest& r);
   void OnStop(const swarm_StopRequest& r);
-  // Reshapes, from the CLI or the scenario's schedule.
-  void StartReshape(const Formation& f, std::int64_t at_tick,
-                    std::optional<swarm_RequestHeader> client);
+  void OnRemove(const swarm_RemoveRequest& r);
+  // Reshapes, from the CLI or the scenario's schedule, and re-plans for the members: a
+  // formation `design` for every agent of the run, planned for the members.
+  void StartReshape(const Formation& design, std::int64_t at_tick,
+                    std::optional<swarm_RequestHeader> client, const char* why = "reshape");
+  // Membership and the leader's health (realtime runs).
+  void WatchMembers(std::int64_t now_ns);
+  void WatchLeader(std::int64_t now_ns);
+  void WatchBraking(int id, double speed, std::int64_t now_ns);
+  void Replan(std::optional<swarm_RequestHeader> client);
+  /// The run's time now, s: the leader's last t and the time since it was heard.
+  double RunTimeNow(std::int64_t now_ns) const;
+  void Event(double t, const std::string& what, int agent, std::int64_t epoch,
+             const std::string& detail);
   void CompleteReshape(const CommandAnswer& leader_answer);
   void RunSchedule();
-  void PublishSlots(std::uint32_t epoch, const Formation& f);
+  void PublishSlots(std::uint32_t epoch, const Formation& f, const std::vector<bool>& members);
   void StartView(int port);
   // Status and the end.
   StatusFacts Facts() const;
@@ -82,6 +94,7 @@ class CoordinatorDaemon {
   dds::RequestInbox<swarm_GuideRequest> guide_inbox_;
   dds::RequestInbox<swarm_StatusRequest> status_inbox_;
   dds::RequestInbox<swarm_StopRequest> stop_inbox_;
+  dds::RequestInbox<swarm_RemoveRequest> remove_inbox_;
   // A client of the leader.
   dds::RequestClient leader_;
   dds::RequestOutbox<swarm_EpochSwitchRequest> epoch_outbox_;
@@ -90,7 +103,18 @@ class CoordinatorDaemon {
   dds::WaitSet waitset_;
 
   std::optional<DdsRecorder> recorder_;
-  std::map<std::uint32_t, Formation> formations_;  ///< by epoch
+  std::map<std::uint32_t, Formation> formations_;  ///< by epoch: the slots published
+  std::map<std::uint32_t, Formation> designs_;     ///< by epoch: as designed for all agents
+  std::map<std::uint32_t, std::vector<bool>> members_by_epoch_;  ///< who has a slot in it
+  Membership membership_;
+  bool replan_wanted_ = false;
+  // The leader's health: lost when silent (realtime) or its writer is not alive.
+  bool leader_lost_ = false;
+  std::int64_t leader_heard_ns_ = 0;
+  // While the leader is lost: which members are braked to a standstill (or their v_min).
+  std::optional<std::int64_t> braking_since_ns_;
+  std::vector<bool> braked_;
+  std::vector<RunEvent> events_;  ///< also without a recording, for status.txt
   std::uint32_t next_epoch_ = 1;
   std::size_t next_scheduled_ = 0;
   std::optional<PendingReshape> pending_;

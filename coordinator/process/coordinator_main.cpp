@@ -98,6 +98,13 @@ int Main(int argc, char** argv) {
   add_client(status);
   CLI::App* stop = app.add_subcommand("stop", "end the run (the recording is written)");
   add_client(stop);
+  int remove_id = 0;
+  CLI::App* remove = app.add_subcommand(
+      "remove",
+      "take agent ID out of a realtime run's formation (re-planned for the others); "
+      "scripts/swarm remove also stops its process");
+  remove->add_option("id", remove_id, "agent id, 1..N")->required()->check(CLI::PositiveNumber);
+  add_client(remove);
   PlanSurveillanceArgs plan_args;
   CLI::App* plan = app.add_subcommand(
       "plan-surveillance", "N*, slots and Theta' range for surveilling a moving target (ch. IV)");
@@ -177,6 +184,7 @@ int Main(int argc, char** argv) {
   if (*reshape) return ReshapeCommandLine(client, target, at_tick, spacing);
   if (*guide) return GuideCommandLine(client, speed, omega);
   if (*status) return StatusCommandLine(client, json_out);
+  if (*remove) return RemoveCommandLine(client, remove_id);
   return StopCommandLine(client);
 }
 

@@ -23,9 +23,13 @@ DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
           dir, scenario_, timing.dt,
           timing.Lockstep() ? std::nullopt : std::optional<double>(DetectionHoldS(timing.dt))) {}
 
-void DdsRecorder::AddLeader(const swarm_LeaderState& s, const Formation& formation) {
+void DdsRecorder::AddLeader(const swarm_LeaderState& s, const Formation& formation,
+                            const std::vector<bool>& members) {
   Leader l{wire::SnapshotFromWire(s), s.epoch, s.t};
-  if (epoch_formations_.count(s.epoch) == 0) epoch_formations_[s.epoch] = formation;
+  if (epoch_formations_.count(s.epoch) == 0) {
+    epoch_formations_[s.epoch] = formation;
+    epoch_members_[s.epoch] = members;
+  }
   if (lockstep_) {
     leaders_[s.tick] = l;
     Flush();
@@ -53,7 +57,7 @@ RunSummary DdsRecorder::Finish(double wall_time) {
 void DdsRecorder::BeginEpochIfChanged(std::uint32_t epoch, double t) {
   if (current_epoch_ && *current_epoch_ == epoch) return;
   current_epoch_ = epoch;
-  recorder_.BeginFormation(t, epoch_formations_.at(epoch));
+  recorder_.BeginFormation(t, epoch_formations_.at(epoch), epoch_members_.at(epoch));
 }
 
 void DdsRecorder::Flush() {

@@ -25,8 +25,12 @@ class DdsRecorder {
   /// (shell::TimingOf): a recorded tick stands for timing.dt.
   DdsRecorder(const std::string& dir, const Scenario& scenario, const shell::RunTiming& timing);
 
-  /// A leader sample and the formation of its epoch.
-  void AddLeader(const swarm_LeaderState& s, const Formation& formation);
+  /// A leader sample and the formation of its epoch, with the agents that have a slot in
+  /// it (empty: all).
+  void AddLeader(const swarm_LeaderState& s, const Formation& formation,
+                 const std::vector<bool>& members = {});
+  /// An event of the run (events.csv, summary.json).
+  void NoteEvent(const RunEvent& event) { recorder_.NoteEvent(event); }
   void AddAgent(const wire::AgentObservation& o);
   /// Writes what is left and summary.json.
   RunSummary Finish(double wall_time);
@@ -48,6 +52,7 @@ class DdsRecorder {
   double period_;
   RunRecorder recorder_;
   std::map<std::uint32_t, Formation> epoch_formations_;
+  std::map<std::uint32_t, std::vector<bool>> epoch_members_;
   std::optional<std::uint32_t> current_epoch_;
   std::map<std::uint64_t, Leader> leaders_;
   std::map<std::uint64_t, std::vector<std::optional<wire::AgentObservation>>> agents_;

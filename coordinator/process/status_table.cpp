@@ -4,6 +4,15 @@
 #include <sstream>
 
 namespace swarm {
+namespace {
+// The alive column: yes / no, and why an agent is out of the formation.
+std::string AliveText(const nlohmann::json& row) {
+  const std::string member =
+      row.contains("member") ? row["member"].get<std::string>() : std::string("member");
+  const std::string alive = row["alive"].get<bool>() ? "yes" : "no";
+  return member == "member" ? alive : alive + " (" + member + ")";
+}
+}  // namespace
 
 nlohmann::json StatusJson(const StatusFacts& facts, const SwarmMonitor& monitor,
                           std::int64_t now_ns, bool with_agents) {
@@ -11,11 +20,27 @@ nlohmann::json StatusJson(const StatusFacts& facts, const SwarmMonitor& monitor,
   j["agent_count"] = facts.agent_count;
   j["model"] = AgentModelName(facts.model);
   j["alive"] = monitor.AliveCount(now_ns);
+  auto state = [&](int id) {
+    const auto i = static_cast<std::size_t>(id - 1);
+    return i < facts.members.size() ? facts.members[i] : MemberState::kMember;
+  };
+  int members = 0;
+  j["lost"] = nlohmann::json::array();
+  j["leaving"] = nlohmann::json::array();
+  for (int id = 1; id <= facts.agent_count; ++id) {
+    const MemberState s = state(id);
+    members += s == MemberState::kMember ? 1 : 0;
+    if (s == MemberState::kLost) j["lost"].push_back(id);
+    if (s == MemberState::kLeaving) j["leaving"].push_back(id);
+  }
+  j["members"] = members;
+  if (facts.n_star) {
+    j["surveillance"] = {{"n_star", *facts.n_star}, {"covered", members >= *facts.n_star}};
+  }
   if (facts.leader) {
-    j["leader"] = {{"tick", facts.leader->tick},
-                   {"t", facts.leader->t},
-                   {"epoch", facts.leader->epoch},
-                   {"formation", facts.leader->formation}};
+    j["leader"] = {{"tick", facts.leader->tick},          {"t", facts.leader->t},
+                   {"epoch", facts.leader->epoch},        {"formation", facts.leader->formation},
+                   {"lost", facts.leader->lost},          {"silent_s", facts.leader->silent_s}};
   } else {
     j["leader"] = nullptr;
   }
@@ -25,7 +50,9 @@ nlohmann::json StatusJson(const StatusFacts& facts, const SwarmMonitor& monitor,
   if (!with_agents) return j;
   j["agents"] = nlohmann::json::array();
   for (const auto& a : monitor.agents()) {
-    nlohmann::json row = {{"id", a.id}, {"alive", monitor.Alive(a.id, now_ns)}};
+    nlohmann::json row = {{"id", a.id},
+                          {"alive", monitor.Alive(a.id, now_ns)},
+                          {"member", MemberStateName(state(a.id))}};
     if (a.seen) {
       row["last_seen_s"] = static_cast<double>(now_ns - a.last_seen_ns) * 1e-9;
       row["tick"] = a.tick;
@@ -47,11 +74,32 @@ std::string FormatStatus(const nlohmann::json& j) {
     os << "leader: not heard yet\n";
   } else {
     const auto& l = j["leader"];
-    os << "leader: tick " << l["tick"].get<std::uint64_t>() << ", t = " << l["t"].get<double>()
+    const bool lost = l.contains("lost") && l["lost"].get<bool>();
+    if (lost) {
+      os << "leader: LOST, silent for " << l["silent_s"].get<double>() << " s (last: ";
+    } else {
+      os << "leader: ";
+    }
+    os << "tick " << l["tick"].get<std::uint64_t>() << ", t = " << l["t"].get<double>()
        << " s, epoch " << l["epoch"].get<std::uint32_t>() << " ("
-       << l["formation"].get<std::string>() << ")\n";
+       << l["formation"].get<std::string>() << ")" << (lost ? ")" : "") << "\n";
   }
-  os << "agents alive: " << j["alive"].get<int>() << " of " << j["agent_count"].get<int>() << "\n";
+  os << "agents alive: " << j["alive"].get<int>() << " of " << j["agent_count"].get<int>();
+  if (j.contains("members") && j["members"].get<int>() != j["agent_count"].get<int>()) {
+    os << "; in the formation: " << j["members"].get<int>();
+    for (const char* key : {"lost", "leaving"}) {
+      if (!j.contains(key) || j[key].empty()) continue;
+      os << "; " << key << ":";
+      for (const auto& id : j[key]) os << " " << id.get<int>();
+    }
+  }
+  os << "\n";
+  if (j.contains("surveillance")) {
+    const auto& sv = j["surveillance"];
+    os << "surveillance: " << j["members"].get<int>() << " UAVs on the circle, N* = "
+       << sv["n_star"].get<int>()
+       << (sv["covered"].get<bool>() ? ": covered\n" : ": NOT covered (fewer than N*)\n");
+  }
   // 3D agents report |E_xy| and E_z in the e_l / e_theta columns (docs/processes.md).
   if (j.contains("model") && j["model"] == "3d") {
     os << "   id  alive  pos_err [m]   |E_xy| [m]    E_z [m]        mode        tick\n";
@@ -63,10 +111,10 @@ std::string FormatStatus(const nlohmann::json& j) {
   for (const auto& a : j["agents"]) {
     if (!a.contains("pos_err")) {
       std::snprintf(line, sizeof line, "%5d  %-5s  never seen\n", a["id"].get<int>(),
-                    a["alive"].get<bool>() ? "yes" : "no");
+                    AliveText(a).c_str());
     } else {
       std::snprintf(line, sizeof line, "%5d  %-5s  %12.3e  %12.3e  %13.3e  %-14s  %llu\n",
-                    a["id"].get<int>(), a["alive"].get<bool>() ? "yes" : "no",
+                    a["id"].get<int>(), AliveText(a).c_str(),
                     a["pos_err"].get<double>(), a["e_l"].get<double>(), a["e_theta"].get<double>(),
                     a["mode"].get<std::string>().c_str(),
                     static_cast<unsigned long long>(a["tick"].get<std::uint64_t>()));

@@ -9,6 +9,7 @@
 #include <string>
 
 #include "agent/control/formation_errors.h"
+#include "coordinator/plan/membership.h"
 #include "coordinator/plan/swarm_monitor.h"
 
 namespace swarm {
@@ -23,15 +24,23 @@ struct StatusFacts {
     double t = 0.0;
     std::uint32_t epoch = 0;
     std::string formation;  ///< of the epoch in force ("?" if unknown)
+    bool lost = false;      ///< silent past its lease, or its writer not alive
+    double silent_s = 0.0;  ///< since its last sample
   };
   std::optional<Leader> leader;
   std::optional<std::uint32_t> pending_reshape;  ///< the epoch of a reshape in progress
   long bad_samples = 0;
+  /// Per agent (index id - 1): member, leaving or lost (Membership); empty: all members.
+  std::vector<MemberState> members;
+  /// Surveillance runs: the planner's N* (the members cover the target if at least N*).
+  std::optional<int> n_star;
 };
 
-/// The status JSON: agent_count, model, alive, leader (or null), pending_reshape (or null),
-/// bad_samples and, if `with_agents`, one row per agent (id, alive and, once seen,
-/// last_seen_s, tick, epoch, pos_err, e_l, e_theta, mode, participants).
+/// The status JSON: agent_count, model, alive, members (how many are in the formation),
+/// lost and leaving (ids), surveillance (n_star, covered) in surveillance runs, leader (or
+/// null; with lost and silent_s), pending_reshape (or null), bad_samples and, if
+/// `with_agents`, one row per agent (id, alive, member and, once seen, last_seen_s, tick,
+/// epoch, pos_err, e_l, e_theta, mode, participants).
 nlohmann::json StatusJson(const StatusFacts& facts, const SwarmMonitor& monitor,
                           std::int64_t now_ns, bool with_agents);
 

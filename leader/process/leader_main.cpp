@@ -120,6 +120,14 @@ class LeaderProcess {
         TakeTargets(lockstep);
         const std::int64_t now = shell::MonotonicNs();
         std::int64_t wait_ns = 0;
+        if (lockstep && lost_agent_) {
+          spdlog::error(
+              "agent {} is lost (its AgentState writer is gone) at tick {}: a lockstep run "
+              "cannot go on without it; ending the run",
+              *lost_agent_, k);
+          stop_requested_ = true;
+          break;
+        }
         if (lockstep) {
           const bool held = schedule_.MustHold(k);
           const std::int64_t slowest = *std::min_element(agent_ticks_.begin(), agent_ticks_.end());
@@ -163,21 +171,36 @@ class LeaderProcess {
     server_.WaitForAcks(DDS_SECS(1));
     spdlog::info("published ticks 0..{}; {} bad agent samples, {} bad target samples",
                  next_tick_ - 1, bad_agent_samples_, bad_target_samples_);
+    if (lost_agent_) {
+      spdlog::error("the run ended early at tick {}: agent {} was lost", next_tick_ - 1,
+                    *lost_agent_);
+      return 1;
+    }
     return 0;
   }
 
  private:
+  // Lockstep: the agents' ticks, and whether an agent's process is gone (its AgentState
+  // instance has no live writer: the writer deleted, or its 1 s manual liveliness lease
+  // expired after a SIGKILL). Such a run cannot go on: it would wait for that agent.
   void TakeAgentTicks() {
     if (!state_reader_) return;
-    state_reader_->Take(state_buffer_, 256);
-    for (const auto& s : state_buffer_) {
-      if (wire::ValidateAgentState(s, static_cast<std::uint32_t>(agent_ticks_.size()))) {
-        ++bad_agent_samples_;
-        continue;
-      }
-      auto& tick = agent_ticks_[s.agent_id - 1];
-      tick = std::max(tick, static_cast<std::int64_t>(s.tick));
-    }
+    state_reader_->TakeEach(
+        [&](const swarm_AgentState& s, const dds_sample_info_t& info) {
+          if (wire::ValidateAgentState(s, static_cast<std::uint32_t>(agent_ticks_.size()))) {
+            ++bad_agent_samples_;
+            return;
+          }
+          agent_instances_[info.instance_handle] = static_cast<int>(s.agent_id);
+          auto& tick = agent_ticks_[s.agent_id - 1];
+          tick = std::max(tick, static_cast<std::int64_t>(s.tick));
+        },
+        [&](const dds_sample_info_t& info) {
+          if (info.instance_state == DDS_IST_ALIVE) return;
+          const auto a = agent_instances_.find(info.instance_handle);
+          if (a != agent_instances_.end() && !lost_agent_) lost_agent_ = a->second;
+        },
+        256);
   }
 
   void TakeTargets(bool lockstep) {
@@ -283,6 +306,8 @@ class LeaderProcess {
   std::optional<dds::Reader<swarm_AgentState>> state_reader_;
   dds::WaitSet waitset_;
   std::vector<std::int64_t> agent_ticks_;
+  std::map<dds_instance_handle_t, int> agent_instances_;  ///< AgentState instance -> agent id
+  std::optional<int> lost_agent_;                         ///< lockstep: an agent whose process is gone
   std::vector<swarm_AgentState> state_buffer_;
   std::int64_t next_tick_ = 0;
   bool stop_requested_ = false;

@@ -69,13 +69,32 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
 RunRecorder::~RunRecorder() {
   if (agents_) std::fclose(agents_);
   if (leaders_) std::fclose(leaders_);
+  if (events_) std::fclose(events_);
+}
+
+void RunRecorder::NoteEvent(const RunEvent& e) {
+  if (!events_) {
+    events_ = OpenForWrite(dir_ + "/events.csv");
+    std::fputs("t,event,agent,epoch,detail\n", events_);
+  }
+  std::string detail = e.detail;
+  for (char& c : detail) {
+    if (c == ',' || c == '\n' || c == '\r') c = ' ';
+  }
+  std::fprintf(events_, "%.17g,%s,%d,%lld,%s\n", e.t, e.what.c_str(), e.agent,
+               static_cast<long long>(e.epoch), detail.c_str());
+  // Events are few and matter most when a process dies: on disk at once.
+  std::fflush(events_);
+  events_noted_.push_back(e);
 }
 
 bool RunRecorder::ShouldWrite(long tick) const {
   return tick % scenario_.record_every == 0 || tick == scenario_.TickCount();
 }
 
-void RunRecorder::BeginFormation(double t, const Formation& formation) {
+void RunRecorder::BeginFormation(double t, const Formation& formation,
+                                 const std::vector<bool>& members) {
+  members_ = members;
   settle_.BeginSegment(t);
   formations_.emplace_back(t, formation);
   mcap_->BeginFormation(formation);
@@ -197,8 +216,12 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
       a.final_pos_err = last_[i].control.pos_err;
     }
     a.settle_time = settle_.SettleTime(static_cast<int>(i));
-    summary.max_final_pos_err = std::max(summary.max_final_pos_err, a.final_pos_err);
-    summary.all_settled = summary.all_settled && a.settle_time != SettleTracker::kNever;
+    // An agent out of the final formation (lost, left) has no slot to settle at.
+    a.member = members_.empty() || members_[i];
+    if (a.member) {
+      summary.max_final_pos_err = std::max(summary.max_final_pos_err, a.final_pos_err);
+      summary.all_settled = summary.all_settled && a.settle_time != SettleTracker::kNever;
+    }
     summary.agents.push_back(a);
     nlohmann::json seg = nlohmann::json::array();
     for (const auto& s : settle_.segments()) {
@@ -212,12 +235,23 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
       row["final_e_theta"] = a.final_e_theta;
     }
     row["final_pos_err"] = a.final_pos_err;
+    if (!a.member) row["member"] = false;
     row["settle_time"] = TimeOrNull(a.settle_time);
     row["segments"] = seg;
     j["agents"].push_back(row);
   }
   j["max_final_pos_err"] = summary.max_final_pos_err;
   j["all_settled"] = summary.all_settled;
+  if (!events_noted_.empty()) {
+    j["events"] = nlohmann::json::array();
+    for (const RunEvent& e : events_noted_) {
+      nlohmann::json row = {{"t", e.t}, {"event", e.what}};
+      if (e.agent > 0) row["agent"] = e.agent;
+      if (e.epoch >= 0) row["epoch"] = e.epoch;
+      if (!e.detail.empty()) row["detail"] = e.detail;
+      j["events"].push_back(row);
+    }
+  }
   if (tally_) {
     tally_->EndTick();
     const SurveillanceSetup& sv = scenario_.surveillance;
@@ -236,6 +270,7 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
         {"n_naive", sv.n_naive},
         {"agents", ss.agents},
         {"count_from_plan", sv.count_from_plan},
+        {"spares", sv.spares},
         {"spacing", sv.half_circle ? "half" : "full"},
         {"radius", sv.radius},
         {"frame_rate", sv.frame_rate},
@@ -275,7 +310,9 @@ std::string FormatRunSummary(const RunSummary& s, double tolerance) {
   char line[160];
   for (const auto& a : s.agents) {
     char settled[32];
-    if (a.settle_time == SettleTracker::kNever) {
+    if (!a.member) {
+      std::snprintf(settled, sizeof settled, "out of the formation");
+    } else if (a.settle_time == SettleTracker::kNever) {
       std::snprintf(settled, sizeof settled, "never");
     } else {
       std::snprintf(settled, sizeof settled, "%.2f s", a.settle_time);

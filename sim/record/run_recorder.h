@@ -3,6 +3,7 @@
 // tests read), and run.mcap with the same rows for Foxglove (sim/record/run_mcap.h). Used by
 // swarm-sim and by the recorder of the distributed run, so both produce the same files.
 
+#include <cstdint>
 #include <cstdio>
 #include <memory>
 #include <optional>
@@ -25,6 +26,7 @@ struct AgentSummary {
   double final_pos_err = 0.0;
   Eigen::Vector3d final_E = Eigen::Vector3d::Zero();  ///< 3D runs: r - r*, m
   double settle_time = SettleTracker::kNever;
+  bool member = true;  ///< in the final formation (not lost or left)
 };
 
 /// Chapter IV runs: was the target kept under surveillance?
@@ -36,6 +38,16 @@ struct SurveillanceSummary {
   double min_speed = 0.0;      ///< over all agents and ticks, m/s
   double max_speed = 0.0;
   long speed_breach_ticks = 0;  ///< agent-ticks outside [v_min, v_max]
+};
+
+/// Something that happened to a running swarm (realtime DDS runs): an agent lost, joined
+/// or leaving, a re-plan, the leader lost or back. One row of events.csv.
+struct RunEvent {
+  double t = 0.0;          ///< run time, s (the leader's clock)
+  std::string what;        ///< e.g. agent_lost, replan, leader_lost
+  int agent = 0;           ///< the agent concerned, 0: none
+  std::int64_t epoch = -1;  ///< the formation epoch it concerns, -1: none
+  std::string detail;      ///< free text, no commas or newlines
 };
 
 struct RunSummary {
@@ -65,7 +77,12 @@ class RunRecorder {
   RunRecorder& operator=(const RunRecorder&) = delete;
 
   /// A formation comes into force at t (call at t = 0 for the initial one too).
-  void BeginFormation(double t, const Formation& formation);
+  /// `members`: which agents have a slot in it (one flag per agent; empty: all). Only
+  /// members count for the summary's final errors and settling.
+  void BeginFormation(double t, const Formation& formation, const std::vector<bool>& members = {});
+  /// Appends `event` to events.csv (created on the first one, flushed at once) and to
+  /// summary.json's "events".
+  void NoteEvent(const RunEvent& event);
   /// Every tick; rows are written every scenario.record_every ticks and at the last one.
   /// The agents of one tick must be recorded together (coverage is counted per tick).
   void RecordLeaders(long tick, double t, const LeaderSnapshot& leaders);
@@ -92,6 +109,9 @@ class RunRecorder {
   SettleTracker settle_;
   std::vector<AgentSample> last_;
   std::vector<std::pair<double, Formation>> formations_;
+  std::vector<bool> members_;  ///< of the formation in force; empty: all
+  std::FILE* events_ = nullptr;
+  std::vector<RunEvent> events_noted_;
   std::optional<SurveillanceTally> tally_;
   long tally_tick_ = -1;
   double coverage_dt_ = 0.0;
