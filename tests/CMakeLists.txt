@@ -103,3 +103,12 @@ foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorT
     LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 900
     ENVIRONMENT "SWARM_BUILD_DIR=${CMAKE_BINARY_DIR};SWARM_BIN_DIR=${CMAKE_BINARY_DIR}")
 endforeach()
+
+# Agents lost, added and removed at runtime (tests/multiprocess/test_membership.py).
+foreach(mp_case AgentLossTest SpareUavTest LockstepLossTest)
+  add_test(NAME multiprocess.${mp_case}
+           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_membership.py ${mp_case})
+  set_tests_properties(multiprocess.${mp_case} PROPERTIES
+    LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 900
+    ENVIRONMENT "SWARM_BUILD_DIR=${CMAKE_BINARY_DIR};SWARM_BIN_DIR=${CMAKE_BINARY_DIR}")
+endforeach()

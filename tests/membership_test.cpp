@@ -15,7 +15,7 @@ void Hear(SwarmMonitor& m, int id, std::int64_t now) {
 
 TEST(MembershipTest, SilentMemberIsLostAndRejoinsWhenHeardAgain) {
   SwarmMonitor monitor(3, 1000);
-  Membership members(3);
+  Membership members(3, 1000);
   // Agents never heard are still coming up: not lost.
   EXPECT_TRUE(members.Update(monitor, 5000).empty());
   for (int id = 1; id <= 3; ++id) Hear(monitor, id, 5000);
@@ -38,7 +38,7 @@ TEST(MembershipTest, SilentMemberIsLostAndRejoinsWhenHeardAgain) {
 
 TEST(MembershipTest, LeavingAgentIsNotTakenBackWhileItTalks) {
   SwarmMonitor monitor(2, 1000);
-  Membership members(2);
+  Membership members(2, 1000);
   Hear(monitor, 1, 0);
   Hear(monitor, 2, 0);
   EXPECT_TRUE(members.Leave(2));
@@ -84,6 +84,41 @@ TEST(RespaceTest, PolygonSpreadsEvenlyOverSurvivorsOnTheSameCircle) {
   }
   // The lost agent's entry is its designed slot, unused.
   EXPECT_DOUBLE_EQ(r.formation.slots[2].alpha, polygon.slots[2].alpha);
+}
+
+TEST(RespaceTest, FullCircleTurnsAsLittleAsItCanFromTheCurrentSlots) {
+  // Seven on a circle, agent 4 lost: the six keep their order and move least in total.
+  const Formation seven = RegularPolygonFormation(7, 10.0, 0.2);
+  std::vector<bool> members(7, true);
+  members[3] = false;
+  const RespacedFormation r = RespaceFormation(seven, members, AgentModel::k2D, &seven);
+  EXPECT_EQ(r.rule, RespaceRule::kCircle);
+  auto travel = [&](const Formation& f) {
+    double sum = 0.0;
+    for (std::size_t i = 0; i < 7; ++i) {
+      if (!members[i]) continue;
+      sum += (SlotVector3D(f.slots[i]) - SlotVector3D(seven.slots[i])).squaredNorm();
+    }
+    return sum;
+  };
+  const double best = travel(r.formation);
+  // Even spacing, in the same circular order.
+  std::vector<double> alphas;
+  for (std::size_t i = 0; i < 7; ++i) {
+    if (members[i]) alphas.push_back(r.formation.slots[i].alpha);
+  }
+  for (std::size_t k = 1; k < alphas.size(); ++k) {
+    EXPECT_NEAR(alphas[k] - alphas[k - 1], 2 * kPi / 6, 1e-12);
+  }
+  // No other turn of the six slots (same order) travels less.
+  for (double dphase = -0.5; dphase <= 0.5; dphase += 0.01) {
+    Formation turned = r.formation;
+    for (std::size_t i = 0; i < 7; ++i) turned.slots[i].alpha += members[i] ? dphase : 0.0;
+    EXPECT_GE(travel(turned), best - 1e-9) << dphase;
+  }
+  // Without the current slots: the design's phase.
+  const RespacedFormation fixed = RespaceFormation(seven, members, AgentModel::k2D);
+  EXPECT_NEAR(fixed.formation.slots[0].alpha, 0.2, 1e-12);
 }
 
 TEST(RespaceTest, HalfCircleStaysAHalfCircleSpacedPiOverM) {

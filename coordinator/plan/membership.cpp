@@ -109,8 +109,9 @@ const char* MembershipChangeName(MembershipChange::Kind k) {
   return "?";
 }
 
-Membership::Membership(int agent_count)
-    : states_(static_cast<std::size_t>(std::max(agent_count, 0)), MemberState::kMember) {}
+Membership::Membership(int agent_count, std::int64_t loss_after_ns)
+    : loss_after_ns_(loss_after_ns),
+      states_(static_cast<std::size_t>(std::max(agent_count, 0)), MemberState::kMember) {}
 
 MemberState Membership::State(int id) const {
   if (id < 1 || id > agent_count()) {
@@ -124,7 +125,7 @@ std::vector<MembershipChange> Membership::Update(const SwarmMonitor& monitor, st
   for (const AgentHealth& a : monitor.agents()) {
     if (a.id < 1 || a.id > agent_count()) continue;
     MemberState& s = states_[static_cast<std::size_t>(a.id - 1)];
-    const bool alive = monitor.Alive(a.id, now_ns);
+    const bool alive = a.seen && now_ns - a.last_seen_ns <= loss_after_ns_;
     if (s == MemberState::kMember && a.seen && !alive) {
       s = MemberState::kLost;
       changes.push_back({MembershipChange::Kind::kLost, a.id});
@@ -180,7 +181,7 @@ double LeastSlotDistance(const Formation& f) {
 }
 
 RespacedFormation RespaceFormation(const Formation& design, const std::vector<bool>& members,
-                                   AgentModel model) {
+                                   AgentModel model, const Formation* current) {
   if (members.size() != design.slots.size()) {
     throw std::invalid_argument("RespaceFormation: " + std::to_string(members.size()) +
                                 " membership flags for " + std::to_string(design.slots.size()) +
@@ -196,6 +197,30 @@ RespacedFormation RespaceFormation(const Formation& design, const std::vector<bo
   if (const std::optional<Circle> c = EvenCircleOf(design)) {
     out.rule = RespaceRule::kCircle;
     const double step = c->step * n / m;
+    const bool full = std::abs(c->step * n - kTwoPi) <= 1e-9;
+    if (full && current && current->slots.size() == design.slots.size()) {
+      // The members round the circle in the order of their current slots' angles u_j
+      // (unwrapped from the first), the j-th taking phase + j step: the phase of least
+      // sum (u_j - j step - phase)^2 is the mean of u_j - j step. Turning the slots as
+      // little as that keeps the survivors of a surveillance circle where they are.
+      std::vector<std::pair<double, int>> order;  // (angle from the first member, index)
+      double base = 0.0;
+      for (int i = 0; i < n; ++i) {
+        if (!members[static_cast<std::size_t>(i)]) continue;
+        const double a = current->slots[static_cast<std::size_t>(i)].alpha;
+        if (order.empty()) base = a;
+        order.emplace_back(WrapTwoPi(a - base), i);
+      }
+      std::sort(order.begin(), order.end());
+      double phase = 0.0;
+      for (int j = 0; j < m; ++j) phase += order[static_cast<std::size_t>(j)].first - j * step;
+      phase = base + phase / m;
+      for (int j = 0; j < m; ++j) {
+        out.formation.slots[static_cast<std::size_t>(order[static_cast<std::size_t>(j)].second)] =
+            Slot{c->d, phase + j * step, c->z};
+      }
+      return out;
+    }
     for (int k = 0; k < m; ++k) fresh.push_back({c->d, c->phase + k * step, c->z});
   } else {
     const double spacing = LeastSlotDistance(design);

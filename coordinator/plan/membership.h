@@ -41,13 +41,15 @@ const char* MembershipChangeName(MembershipChange::Kind k);
 
 class Membership {
  public:
-  /// Agents 1..agent_count, all members.
-  explicit Membership(int agent_count);
+  /// Agents 1..agent_count, all members; one silent for longer than `loss_after_ns` is
+  /// lost.
+  Membership(int agent_count, std::int64_t loss_after_ns);
 
-  /// Compares with what the monitor saw at now_ns: a member that has been seen and is no
-  /// longer alive is lost; a lost agent alive again rejoins; a leaving agent gone quiet
-  /// has left (it is then lost, and may come back as any lost agent). Agents never seen
-  /// are members still coming up, never lost. Returns the changes, in id order.
+  /// Compares with what the monitor saw at now_ns: a member that has been seen and then
+  /// silent for longer than loss_after_ns is lost; a lost agent heard since rejoins; a
+  /// leaving agent gone quiet has left (it is then lost, and may come back as any lost
+  /// agent). Agents never seen are members still coming up, never lost. Returns the
+  /// changes, in id order.
   std::vector<MembershipChange> Update(const SwarmMonitor& monitor, std::int64_t now_ns);
   /// Takes agent `id` out of the formation at once (`remove`); false if it is not a
   /// member (then nothing changes).
@@ -61,6 +63,7 @@ class Membership {
   int agent_count() const { return static_cast<int>(states_.size()); }
 
  private:
+  std::int64_t loss_after_ns_;
   std::vector<MemberState> states_;
 };
 
@@ -81,15 +84,19 @@ struct RespacedFormation {
 /// The formation `design` (one slot per agent of the run) re-planned for the members of
 /// `members` (a Membership::Mask):
 ///  - slots evenly on one circle about VL1 (equal d and z, angles phase + k step; a
-///    polygon, a surveillance circle, also case II's half circle): the same circle and
-///    phase, m slots at step * n / m over the same arc (the full circle: 2 pi / m);
+///    polygon, a surveillance circle, also case II's half circle): the same circle, m
+///    slots at step * n / m (the full circle: 2 pi / m). An arc keeps its phase (case II
+///    places it for the sensor). The full circle, given the members' `current` slots,
+///    keeps their order round it and turns to the phase of least total squared travel
+///    from them (without `current`: the design's phase);
 ///  - a built-in shape (BuiltinFormation of its name reproduces it at its least slot
 ///    distance): that shape for m agents at the same spacing;
 ///  - any other: the members keep their slots.
-/// The m new slots go to the members in id order (agent assignment is the caller's).
+/// Otherwise the m new slots go to the members in id order (agent assignment is the
+/// caller's).
 /// `model`: 3D formations are respaced the same way in frame B's xy-plane.
 RespacedFormation RespaceFormation(const Formation& design, const std::vector<bool>& members,
-                                   AgentModel model);
+                                   AgentModel model, const Formation* current = nullptr);
 
 /// The least distance between two slots of `f` in frame B (infinity for one slot).
 double LeastSlotDistance(const Formation& f);

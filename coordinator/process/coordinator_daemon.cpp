@@ -20,6 +20,12 @@ constexpr std::chrono::milliseconds kLeaderResend{1000};
 constexpr std::int64_t kLeaderSilenceNs = 1'000'000'000;
 // A braking agent counts as at a standstill (or at its band's v_min) within this, m/s.
 constexpr double kStandstillSpeed = 0.05;
+// Realtime: an agent silent this long is lost (re-planned without). A realtime agent
+// reports every leader period; 0.5 s plus five periods is far beyond its scheduling jitter
+// (p99 delivery 35 ms at N = 500), and short enough that a surveillance circle with a hole
+// is re-spaced before the target slips through it (measured: at 1.5 s, Fig. 16 with a
+// spare lost 0.4 s of coverage). A false loss costs two epochs: it rejoins when heard.
+std::int64_t AgentLossAfterNs(std::int64_t period_ns) { return 500'000'000 + 5 * period_ns; }
 
 }  // namespace
 
@@ -49,7 +55,7 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
       guide_outbox_(session_.participant, dds::kLeaderGuideTopic),
       stop_outbox_(session_.participant, dds::kLeaderStopTopic),
       waitset_(session_.participant),
-      membership_(n_) {
+      membership_(n_, AgentLossAfterNs(timing_.period_ns)) {
   waitset_.Attach(state_reader_);
   waitset_.Attach(leader_reader_);
   waitset_.Attach(reshape_inbox_.reader());
@@ -302,7 +308,8 @@ void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
 // ---- reshapes ----
 
 void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_tick,
-                                     std::optional<swarm_RequestHeader> client, const char* why) {
+                                     std::optional<swarm_RequestHeader> client, const char* why,
+                                     const Formation* current) {
   const std::uint32_t epoch = next_epoch_++;
   // Lockstep runs keep every agent (a lost one ends the run); realtime runs plan the
   // formation for its members by the scenario's policy (membership.h).
@@ -310,7 +317,7 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
       !timing_.Lockstep() && scenario_.on_agent_loss == AgentLossPolicy::kRespace;
   std::vector<bool> members = respace ? membership_.Mask()
                                       : std::vector<bool>(static_cast<std::size_t>(n_), true);
-  RespacedFormation plan = RespaceFormation(design, members, scenario_.model);
+  RespacedFormation plan = RespaceFormation(design, members, scenario_.model, current);
   designs_[epoch] = design;
   formations_[epoch] = plan.formation;
   members_by_epoch_[epoch] = members;
@@ -338,7 +345,7 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
 void CoordinatorDaemon::Replan(std::optional<swarm_RequestHeader> client) {
   const std::uint32_t current = next_epoch_ - 1;
   replan_wanted_ = false;
-  StartReshape(designs_.at(current), -1, client, "replan");
+  StartReshape(designs_.at(current), -1, client, "replan", &formations_.at(current));
 }
 
 // ---- membership and the leader's health ----
@@ -364,7 +371,8 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
     std::string detail;
     switch (c.kind) {
       case MembershipChange::Kind::kLost:
-        detail = "silent for " + std::to_string(kAgentLeaseNs / 1'000'000) + " ms";
+        detail = "silent for " +
+                 std::to_string(AgentLossAfterNs(timing_.period_ns) / 1'000'000) + " ms";
         spdlog::warn("agent {} lost: {}", c.id, detail);
         break;
       case MembershipChange::Kind::kRejoined:

@@ -57,7 +57,8 @@ class CoordinatorDaemon {
   // Reshapes, from the CLI or the scenario's schedule, and re-plans for the members: a
   // formation `design` for every agent of the run, planned for the members.
   void StartReshape(const Formation& design, std::int64_t at_tick,
-                    std::optional<swarm_RequestHeader> client, const char* why = "reshape");
+                    std::optional<swarm_RequestHeader> client, const char* why = "reshape",
+                    const Formation* current = nullptr);
   // Membership and the leader's health (realtime runs).
   void WatchMembers(std::int64_t now_ns);
   void WatchLeader(std::int64_t now_ns);

@@ -137,16 +137,14 @@ class AgentLossTest(unittest.TestCase):
 
 
 class SpareUavTest(unittest.TestCase):
-    """Fig. 16 with a spare (count: plan+1, seven UAVs for N* = 6) at 50 Hz: one UAV is
-    killed 6 s in; the six survivors are re-spaced on the circle and the target stays
-    covered (>= 0.99 of the run)."""
+    """Fig. 16 (its 60 s) with a spare (count: plan+1, seven UAVs for N* = 6) at 50 Hz:
+    one UAV is killed 6 s in; the six survivors are re-spaced on the circle and the target
+    stays covered (>= 0.99 of the run). Seven less one leave a hole of 2 x 51 degrees in the
+    circle, wider than six even slots' 60: until the survivors have moved (their speed band
+    bounds how fast) the target can slip through it once; after that, nothing."""
 
     def test_killed_uav_leaves_the_target_covered(self):
-        scenario = shortened(self, "surveillance_fig16.yaml", "duration: 60", "duration: 25")
-        with open(scenario) as f:
-            text = f.read()
-        with open(scenario, "w") as f:
-            f.write(text.replace("count: plan", "count: plan+1"))
+        scenario = shortened(self, "surveillance_fig16.yaml", "count: plan", "count: plan+1")
         run = Run(self, scenario, ["--clock", "realtime", "--rate", "50"], domain_for(31))
         try:
             self.assertEqual(len(run.info["pids"]["agents"]), 7)
@@ -165,8 +163,20 @@ class SpareUavTest(unittest.TestCase):
         sv = summary["surveillance"]
         self.assertEqual(sv["spares"], 1)
         self.assertGreaterEqual(sv["coverage"], 0.99)
+        self.assertLess(sv["longest_gap_s"], 1.0)
         replans = [e for e in events_of(run) if e["event"] == "replan"]
         self.assertTrue(replans and "covered: 6 >= N* = 6" in replans[0]["detail"], replans)
+        # Once the six have moved (10 s after the re-plan), every 50 Hz period sees it.
+        settled = float(replans[0]["t"]) + 10.0
+        seen = {}
+        for row in read_rows(os.path.join(run.run_dir, "agents.csv"))[1:]:
+            t = float(row[0])
+            if settled <= t < summary["duration"] - 0.1:
+                seen.setdefault(int(t / 0.02), False)
+                seen[int(t / 0.02)] |= row[-1] == "1"
+        self.assertTrue(seen and all(seen.values()),
+                        "periods unseen after the re-plan settled: %s"
+                        % [k * 0.02 for k, v in seen.items() if not v][:20])
 
 
 class LockstepLossTest(unittest.TestCase):
