@@ -1210,3 +1210,40 @@ TEST(ScenarioLoader3D, ShippedClimbingScenariosLoad) {
 
 }  // namespace
 }  // namespace swarm
+
+namespace swarm {
+namespace {
+
+// ---------------------------------------------------------------- membership (#12)
+
+TEST(ScenarioLoaderMembers, OnAgentLossIsKeepOrRespace) {
+  EXPECT_EQ(ParseScenario(kMini, "mini.yaml").on_agent_loss, AgentLossPolicy::kRespace);
+  EXPECT_EQ(ParseScenario(kMini + "on_agent_loss: keep\n", "mini.yaml").on_agent_loss,
+            AgentLossPolicy::kKeep);
+  const Msgs errors = ErrorsOf(kMini + "on_agent_loss: drop\n");
+  ASSERT_EQ(errors.size(), 1u);
+  EXPECT_EQ(errors[0],
+            "mini.yaml:22:16: on_agent_loss = drop: must be keep (survivors keep their slots) "
+            "or respace (the formation re-planned for the survivors)");
+}
+
+TEST(ScenarioLoaderMembers, SurveillanceCountTakesSpares) {
+  const std::string fig16 =
+      test_support::ReadAll(test_support::ConfigPath("surveillance_fig16.yaml"));
+  const Scenario planned = ParseScenario(fig16, "fig16.yaml");
+  const Scenario spare = ParseScenario(With(fig16, "  count: plan", "  count: plan+1"), "fig16.yaml");
+  EXPECT_EQ(spare.AgentCount(), planned.AgentCount() + 1);
+  EXPECT_EQ(spare.surveillance.spares, 1);
+  EXPECT_EQ(spare.surveillance.n_star, planned.surveillance.n_star);
+  EXPECT_TRUE(spare.surveillance.count_from_plan);
+  for (const char* bad : {"count: plan+", "count: plan+x", "count: plan+101", "count: plan-1"}) {
+    const Msgs errors = ErrorsOf(With(fig16, "  count: plan", std::string("  ") + bad), "fig16.yaml");
+    ASSERT_EQ(errors.size(), 1u) << bad;
+    EXPECT_NE(errors[0].find("must be `plan` (the planner's N*), `plan+K` (N* and K spares"),
+              std::string::npos)
+        << errors[0];
+  }
+}
+
+}  // namespace
+}  // namespace swarm

@@ -542,7 +542,8 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
     // `plan+K`: N* and K spares, so that the swarm survives K lost UAVs still covering.
     const bool plan_plus = text.rfind("plan+", 0) == 0;
     if (text == "plan") {
-    } else if (plan_plus && ParseLongText(text.substr(5), &value) && value >= 0 && value <= 100) {
+    } else if (plan_plus && text.size() > 5 && ParseLongText(text.substr(5), &value) &&
+               value >= 0 && value <= 100) {
       spares = static_cast<int>(value);
     } else if (plan_plus || !c.IsScalar() || !ParseLongText(text, &value) || value < 1 ||
                value > 10000) {

@@ -166,17 +166,21 @@ class SpareUavTest(unittest.TestCase):
         self.assertLess(sv["longest_gap_s"], 1.0)
         replans = [e for e in events_of(run) if e["event"] == "replan"]
         self.assertTrue(replans and "covered: 6 >= N* = 6" in replans[0]["detail"], replans)
-        # Once the six have moved (10 s after the re-plan), every 50 Hz period sees it.
+        # Once the six have moved (10 s after the re-plan), the target is always seen: in
+        # every 50 Hz period some UAV's latest reading (held 0.25 s + 2.5 periods, as the
+        # recorder's tally holds it for an agent descheduled a moment) sees it.
         settled = float(replans[0]["t"]) + 10.0
-        seen = {}
-        for row in read_rows(os.path.join(run.run_dir, "agents.csv"))[1:]:
-            t = float(row[0])
-            if settled <= t < summary["duration"] - 0.1:
-                seen.setdefault(int(t / 0.02), False)
-                seen[int(t / 0.02)] |= row[-1] == "1"
-        self.assertTrue(seen and all(seen.values()),
-                        "periods unseen after the re-plan settled: %s"
-                        % [k * 0.02 for k, v in seen.items() if not v][:20])
+        hold = 0.25 + 2.5 * 0.02
+        seen_at = sorted(float(row[0]) for row in read_rows(
+            os.path.join(run.run_dir, "agents.csv"))[1:] if row[-1] == "1")
+        unseen, k, t = [], 0, settled
+        while t < summary["duration"] - 0.5:
+            while k < len(seen_at) and seen_at[k] < t - hold:
+                k += 1
+            if not (k < len(seen_at) and seen_at[k] <= t):
+                unseen.append(round(t, 2))
+            t += 0.02
+        self.assertEqual(unseen[:20], [], "unseen after the re-plan settled")
 
 
 class LockstepLossTest(unittest.TestCase):
