@@ -51,6 +51,13 @@ TEST(MembershipTest, LeavingAgentIsNotTakenBackWhileItTalks) {
   ASSERT_EQ(left.size(), 1u);
   EXPECT_EQ(left[0].kind, MembershipChange::Kind::kLeft);
   EXPECT_EQ(members.State(2), MemberState::kLost);
+  // Before the run has begun only a departure counts.
+  SwarmMonitor quiet(2, 1000);
+  Membership early(2, 1000);
+  early.Leave(1);
+  EXPECT_EQ(early.Update(quiet, 0, false).at(0).kind, MembershipChange::Kind::kLeft);
+  Hear(quiet, 2, 0);
+  EXPECT_TRUE(early.Update(quiet, 5000, false).empty());  // not lost before the run
   // Started again later, it joins as any lost agent.
   Hear(monitor, 2, 5000);
   Hear(monitor, 1, 5000);

@@ -120,12 +120,14 @@ MemberState Membership::State(int id) const {
   return states_[static_cast<std::size_t>(id - 1)];
 }
 
-std::vector<MembershipChange> Membership::Update(const SwarmMonitor& monitor, std::int64_t now_ns) {
+std::vector<MembershipChange> Membership::Update(const SwarmMonitor& monitor, std::int64_t now_ns,
+                                                bool run_begun) {
   std::vector<MembershipChange> changes;
   for (const AgentHealth& a : monitor.agents()) {
     if (a.id < 1 || a.id > agent_count()) continue;
     MemberState& s = states_[static_cast<std::size_t>(a.id - 1)];
     const bool alive = a.seen && now_ns - a.last_seen_ns <= loss_after_ns_;
+    if (!run_begun && s != MemberState::kLeaving) continue;
     if (s == MemberState::kMember && a.seen && !alive) {
       s = MemberState::kLost;
       changes.push_back({MembershipChange::Kind::kLost, a.id});

@@ -49,8 +49,10 @@ class Membership {
   /// silent for longer than loss_after_ns is lost; a lost agent heard since rejoins; a
   /// leaving agent gone quiet has left (it is then lost, and may come back as any lost
   /// agent). Agents never seen are members still coming up, never lost. Returns the
-  /// changes, in id order.
-  std::vector<MembershipChange> Update(const SwarmMonitor& monitor, std::int64_t now_ns);
+  /// changes, in id order. `run_begun` false (before the leader's first tick): only a
+  /// leaving agent's departure counts, nobody is lost or rejoins yet.
+  std::vector<MembershipChange> Update(const SwarmMonitor& monitor, std::int64_t now_ns,
+                                       bool run_begun = true);
   /// Takes agent `id` out of the formation at once (`remove`); false if it is not a
   /// member (then nothing changes).
   bool Leave(int id);

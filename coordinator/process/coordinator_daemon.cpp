@@ -364,9 +364,9 @@ void CoordinatorDaemon::Event(double t, const std::string& what, int agent, std:
 
 void CoordinatorDaemon::WatchMembers(std::int64_t now) {
   // Lockstep runs cannot lose an agent (the leader ends the run naming it), and nobody is
-  // lost before the run has begun.
-  if (timing_.Lockstep() || !last_leader_) return;
-  for (const MembershipChange& c : membership_.Update(monitor_, now)) {
+  // lost before the run has begun (an agent removed before it has left, though).
+  if (timing_.Lockstep()) return;
+  for (const MembershipChange& c : membership_.Update(monitor_, now, last_leader_.has_value())) {
     const char* what = MembershipChangeName(c.kind);
     std::string detail;
     switch (c.kind) {
@@ -389,7 +389,7 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
       replan_wanted_ = true;
     }
   }
-  if (!replan_wanted_ || pending_) return;
+  if (!replan_wanted_ || pending_ || !last_leader_) return;
   replan_wanted_ = false;
   if (scenario_.on_agent_loss != AgentLossPolicy::kRespace) return;
   if (members_by_epoch_.at(next_epoch_ - 1) == membership_.Mask()) return;

@@ -25,7 +25,7 @@ from test_swarm import runs, procfs  # noqa: E402
 
 def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h; test_swarm.py uses
-    # offsets 1..20, this file 30..39.
+    # offsets 1..30, this file 40..49.
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -69,7 +69,7 @@ class AgentLossTest(unittest.TestCase):
     def test_lost_agent_respaced_then_added_then_removed(self):
         scenario = shortened(self, "polygon30.yaml", "duration: 40", "duration: 300")
         run = Run(self, scenario, ["-n", "8", "--clock", "realtime", "--rate", "20"],
-                  domain_for(30))
+                  domain_for(40))
         pids = run.info["pids"]["agents"]
         try:
             converged = lambda s, n: (s["members"] == n and all(
@@ -145,7 +145,7 @@ class SpareUavTest(unittest.TestCase):
 
     def test_killed_uav_leaves_the_target_covered(self):
         scenario = shortened(self, "surveillance_fig16.yaml", "count: plan", "count: plan+1")
-        run = Run(self, scenario, ["--clock", "realtime", "--rate", "50"], domain_for(31))
+        run = Run(self, scenario, ["--clock", "realtime", "--rate", "50"], domain_for(41))
         try:
             self.assertEqual(len(run.info["pids"]["agents"]), 7)
             run.wait_for(lambda s: s["leader"] is not None and s["leader"]["t"] > 6, 60,
@@ -191,10 +191,10 @@ class LockstepLossTest(unittest.TestCase):
         scenario = os.path.join(CONFIG, "table1_hexagon.yaml")
         folder = tempfile.mkdtemp(prefix="swarm-test-")
         run_dir = os.path.join(folder, "run")
-        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(32)), SWARM_RUNS_DIR=folder)
+        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(42)), SWARM_RUNS_DIR=folder)
         env.pop("CYCLONEDDS_URI", None)
         up = subprocess.Popen([SWARM, "up", "--scenario", scenario, "--run-dir", run_dir,
-                               "--domain", str(domain_for(32)), "--clock", "lockstep"],
+                               "--domain", str(domain_for(42)), "--clock", "lockstep"],
                               env=env, stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                               text=True)
         try:
