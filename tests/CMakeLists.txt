@@ -48,6 +48,8 @@ swarm_add_unit_test(plan_surveillance_test swarm_coordinator_cli)
 swarm_add_unit_test(mcap_writer_test swarm_record)
 swarm_add_unit_test(run_mcap_test swarm_test_scenarios swarm_scenario_loader swarm_record
   nlohmann_json::nlohmann_json)
+swarm_add_unit_test(realtime_recorder_test swarm_test_scenarios swarm_scenario_loader swarm_record
+  nlohmann_json::nlohmann_json)
 swarm_add_unit_test(runner_equivalence_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
   swarm_agent_setup swarm_wire)
 swarm_add_unit_test(view_model_test swarm_view nlohmann_json::nlohmann_json)
@@ -95,7 +97,8 @@ set_tests_properties(readme.commands PROPERTIES LABELS "multiprocess;readme" RUN
 
 # The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
 # per test class, run serially so one run's processes do not starve another's.
-foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest)
+foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest
+        CoordinatorKillTest)
   add_test(NAME multiprocess.${mp_case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
   set_tests_properties(multiprocess.${mp_case} PROPERTIES

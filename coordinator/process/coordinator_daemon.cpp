@@ -86,6 +86,7 @@ int CoordinatorDaemon::Run() {
     waitset_.Wait(DDS_MSECS(100));
     TakeAgents();
     TakeLeader();
+    if (recorder_) recorder_->Poll(shell::MonotonicNs());
     leader_seen = leader_seen || last_leader_;
     TakeLeaderAnswers();
     leader_.ResendDue();

@@ -1,5 +1,7 @@
 #include "coordinator/process/dds_recorder.h"
 
+#include <spdlog/spdlog.h>
+
 #include <algorithm>
 #include <cmath>
 
@@ -12,7 +14,27 @@ namespace {
 // 250 ms + 1.5 periods. A reading older than that, plus one period, is from a stalled or
 // lost agent, and sees nothing.
 double DetectionHoldS(double period_s) { return 0.25 + 2.5 * period_s; }
+
+// Late samples are logged one by one up to here, then every kLateLogEvery-th.
+constexpr long kLateLogFirst = 50;
+constexpr long kLateLogEvery = 1000;
+bool LogThisOne(long count) { return count <= kLateLogFirst || count % kLateLogEvery == 0; }
+
+// An agent's first report (its initial state at t = 0) goes out once it has its slot, and
+// its first step then flies from t = 0 for up to 10 s (agent_main.cpp's kMaxCatchUpNs):
+// the recording waits that long at most for every agent's first report.
+constexpr double kStartHoldS = 10.0;
 }  // namespace
+
+// A realtime agent's report describes the plant where its step starts and goes out when
+// the step is done (agent_main.cpp, StepRealtime): it reaches the coordinator one step
+// after the instant it describes. A step is one leader period while leader samples flow;
+// after a wait (its process descheduled, or the leader's samples late or gone) it spans
+// the wait, capped at max(5 periods, 2 x 250 ms) (agent_main.cpp's max_step_ns, 250 ms
+// being its kIdleCheckNs). Loopback delivery takes well under a millisecond; 250 ms more
+// covers the agent being descheduled between its step and its write, and the
+// coordinator between two loops, on a loaded machine. At 20 Hz: 0.75 s.
+double DdsRecorder::ReorderWindowS(double period_s) { return std::max(5.0 * period_s, 0.5) + 0.25; }
 
 DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
                          const shell::RunTiming& timing)
@@ -21,16 +43,26 @@ DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
       period_(timing.dt),
       recorder_(
           dir, scenario_, timing.dt,
-          timing.Lockstep() ? std::nullopt : std::optional<double>(DetectionHoldS(timing.dt))) {}
+          timing.Lockstep() ? std::nullopt : std::optional<double>(DetectionHoldS(timing.dt))) {
+  if (!lockstep_) {
+    realtime_.emplace(recorder_, period_, ReorderWindowS(period_),
+                      static_cast<int>(scenario.AgentCount()), kStartHoldS);
+  }
+}
 
 void DdsRecorder::AddLeader(const swarm_LeaderState& s, const Formation& formation) {
-  Leader l{wire::SnapshotFromWire(s), s.epoch, s.t};
-  if (epoch_formations_.count(s.epoch) == 0) epoch_formations_[s.epoch] = formation;
   if (lockstep_) {
-    leaders_[s.tick] = l;
-    Flush();
-  } else {
-    realtime_leaders_.push_back(l);
+    if (epoch_formations_.count(s.epoch) == 0) epoch_formations_[s.epoch] = formation;
+    leaders_[s.tick] = Leader{wire::SnapshotFromWire(s), s.epoch, s.t};
+    WriteCompleteTicks();
+    return;
+  }
+  if (!run_start_ns_) run_start_ns_ = s.stamp_ns - std::llround(s.t * 1e9);
+  if (!realtime_->AddLeader(s.t, s.epoch, wire::SnapshotFromWire(s), formation)) {
+    const long late = realtime_->stats().late_leader_samples;
+    if (LogThisOne(late)) {
+      spdlog::warn("late leader sample t={:.17g} left out of the recording ({} so far)", s.t, late);
+    }
   }
 }
 
@@ -39,15 +71,42 @@ void DdsRecorder::AddAgent(const wire::AgentObservation& o) {
     auto& row = agents_[o.tick];
     if (row.empty()) row.resize(scenario_.AgentCount());
     row[static_cast<std::size_t>(o.report.id - 1)] = o;
-    Flush();
-  } else {
-    realtime_agents_.push_back(o);
+    WriteCompleteTicks();
+    return;
+  }
+  if (const auto behind = realtime_->AddAgent(o.t, o.report)) {
+    const long late = realtime_->stats().late_agent_samples;
+    if (LogThisOne(late)) {
+      spdlog::warn(
+          "late agent sample: agent {} t={:.17g}, {:.3f} s before rows already written; "
+          "recorded out of time order ({} so far)",
+          o.report.id, o.t, *behind, late);
+    }
+  }
+}
+
+void DdsRecorder::Poll(std::int64_t now_ns) {
+  if (realtime_) {
+    // The wall clock moves the window on when no sample comes (every agent and the
+    // leader silent): what is older than the window is written all the same.
+    if (run_start_ns_) realtime_->AdvanceTo(static_cast<double>(now_ns - *run_start_ns_) * 1e-9);
+    realtime_->WriteFinal();
+  }
+  if (!last_flush_ns_ || now_ns - *last_flush_ns_ >= kFlushPeriodNs) {
+    recorder_.Flush();
+    last_flush_ns_ = now_ns;
   }
 }
 
 RunSummary DdsRecorder::Finish(double wall_time) {
-  if (!lockstep_) WriteRealtime();
-  return recorder_.Finish(wall_time);
+  if (!realtime_) return recorder_.Finish(wall_time);
+  realtime_->WriteAll();
+  const StreamedRecordingStats stats = realtime_->stats();
+  spdlog::info(
+      "recording: reorder window {:.3f} s, largest lag {:.3f} s, {} late agent samples "
+      "(recorded out of order), {} late leader samples (left out)",
+      stats.reorder_window_s, stats.max_lag_s, stats.late_agent_samples, stats.late_leader_samples);
+  return recorder_.Finish(wall_time, stats);
 }
 
 void DdsRecorder::BeginEpochIfChanged(std::uint32_t epoch, double t) {
@@ -56,7 +115,7 @@ void DdsRecorder::BeginEpochIfChanged(std::uint32_t epoch, double t) {
   recorder_.BeginFormation(t, epoch_formations_.at(epoch));
 }
 
-void DdsRecorder::Flush() {
+void DdsRecorder::WriteCompleteTicks() {
   while (true) {
     const auto l = leaders_.find(next_tick_);
     const auto a = agents_.find(next_tick_);
@@ -67,31 +126,11 @@ void DdsRecorder::Flush() {
     const auto tick = static_cast<long>(next_tick_);
     BeginEpochIfChanged(l->second.epoch, l->second.t);
     recorder_.RecordLeaders(tick, l->second.t, l->second.snapshot);
-    for (const auto& o : a->second) Record(tick, l->second.t, *o);
+    for (const auto& o : a->second) recorder_.RecordAgent(tick, l->second.t, o->report);
     leaders_.erase(l);
     agents_.erase(a);
     ++next_tick_;
   }
-}
-
-void DdsRecorder::WriteRealtime() {
-  std::sort(realtime_agents_.begin(), realtime_agents_.end(), [](const auto& a, const auto& b) {
-    return a.t < b.t || (a.t == b.t && a.report.id < b.report.id);
-  });
-  std::size_t li = 0;
-  for (const auto& o : realtime_agents_) {
-    while (li < realtime_leaders_.size() && realtime_leaders_[li].t <= o.t) {
-      const Leader& l = realtime_leaders_[li++];
-      BeginEpochIfChanged(l.epoch, l.t);
-      recorder_.RecordLeaders(0, l.t, l.snapshot);
-    }
-    // Realtime agents keep their own ticks: coverage is tallied per leader period.
-    Record(0, o.t, o, std::lround(std::floor(o.t / period_)));
-  }
-}
-
-void DdsRecorder::Record(long tick, double t, const wire::AgentObservation& o, long coverage_tick) {
-  recorder_.RecordAgent(tick, t, o.report, coverage_tick);
 }
 
 }  // namespace swarm

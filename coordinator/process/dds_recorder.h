@@ -1,9 +1,13 @@
 #pragma once
 // The coordinator's recording of a DDS run: turns the stream of leader and agent samples
-// into the same files swarm-sim writes (agents.csv, leaders.csv, summary.json, through
-// sim/record's RunRecorder). Lockstep: rows go out tick by tick once the leader sample
-// and every agent's state of the tick are in, so the files equal swarm-sim's. Realtime:
-// everything is kept and written sorted by time at the end.
+// into the same files swarm-sim writes (agents.csv, leaders.csv, run.mcap, summary.json,
+// through sim/record's RunRecorder), written while the run goes on so that a coordinator
+// killed at any instant leaves readable files holding all but the last second or so.
+// Lockstep: rows go out tick by tick once the leader sample and every agent's state of the
+// tick are in, so the files equal swarm-sim's. Realtime: samples wait in a reorder window
+// and go out in time order once final (sim/record/realtime_recorder.h). Either way the
+// files are handed to the kernel at least every kFlushPeriodNs (Poll); summary.json is
+// written at the end.
 
 #include <cstdint>
 #include <map>
@@ -15,12 +19,18 @@
 #include "coordinator/plan/formation.h"
 #include "idl/shell.h"
 #include "idl/wire.h"
+#include "sim/record/realtime_recorder.h"
 #include "sim/record/run_recorder.h"
 
 namespace swarm {
 
 class DdsRecorder {
  public:
+  /// How often at least the files are handed to the kernel (with Poll called every
+  /// 100 ms, as the daemon's loop does): what a killed coordinator can lose on top of
+  /// the reorder window.
+  static constexpr std::int64_t kFlushPeriodNs = 250'000'000;
+
   /// Records into `dir`; `scenario` must outlive the recorder. `timing`: the run's
   /// (shell::TimingOf): a recorded tick stands for timing.dt.
   DdsRecorder(const std::string& dir, const Scenario& scenario, const shell::RunTiming& timing);
@@ -28,8 +38,15 @@ class DdsRecorder {
   /// A leader sample and the formation of its epoch.
   void AddLeader(const swarm_LeaderState& s, const Formation& formation);
   void AddAgent(const wire::AgentObservation& o);
+  /// Call often (every loop of the daemon, at least every 100 ms), `now_ns` on
+  /// shell::MonotonicNs's clock: writes what has become final and flushes the files every
+  /// kFlushPeriodNs.
+  void Poll(std::int64_t now_ns);
   /// Writes what is left and summary.json.
   RunSummary Finish(double wall_time);
+
+  /// The realtime reorder window for a leader period, s (derived in dds_recorder.cpp).
+  static double ReorderWindowS(double period_s);
 
  private:
   struct Leader {
@@ -39,9 +56,7 @@ class DdsRecorder {
   };
 
   void BeginEpochIfChanged(std::uint32_t epoch, double t);
-  void Flush();
-  void WriteRealtime();
-  void Record(long tick, double t, const wire::AgentObservation& o, long coverage_tick = -1);
+  void WriteCompleteTicks();
 
   const Scenario& scenario_;
   bool lockstep_;
@@ -52,8 +67,11 @@ class DdsRecorder {
   std::map<std::uint64_t, Leader> leaders_;
   std::map<std::uint64_t, std::vector<std::optional<wire::AgentObservation>>> agents_;
   std::uint64_t next_tick_ = 0;
-  std::vector<Leader> realtime_leaders_;
-  std::vector<wire::AgentObservation> realtime_agents_;
+  std::optional<RealtimeRecorder> realtime_;
+  /// Realtime: stamp_ns - t of the leader's samples (when run time 0 was), to read the
+  /// run's clock off the monotonic clock.
+  std::optional<std::int64_t> run_start_ns_;
+  std::optional<std::int64_t> last_flush_ns_;
 };
 
 }  // namespace swarm

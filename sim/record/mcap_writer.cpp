@@ -2,8 +2,6 @@
 
 #include <algorithm>
 #include <array>
-#include <cerrno>
-#include <cstring>
 #include <limits>
 #include <stdexcept>
 
@@ -81,11 +79,7 @@ std::uint32_t Crc32(const std::string& bytes, std::uint32_t crc) {
 
 McapWriter::McapWriter(const std::string& path, const std::string& profile,
                        const std::string& library)
-    : path_(path) {
-  file_ = std::fopen(path.c_str(), "wb");
-  if (!file_) {
-    throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
-  }
+    : path_(path), file_(path) {
   Write(std::string(kMagic, sizeof kMagic));
   std::string header;
   PutString(header, profile);
@@ -147,7 +141,7 @@ std::uint16_t McapWriter::AddChannel(std::uint16_t schema_id, const std::string&
 
 void McapWriter::WriteMessage(std::uint16_t channel_id, std::uint64_t log_time,
                               std::uint64_t publish_time, const std::string& data) {
-  if (!file_) throw std::logic_error(path_ + ": MCAP message written after Close()");
+  if (!open_) throw std::logic_error(path_ + ": MCAP message written after Close()");
   if (channel_id >= channels_.size()) {
     throw std::invalid_argument(path_ + ": MCAP message on unknown channel " +
                                 std::to_string(channel_id));
@@ -165,29 +159,21 @@ void McapWriter::WriteMessage(std::uint16_t channel_id, std::uint64_t log_time,
   message_start_time_ = message_count_ == 0 ? log_time : std::min(message_start_time_, log_time);
   message_end_time_ = message_count_ == 0 ? log_time : std::max(message_end_time_, log_time);
   ++message_count_;
-  if (unflushed_ >= kFlushBytes) Flush();
+  if (file_.buffered() >= kFlushBytes) Flush();
 }
 
 void McapWriter::Write(const std::string& bytes) {
-  if (!file_) throw std::logic_error(path_ + ": MCAP record written after Close()");
-  if (std::fwrite(bytes.data(), 1, bytes.size(), file_) != bytes.size()) {
-    throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
-  }
+  if (!open_) throw std::logic_error(path_ + ": MCAP record written after Close()");
+  file_.Append(bytes);
   offset_ += bytes.size();
-  unflushed_ += bytes.size();
 }
 
 void McapWriter::Flush() {
-  if (!file_) return;
-  if (std::fflush(file_) != 0) {
-    throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
-  }
-  unflushed_ = 0;
+  if (open_) file_.Flush();
 }
 
 void McapWriter::Close() {
-  if (!file_) return;
-  std::FILE* const file = file_;
+  if (!open_) return;
   try {
     std::string data_end;
     PutU32(data_end, 0);  // data section CRC: 0 = not computed
@@ -254,14 +240,16 @@ void McapWriter::Close() {
     Write(footer);
     Write(std::string(kMagic, sizeof kMagic));
   } catch (...) {
-    file_ = nullptr;
-    std::fclose(file);
+    open_ = false;
+    try {
+      file_.Close();
+    } catch (const std::exception&) {
+      // The first error is the one to report.
+    }
     throw;
   }
-  file_ = nullptr;
-  if (std::fclose(file) != 0) {
-    throw std::runtime_error(path_ + ": write failed: " + std::strerror(errno));
-  }
+  open_ = false;
+  file_.Close();
 }
 
 }  // namespace swarm::mcap

@@ -14,22 +14,26 @@
 // CRC (DataEnd) is written as 0, which the specification defines as "not computed". No
 // chunks, message indexes, attachments or metadata records are written (all optional).
 //
-// Records stream to disk as they are written (stdio buffering, an explicit flush every
-// kFlushBytes): the writer keeps only the schema and channel records and per-channel
-// counts in memory, whatever the length of the run. A file whose writer never reached
-// Close() lacks the summary and footer but its data section still reads in order.
+// Records stream to disk as they are written: whole records are buffered and handed to the
+// kernel at Flush() and every kFlushBytes (sim/record/append_file.h), so the file always
+// ends at a record boundary. The writer keeps only the schema and channel records and
+// per-channel counts in memory, whatever the length of the run. A file whose writer never
+// reached Close() (a killed process) lacks DataEnd, the summary and the footer, but its data
+// section reads in order, record by record, to its last flushed record (a stream reader
+// such as @mcap/core's McapStreamReader; tests/mcap/read_mcap.mjs --partial).
 
 #include <cstdint>
-#include <cstdio>
 #include <map>
 #include <string>
 #include <vector>
+
+#include "sim/record/append_file.h"
 
 namespace swarm::mcap {
 
 class McapWriter {
  public:
-  /// Bytes written between explicit flushes to the operating system.
+  /// Bytes buffered at most before the writer hands them to the kernel by itself.
   static constexpr std::uint64_t kFlushBytes = 256 * 1024;
 
   /// Creates (truncates) `path` and writes the magic and the Header record (`profile`:
@@ -54,7 +58,7 @@ class McapWriter {
   /// Throws std::invalid_argument for a channel id this writer did not return.
   void WriteMessage(std::uint16_t channel_id, std::uint64_t log_time, std::uint64_t publish_time,
                     const std::string& data);
-  /// Hands what is buffered to the operating system.
+  /// Hands every record written so far to the kernel (whole records only).
   void Flush();
   /// Writes DataEnd, the summary section, the summary offsets, the Footer and the closing
   /// magic, and closes the file. Throws std::runtime_error naming the path on a write
@@ -74,9 +78,9 @@ class McapWriter {
   void Write(const std::string& bytes);
 
   std::string path_;
-  std::FILE* file_ = nullptr;
+  AppendFile file_;
+  bool open_ = true;
   std::uint64_t offset_ = 0;  ///< bytes written so far: the next record's file offset
-  std::uint64_t unflushed_ = 0;
   std::vector<std::string> schema_records_;  ///< index = schema id - 1
   std::vector<Channel> channels_;            ///< index = channel id
   std::uint64_t message_count_ = 0;

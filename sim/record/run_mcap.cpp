@@ -375,7 +375,7 @@ void RunMcap::RecordLeaders(double t, const LeaderSnapshot& s) {
   writer_.WriteMessage(scene_leaders_channel_, ns, ns, SceneUpdate(entities));
 }
 
-void RunMcap::RecordAgent(double t, const AgentSample& a) {
+void RunMcap::RecordAgent(double t, const AgentSample& a, bool scene) {
   const std::uint64_t ns = Nanoseconds(t);
   std::string row;
   Eigen::Vector3d position;
@@ -430,6 +430,7 @@ void RunMcap::RecordAgent(double t, const AgentSample& a) {
     heading = HeadingQuaternion(z.theta, 0.0);
   }
   writer_.WriteMessage(agents_channel_, ns, ns, row);
+  if (!scene) return;
 
   const auto index = static_cast<std::size_t>(a.id - 1);
   if (index >= agent_scene_index_.size() || !SceneDue(agent_scene_index_[index], t)) return;

@@ -47,8 +47,12 @@ class RunMcap {
   void BeginFormation(const Formation& formation);
   /// A leaders.csv row.
   void RecordLeaders(double t, const LeaderSnapshot& leaders);
-  /// An agents.csv row (read as the scenario's model).
-  void RecordAgent(double t, const AgentSample& sample);
+  /// An agents.csv row (read as the scenario's model). `scene` false: the row only, no
+  /// scene update (a row that arrived after later ones were written).
+  void RecordAgent(double t, const AgentSample& sample, bool scene = true);
+  /// Hands every message written so far to the kernel (McapWriter::Flush); the scene
+  /// update of the newest instant waits for its next tick.
+  void Flush() { writer_.Flush(); }
   /// Writes the last scene update and closes the file (summary, footer).
   void Finish();
 

@@ -7,8 +7,8 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstdlib>
-#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -23,12 +23,6 @@ extern char** environ;
 
 namespace swarm {
 namespace {
-
-std::FILE* OpenForWrite(const std::string& path) {
-  std::FILE* f = std::fopen(path.c_str(), "w");
-  if (!f) throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
-  return f;
-}
 
 nlohmann::json TimeOrNull(double t) {
   return t == SettleTracker::kNever ? nlohmann::json(nullptr) : nlohmann::json(t);
@@ -46,19 +40,18 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
-  agents_ = OpenForWrite(dir + "/agents.csv");
-  leaders_ = OpenForWrite(dir + "/leaders.csv");
+  agents_ = std::make_unique<AppendFile>(dir + "/agents.csv");
+  leaders_ = std::make_unique<AppendFile>(dir + "/leaders.csv");
   mcap_ = std::make_unique<RunMcap>(dir + "/run.mcap", scenario);
   if (scenario.model == AgentModel::k3D) {
-    std::fputs("t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode\n", agents_);
-    std::fputs("t,vl1_x,vl1_y,vl1_z,vl2_x,vl2_y,vl2_z,frame_angle,path_heading,speed\n", leaders_);
+    agents_->Append("t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode\n");
+    leaders_->Append("t,vl1_x,vl1_y,vl1_z,vl2_x,vl2_y,vl2_z,frame_angle,path_heading,speed\n");
   } else {
     // Surveillance runs add whether the agent's sensor sees the target.
-    std::fputs(scenario.surveillance.enabled
-                   ? "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode,detected\n"
-                   : "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n",
-               agents_);
-    std::fputs("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n", leaders_);
+    agents_->Append(scenario.surveillance.enabled
+                        ? "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode,detected\n"
+                        : "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n");
+    leaders_->Append("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n");
   }
   if (scenario.surveillance.enabled) {
     tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_,
@@ -66,9 +59,20 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
   }
 }
 
-RunRecorder::~RunRecorder() {
-  if (agents_) std::fclose(agents_);
-  if (leaders_) std::fclose(leaders_);
+// The AppendFiles write what is buffered when they go (a recorder destroyed by an
+// exception keeps the rows it had).
+RunRecorder::~RunRecorder() = default;
+
+void RunRecorder::Bound(const AppendFile& file) {
+  if (file.buffered() >= kFlushBytes) Flush();
+}
+
+void RunRecorder::Flush() {
+  // run.mcap first, and the CSV files only ever here: what agents.csv holds on disk is
+  // always a prefix of run.mcap's /swarm/agents (which also flushes by itself).
+  mcap_->Flush();
+  agents_->Flush();
+  leaders_->Flush();
 }
 
 bool RunRecorder::ShouldWrite(long tick) const {
@@ -87,14 +91,16 @@ void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
   if (scenario_.model == AgentModel::k3D) {
     // Both leaders fly at the VS altitude.
     const double z = s.vertical.z;
-    std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+    AppendFormat(leaders_->buffer(),
+                 "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
                  s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), z, s.leaders.vl2.p.x(),
                  s.leaders.vl2.p.y(), z, s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
-    return;
+  } else {
+    AppendFormat(leaders_->buffer(), "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
+                 s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(), s.leaders.vl2.p.y(),
+                 s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
   }
-  std::fprintf(leaders_, "%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g\n", t,
-               s.leaders.vl1.p.x(), s.leaders.vl1.p.y(), s.leaders.vl2.p.x(), s.leaders.vl2.p.y(),
-               s.vs.frame_angle, s.vs.path_heading, s.vs.speed);
+  Bound(*leaders_);
 }
 
 void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long coverage_tick) {
@@ -110,6 +116,17 @@ void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long co
   } else {
     WriteRow(t, a);
   }
+  Bound(*agents_);
+}
+
+void RunRecorder::RecordLateAgent(double t, const AgentSample& a) {
+  mcap_->RecordAgent(t, a, /*scene=*/false);
+  if (scenario_.model == AgentModel::k3D) {
+    WriteRow3D(t, a);
+  } else {
+    WriteRow(t, a);
+  }
+  Bound(*agents_);
 }
 
 void RunRecorder::Tally(long tick, double t, const AgentSample& a, long coverage_tick) {
@@ -134,8 +151,9 @@ void RunRecorder::WriteRow(double t, const AgentSample& a) {
       std::string(ControlModeName(a.control.mode)) + (a.control.saturated ? "+sat" : "");
   // Surveillance runs end the row with the detection flag.
   const char* detected = !tally_ ? "" : a.detected ? ",1" : ",0";
-  std::fprintf(agents_, "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s%s\n", t,
-               a.id, a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
+  AppendFormat(agents_->buffer(),
+               "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%s%s\n", t, a.id,
+               a.state.x, a.state.y, a.state.theta, a.state.v, a.control.input.omega,
                a.control.input.u, a.control.errors.e_l, a.control.errors.e_theta, a.control.pos_err,
                mode.c_str(), detected);
 }
@@ -146,17 +164,17 @@ void RunRecorder::WriteRow3D(double t, const AgentSample& a) {
   const Unicycle3DState& z = a.state_3d;
   const Unicycle3DInput& in = a.control_3d.input;
   const Eigen::Vector3d& e = a.control_3d.E;
-  std::fprintf(agents_,
+  AppendFormat(agents_->buffer(),
                "%.17g,%d,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,%.17g,"
                "%.17g,%s\n",
                t, a.id, z.x, z.y, z.z, z.theta, z.phi, z.v, in.omega, in.tau, in.u, e.x(), e.y(),
                e.z(), a.control_3d.pos_err, mode.c_str());
 }
 
-RunSummary RunRecorder::Finish(double wall_time_s) {
-  std::fclose(agents_);
-  std::fclose(leaders_);
-  agents_ = leaders_ = nullptr;
+RunSummary RunRecorder::Finish(double wall_time_s,
+                               const std::optional<StreamedRecordingStats>& streamed) {
+  agents_->Close();
+  leaders_->Close();
   mcap_->Finish();
 
   RunSummary summary;
@@ -252,6 +270,12 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
         {"max_speed", ss.max_speed},
         {"speed_breach_ticks", ss.speed_breach_ticks},
         {"agent_detection_fraction", tally_->DetectionFractions()}};
+  }
+  if (streamed) {
+    j["recording"] = {{"reorder_window_s", streamed->reorder_window_s},
+                      {"late_agent_samples", streamed->late_agent_samples},
+                      {"late_leader_samples", streamed->late_leader_samples},
+                      {"max_lag_s", streamed->max_lag_s}};
   }
   const std::string path = dir_ + "/summary.json";
   std::ofstream out(path);

@@ -2,8 +2,12 @@
 // Writes a run's agents.csv, leaders.csv and summary.json (the formats the plots and the
 // tests read), and run.mcap with the same rows for Foxglove (sim/record/run_mcap.h). Used by
 // swarm-sim and by the recorder of the distributed run, so both produce the same files.
+//
+// The CSV files and run.mcap grow as rows are recorded: rows are formatted into a buffer
+// and handed to the kernel whole (sim/record/append_file.h) at Flush() and whenever a
+// file's buffer passes kFlushBytes, so a process killed at any instant leaves files that
+// end at a row (a record) and read as they are. summary.json is written at Finish() only.
 
-#include <cstdio>
 #include <memory>
 #include <optional>
 #include <string>
@@ -12,6 +16,7 @@
 #include "config/scenario/scenario.h"
 #include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
+#include "sim/record/append_file.h"
 #include "sim/record/run_mcap.h"
 #include "sim/record/run_samples.h"
 #include "sim/record/surveillance_tally.h"
@@ -48,8 +53,20 @@ struct RunSummary {
   AgentModel model = AgentModel::k2D;
 };
 
+/// How a recording made while a realtime run went on turned out (the coordinator's,
+/// sim/record/realtime_recorder.h): summary.json's "recording".
+struct StreamedRecordingStats {
+  double reorder_window_s = 0.0;  ///< how long a sample waited for earlier ones, run time
+  long late_agent_samples = 0;    ///< arrived after later rows were written (written anyway)
+  long late_leader_samples = 0;   ///< arrived after later rows were written (left out)
+  double max_lag_s = 0.0;         ///< the furthest behind the run's newest time a sample came
+};
+
 class RunRecorder {
  public:
+  /// Every file is flushed (Flush()) when a CSV file's buffer grows past this.
+  static constexpr std::size_t kFlushBytes = 1 << 20;
+
   /// Creates `dir` if needed and opens the CSV files and run.mcap; throws std::runtime_error naming
   /// the path on failure.
   /// `coverage_dt`: the time one recorded tick stands for (default: the scenario's dt; a
@@ -75,19 +92,29 @@ class RunRecorder {
   /// t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode (and leaders.csv the
   /// leaders' z).
   void RecordAgent(long tick, double t, const AgentSample& sample, long coverage_tick = -1);
+  /// An agents.csv row (and its run.mcap message) only: a realtime sample that arrived
+  /// after later rows were written. The settle times and the coverage tally, which are
+  /// fed in time order, do not see it.
+  void RecordLateAgent(double t, const AgentSample& sample);
+  /// Hands every row recorded so far to the kernel: agents.csv, leaders.csv, run.mcap.
+  void Flush();
   /// Writes summary.json and closes the files (run.mcap gets its summary and footer).
-  RunSummary Finish(double wall_time_s);
+  /// `streamed`: a realtime recording's stats, summary.json's "recording".
+  RunSummary Finish(double wall_time_s,
+                    const std::optional<StreamedRecordingStats>& streamed = std::nullopt);
 
  private:
   bool ShouldWrite(long tick) const;
   void Tally(long tick, double t, const AgentSample& sample, long coverage_tick);
   void WriteRow(double t, const AgentSample& sample);
   void WriteRow3D(double t, const AgentSample& sample);
+  /// Flush() once `file`'s buffer has passed kFlushBytes.
+  void Bound(const AppendFile& file);
 
   std::string dir_;
   const Scenario& scenario_;
-  std::FILE* agents_ = nullptr;
-  std::FILE* leaders_ = nullptr;
+  std::unique_ptr<AppendFile> agents_;
+  std::unique_ptr<AppendFile> leaders_;
   std::unique_ptr<RunMcap> mcap_;
   SettleTracker settle_;
   std::vector<AgentSample> last_;

@@ -21,14 +21,16 @@ def node():
     return "/usr/bin/node" if os.access("/usr/bin/node", os.X_OK) else shutil.which("node")
 
 
-def read_mcap(test, path):
-    """The JSON document read_mcap.mjs prints for `path`. Fails the test (never skips it)
-    when node or the reader's packages are missing."""
+def read_mcap(test, path, partial=False):
+    """The JSON document read_mcap.mjs prints for `path` (`partial`: --partial, a file
+    without its footer is read too). Fails the test (never skips it) when node or the
+    reader's packages are missing."""
     exe = node()
     test.assertIsNotNone(exe, "node is not installed: run scripts/setup")
     test.assertTrue(os.path.isdir(os.path.join(MODULES, "@mcap", "core")),
                     "%s has no @mcap/core: run scripts/setup (npm ci in tests/mcap)" % MODULES)
-    out = subprocess.run([exe, READER, path], capture_output=True, text=True, timeout=120)
+    cmd = [exe, READER, path] + (["--partial"] if partial else [])
+    out = subprocess.run(cmd, capture_output=True, text=True, timeout=120)
     test.assertEqual(out.returncode, 0, "read_mcap.mjs %s failed:\n%s" % (path, out.stderr))
     return json.loads(out.stdout)
 
@@ -46,15 +48,9 @@ def same_number(csv_text, value):
     return x == value
 
 
-def check_run_mcap(test, run_dir, agent_count):
-    """run.mcap in `run_dir` reads with @mcap/core, its /swarm/agents rows equal
-    agents.csv field by field (the doubles exactly), and the Foxglove scene channels carry
-    Foxglove's own SceneUpdate schema with one arrow per agent. Returns the document."""
-    doc = read_mcap(test, os.path.join(run_dir, "run.mcap"))
-    rows = agents_csv(run_dir)
-    agents = doc["agents"]
-    test.assertGreater(len(rows), 0)
-    test.assertEqual(len(agents), len(rows), "run.mcap /swarm/agents vs agents.csv rows")
+def check_same_rows(test, rows, agents):
+    """agents.csv rows (csv.DictReader) and run.mcap /swarm/agents messages, pairwise:
+    the same fields (the doubles exactly), mode, detection and log time."""
     numeric = [c for c in rows[0] if c not in ("agent", "mode", "detected")]
     for i, (row, msg) in enumerate(zip(rows, agents)):
         where = "agents.csv row %d" % (i + 1)
@@ -69,6 +65,35 @@ def check_run_mcap(test, run_dir, agent_count):
             test.assertEqual(row["detected"] == "1", msg["detected"], where)
         test.assertEqual(msg["log_time"], round(float(row["t"]) * 1e9), where)
         test.assertEqual(msg["publish_time"], msg["log_time"], where)
+
+
+def check_partial_mcap(test, run_dir):
+    """The run.mcap of a recording whose writer was killed: the stream reader reads it to
+    its last record (no footer, nothing cut), and agents.csv as flushed is a prefix of its
+    /swarm/agents messages, row for row (the recorder flushes run.mcap first). Returns
+    (the document, how many more rows run.mcap has)."""
+    doc = read_mcap(test, os.path.join(run_dir, "run.mcap"), partial=True)
+    test.assertFalse(doc["complete"], "run.mcap of a killed recording has a footer")
+    test.assertEqual(doc["bytes_remaining"], 0, "run.mcap ends in the middle of a record")
+    rows = agents_csv(run_dir)
+    agents = doc["agents"]
+    test.assertGreater(len(rows), 0)
+    test.assertGreaterEqual(len(agents), len(rows), "run.mcap has fewer rows than agents.csv")
+    check_same_rows(test, rows, agents[:len(rows)])
+    return doc, len(agents) - len(rows)
+
+
+def check_run_mcap(test, run_dir, agent_count):
+    """run.mcap in `run_dir` reads with @mcap/core, its /swarm/agents rows equal
+    agents.csv field by field (the doubles exactly), and the Foxglove scene channels carry
+    Foxglove's own SceneUpdate schema with one arrow per agent. Returns the document."""
+    doc = read_mcap(test, os.path.join(run_dir, "run.mcap"))
+    test.assertTrue(doc["complete"])
+    rows = agents_csv(run_dir)
+    agents = doc["agents"]
+    test.assertGreater(len(rows), 0)
+    test.assertEqual(len(agents), len(rows), "run.mcap /swarm/agents vs agents.csv rows")
+    check_same_rows(test, rows, agents)
 
     schemas = {s["name"]: s for s in doc["schemas"]}
     test.assertIn("foxglove.SceneUpdate", schemas)

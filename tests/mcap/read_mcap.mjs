@@ -1,13 +1,19 @@
 // Reads a run.mcap with @mcap/core (a reader swarmform did not write) and prints what it
 // decoded, for tests/mcap/mcap_check.py to compare with agents.csv.
 //
-//   node tests/mcap/read_mcap.mjs RUN.mcap           one JSON document (below)
-//   node tests/mcap/read_mcap.mjs RUN.mcap --poses   agents' poses as CSV (t,agent,x,y[,z],theta)
+//   node tests/mcap/read_mcap.mjs RUN.mcap             one JSON document (below)
+//   node tests/mcap/read_mcap.mjs RUN.mcap --poses     agents' poses as CSV (t,agent,x,y[,z],theta)
+//   node tests/mcap/read_mcap.mjs RUN.mcap --partial   a file whose writer was killed, too
 //
 // The file is read twice: record by record with McapStreamReader (magic, every record,
 // DataEnd, summary, footer and closing magic: done() is true only for a complete file),
 // and through McapIndexedReader, which starts from the footer, checks the summary CRC and
-// reads the summary section (schemas, channels, statistics). The JSON document:
+// reads the summary section (schemas, channels, statistics). --partial accepts a file that
+// ends before its footer (the recording of a killed coordinator: no DataEnd, summary or
+// footer) as long as it ends at a record boundary; such a file is read by the stream
+// reader only, and the document's summary is null. The JSON document:
+//   complete: the stream reader reached the closing magic (done())
+//   bytes_remaining: bytes after the last whole record (0 unless a record was cut)
 //   header: {profile, library}
 //   schemas: [{id, name, encoding, fields | foxglove_schema_matches}]
 //   channels: [{id, topic, schema, message_encoding, messages, sequences_consecutive}]
@@ -37,13 +43,24 @@ function ns(value) {
 
 const args = process.argv.slice(2);
 const path = args.find((a) => !a.startsWith("--"));
-if (!path) fail("usage: read_mcap.mjs RUN.mcap [--poses]");
+if (!path) fail("usage: read_mcap.mjs RUN.mcap [--poses] [--partial]");
 const posesOnly = args.includes("--poses");
+const partial = args.includes("--partial");
 
 const decoder = new TextDecoder("utf-8", { fatal: true });
 const schemas = new Map();
 const channels = new Map();
-const out = { header: null, schemas: [], channels: [], agents: [], leaders: [], scene: {} };
+const out = {
+  complete: false,
+  bytes_remaining: 0,
+  header: null,
+  schemas: [],
+  channels: [],
+  agents: [],
+  leaders: [],
+  scene: {},
+  summary: null,
+};
 
 function onRecord(record) {
   switch (record.type) {
@@ -117,38 +134,44 @@ for await (const chunk of createReadStream(path, { highWaterMark: 1 << 20 })) {
   stream.append(chunk);
   for (let record; (record = stream.nextRecord()); ) onRecord(record);
 }
-if (!stream.done()) fail(`${path}: the file ends before its footer and closing magic`);
+out.complete = stream.done();
+out.bytes_remaining = out.complete ? 0 : stream.bytesRemaining();
+if (!out.complete && !partial) fail(`${path}: the file ends before its footer and closing magic`);
+if (out.bytes_remaining !== 0) fail(`${path}: ${out.bytes_remaining} bytes of a cut record at the end`);
 
-const handle = await open(path, "r");
-try {
-  const size = BigInt((await handle.stat()).size);
-  const readable = {
-    size: async () => size,
-    read: async (offset, length) => {
-      const buffer = new Uint8Array(Number(length));
-      const { bytesRead } = await handle.read(buffer, 0, buffer.length, Number(offset));
-      if (bytesRead !== buffer.length) throw new Error(`short read at ${offset}`);
-      return buffer;
-    },
-  };
-  const indexed = await McapIndexedReader.Initialize({ readable });
-  const statistics = indexed.statistics;
-  out.summary = {
-    schemas: [...indexed.schemasById.values()].map((s) => ({ id: s.id, name: s.name })),
-    channels: [...indexed.channelsById.values()].map((c) => ({ id: c.id, topic: c.topic })),
-    statistics: statistics && {
-      message_count: ns(statistics.messageCount),
-      schema_count: statistics.schemaCount,
-      channel_count: statistics.channelCount,
-      message_start_time: ns(statistics.messageStartTime),
-      message_end_time: ns(statistics.messageEndTime),
-      channel_message_counts: Object.fromEntries(
-        [...statistics.channelMessageCounts].map(([id, n]) => [id, ns(n)]),
-      ),
-    },
-  };
-} finally {
-  await handle.close();
+// The indexed reader needs the summary and footer: a complete file only.
+if (out.complete) {
+  const handle = await open(path, "r");
+  try {
+    const size = BigInt((await handle.stat()).size);
+    const readable = {
+      size: async () => size,
+      read: async (offset, length) => {
+        const buffer = new Uint8Array(Number(length));
+        const { bytesRead } = await handle.read(buffer, 0, buffer.length, Number(offset));
+        if (bytesRead !== buffer.length) throw new Error(`short read at ${offset}`);
+        return buffer;
+      },
+    };
+    const indexed = await McapIndexedReader.Initialize({ readable });
+    const statistics = indexed.statistics;
+    out.summary = {
+      schemas: [...indexed.schemasById.values()].map((s) => ({ id: s.id, name: s.name })),
+      channels: [...indexed.channelsById.values()].map((c) => ({ id: c.id, topic: c.topic })),
+      statistics: statistics && {
+        message_count: ns(statistics.messageCount),
+        schema_count: statistics.schemaCount,
+        channel_count: statistics.channelCount,
+        message_start_time: ns(statistics.messageStartTime),
+        message_end_time: ns(statistics.messageEndTime),
+        channel_message_counts: Object.fromEntries(
+          [...statistics.channelMessageCounts].map(([id, n]) => [id, ns(n)]),
+        ),
+      },
+    };
+  } finally {
+    await handle.close();
+  }
 }
 
 if (posesOnly) {

@@ -86,6 +86,35 @@ class RunMcapTest(unittest.TestCase):
                 error = math.dist((agent["x"], agent["y"], agent["z"]), (p["x"], p["y"], p["z"]))
                 self.assertAlmostEqual(error, agent["pos_err"], delta=2e-6)
 
+    def test_a_file_without_its_footer_reads_to_its_last_record(self):
+        # A killed writer's file: the data section up to a record boundary, no DataEnd,
+        # summary or footer. --partial reads it; a record cut short is still refused.
+        run_dir = self.run_sim("table1_hexagon.yaml", "duration: 60", "duration: 1")
+        path = os.path.join(run_dir, "run.mcap")
+        with open(path, "rb") as f:
+            data = f.read()
+        complete = mcap_check.read_mcap(self, path)
+        # Footer: opcode, length, summary_start (u64), ... then the 8-byte magic.
+        footer = data[-8 - 29:-8]
+        self.assertEqual(footer[0], 0x02)
+        summary_start = int.from_bytes(footer[9:17], "little")
+        data_end = summary_start - 13  # DataEnd: opcode, length, CRC (u32)
+        self.assertEqual(data[data_end], 0x0F)
+        with open(path, "wb") as f:
+            f.write(data[:data_end])
+        doc = mcap_check.read_mcap(self, path, partial=True)
+        self.assertFalse(doc["complete"])
+        self.assertEqual(doc["bytes_remaining"], 0)
+        self.assertIsNone(doc["summary"])
+        self.assertEqual(doc["agents"], complete["agents"])
+        mcap_check.check_partial_mcap(self, run_dir)
+        with open(path, "wb") as f:
+            f.write(data[:data_end - 5])
+        out = subprocess.run([mcap_check.node(), mcap_check.READER, path, "--partial"],
+                             capture_output=True, text=True, timeout=60)
+        self.assertNotEqual(out.returncode, 0)
+        self.assertIn("cut record", out.stderr)
+
     def test_a_truncated_file_is_refused(self):
         run_dir = self.run_sim("table1_hexagon.yaml", "duration: 60", "duration: 1")
         path = os.path.join(run_dir, "run.mcap")

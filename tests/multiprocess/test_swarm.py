@@ -7,8 +7,11 @@ process of the run survives. Run one: test_swarm.py LockstepTest
 """
 import csv
 import json
+import math
 import os
+import re
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -37,7 +40,7 @@ CONFIG = os.path.join(REPO, "config")
 def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h (where every test
     # domain range is listed). Offsets in use: 1..9, 11..14 (FeatureLockstepTest), 20
-    # (ViewTest).
+    # (ViewTest), 30 (CoordinatorKillTest).
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -663,6 +666,115 @@ class ViewTest(unittest.TestCase):
                     self.assertAlmostEqual(a[key], float(row[col[key]]), delta=1e-6,
                                            msg="agent %d %s at t = %r" % (a["id"], key, state["t"]))
         equals_simulation(self, run, scenario)
+
+
+class CoordinatorKillTest(unittest.TestCase):
+    """A realtime run (the Table I hexagon, 6 agents, 20 Hz, 14 s) whose coordinator is
+    killed with SIGKILL after about 6 s: the agents fly on, and the recording written so
+    far stays readable. agents.csv and leaders.csv: every line whole and parseable, rows
+    in time order (an agent's always; across agents but for the late samples the
+    coordinator logged), every agent there, the last row at most the reorder window plus
+    a second older than the kill. run.mcap, without its footer, reads with @mcap/core's
+    stream reader, its agent rows agents.csv's as flushed."""
+
+    WINDOW_S = 0.75     # DdsRecorder::ReorderWindowS at 20 Hz
+    RATE_HZ = 20.0
+    KILL_AT_S = 6.0
+
+    def read_csv(self, path, header_fields):
+        """The rows of `path`; every line whole (ends in a newline) and with the header's
+        field count."""
+        with open(path, newline="") as f:
+            text = f.read()
+        self.assertTrue(text.endswith("\n"), "%s ends in the middle of a row" % path)
+        lines = text.split("\n")[:-1]
+        header = lines[0].split(",")
+        self.assertEqual(len(header), header_fields, path)
+        rows = []
+        for n, line in enumerate(lines[1:], start=2):
+            fields = line.split(",")
+            self.assertEqual(len(fields), len(header), "%s:%d: %r" % (path, n, line))
+            row = dict(zip(header, fields))
+            for name, value in row.items():
+                if name != "mode":
+                    self.assertTrue(math.isfinite(float(value)), "%s:%d: %s" % (path, n, name))
+            rows.append(row)
+        return rows
+
+    def test_a_killed_coordinator_leaves_a_readable_recording(self):
+        scenario = shortened(self, "table1_hexagon.yaml", "duration: 60", "duration: 14")
+        run = Run(self, scenario, ["--clock", "realtime", "--rate", "%g" % self.RATE_HZ],
+                  domain_for(30))
+        coordinator = next(r for r in runs.recorded(run.info) if r.role == "coordinator")
+        try:
+            status = run.wait_for(lambda s: s["alive"] == 6 and s["leader"] is not None
+                                  and s["leader"]["t"] >= self.KILL_AT_S, 60,
+                                  "6 agents and the leader past %g s" % self.KILL_AT_S)
+            answered = time.monotonic()
+            self.assertTrue(runs.is_ours(coordinator.pid, coordinator.start, coordinator.binary),
+                            "the coordinator is not the process started")
+            os.kill(coordinator.pid, signal.SIGKILL)
+            killed = time.monotonic()
+            # The run time at the kill, from the leader's time the status answer carried.
+            kill_t = status["leader"]["t"] + (killed - answered)
+            self.assertTrue(run.wait_exit(coordinator.pid, 10), "the coordinator survived SIGKILL")
+            files = {}
+            for name in ("agents.csv", "leaders.csv", "run.mcap"):
+                with open(os.path.join(run.run_dir, name), "rb") as f:
+                    files[name] = f.read()
+            # The agents fly on without the coordinator.
+            leader = next(r for r in runs.recorded(run.info) if r.role == "leader")
+            self.assertTrue(runs.is_ours(leader.pid, leader.start, leader.binary))
+        finally:
+            run.down()
+        self.assertFalse(os.path.exists(os.path.join(run.run_dir, "summary.json")))
+        for name, data in files.items():   # nobody wrote them after the kill
+            with open(os.path.join(run.run_dir, name), "rb") as f:
+                self.assertEqual(f.read(), data, name)
+
+        agents = self.read_csv(os.path.join(run.run_dir, "agents.csv"), 12)
+        leaders = self.read_csv(os.path.join(run.run_dir, "leaders.csv"), 8)
+        self.assertTrue(leaders and agents, "the recording is empty")
+        with open(os.path.join(run.run_dir, "coordinator.log")) as f:
+            log = f.read()
+        late = {(int(a), float(t)) for a, t in
+                re.findall(r"late agent sample: agent (\d+) t=(\S+?),", log)}
+        self.assertLessEqual(len(late), 50, "more late samples than the log lists one by one")
+        self.assertNotIn("late leader sample", log)
+        newest = -1.0
+        last = {}
+        for n, row in enumerate(agents, start=2):
+            t, agent = float(row["t"]), int(row["agent"])
+            if t < newest:
+                self.assertIn((agent, t), late, "agents.csv:%d: t = %r after %r, not logged late"
+                              % (n, t, newest))
+            newest = max(newest, t)
+            self.assertGreater(t, last.get(agent, -1.0), "agents.csv:%d: agent %d" % (n, agent))
+            last[agent] = t
+        self.assertEqual(sorted(last), [1, 2, 3, 4, 5, 6])
+        times = [float(r["t"]) for r in leaders]
+        self.assertEqual(times, sorted(times), "leaders.csv out of time order")
+        # What a kill loses: the reorder window, the flush period (250 ms), the daemon's
+        # loop (100 ms) and a report's own step (one period); a second on top of the window
+        # bounds them on a loaded machine.
+        for name, newest_t in (("agents.csv", newest), ("leaders.csv", times[-1])):
+            age = kill_t - newest_t
+            print("%s: last row t = %.3f s, %.3f s before the kill at t = %.3f s"
+                  % (name, newest_t, age, kill_t), file=sys.stderr)
+            self.assertLessEqual(age, self.WINDOW_S + 1.0, name)
+            self.assertGreater(age, 0.0, name)
+        # Every agent at (nearly) every leader period up to there: best effort may lose a
+        # sample now and then, not the recording.
+        periods = int(newest * self.RATE_HZ)
+        for agent in range(1, 7):
+            seen = {int(float(r["t"]) * self.RATE_HZ) for r in agents if int(r["agent"]) == agent}
+            self.assertGreaterEqual(len(seen), 0.8 * periods, "agent %d" % agent)
+
+        doc, ahead = mcap_check.check_partial_mcap(self, run.run_dir)
+        print("run.mcap: %d agent rows, %d beyond agents.csv" % (len(doc["agents"]), ahead),
+              file=sys.stderr)
+        self.assertLessEqual(ahead, 6 * self.RATE_HZ, "run.mcap more than a second ahead")
+        self.assertGreater(len(doc["leaders"]), 0)
 
 
 if __name__ == "__main__":
