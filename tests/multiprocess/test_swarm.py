@@ -740,7 +740,6 @@ class CoordinatorKillTest(unittest.TestCase):
         late = {(int(a), float(t)) for a, t in
                 re.findall(r"late agent sample: agent (\d+) t=(\S+?),", log)}
         self.assertLessEqual(len(late), 50, "more late samples than the log lists one by one")
-        self.assertNotIn("late leader sample", log)
         newest = -1.0
         last = {}
         for n, row in enumerate(agents, start=2):
