@@ -34,6 +34,7 @@ swarm_add_unit_test(robust_run_test swarm_test_scenarios swarm_scenario_loader s
 swarm_add_unit_test(surveillance_sim_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner)
 swarm_add_unit_test(formation_controller3d_test swarm_agent_control)
 swarm_add_unit_test(epoch_schedule_test swarm_leader_structure)
+swarm_add_unit_test(leader_checkpoint_test swarm_leader_checkpoint nlohmann_json::nlohmann_json)
 swarm_add_unit_test(swarm_monitor_test swarm_coordinator_plan)
 swarm_add_unit_test(surveillance_planner_test swarm_coordinator_plan)
 swarm_add_unit_test(sensor_footprint_test swarm_agent_control)
@@ -95,7 +96,8 @@ set_tests_properties(readme.commands PROPERTIES LABELS "multiprocess;readme" RUN
 
 # The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
 # per test class, run serially so one run's processes do not starve another's.
-foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest)
+foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest
+    LeaderRestartTest)
   add_test(NAME multiprocess.${mp_case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
   set_tests_properties(multiprocess.${mp_case} PROPERTIES

@@ -197,6 +197,25 @@ TEST(AgentCoreTest, BrakesWithoutLeaders) {
   EXPECT_EQ(r.epoch, 0u);
 }
 
+// The leader-loss brake stops a ground robot at the full fallback deceleration (5 m/s^2):
+// from 2 m/s in 0.4 s, exactly to 0 and never backwards.
+TEST(AgentCoreTest, BrakeStopsAtTheFallbackDeceleration) {
+  AgentCore core = MakeAgentCore2D(1, {0, 0, 0, 2}, ControllerOptions{});
+  AgentTickReport r;
+  for (int k = 0; k < 39; ++k) {
+    r = core.Brake(0.0, 0.01);
+    EXPECT_NEAR(r.control.input.u, -5.0, 1e-12) << "tick " << k;
+  }
+  EXPECT_NEAR(core.Brake(0.0, 0.01).state.v, 0.05, 1e-9);  // 39 ticks: 2 - 39 * 0.05
+  r = core.Brake(0.0, 0.01);                               // at 0.4 s
+  EXPECT_NEAR(r.state.v, 0.0, 1e-12);
+  for (int k = 0; k < 100; ++k) {
+    r = core.Brake(0.0, 0.01);
+    EXPECT_NEAR(r.state.v, 0.0, 1e-12);
+  }
+  EXPECT_NEAR(r.state.x, 0.4, 1e-9);  // v^2 / (2 a): stopped 0.4 m on
+}
+
 TEST(AgentCoreTest, BrakingRespectsTheSpeedBand) {
   // A UAV (v_min = 7) without leaders slows to v_min, never below (it cannot hover).
   ControllerOptions o;

@@ -15,6 +15,8 @@ MATH = ["agent/control", "leader/structure", "coordinator/plan"]
 ALLOWED = {
     "agent/control": [],
     "leader/structure": ["agent/control"],
+    # The leader's checkpoint file (JSON) over the structure's state: no DDS.
+    "leader/checkpoint": MATH,
     "coordinator/plan": ["agent/control"],
     "config/scenario": MATH,
     "agent/setup": MATH + ["config/scenario"],

@@ -58,7 +58,7 @@ class Dynamics2D final : public AgentDynamics {
   void Brake(double t, double dt, AgentTickReport& report) override {
     ControlOutput control;
     control.mode = ControlMode::kNoLeaders;
-    control.input = BrakingInput(plant_, law_.options());
+    control.input = StoppingInput(plant_, law_.options(), dt);
     // A UAV cannot brake below v_min: the robot's limits bind here too.
     control.saturated = ApplyInputLimits(law_.options().limits, plant_, control.input);
     report.state = plant_;

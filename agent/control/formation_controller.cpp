@@ -45,6 +45,12 @@ UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& o) {
   return {0.0, u};
 }
 
+UnicycleInput StoppingInput(const UnicycleState& z, const ControllerOptions& o, double dt) {
+  const double a = o.fallback_accel_max;
+  if (!(dt > 0.0)) return {0.0, z.v > 0.0 ? -a : z.v < 0.0 ? a : 0.0};
+  return {0.0, std::clamp(-z.v / dt, -a, a)};
+}
+
 std::string_view ControlModeName(ControlMode mode) {
   switch (mode) {
     case ControlMode::kFeedbackLinearization:

@@ -166,6 +166,15 @@ bool ApplyInputLimits(const InputLimits& limits, const UnicycleState& z, Unicycl
 /// fallback_accel_max. Used when there is no usable reference.
 UnicycleInput BrakingInput(const UnicycleState& z, const ControllerOptions& options);
 
+/// Stopping along the heading when the leader is lost (a realtime agent's no_leaders brake,
+/// AgentCore::Brake): omega = 0 and the full fallback deceleration, u = -sign(v)
+/// fallback_accel_max, down to what brings v exactly to 0 over the step `dt` held (no
+/// reversal). A robot at speed v stands still after |v| / fallback_accel_max (0.4 s from
+/// 2 m/s at the default 5 m/s^2); BrakingInput's u = -gain v would only decay (e^-t: 1%
+/// of v after 4.6 s), far from the standstill within 2 s of a leader loss that issue #12
+/// asks for.
+UnicycleInput StoppingInput(const UnicycleState& z, const ControllerOptions& options, double dt);
+
 /// The analytic solution of e'' + (g + l) e' + g l e = 0 from e(0) = e0, e'(0) = e0_dot
 /// (math.md section 1); requires g != l.
 double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t);

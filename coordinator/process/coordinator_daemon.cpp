@@ -82,6 +82,7 @@ int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
   PublishSlots(0, scenario_.formation);
   bool leader_seen = false;
+  bool leader_lost = false;  // realtime: logged once per loss
   while (!session_.signals.StopRequested() && !leader_stopped_) {
     waitset_.Wait(DDS_MSECS(100));
     TakeAgents();
@@ -91,10 +92,20 @@ int CoordinatorDaemon::Run() {
     leader_.ResendDue();
     ServeRequests();
     RunSchedule();
-    // A leader that vanished without its stop sample ends the run too.
+    // A leader that vanished without its stop sample ends a lockstep run too. In realtime
+    // the run goes on (agents brake, the recording continues) until the leader comes back
+    // (`swarm restart leader`) or the run is stopped.
     if (leader_seen && leader_reader_.SubscriptionMatchedCount() == 0) {
-      spdlog::warn("the leader is gone; finishing");
-      break;
+      if (timing_.Lockstep()) {
+        spdlog::warn("the leader is gone; finishing");
+        break;
+      }
+      if (!leader_lost)
+        spdlog::warn("the leader is lost (tick {}); running on", last_leader_->tick);
+      leader_lost = true;
+    } else if (leader_lost && leader_reader_.SubscriptionMatchedCount() > 0) {
+      spdlog::info("a leader is back");
+      leader_lost = false;
     }
   }
   // The agents answer the leader's last tick after it has gone out: collect those

@@ -2,7 +2,9 @@
 // published as LeaderState every tick. Lockstep: paced by the agents' reported ticks and
 // held at scheduled reshape ticks until the coordinator names the epoch; realtime: on the
 // wall clock at --rate. Serves the coordinator's requests: epoch switch, guide and stop
-// (a CLI's guide and stop, relayed).
+// (a CLI's guide and stop, relayed). With --checkpoint it saves its state before every
+// realtime tick goes out (leader/checkpoint/), and --resume starts a realtime leader again
+// from such a file after the previous one was lost.
 
 #include <algorithm>
 #include <cmath>
@@ -21,17 +23,34 @@
 #include "idl/shell.h"
 #include "idl/topics.h"
 #include "idl/wire.h"
+#include "leader/checkpoint/leader_checkpoint.h"
 #include "leader/structure/epoch_schedule.h"
 #include "leader/structure/virtual_structure.h"
 
 namespace swarm {
 namespace {
 
+// A lockstep leader may run thousands of ticks a second: it saves its state once a second
+// of wall time and at every epoch switch, not every tick (it cannot be resumed anyway: see
+// main). A realtime one saves before every tick, so a resumed leader continues exactly
+// after the last tick any agent saw.
+constexpr std::int64_t kLockstepCheckpointNs = 1'000'000'000;
+// A resumed leader waits for the coordinator, then this long for the agents still alive
+// (or less, once all N have matched): an agent announces itself to the leader's fixed
+// address every kSpokeSpdpIntervalS (2 s, idl/discovery.h), so by then each live one has
+// been found. Agents lost with the old leader are not waited for.
+constexpr std::int64_t kResumeSettleNs = 2'500'000'000;
+
 class LeaderProcess {
  public:
-  LeaderProcess(const shell::RunOptions& options, int window, double start_timeout)
+  LeaderProcess(const shell::RunOptions& options, int window, double start_timeout,
+                std::string checkpoint_path, std::string resume_file,
+                std::optional<LeaderCheckpoint> resume)
       : window_(window),
         start_timeout_(start_timeout),
+        checkpoint_path_(std::move(checkpoint_path)),
+        resume_(std::move(resume)),
+        resume_file_(std::move(resume_file)),
         scenario_(shell::LoadRunScenario(options)),
         timing_(shell::TimingOf(options, scenario_)),
         vs_(scenario_.leader, scenario_.leader_initial),
@@ -66,6 +85,7 @@ class LeaderProcess {
       for (const auto& r : scenario_.reshapes) holds.push_back(timing_.TickOf(r.t));
     }
     schedule_ = EpochSchedule(holds);
+    if (resume_) Resume(options);
   }
 
   int Run() {
@@ -75,8 +95,22 @@ class LeaderProcess {
     const std::int64_t wait_start = shell::MonotonicNs();
     const auto deadline = wait_start + static_cast<std::int64_t>(start_timeout_ * 1e9);
     std::int64_t last_progress = wait_start;
-    while (leader_writer_.PublicationMatchedCount() < readers ||
-           (target_reader_ && target_reader_->SubscriptionMatchedCount() < 1)) {
+    // Resumed: the coordinator (its request writer and its LeaderState reader), then the
+    // settle time or all readers, whichever comes first.
+    std::optional<std::int64_t> settled_at;
+    const auto barrier_open = [&] {
+      const std::uint32_t matched = leader_writer_.PublicationMatchedCount();
+      const bool target_ok = !target_reader_ || target_reader_->SubscriptionMatchedCount() >= 1;
+      if (!resume_) return matched >= readers && target_ok;
+      if (!settled_at) {
+        if (epoch_inbox_.reader().SubscriptionMatchedCount() < 1 || matched < 1 || !target_ok) {
+          return false;
+        }
+        settled_at = shell::MonotonicNs() + kResumeSettleNs;
+      }
+      return matched >= readers || shell::MonotonicNs() >= *settled_at;
+    };
+    while (!barrier_open()) {
       if (session_.signals.StopRequested()) return 0;
       if (shell::MonotonicNs() > deadline) {
         spdlog::error(
@@ -92,8 +126,10 @@ class LeaderProcess {
       waitset_.Wait(DDS_MSECS(50));
       ServiceCommands(0);
     }
-    spdlog::info("all {} readers matched after {:.2f} s; tick 0 goes out", readers,
-                 static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9);
+    const std::int64_t first = resume_ ? resume_->tick + 1 : 0;
+    spdlog::info("{} of {} readers matched after {:.2f} s; tick {} goes out",
+                 leader_writer_.PublicationMatchedCount(), readers,
+                 static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9, first);
     const bool lockstep = timing_.Lockstep();
     // Surveillance: the target's first state fixes where VL1 starts; the clock starts
     // after it (else realtime ticks would fall due while waiting and then burst).
@@ -112,7 +148,14 @@ class LeaderProcess {
     const std::int64_t period_ns = timing_.period_ns;
     const std::int64_t start_ns = shell::MonotonicNs();
     std::int64_t last_warning = start_ns;
-    for (std::int64_t k = 0; k <= last; ++k) {
+    if (resume_) {
+      // The checkpoint holds the structure at its tick: one step to the next, and the guide
+      // that came after the saved tick went out, applied where the lost leader applied it.
+      vs_.Step(timing_.dt);
+      if (last_guide_ && last_guide_->after_tick == resume_->tick) ApplyGuide(*last_guide_);
+    }
+    next_tick_ = first;
+    for (std::int64_t k = first; k <= last; ++k) {
       // Wait until tick k may go out, serving commands meanwhile.
       while (!session_.signals.StopRequested() && !stop_requested_) {
         ServiceCommands(k);
@@ -134,7 +177,7 @@ class LeaderProcess {
                                         : "the target");
           }
         } else {
-          const std::int64_t due = start_ns + k * period_ns;
+          const std::int64_t due = start_ns + (k - first) * period_ns;
           if (now >= due) break;
           wait_ns = now < due ? std::min<std::int64_t>(due - now, DDS_MSECS(100)) : DDS_MSECS(5);
         }
@@ -142,15 +185,19 @@ class LeaderProcess {
       }
       const bool stop = session_.signals.StopRequested() || stop_requested_ || k == last;
       if (target_reader_) {
-        RideTarget(k, lockstep, start_ns + k * period_ns, timing_.TimeOf(k));
+        RideTarget(k, lockstep, start_ns + (k - first) * period_ns, timing_.TimeOf(k));
       }
       const LeaderSnapshot snap = vs_.Snapshot();
       const double t = timing_.TimeOf(k);
       // Realtime: the stamp is the instant the state describes (tick k is due then), not
       // when it went out, so agents extrapolate it by its true age, publish delay included.
-      const std::int64_t stamp = lockstep ? shell::MonotonicNs() : start_ns + k * period_ns;
+      const std::int64_t stamp =
+          lockstep ? shell::MonotonicNs() : start_ns + (k - first) * period_ns;
+      const std::uint32_t epoch = schedule_.EpochAt(k);
+      // Saved before the tick goes out: no agent has seen a tick after the checkpoint's.
+      SaveCheckpoint(k, t, epoch, k == first || stop);
       swarm_LeaderState sample =
-          wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, schedule_.EpochAt(k),
+          wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, epoch,
                                   static_cast<std::uint8_t>(timing_.clock), stop, stamp);
       sample.sent_ns = shell::MonotonicNs();
       leader_writer_.Write(sample);
@@ -161,12 +208,94 @@ class LeaderProcess {
     leader_writer_.WaitForAcks(DDS_SECS(2));
     ServiceCommands(next_tick_);  // acknowledge a stop that ended the run
     server_.WaitForAcks(DDS_SECS(1));
-    spdlog::info("published ticks 0..{}; {} bad agent samples, {} bad target samples",
+    spdlog::info("published ticks {}..{}; {} bad agent samples, {} bad target samples", first,
                  next_tick_ - 1, bad_agent_samples_, bad_target_samples_);
     return 0;
   }
 
  private:
+  // --resume: the checkpoint must come from this run (realtime, its tick length, its agent
+  // count) and leave ticks to publish. Throws CheckpointError (exit 2).
+  void Resume(const shell::RunOptions& options) {
+    const LeaderCheckpoint& c = *resume_;
+    const std::string& file = resume_file_;
+    auto refuse = [&](const std::string& field, const std::string& rule) {
+      throw CheckpointError(file + ": " + field + ": " + rule);
+    };
+    if (c.clock != "realtime") refuse("clock", "= " + c.clock + ": only a realtime run resumes");
+    if (c.dt != timing_.dt) {
+      refuse("dt", "= " + std::to_string(c.dt) + " s: this run's tick is " +
+                       std::to_string(timing_.dt) + " s (--rate " +
+                       std::to_string(options.rate_hz) + "); resume with the first leader's rate");
+    }
+    if (c.agent_count != scenario_.AgentCount()) {
+      refuse("agents", "= " + std::to_string(c.agent_count) + ": this run has " +
+                           std::to_string(scenario_.AgentCount()) + " agents");
+    }
+    if (c.tick >= timing_.last_tick) {
+      refuse("tick", "= " + std::to_string(c.tick) + ": the run ended at tick " +
+                         std::to_string(timing_.last_tick) + "; nothing to resume");
+    }
+    if (!c.epochs.holds.empty()) refuse("epochs.holds", "a realtime leader holds nowhere");
+    vs_ = VirtualStructure(c.structure);
+    schedule_ = EpochSchedule::FromState(c.epochs);
+    last_guide_ = c.guide;
+    spdlog::info("resuming from {}: tick {} (t = {:.3f} s), epoch {} in force{}", file, c.tick, c.t,
+                 c.epochs.in_force,
+                 c.epochs.pending.empty()
+                     ? std::string()
+                     : ", " + std::to_string(c.epochs.pending.size()) + " switch(es) pending");
+  }
+
+  // The state tick k describes (the structure before its step to k + 1), written if a
+  // checkpoint is asked for and due: every realtime tick; in lockstep once a second, at an
+  // epoch switch and when `force`d.
+  void SaveCheckpoint(std::int64_t k, double t, std::uint32_t epoch, bool force) {
+    if (checkpoint_path_.empty()) return;
+    const std::int64_t now = shell::MonotonicNs();
+    const bool due = !timing_.Lockstep() || force || !checkpoint_ ||
+                     epoch != checkpoint_->epochs.in_force ||
+                     now - last_checkpoint_ns_ >= kLockstepCheckpointNs;
+    if (!due) return;
+    LeaderCheckpoint c;
+    c.clock = timing_.Lockstep() ? "lockstep" : "realtime";
+    c.dt = timing_.dt;
+    c.agent_count = scenario_.AgentCount();
+    c.tick = k;
+    c.t = t;
+    c.structure = vs_.FullState();
+    c.epochs = schedule_.State();
+    c.guide = last_guide_;
+    checkpoint_ = std::move(c);
+    last_checkpoint_ns_ = now;
+    WriteCheckpointFile();
+  }
+
+  // The checkpoint again after a command changed what it holds (an epoch switch requested,
+  // a guide accepted): the structure stays that of the last tick published.
+  void UpdateCheckpoint() {
+    if (checkpoint_path_.empty() || !checkpoint_) return;  // before tick 0: tick 0 saves it
+    checkpoint_->epochs = schedule_.State();
+    checkpoint_->guide = last_guide_;
+    WriteCheckpointFile();
+  }
+
+  void WriteCheckpointFile() {
+    try {
+      WriteCheckpoint(checkpoint_path_, *checkpoint_);
+    } catch (const std::runtime_error& e) {
+      // The first write fails the leader (a bad path is a configuration error); a later
+      // one (a full disk) is reported and the run goes on: the run matters more.
+      if (!checkpoint_written_) throw;
+      if (shell::MonotonicNs() - last_checkpoint_warning_ns_ > DDS_SECS(10)) {
+        last_checkpoint_warning_ns_ = shell::MonotonicNs();
+        spdlog::error("checkpoint not written: {}", e.what());
+      }
+      return;
+    }
+    checkpoint_written_ = true;
+  }
+
   void TakeAgentTicks() {
     if (!state_reader_) return;
     state_reader_->Take(state_buffer_, 256);
@@ -231,10 +360,14 @@ class LeaderProcess {
     server_.Serve(epoch_inbox_, [&](const swarm_EpochSwitchRequest& r) {
       std::optional<std::string> why = wire::ValidateEpochSwitch(r);
       if (!why) why = schedule_.Request(r.epoch, r.at_tick, next_tick);
+      if (!why) UpdateCheckpoint();  // saved before the coordinator hears it is accepted
       Answer(r.header, "epoch switch", why);
     });
-    server_.Serve(guide_inbox_,
-                  [&](const swarm_GuideRequest& r) { Answer(r.header, "guide", Guide(r)); });
+    server_.Serve(guide_inbox_, [&](const swarm_GuideRequest& r) {
+      const std::optional<std::string> why = Guide(r, next_tick - 1);
+      if (!why) UpdateCheckpoint();
+      Answer(r.header, "guide", why);
+    });
     server_.Serve(stop_inbox_, [&](const swarm_StopRequest& r) {
       stop_requested_ = true;
       Answer(r.header, "stop", std::nullopt);
@@ -247,20 +380,34 @@ class LeaderProcess {
     server_.Answer(header, {!refusal, refusal.value_or(""), ""});
   }
 
-  // Why the guide is refused, or nullopt once it is in force.
-  std::optional<std::string> Guide(const swarm_GuideRequest& r) {
+  // Why the guide is refused, or nullopt once it is in force (`after_tick`: the last tick
+  // published).
+  std::optional<std::string> Guide(const swarm_GuideRequest& r, std::int64_t after_tick) {
     if (target_reader_) return "guide: this is a surveillance run; the target drives the formation";
     if (auto why = wire::ValidateGuide(r.speed, r.omega)) return why;
+    last_guide_ = GuideCommand{r.speed, r.omega, after_tick};
+    ApplyGuide(*last_guide_);
+    return std::nullopt;
+  }
+
+  void ApplyGuide(const GuideCommand& g) {
     // The paper's guidance (eq. 3.13-3.17): the VS moves at v_VS and turns at Omega; the
     // frame keeps its present angle and rotates with the path.
-    vs_.SetGuidance(Sinusoid::Constant(r.omega), Sinusoid{}, FrameMode::kRate,
-                    Sinusoid::Constant(r.omega));
-    vs_.SetSpeed(r.speed);
-    return std::nullopt;
+    vs_.SetGuidance(Sinusoid::Constant(g.omega), Sinusoid{}, FrameMode::kRate,
+                    Sinusoid::Constant(g.omega));
+    vs_.SetSpeed(g.speed);
   }
 
   int window_;
   double start_timeout_;
+  std::string checkpoint_path_;  ///< empty: no checkpoint
+  std::optional<LeaderCheckpoint> resume_;
+  std::string resume_file_;
+  std::optional<LeaderCheckpoint> checkpoint_;  ///< the last one written
+  std::int64_t last_checkpoint_ns_ = 0;
+  std::int64_t last_checkpoint_warning_ns_ = 0;
+  bool checkpoint_written_ = false;
+  std::optional<GuideCommand> last_guide_;
   Scenario scenario_;
   shell::RunTiming timing_;
   VirtualStructure vs_;
@@ -298,14 +445,46 @@ int main(int argc, char** argv) {
     swarm::shell::RunOptions options;
     int window = 16;
     double start_timeout = 60.0;
+    std::string checkpoint;
+    std::string resume;
     swarm::shell::AddRunOptions(app, options);
     app.add_option("--window", window,
                    "lockstep: ticks the leader may run ahead of the slowest agent")
         ->check(CLI::Range(0, 200));
     app.add_option("--start-timeout", start_timeout, "s to wait for all agents and the coordinator")
         ->check(CLI::Range(0.1, 3600.0));
+    app.add_option("--checkpoint", checkpoint,
+                   "save the leader's state to FILE (written as FILE.tmp, then renamed): before "
+                   "every realtime tick, in lockstep once a second and at epoch switches")
+        ->type_name("FILE");
+    app.add_option("--resume", resume,
+                   "realtime only: continue the run from the checkpoint FILE (ticks after its "
+                   "tick, t from its t, its epoch); waits for the coordinator, not every agent")
+        ->type_name("FILE");
     if (auto exit_status = swarm::shell::ParseCommandLine(app, argc, argv)) return *exit_status;
-    swarm::LeaderProcess process(options, window, start_timeout);
-    return process.Run();
+    std::optional<swarm::LeaderCheckpoint> resumed;
+    if (!resume.empty()) {
+      // A lockstep run is swarm-sim's run tick for tick: its agents take ticks strictly in
+      // order and its recording must equal swarm-sim's, which a gap of any length breaks.
+      if (options.clock != "realtime") {
+        std::cerr << "swarm-leader: --resume: only a realtime run can be resumed (--clock "
+                     "realtime); a lockstep run must equal swarm-sim's tick for tick\n";
+        return 2;
+      }
+      try {
+        resumed = swarm::ReadCheckpoint(resume);
+      } catch (const swarm::CheckpointError& e) {
+        std::cerr << "swarm-leader: --resume: " << e.what() << '\n';
+        return 2;
+      }
+    }
+    try {
+      swarm::LeaderProcess process(options, window, start_timeout, checkpoint, resume,
+                                   std::move(resumed));
+      return process.Run();
+    } catch (const swarm::CheckpointError& e) {  // a checkpoint of another run
+      std::cerr << "swarm-leader: --resume: " << e.what() << '\n';
+      return 2;
+    }
   });
 }

@@ -1,6 +1,7 @@
 #include "leader/structure/epoch_schedule.h"
 
 #include <algorithm>
+#include <stdexcept>
 
 namespace swarm {
 
@@ -41,6 +42,51 @@ std::uint32_t EpochSchedule::EpochAt(std::int64_t k) {
     switches_.erase(switches_.begin());
   }
   return current_;
+}
+
+EpochScheduleState EpochSchedule::State() const {
+  return {current_, last_requested_, last_switch_tick_, switches_, holds_};
+}
+
+std::optional<std::string> EpochSchedule::WhyInvalid(const EpochScheduleState& state) {
+  if (state.in_force > state.last_requested) {
+    return "the epoch in force (" + std::to_string(state.in_force) +
+           ") is after the last requested (" + std::to_string(state.last_requested) + ")";
+  }
+  if (state.last_switch_tick < -1) return "last_switch_tick must be >= -1";
+  if (state.last_requested > 0 && state.last_switch_tick < 0) {
+    return "epochs were requested but no switch tick is recorded";
+  }
+  // Every request is the next epoch at a later tick: what is pending follows the epoch in
+  // force one by one and ends with the last request.
+  std::uint32_t expected = state.in_force + 1;
+  for (const auto& [tick, epoch] : state.pending) {
+    if (tick < 0) return "pending switch at tick " + std::to_string(tick) + ": ticks are >= 0";
+    if (epoch != expected) {
+      return "pending switch at tick " + std::to_string(tick) + " to epoch " +
+             std::to_string(epoch) + ", expected epoch " + std::to_string(expected);
+    }
+    ++expected;
+  }
+  if (expected - 1 != state.last_requested) {
+    return "the pending switches end at epoch " + std::to_string(expected - 1) +
+           ", not at the last requested epoch " + std::to_string(state.last_requested);
+  }
+  if (!state.pending.empty() && state.pending.rbegin()->first != state.last_switch_tick) {
+    return "the last pending switch is at tick " + std::to_string(state.pending.rbegin()->first) +
+           ", not at last_switch_tick " + std::to_string(state.last_switch_tick);
+  }
+  return std::nullopt;
+}
+
+EpochSchedule EpochSchedule::FromState(const EpochScheduleState& state) {
+  if (auto why = WhyInvalid(state)) throw std::invalid_argument("EpochSchedule: " + *why);
+  EpochSchedule s(state.holds);
+  s.switches_ = state.pending;
+  s.current_ = state.in_force;
+  s.last_requested_ = state.last_requested;
+  s.last_switch_tick_ = state.last_switch_tick;
+  return s;
 }
 
 }  // namespace swarm

@@ -13,6 +13,16 @@
 
 namespace swarm {
 
+/// Everything an EpochSchedule is, for the leader's checkpoint: the epoch in force, the
+/// switches requested and not yet applied, the hold ticks.
+struct EpochScheduleState {
+  std::uint32_t in_force = 0;
+  std::uint32_t last_requested = 0;
+  std::int64_t last_switch_tick = -1;             ///< -1: none requested yet
+  std::map<std::int64_t, std::uint32_t> pending;  ///< tick -> epoch, not yet applied
+  std::vector<std::int64_t> holds;
+};
+
 class EpochSchedule {
  public:
   /// `hold_ticks`: ticks at which to wait for an epoch request (empty in realtime).
@@ -32,6 +42,16 @@ class EpochSchedule {
   std::uint32_t EpochAt(std::int64_t k);
 
   std::uint32_t last_requested() const { return last_requested_; }
+
+  /// The schedule as it stands, and one continued from such a state (it goes on exactly as
+  /// the saved one would). `FromState` throws std::invalid_argument naming the rule a state
+  /// breaks (WhyInvalid).
+  EpochScheduleState State() const;
+  static EpochSchedule FromState(const EpochScheduleState& state);
+  /// Why `state` cannot be a schedule's, or nullopt: the epoch in force at most the last
+  /// requested, pending switches at increasing ticks with consecutive epochs after the one
+  /// in force, ending at the last requested epoch and tick.
+  static std::optional<std::string> WhyInvalid(const EpochScheduleState& state);
 
  private:
   std::vector<std::int64_t> holds_;

@@ -32,9 +32,8 @@ double Sinusoid::Derivative(double t) const {
   return amplitude * frequency * std::cos(frequency * t + phase);
 }
 
-VirtualStructure::VirtualStructure(const VirtualStructureParams& params,
-                                   const VirtualStructureState& initial)
-    : params_(params), state_(initial) {
+void VirtualStructure::Validate(const VirtualStructureParams& params,
+                                const VirtualStructureState& initial) {
   RequireFinite(params.vl2_distance, "vl2_distance");
   RequireFinite(params.path_rate, "path_rate");
   RequireFinite(params.speed_rate, "speed_rate");
@@ -54,9 +53,29 @@ VirtualStructure::VirtualStructure(const VirtualStructureParams& params,
   if (params.frame_mode == FrameMode::kVl2Speed && params.vl2_speed <= std::abs(initial.speed)) {
     throw std::invalid_argument("VirtualStructure: vl2_speed must exceed the VS speed");
   }
+}
+
+VirtualStructure::VirtualStructure(const VirtualStructureParams& params,
+                                   const VirtualStructureState& initial)
+    : params_(params), state_(initial) {
+  Validate(params, initial);
   if (params.frame_mode == FrameMode::kFollowPath) state_.frame_angle = state_.path_heading;
   profile_origin_ = initial.t;
   climb_origin_ = initial.t;
+}
+
+VirtualStructure::VirtualStructure(const VirtualStructureFullState& full)
+    : params_(full.params),
+      state_(full.state),
+      profile_origin_(full.profile_origin),
+      climb_origin_(full.climb_origin) {
+  Validate(full.params, full.state);
+  RequireFinite(full.profile_origin, "profile_origin");
+  RequireFinite(full.climb_origin, "climb_origin");
+  // The origins are instants the structure has passed (its start, the last guidance).
+  if (full.profile_origin > full.state.t || full.climb_origin > full.state.t) {
+    throw std::invalid_argument("VirtualStructure: profile origins must not lie after t");
+  }
 }
 
 void VirtualStructure::SetGuidance(const Sinusoid& path_rate, const Sinusoid& speed_rate,

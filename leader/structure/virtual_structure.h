@@ -62,6 +62,17 @@ struct VirtualStructureState {
   double altitude = 0.0;                               ///< z_VS, m (both leaders)
 };
 
+/// Everything a VirtualStructure is: its parameters (which SetGuidance replaces), its
+/// integrated state and the instants its input profiles are measured from. A structure made
+/// from the FullState of another continues bit for bit as that one would (the leader's
+/// checkpoint, leader/checkpoint/).
+struct VirtualStructureFullState {
+  VirtualStructureParams params;
+  VirtualStructureState state;
+  double profile_origin = 0.0;  ///< s: path, speed and frame rate profiles start here
+  double climb_origin = 0.0;    ///< s: the climb profile starts here (never re-based)
+};
+
 /// The leaders' common vertical motion: z_VS and its first two derivatives.
 struct VerticalKinematics {
   double z = 0.0;       ///< m
@@ -88,7 +99,15 @@ class VirtualStructure {
   /// (d_v <= 0, kVl2Speed with vl2_speed <= |v_VS(0)|, non-finite values).
   VirtualStructure(const VirtualStructureParams& params, const VirtualStructureState& initial);
 
+  /// Continues a structure from its full state (no re-basing, no frame reset). Throws
+  /// std::invalid_argument for what the constructor refuses, and for profile origins that
+  /// are not finite or lie after the state's time.
+  explicit VirtualStructure(const VirtualStructureFullState& full);
+
   const VirtualStructureState& state() const { return state_; }
+  VirtualStructureFullState FullState() const {
+    return {params_, state_, profile_origin_, climb_origin_};
+  }
   const VirtualStructureParams& params() const { return params_; }
 
   /// Leaders' position, velocity and acceleration at the current state.
@@ -121,6 +140,7 @@ class VirtualStructure {
   Rates RatesAt(const VirtualStructureState& s) const;
   VerticalKinematics VerticalAt(const VirtualStructureState& s) const;
   double FrameAccel(const VirtualStructureState& s, const Rates& rates) const;
+  static void Validate(const VirtualStructureParams& params, const VirtualStructureState& state);
 
   VirtualStructureParams params_;
   VirtualStructureState state_;

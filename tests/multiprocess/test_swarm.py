@@ -7,8 +7,10 @@ process of the run survives. Run one: test_swarm.py LockstepTest
 """
 import csv
 import json
+import math
 import os
 import shutil
+import signal
 import subprocess
 import sys
 import tempfile
@@ -19,6 +21,7 @@ import unittest
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.realpath(__file__)),
                                 os.pardir, os.pardir, "scripts"))
 from swarmtools import paths, procfs, runs  # noqa: E402
+from swarmtools.procs import Proc  # noqa: E402
 from swarmtools import status as coordinator_status  # noqa: E402
 from swarmtools.domains import DOMAIN_MAX  # noqa: E402
 # run.mcap read back with @mcap/core: <repo>/tests/mcap.
@@ -37,7 +40,7 @@ CONFIG = os.path.join(REPO, "config")
 def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h (where every test
     # domain range is listed). Offsets in use: 1..9, 11..14 (FeatureLockstepTest), 20
-    # (ViewTest).
+    # (ViewTest), 21 (LeaderRestartTest).
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -663,6 +666,116 @@ class ViewTest(unittest.TestCase):
                     self.assertAlmostEqual(a[key], float(row[col[key]]), delta=1e-6,
                                            msg="agent %d %s at t = %r" % (a["id"], key, state["t"]))
         equals_simulation(self, run, scenario)
+
+
+class LeaderRestartTest(unittest.TestCase):
+    """Issue #12: a realtime run (6 agents, 20 Hz) loses its leader to SIGKILL at t ~ 5 s.
+    The coordinator keeps running, the agents brake (no_leaders) to a standstill, and
+    `swarm restart leader` 3 s later resumes the virtual structure from the lost leader's
+    last tick: ticks and t continue (no jump back to 0, none forward by the outage), the
+    epoch is kept, and the agents converge again."""
+
+    SCENARIO = os.path.join(CONFIG, "table1_hexagon.yaml")
+    RATE = 20
+    BRAKE_TIMEOUT_S = 1.0     # agent_main.cpp's kLeaderTimeout
+    FALLBACK_ACCEL = 5.0      # the scenario's fallback_accel_max (the default), m/s^2
+
+    def test_killed_leader_is_resumed_from_its_checkpoint(self):
+        run = Run(self, self.SCENARIO, ["--clock", "realtime", "--rate", str(self.RATE)],
+                  domain_for(21))
+        checkpoint_path = os.path.join(run.run_dir, "leader.checkpoint")
+        try:
+            run.wait_for(lambda s: s["alive"] == 6 and s["leader"] and s["leader"]["t"] >= 5.0,
+                         90, "6 agents and the leader at t = 5 s")
+            lost = [r for r in runs.recorded(run.info) if r.role == "leader"][0]
+            self.assertTrue(Proc.of_recorded(lost).send(signal.SIGKILL), "the leader was not ours")
+            killed_at = time.monotonic()
+            self.assertTrue(run.wait_exit(lost.pid, 10), "the leader survived SIGKILL")
+            braking = run.wait_for(
+                lambda s: all(a.get("mode") == "no_leaders" for a in s["agents"]), 10,
+                "every agent braking (no_leaders)")
+            self.assertEqual(braking["alive"], 6, "the agents keep running")
+            with open(checkpoint_path) as f:
+                saved = json.load(f)
+            # Saved before each tick went out: no one has seen a later tick.
+            self.assertGreaterEqual(saved["tick"], braking["leader"]["tick"])
+            self.assertGreater(saved["t"], 4.9)
+            time.sleep(max(0.0, killed_at + 3.0 - time.monotonic()))
+            restarted_at = time.monotonic()
+            out = subprocess.run([SWARM, "restart", "leader", "--run-dir", run.run_dir],
+                                 env=run.env, capture_output=True, text=True, timeout=60)
+            self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+            self.assertIn("leader restarted", out.stdout)
+            run.info = runs.read_run(run.run_dir)   # `down` must stop the new leader
+            self.assertNotEqual(run.info["pids"]["leader"], lost.pid)
+            self.assertEqual(run.info["leader_restarts"][0]["lost_pid"], lost.pid)
+            resumed = run.wait_for(lambda s: s["leader"]["tick"] > saved["tick"], 30,
+                                   "ticks of the resumed leader")
+            # The structure paused while the leader was down: its t goes on from the saved t
+            # by at most the time since the restart, neither from 0 nor by the outage.
+            self.assertEqual(resumed["leader"]["epoch"], saved["epochs"]["in_force"])
+            self.assertGreater(resumed["leader"]["t"], saved["t"])
+            self.assertLessEqual(resumed["leader"]["t"] - saved["t"],
+                                 time.monotonic() - restarted_at + 0.1)
+            tracking = run.wait_for(
+                lambda s: s["alive"] == 6 and all(
+                    a.get("mode") != "no_leaders" and a.get("pos_err", 1e9) < 0.1
+                    for a in s["agents"]),
+                60, "6 agents tracking the resumed leader below 0.1 m")
+            self.assertGreater(tracking["leader"]["tick"], saved["tick"])
+        finally:
+            run.down()
+        with open(os.path.join(run.run_dir, "leader.log")) as f:
+            log = f.read()
+        self.assertIn("resuming from %s: tick %d" % (checkpoint_path, saved["tick"]), log)
+        self.check_leader_rows(saved, run.run_dir)
+        self.check_brake(saved, run.run_dir)
+
+    def check_leader_rows(self, saved, run_dir):
+        """leaders.csv across the restart: t rises by ticks (a few best-effort samples may be
+        missing), VL1 moves on continuously from where the lost leader left it."""
+        rows = read_rows(os.path.join(run_dir, "leaders.csv"))
+        col = {name: rows[0].index(name) for name in ("t", "vl1_x", "vl1_y")}
+        leaders = [(float(r[col["t"]]), float(r[col["vl1_x"]]), float(r[col["vl1_y"]]))
+                   for r in rows[1:]]
+        self.assertTrue(any(t == saved["t"] for t, _, _ in leaders), "the lost leader's last tick")
+        self.assertTrue(any(t > saved["t"] + 5 for t, _, _ in leaders), "the resumed leader's ticks")
+        dt = 1.0 / self.RATE
+        for (t0, x0, y0), (t1, x1, y1) in zip(leaders, leaders[1:]):
+            self.assertGreater(t1, t0 + dt / 2, "leader t went back at t = %r" % t0)
+            self.assertLess(t1, t0 + 10 * dt, "leader t jumped at t = %r" % t0)
+            # VL1 at 1 m/s (Table I): a tick moves it 5 cm.
+            self.assertLess(math.hypot(x1 - x0, y1 - y0), (t1 - t0) * 1.5, "VL1 jumped at t = %r" % t0)
+
+    def check_brake(self, saved, run_dir):
+        """agents.csv while the leader was lost: each agent brakes once the leader has been
+        silent for 1 s and stops at the full fallback deceleration. Prints the time from
+        the lost leader's last tick to the standstill (|v| < 0.01 m/s) per agent."""
+        rows = read_rows(os.path.join(run_dir, "agents.csv"))
+        col = {name: rows[0].index(name) for name in ("t", "agent", "v", "mode")}
+        braking = {}
+        for r in rows[1:]:
+            if r[col["mode"]] == "no_leaders":
+                braking.setdefault(int(r[col["agent"]]), []).append(
+                    (float(r[col["t"]]), float(r[col["v"]])))
+        self.assertEqual(sorted(braking), [1, 2, 3, 4, 5, 6])
+        report = []
+        for agent, samples in sorted(braking.items()):
+            samples.sort()
+            # An agent's realtime t while braking is the lost leader's last t plus the wall
+            # time since that tick was due.
+            start_t, start_v = samples[0]
+            stop_t = next((t for t, v in samples if abs(v) < 0.01), None)
+            self.assertIsNotNone(stop_t, "agent %d never stood still: %r" % (agent, samples[-1]))
+            since_loss = stop_t - saved["t"]
+            report.append("agent %d: brakes %.2f s after the last tick at %.2f m/s, stands still "
+                          "%.2f s after it" % (agent, start_t - saved["t"], start_v, since_loss))
+            # A row describes where its step starts: up to 1.5 periods before the instant the
+            # agent found the leader silent for 1 s.
+            self.assertGreaterEqual(start_t - saved["t"], self.BRAKE_TIMEOUT_S - 2.0 / self.RATE)
+            self.assertLess(start_t - saved["t"], self.BRAKE_TIMEOUT_S + 0.3)
+            self.assertLess(stop_t - start_t, abs(start_v) / self.FALLBACK_ACCEL + 0.2, report[-1])
+        sys.stderr.write("leader lost at t = %.2f s:\n  %s\n" % (saved["t"], "\n  ".join(report)))
 
 
 if __name__ == "__main__":
