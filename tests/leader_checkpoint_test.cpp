@@ -219,12 +219,12 @@ TEST(LeaderCheckpointTest, EachRuleIsNamed) {
               j["epochs"]["last_switch_tick"] = 300;
               j["epochs"]["pending"] = json::array({{{"tick", 300}, {"epoch", 1}}});
             })),
-            "run/leader.checkpoint: epochs.pending[0].tick: = 300: must be after tick");
+            "run/leader.checkpoint: epochs.pending[0].tick: = 300: must not be before tick");
   EXPECT_EQ(Refusal(Edited([](json& j) { j["epochs"]["in_force"] = 4; })),
             "run/leader.checkpoint: epochs: the epoch in force (4) is after the last requested "
             "(0)");
-  EXPECT_EQ(Refusal(Edited([](json& j) { j["guide"]["after_tick"] = 401; })),
-            "run/leader.checkpoint: guide.after_tick: must not be after tick");
+  EXPECT_EQ(Refusal(Edited([](json& j) { j["guide"]["after_tick"] = 400; })),
+            "run/leader.checkpoint: guide.after_tick: must be before tick");
   EXPECT_EQ(Refusal(Edited([](json& j) { j["guide"] = nullptr; })), "(accepted)");
 }
 

@@ -247,7 +247,11 @@ LeaderCheckpoint CheckpointFromJson(const std::string& text, const std::string& 
     const std::string at = "epochs.pending[" + std::to_string(i) + "]";
     const std::int64_t tick = r.Integer(pending[i], at, "tick", 0, kMaxTick);
     const auto epoch = static_cast<std::uint32_t>(r.Integer(pending[i], at, "epoch", 1, kMaxEpoch));
-    if (tick <= c.tick) r.Fail(at + ".tick", "= " + std::to_string(tick) + ": must be after tick");
+    // Switches up to the saved tick's own are applied when a tick goes out, and the state
+    // of tick k is saved before k goes out: a switch at k may still be pending.
+    if (tick < c.tick) {
+      r.Fail(at + ".tick", "= " + std::to_string(tick) + ": must not be before tick");
+    }
     if (!e.pending.emplace(tick, epoch).second) r.Fail(at + ".tick", "appears twice");
   }
   const json& holds = r.Member(ej, "epochs", "holds");
@@ -266,7 +270,7 @@ LeaderCheckpoint CheckpointFromJson(const std::string& text, const std::string& 
     guide.speed = r.Number(g, "guide", "speed");
     guide.omega = r.Number(g, "guide", "omega");
     guide.after_tick = r.Integer(g, "guide", "after_tick", -1, kMaxTick);
-    if (guide.after_tick > c.tick) r.Fail("guide.after_tick", "must not be after tick");
+    if (guide.after_tick >= c.tick) r.Fail("guide.after_tick", "must be before tick");
     c.guide = guide;
   }
   return c;

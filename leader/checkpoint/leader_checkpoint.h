@@ -6,17 +6,20 @@
 // checked (a truncated or edited file is refused with the file, the field and the rule).
 //
 // What is in it, and why that is enough:
-//  - tick and t of the last tick published (the checkpoint is written just before the tick
-//    goes out, so no agent has seen a later tick than it names);
+//  - tick and t of the tick whose state it is, saved before that tick goes out (no agent
+//    has seen a later tick than it names; if the leader was lost before it went out, the
+//    resumed leader skips it, as if one best-effort sample had been lost);
 //  - the virtual structure's full state (eq. 3.13-3.17: parameters, integrated state,
-//    profile origins), saved where tick `tick` describes it, before the step to the next;
-//  - the epoch schedule (the epoch in force, switches requested and not yet applied);
-//  - the last guide command accepted, and after which tick: one that arrived after the
-//    saved tick went out is applied again after the first step on resume, exactly where
-//    the uninterrupted leader applied it;
+//    profile origins) as tick `tick` describes it;
+//  - the epoch schedule before that tick (the epoch in force, switches requested and not
+//    yet applied, one at `tick` itself possibly among them);
+//  - the last guide command accepted, and after which tick: one accepted while the leader
+//    waited for the saved tick (after_tick = tick - 1) is applied again on resume before
+//    the first step, exactly where the uninterrupted leader applied it;
 //  - the run it belongs to (clock, dt, agent count), so a resume in another run is refused.
 // A surveillance leader rides the target's newest sample (realtime): nothing of the
-// target's needs saving, the resumed leader waits for the live target's next sample.
+// target's needs saving, the resumed leader waits for the live target's next sample (the
+// saved path state is the one before the ride: it is the target's again at the next tick).
 //
 // No DDS, no process: tested in tests/leader_checkpoint_test.cpp.
 
@@ -43,7 +46,7 @@ struct LeaderCheckpoint {
   std::string clock = "realtime";  ///< "realtime" or "lockstep"
   double dt = 0.0;                 ///< s per leader tick of the run
   std::size_t agent_count = 0;
-  std::int64_t tick = 0;  ///< the last tick published
+  std::int64_t tick = 0;  ///< the tick whose state this is (saved before it went out)
   double t = 0.0;         ///< its time (tick * dt), s
   VirtualStructureFullState structure;
   EpochScheduleState epochs;

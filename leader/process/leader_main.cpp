@@ -30,10 +30,14 @@
 namespace swarm {
 namespace {
 
-// A lockstep leader may run thousands of ticks a second: it saves its state once a second
-// of wall time and at every epoch switch, not every tick (it cannot be resumed anyway: see
-// main). A realtime one saves before every tick, so a resumed leader continues exactly
-// after the last tick any agent saw.
+// The checkpoint of tick k is the state tick k describes, saved as soon as it is known:
+// right after tick k - 1 went out and the structure stepped, so the write (measured on this
+// machine's ext4: median 0.46 ms, p99 6.6 ms, max 28 ms, the rename included) falls into the
+// wait for tick k's due time instead of delaying the tick. A realtime leader saves every
+// tick, so a resumed one continues right after the last tick any agent saw (or skips one
+// never sent, like a best-effort sample lost). A lockstep leader may run thousands of ticks
+// a second: it saves once a second of wall time and at every epoch switch (it cannot be
+// resumed anyway: see main).
 constexpr std::int64_t kLockstepCheckpointNs = 1'000'000'000;
 // A resumed leader waits for the coordinator, then this long for the agents still alive
 // (or less, once all N have matched): an agent announces itself to the leader's fixed
@@ -89,6 +93,8 @@ class LeaderProcess {
   }
 
   int Run() {
+    // A resumed leader's structure is at this tick already (Resume).
+    const std::int64_t first = resume_ ? resume_->tick + 1 : 0;
     const auto n = static_cast<std::uint32_t>(scenario_.AgentCount());
     // Every agent and the coordinator (and the target) must be listening before tick 0.
     const std::uint32_t readers = n + 1 + (target_reader_ ? 1 : 0);
@@ -124,9 +130,8 @@ class LeaderProcess {
         spdlog::info("{} of {} readers matched", leader_writer_.PublicationMatchedCount(), readers);
       }
       waitset_.Wait(DDS_MSECS(50));
-      ServiceCommands(0);
+      ServiceCommands(first);
     }
-    const std::int64_t first = resume_ ? resume_->tick + 1 : 0;
     spdlog::info("{} of {} readers matched after {:.2f} s; tick {} goes out",
                  leader_writer_.PublicationMatchedCount(), readers,
                  static_cast<double>(shell::MonotonicNs() - wait_start) * 1e-9, first);
@@ -141,20 +146,15 @@ class LeaderProcess {
         return 1;
       }
       waitset_.Wait(DDS_MSECS(50));
-      ServiceCommands(0);
+      ServiceCommands(first);
       TakeTargets(lockstep);
     }
     const std::int64_t last = timing_.last_tick;
     const std::int64_t period_ns = timing_.period_ns;
     const std::int64_t start_ns = shell::MonotonicNs();
     std::int64_t last_warning = start_ns;
-    if (resume_) {
-      // The checkpoint holds the structure at its tick: one step to the next, and the guide
-      // that came after the saved tick went out, applied where the lost leader applied it.
-      vs_.Step(timing_.dt);
-      if (last_guide_ && last_guide_->after_tick == resume_->tick) ApplyGuide(*last_guide_);
-    }
     next_tick_ = first;
+    SaveCheckpoint(first, true);
     for (std::int64_t k = first; k <= last; ++k) {
       // Wait until tick k may go out, serving commands meanwhile.
       while (!session_.signals.StopRequested() && !stop_requested_) {
@@ -194,8 +194,6 @@ class LeaderProcess {
       const std::int64_t stamp =
           lockstep ? shell::MonotonicNs() : start_ns + (k - first) * period_ns;
       const std::uint32_t epoch = schedule_.EpochAt(k);
-      // Saved before the tick goes out: no agent has seen a tick after the checkpoint's.
-      SaveCheckpoint(k, t, epoch, k == first || stop);
       swarm_LeaderState sample =
           wire::LeaderStateToWire(snap, static_cast<std::uint64_t>(k), t, epoch,
                                   static_cast<std::uint8_t>(timing_.clock), stop, stamp);
@@ -204,6 +202,7 @@ class LeaderProcess {
       next_tick_ = k + 1;
       if (stop) break;
       vs_.Step(timing_.dt);
+      SaveCheckpoint(k + 1, false);  // before tick k + 1 goes out: see kLockstepCheckpointNs
     }
     leader_writer_.WaitForAcks(DDS_SECS(2));
     ServiceCommands(next_tick_);  // acknowledge a stop that ended the run
@@ -240,21 +239,28 @@ class LeaderProcess {
     vs_ = VirtualStructure(c.structure);
     schedule_ = EpochSchedule::FromState(c.epochs);
     last_guide_ = c.guide;
-    spdlog::info("resuming from {}: tick {} (t = {:.3f} s), epoch {} in force{}", file, c.tick, c.t,
-                 c.epochs.in_force,
+    // The checkpoint holds the structure at its tick, which may or may not have gone out:
+    // the guide accepted while the lost leader waited for that tick, applied where it
+    // applied it (again, if it came before the save: the same state, so the same result),
+    // then the step to the tick after, the first this leader publishes.
+    if (last_guide_ && last_guide_->after_tick == c.tick - 1) ApplyGuide(*last_guide_);
+    vs_.Step(timing_.dt);
+    spdlog::info("resuming from {} after tick {} (t = {:.3f} s), epoch {} in force{}", file, c.tick,
+                 c.t, c.epochs.in_force,
                  c.epochs.pending.empty()
                      ? std::string()
                      : ", " + std::to_string(c.epochs.pending.size()) + " switch(es) pending");
   }
 
-  // The state tick k describes (the structure before its step to k + 1), written if a
-  // checkpoint is asked for and due: every realtime tick; in lockstep once a second, at an
-  // epoch switch and when `force`d.
-  void SaveCheckpoint(std::int64_t k, double t, std::uint32_t epoch, bool force) {
+  // The state tick k describes (the structure at k, the schedule before k's switches are
+  // applied), written if a checkpoint is asked for and due: every realtime tick; in
+  // lockstep once a second, after an epoch switch and when `force`d.
+  void SaveCheckpoint(std::int64_t k, bool force) {
     if (checkpoint_path_.empty()) return;
     const std::int64_t now = shell::MonotonicNs();
+    const EpochScheduleState epochs = schedule_.State();
     const bool due = !timing_.Lockstep() || force || !checkpoint_ ||
-                     epoch != checkpoint_->epochs.in_force ||
+                     epochs.in_force != checkpoint_->epochs.in_force ||
                      now - last_checkpoint_ns_ >= kLockstepCheckpointNs;
     if (!due) return;
     LeaderCheckpoint c;
@@ -262,9 +268,9 @@ class LeaderProcess {
     c.dt = timing_.dt;
     c.agent_count = scenario_.AgentCount();
     c.tick = k;
-    c.t = t;
+    c.t = timing_.TimeOf(k);
     c.structure = vs_.FullState();
-    c.epochs = schedule_.State();
+    c.epochs = epochs;
     c.guide = last_guide_;
     checkpoint_ = std::move(c);
     last_checkpoint_ns_ = now;
@@ -272,9 +278,10 @@ class LeaderProcess {
   }
 
   // The checkpoint again after a command changed what it holds (an epoch switch requested,
-  // a guide accepted): the structure stays that of the last tick published.
+  // a guide accepted): the structure stays as saved, before the guide.
   void UpdateCheckpoint() {
-    if (checkpoint_path_.empty() || !checkpoint_) return;  // before tick 0: tick 0 saves it
+    // Before the first save (the start barrier) the first save includes it.
+    if (checkpoint_path_.empty() || !checkpoint_) return;
     checkpoint_->epochs = schedule_.State();
     checkpoint_->guide = last_guide_;
     WriteCheckpointFile();

@@ -727,27 +727,32 @@ class LeaderRestartTest(unittest.TestCase):
             run.down()
         with open(os.path.join(run.run_dir, "leader.log")) as f:
             log = f.read()
-        self.assertIn("resuming from %s: tick %d" % (checkpoint_path, saved["tick"]), log)
-        self.check_leader_rows(saved, run.run_dir)
-        self.check_brake(saved, run.run_dir)
+        self.assertIn("resuming from %s after tick %d" % (checkpoint_path, saved["tick"]), log)
+        last_t = self.check_leader_rows(saved, run.run_dir)
+        self.check_brake(last_t, run.run_dir)
 
     def check_leader_rows(self, saved, run_dir):
         """leaders.csv across the restart: t rises by ticks (a few best-effort samples may be
-        missing), VL1 moves on continuously from where the lost leader left it."""
+        missing), VL1 moves on continuously from where the lost leader left it. Returns the
+        t of the lost leader's last sample."""
         rows = read_rows(os.path.join(run_dir, "leaders.csv"))
         col = {name: rows[0].index(name) for name in ("t", "vl1_x", "vl1_y")}
         leaders = [(float(r[col["t"]]), float(r[col["vl1_x"]]), float(r[col["vl1_y"]]))
                    for r in rows[1:]]
-        self.assertTrue(any(t == saved["t"] for t, _, _ in leaders), "the lost leader's last tick")
-        self.assertTrue(any(t > saved["t"] + 5 for t, _, _ in leaders), "the resumed leader's ticks")
         dt = 1.0 / self.RATE
+        # The checkpoint is of the tick due next (saved before it goes out, so the lost
+        # leader may or may not have sent it).
+        self.assertTrue(any(saved["t"] - 2 * dt < t <= saved["t"] for t, _, _ in leaders),
+                        "the lost leader's last ticks")
+        self.assertTrue(any(t > saved["t"] + 5 for t, _, _ in leaders), "the resumed leader's ticks")
         for (t0, x0, y0), (t1, x1, y1) in zip(leaders, leaders[1:]):
             self.assertGreater(t1, t0 + dt / 2, "leader t went back at t = %r" % t0)
             self.assertLess(t1, t0 + 10 * dt, "leader t jumped at t = %r" % t0)
             # VL1 at 1 m/s (Table I): a tick moves it 5 cm.
             self.assertLess(math.hypot(x1 - x0, y1 - y0), (t1 - t0) * 1.5, "VL1 jumped at t = %r" % t0)
+        return max(t for t, _, _ in leaders if t <= saved["t"])
 
-    def check_brake(self, saved, run_dir):
+    def check_brake(self, last_t, run_dir):
         """agents.csv while the leader was lost: each agent brakes once the leader has been
         silent for 1 s and stops at the full fallback deceleration. Prints the time from
         the lost leader's last tick to the standstill (|v| < 0.01 m/s) per agent."""
@@ -767,15 +772,15 @@ class LeaderRestartTest(unittest.TestCase):
             start_t, start_v = samples[0]
             stop_t = next((t for t, v in samples if abs(v) < 0.01), None)
             self.assertIsNotNone(stop_t, "agent %d never stood still: %r" % (agent, samples[-1]))
-            since_loss = stop_t - saved["t"]
+            since_loss = stop_t - last_t
             report.append("agent %d: brakes %.2f s after the last tick at %.2f m/s, stands still "
-                          "%.2f s after it" % (agent, start_t - saved["t"], start_v, since_loss))
+                          "%.2f s after it" % (agent, start_t - last_t, start_v, since_loss))
             # A row describes where its step starts: up to 1.5 periods before the instant the
             # agent found the leader silent for 1 s.
-            self.assertGreaterEqual(start_t - saved["t"], self.BRAKE_TIMEOUT_S - 2.0 / self.RATE)
-            self.assertLess(start_t - saved["t"], self.BRAKE_TIMEOUT_S + 0.3)
+            self.assertGreaterEqual(start_t - last_t, self.BRAKE_TIMEOUT_S - 2.0 / self.RATE)
+            self.assertLess(start_t - last_t, self.BRAKE_TIMEOUT_S + 0.3)
             self.assertLess(stop_t - start_t, abs(start_v) / self.FALLBACK_ACCEL + 0.2, report[-1])
-        sys.stderr.write("leader lost at t = %.2f s:\n  %s\n" % (saved["t"], "\n  ".join(report)))
+        sys.stderr.write("leader lost at t = %.2f s:\n  %s\n" % (last_t, "\n  ".join(report)))
 
 
 if __name__ == "__main__":
