@@ -258,9 +258,8 @@ class LeaderProcess {
   void SaveCheckpoint(std::int64_t k, bool force) {
     if (checkpoint_path_.empty()) return;
     const std::int64_t now = shell::MonotonicNs();
-    const EpochScheduleState epochs = schedule_.State();
     const bool due = !timing_.Lockstep() || force || !checkpoint_ ||
-                     epochs.in_force != checkpoint_->epochs.in_force ||
+                     schedule_.in_force() != checkpoint_->epochs.in_force ||
                      now - last_checkpoint_ns_ >= kLockstepCheckpointNs;
     if (!due) return;
     LeaderCheckpoint c;
@@ -270,7 +269,7 @@ class LeaderProcess {
     c.tick = k;
     c.t = timing_.TimeOf(k);
     c.structure = vs_.FullState();
-    c.epochs = epochs;
+    c.epochs = schedule_.State();
     c.guide = last_guide_;
     checkpoint_ = std::move(c);
     last_checkpoint_ns_ = now;

@@ -42,6 +42,8 @@ class EpochSchedule {
   std::uint32_t EpochAt(std::int64_t k);
 
   std::uint32_t last_requested() const { return last_requested_; }
+  /// The epoch of the last tick EpochAt was asked for.
+  std::uint32_t in_force() const { return current_; }
 
   /// The schedule as it stands, and one continued from such a state (it goes on exactly as
   /// the saved one would). `FromState` throws std::invalid_argument naming the rule a state
