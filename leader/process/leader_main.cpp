@@ -90,6 +90,9 @@ class LeaderProcess {
     }
     schedule_ = EpochSchedule(holds);
     if (resume_) Resume(options);
+    // Saved at once: a checkpoint that cannot be written ends the leader (exit 1) before it
+    // waits for anyone, and one exists from the start.
+    SaveCheckpoint(resume_ ? resume_->tick + 1 : 0, true);
   }
 
   int Run() {
@@ -149,12 +152,12 @@ class LeaderProcess {
       ServiceCommands(first);
       TakeTargets(lockstep);
     }
+    SaveCheckpoint(first, true);  // with what the start wait changed
     const std::int64_t last = timing_.last_tick;
     const std::int64_t period_ns = timing_.period_ns;
     const std::int64_t start_ns = shell::MonotonicNs();
     std::int64_t last_warning = start_ns;
     next_tick_ = first;
-    SaveCheckpoint(first, true);
     for (std::int64_t k = first; k <= last; ++k) {
       // Wait until tick k may go out, serving commands meanwhile.
       while (!session_.signals.StopRequested() && !stop_requested_) {
