@@ -1,6 +1,8 @@
-# coordinator/plan/: formation shapes, the surveillance planner and the swarm monitor.
+# coordinator/plan/: formation shapes, slot assignment, the surveillance planner and the swarm
+# monitor.
 # Layer 0: Eigen only.
-add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/swarm_monitor.cpp plan/surveillance_planner.cpp)
+add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/slot_assignment.cpp
+  plan/swarm_monitor.cpp plan/surveillance_planner.cpp)
 target_include_directories(swarm_coordinator_plan PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_coordinator_plan PUBLIC swarm_agent_control Eigen3::Eigen PRIVATE swarm_warnings)
 
@@ -47,3 +49,11 @@ target_compile_definitions(swarm-coordinator PRIVATE SWARM_REPO_RUNS_DIR="${PROJ
 target_link_libraries(swarm-coordinator PRIVATE swarm_coordinator_cli swarm_shell swarm_signals
   swarm_qos swarm_requests swarm_wire swarm_record swarm_view_server nlohmann_json::nlohmann_json
   swarm_warnings)
+
+# The slot assignment's cost per reshape (N = 100, 500, 1000; README "Measured here").
+if(SWARM_BUILD_BENCHMARKS)
+  find_package(benchmark REQUIRED)
+  add_executable(swarm-bench-assign process/assignment_bench.cpp)
+  target_link_libraries(swarm-bench-assign PRIVATE swarm_coordinator_plan benchmark::benchmark
+    swarm_warnings)
+endif()

@@ -368,6 +368,10 @@ static_assert(sizeof(swarm_ReshapeRequest{}.formation) == kMaxFormationName + 1 
 ReshapeWire::ReshapeWire(const ReshapeCommand& command) {
   dds::CopyBounded(sample.formation, command.formation.name, "ReshapeRequest.formation");
   sample.at_tick = command.at_tick;
+  sample.assignment = !command.assignment ? swarm_RESHAPE_ASSIGN_SCENARIO
+                      : *command.assignment == AssignmentPolicy::kMinTravel
+                          ? swarm_RESHAPE_ASSIGN_MIN_TRAVEL
+                          : swarm_RESHAPE_ASSIGN_FIXED;
   slots.reserve(command.formation.slots.size());
   for (const Slot& slot : command.formation.slots) slots.push_back({slot.d, slot.alpha, slot.z});
   sample.slots._buffer = slots.data();
@@ -380,6 +384,8 @@ ReshapeCommand ReshapeFromWire(const swarm_ReshapeRequest& r) {
   ReshapeCommand c;
   c.formation.name = std::string(dds::BoundedView(r.formation));
   c.at_tick = r.at_tick;
+  if (r.assignment == swarm_RESHAPE_ASSIGN_FIXED) c.assignment = AssignmentPolicy::kFixed;
+  if (r.assignment == swarm_RESHAPE_ASSIGN_MIN_TRAVEL) c.assignment = AssignmentPolicy::kMinTravel;
   c.formation.slots.reserve(r.slots._length);
   for (std::uint32_t i = 0; i < r.slots._length; ++i) {
     const swarm_SlotSpec& s = r.slots._buffer[i];
@@ -392,6 +398,10 @@ std::optional<std::string> ValidateReshape(const swarm_ReshapeRequest& r, int ag
                                            AgentModel model) {
   if (r.at_tick < -1) {
     return "at_tick = " + std::to_string(r.at_tick) + ": must be a tick >= 0 (or -1: the next)";
+  }
+  if (r.assignment > swarm_RESHAPE_ASSIGN_MIN_TRAVEL) {
+    return "assignment = " + std::to_string(r.assignment) +
+           ": must be 0 (the scenario's), 1 (fixed) or 2 (min_travel)";
   }
   const std::string name(dds::BoundedView(r.formation));
   if (name.empty()) return "the formation has no name";

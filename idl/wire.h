@@ -12,6 +12,7 @@
 #include "agent/control/agent_core.h"
 #include "agent/control/virtual_leaders.h"
 #include "coordinator/plan/formation.h"
+#include "coordinator/plan/slot_assignment.h"
 #include "leader/structure/virtual_structure.h"
 #include "swarm.h"
 
@@ -106,6 +107,8 @@ TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 struct ReshapeCommand {
   Formation formation;
   std::int64_t at_tick = -1;  ///< lockstep: the leader tick it lands on; -1: the next tick
+  /// Who takes which slot (reshape --assign); nullopt: the scenario's `assignment`.
+  std::optional<AssignmentPolicy> assignment;
 };
 
 /// A ReshapeRequest sample and the slot buffer its `slots` points into: write `sample`
@@ -124,7 +127,8 @@ struct ReshapeWire {
 };
 
 /// Why a received reshape cannot be carried out in a run of `agent_count` agents of
-/// `model`, or nullopt: at_tick >= -1, a non-empty name, and the formation rules of
+/// `model`, or nullopt: at_tick >= -1, a known assignment (RESHAPE_ASSIGN_*), a non-empty
+/// name, and the formation rules of
 /// ValidateFormation (finite values, one slot per agent, ...), all messages joined by "; ".
 std::optional<std::string> ValidateReshape(const swarm_ReshapeRequest& r, int agent_count,
                                            AgentModel model);

@@ -24,6 +24,7 @@ swarm_add_unit_test(formation_errors_test swarm_agent_control)
 swarm_add_unit_test(formation_controller_test swarm_agent_control swarm_leader_structure)
 swarm_add_unit_test(virtual_structure_test swarm_leader_structure)
 swarm_add_unit_test(formation_test swarm_coordinator_plan)
+swarm_add_unit_test(slot_assignment_test swarm_coordinator_plan)
 swarm_add_unit_test(scenario_loader_test swarm_scenario_loader)
 swarm_add_unit_test(simulation_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner)
 swarm_add_unit_test(sim_cli_test swarm_runner)
@@ -95,7 +96,8 @@ set_tests_properties(readme.commands PROPERTIES LABELS "multiprocess;readme" RUN
 
 # The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
 # per test class, run serially so one run's processes do not starve another's.
-foreach(mp_case LockstepTest Lockstep3DTest RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest)
+foreach(mp_case LockstepTest Lockstep3DTest AssignmentLockstepTest RealtimeTest DiscoveryTest
+    CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest)
   add_test(NAME multiprocess.${mp_case}
            COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
   set_tests_properties(multiprocess.${mp_case} PROPERTIES

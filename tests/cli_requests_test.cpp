@@ -120,6 +120,17 @@ TEST(CliRequestsTest, ArgumentsAreCheckedBeforeTheRunIsLookedFor) {
 
 // ---------------------------------------------------------------- did you mean
 
+TEST(CliRequestsTest, AssignOptionNamesAPolicy) {
+  std::string why;
+  EXPECT_EQ(ParseAssignOption("fixed", &why), AssignmentPolicy::kFixed);
+  EXPECT_EQ(ParseAssignOption("min_travel", &why), AssignmentPolicy::kMinTravel);
+  EXPECT_FALSE(ParseAssignOption("min-travel", &why));
+  EXPECT_EQ(why,
+            "--assign min-travel: must be fixed, min_travel (fixed: agent i takes slot i; "
+            "min_travel: least total squared travel); did you mean 'min_travel'?");
+  EXPECT_FALSE(ParseAssignOption("hungarian", nullptr));
+}
+
 TEST(DidYouMean, EditDistanceAndTheNearestName) {
   EXPECT_EQ(EditDistance("", ""), 0u);
   EXPECT_EQ(EditDistance("reshap", "reshape"), 1u);

@@ -37,6 +37,8 @@ NOT_RUN = {
 # Arguments appended to long commands (the README gives their full-length forms).
 SHORTENED = {
     "build/sim/swarm-bench-sim": ["--benchmark_filter=/6$", "--benchmark_min_time=0.05"],
+    "build/coordinator/swarm-bench-assign": ["--benchmark_filter=/100$",
+                                             "--benchmark_min_time=0.05"],
     "scripts/bench_swarm": ["--sizes", "4", "--discovery", "star,mesh", "--settle", "2",
                             "--measure", "2"],
 }

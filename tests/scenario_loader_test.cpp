@@ -336,6 +336,14 @@ TEST(ScenarioLoaderValid, SpeedRateWithOnlyFrequencyIsZeroWithVl2Speed) {
   EXPECT_EQ(sc.leader.frame_mode, FrameMode::kVl2Speed);
 }
 
+TEST(ScenarioLoaderValid, AssignmentDefaultsToFixedAndReadsMinTravel) {
+  EXPECT_EQ(ParseScenario(kMini, "mini.yaml").assignment, AssignmentPolicy::kFixed);
+  EXPECT_EQ(ParseScenario(kMini + "assignment: fixed\n", "mini.yaml").assignment,
+            AssignmentPolicy::kFixed);
+  EXPECT_EQ(ParseScenario(kMini + "assignment: min_travel\n", "mini.yaml").assignment,
+            AssignmentPolicy::kMinTravel);
+}
+
 // ---------------------------------------------------------------- one test per rule
 
 TEST(ScenarioLoaderRules, MissingRequiredKey) {
@@ -370,6 +378,22 @@ TEST(ScenarioLoaderRules, UnknownKey) {
   // Nothing near: no suggestion.
   EXPECT_EQ(ErrorsOf(With(kMini, "tolerance: 0.001", "colour: blue")),
             (Msgs{"mini.yaml:5:1: colour: unknown key"}));
+}
+
+TEST(ScenarioLoaderRules, AssignmentMustBeAPolicy) {
+  const std::string rule =
+      ": must be fixed (agent i takes slot i) or min_travel (least total squared travel from "
+      "the current slots)";
+  EXPECT_EQ(
+      ErrorsOf(kMini + "assignment: min_travle\n"),
+      (Msgs{"mini.yaml:22:13: assignment = min_travle" + rule + "; did you mean 'min_travel'?"}));
+  EXPECT_EQ(ErrorsOf(kMini + "assignment: hungarian\n"),
+            (Msgs{"mini.yaml:22:13: assignment = hungarian" + rule}));
+  EXPECT_EQ(ErrorsOf(kMini + "assignment: [fixed]\n"),
+            (Msgs{"mini.yaml:22:13: assignment = [...]" + rule}));
+  // The key itself misspelt: the unknown-key machinery suggests it.
+  EXPECT_EQ(ErrorsOf(kMini + "asignment: min_travel\n"),
+            (Msgs{"mini.yaml:22:1: asignment: unknown key; did you mean 'assignment'?"}));
 }
 
 TEST(ScenarioLoaderRules, NotANumber) {

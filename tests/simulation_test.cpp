@@ -2,7 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <vector>
 
 #include "agent/control/geometry.h"
@@ -66,6 +68,78 @@ TEST(SimulationTest, TransformationSpikesAndReconvergesWithin25Seconds) {
   EXPECT_LT(MaxPosErrBetween(tr, t_triangle + 25, sc.duration + 1), 1e-3);
   // Just before each reshape the agents were already closer than after it.
   EXPECT_LT(MaxPosErrBetween(tr, t_triangle - 0.01, t_triangle), 1e-3);
+}
+
+// How long after `from` every agent stays within `tolerance` until `to` (s), or +inf if
+// the formation is not within tolerance by `to`.
+double SettleAfter(const Trace& tr, double from, double to, double tolerance) {
+  double settled = from;
+  bool inside_at_end = false;
+  for (std::size_t k = 0; k < tr.t.size(); ++k) {
+    if (tr.t[k] < from - 1e-9 || tr.t[k] >= to - 1e-9) continue;
+    const double worst = *std::max_element(tr.pos_err[k].begin(), tr.pos_err[k].end());
+    inside_at_end = worst < tolerance;
+    if (!inside_at_end) settled = tr.t[k + 1 < tr.t.size() ? k + 1 : k];
+  }
+  return inside_at_end ? settled - from : std::numeric_limits<double>::infinity();
+}
+
+// Issue #12: with `assignment: min_travel` the Table III/IV run hands the line's and the
+// triangle's slots to the agents nearest them (from the slots in force), so the largest
+// jump at the line reshape drops from 24.2 m (agents 3 and 6 crossing the formation) to
+// 10.4 m, and the formation is back within tolerance sooner after both reshapes. The
+// errors decay exponentially (poles -0.6, -0.7), so the gain is logarithmic in the jump:
+// measured 20.66 -> 19.14 s after the line, 20.35 -> 19.43 s after the triangle.
+TEST(SimulationTest, MinTravelAssignmentSettlesTheTransformationSooner) {
+  Scenario fixed = Load("table3_transformation.yaml");
+  ASSERT_EQ(fixed.assignment, AssignmentPolicy::kFixed);  // the paper's rule by default
+  Scenario least = fixed;
+  least.assignment = AssignmentPolicy::kMinTravel;
+  const Trace a = RunScenario(fixed), b = RunScenario(least);
+  const double t_line = fixed.reshapes[0].t, t_triangle = fixed.reshapes[1].t;
+  const double tol = fixed.tolerance;
+  // The largest jump at each reshape.
+  EXPECT_GT(MaxPosErrBetween(a, t_line, t_line + 0.001), 24.0);
+  EXPECT_LT(MaxPosErrBetween(b, t_line, t_line + 0.001), 10.5);
+  EXPECT_GT(MaxPosErrBetween(a, t_triangle, t_triangle + 0.001), 25.0);
+  EXPECT_LT(MaxPosErrBetween(b, t_triangle, t_triangle + 0.001), 14.0);
+  // Back within tolerance after each reshape: over a second sooner after the line, most
+  // of one after the triangle.
+  const double line_fixed = SettleAfter(a, t_line, t_triangle, tol);
+  const double line_least = SettleAfter(b, t_line, t_triangle, tol);
+  const double triangle_fixed = SettleAfter(a, t_triangle, fixed.duration + 1, tol);
+  const double triangle_least = SettleAfter(b, t_triangle, fixed.duration + 1, tol);
+  EXPECT_NEAR(line_fixed, 20.66, 0.05);
+  EXPECT_NEAR(triangle_fixed, 20.35, 0.05);
+  EXPECT_LT(line_least, line_fixed - 1.0);
+  EXPECT_LT(triangle_least, triangle_fixed - 0.5);
+}
+
+// The runner reports the formation as assigned (the recorder writes those slots per id), and
+// holds it as the formation in force (the next reshape is assigned from it). That the agents
+// track it shows in the jumps above.
+TEST(SimulationTest, MinTravelFormationIsAPermutationOfTheScenarios) {
+  Scenario sc = Load("table3_transformation.yaml");
+  sc.assignment = AssignmentPolicy::kMinTravel;
+  sc.duration = 21;
+  Simulation sim(sc);
+  std::vector<Formation> seen;
+  Simulation::TickObserver obs;
+  obs.on_formation = [&](const Formation& f) { seen.push_back(f); };
+  while (!sim.done()) sim.Tick(obs);
+  ASSERT_EQ(seen.size(), 1u);
+  const Formation expected =
+      AssignFormation(sc.formation, sc.reshapes[0].formation, AssignmentPolicy::kMinTravel);
+  ASSERT_EQ(sim.formation().slots.size(), 6u);
+  bool differs = false;
+  for (std::size_t i = 0; i < 6; ++i) {
+    EXPECT_EQ(seen[0].slots[i].d, expected.slots[i].d);
+    EXPECT_EQ(seen[0].slots[i].alpha, expected.slots[i].alpha);
+    EXPECT_EQ(sim.formation().slots[i].d, expected.slots[i].d);
+    differs = differs || expected.slots[i].d != sc.reshapes[0].formation.slots[i].d ||
+              expected.slots[i].alpha != sc.reshapes[0].formation.slots[i].alpha;
+  }
+  EXPECT_TRUE(differs);  // not the fixed assignment
 }
 
 TEST(SimulationTest, RunsAreDeterministic) {

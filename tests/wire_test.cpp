@@ -246,7 +246,7 @@ TEST(WireTest, TargetExtrapolationFollowsTheArc) {
 TEST(WireTest, ReshapeRoundTripKeepsEverySlotExactly) {
   Formation f = TwoRingFormation(6, 10.0, 5.0, 0.3);
   f.name = "rings";
-  ReshapeWire w(ReshapeCommand{f, 1234});
+  ReshapeWire w(ReshapeCommand{f, 1234, std::nullopt});
   EXPECT_EQ(w.sample.slots._length, 6u);
   EXPECT_EQ(w.sample.slots._buffer, w.slots.data());
   EXPECT_FALSE(ValidateReshape(w.sample, 6, AgentModel::k3D).has_value());
@@ -263,12 +263,32 @@ TEST(WireTest, ReshapeRoundTripKeepsEverySlotExactly) {
   // Moving keeps the buffer the sample points into.
   const ReshapeWire moved(std::move(w));
   EXPECT_EQ(moved.sample.slots._buffer, moved.slots.data());
-  EXPECT_THROW(ReshapeWire(ReshapeCommand{Formation{std::string(33, 'n'), f.slots}, -1}),
-               std::length_error);
+  EXPECT_THROW(
+      ReshapeWire(ReshapeCommand{Formation{std::string(33, 'n'), f.slots}, -1, std::nullopt}),
+      std::length_error);
+}
+
+TEST(WireTest, ReshapeCarriesItsAssignment) {
+  // Unset: the scenario's (0 on the wire); set: the policy, both ways.
+  const ReshapeWire scenario(ReshapeCommand{HexagonFormation(), -1, std::nullopt});
+  EXPECT_EQ(scenario.sample.assignment, swarm_RESHAPE_ASSIGN_SCENARIO);
+  EXPECT_FALSE(ReshapeFromWire(scenario.sample).assignment.has_value());
+  for (const AssignmentPolicy p : {AssignmentPolicy::kFixed, AssignmentPolicy::kMinTravel}) {
+    const ReshapeWire w(ReshapeCommand{HexagonFormation(), -1, p});
+    EXPECT_EQ(w.sample.assignment, p == AssignmentPolicy::kFixed ? swarm_RESHAPE_ASSIGN_FIXED
+                                                                 : swarm_RESHAPE_ASSIGN_MIN_TRAVEL);
+    EXPECT_FALSE(ValidateReshape(w.sample, 6, AgentModel::k2D).has_value());
+    EXPECT_EQ(ReshapeFromWire(w.sample).assignment, p);
+  }
+  // A value no CLI sends is refused, by name.
+  swarm_ReshapeRequest r = scenario.sample;
+  r.assignment = 3;
+  EXPECT_EQ(ValidateReshape(r, 6, AgentModel::k2D).value(),
+            "assignment = 3: must be 0 (the scenario's), 1 (fixed) or 2 (min_travel)");
 }
 
 TEST(WireTest, ReshapeIsValidatedForTheRun) {
-  const ReshapeWire hexagon(ReshapeCommand{HexagonFormation(), -1});
+  const ReshapeWire hexagon(ReshapeCommand{HexagonFormation(), -1, std::nullopt});
   EXPECT_FALSE(ValidateReshape(hexagon.sample, 6, AgentModel::k2D).has_value());
   // Wrong agent count.
   EXPECT_EQ(ValidateReshape(hexagon.sample, 7, AgentModel::k2D).value(),
@@ -278,14 +298,14 @@ TEST(WireTest, ReshapeIsValidatedForTheRun) {
   Formation bad = HexagonFormation();
   bad.slots[2].alpha = kNaN;
   bad.slots[4].d = -1;
-  const ReshapeWire nan(ReshapeCommand{bad, -1});
+  const ReshapeWire nan(ReshapeCommand{bad, -1, std::nullopt});
   const std::string why = ValidateReshape(nan.sample, 6, AgentModel::k2D).value();
   EXPECT_NE(why.find("slots[2].alpha = nan: must be finite"), std::string::npos) << why;
   EXPECT_NE(why.find("slots[4].d = -1: must be finite and > 0"), std::string::npos) << why;
   // A 3D slot (z != 0) in a 2D run.
   Formation lifted = HexagonFormation();
   lifted.slots[0].z = 2.0;
-  const ReshapeWire up(ReshapeCommand{lifted, -1});
+  const ReshapeWire up(ReshapeCommand{lifted, -1, std::nullopt});
   EXPECT_TRUE(ValidateReshape(up.sample, 6, AgentModel::k2D).has_value());
   EXPECT_FALSE(ValidateReshape(up.sample, 6, AgentModel::k3D).has_value());
   // A bad tick, and no name.

@@ -12,6 +12,7 @@
 #include "agent/control/unicycle3d.h"
 #include "config/scenario/surveillance.h"
 #include "coordinator/plan/formation.h"
+#include "coordinator/plan/slot_assignment.h"
 #include "leader/structure/virtual_structure.h"
 
 namespace swarm {
@@ -40,6 +41,10 @@ struct Scenario {
   std::vector<Unicycle3DState> agents_3d;  ///< 3D: agent i (1-based) is agents_3d[i-1]
   Formation formation;                     ///< the formation at t = 0
   std::vector<FormationChange> reshapes;   ///< strictly increasing t in (0, duration)
+  /// Which agent takes which slot at each reshape (AssignFormation, from the formation in
+  /// force): by id (the paper, the default) or by least total squared travel. The CLI's
+  /// reshapes take it too unless `reshape --assign` says otherwise.
+  AssignmentPolicy assignment = AssignmentPolicy::kFixed;
   /// Chapter IV runs: VL1 is the ground target; `leader` and `formation` derive from it.
   SurveillanceSetup surveillance;
 

@@ -767,6 +767,20 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
     if (auto broken = CheckGuidanceFeasible(sc)) Report(diag, root.node(), *broken);
   }
 
+  // assignment: fixed | min_travel (coordinator/plan/slot_assignment.h), for the reshapes.
+  if (const YAML::Node a = root.Child("assignment")) {
+    const std::optional<AssignmentPolicy> policy =
+        a.IsScalar() ? ParseAssignmentPolicy(a.Scalar()) : std::nullopt;
+    if (policy) {
+      sc.assignment = *policy;
+    } else {
+      diag.Report(a, "assignment = " + MapReader::Text(a) +
+                         ": must be fixed (agent i takes slot i) or min_travel (least total "
+                         "squared travel from the current slots)" +
+                         (a.IsScalar() ? DidYouMean(a.Scalar(), AssignmentPolicyNames()) : ""));
+    }
+  }
+
   if (const YAML::Node reshapes = root.Child("reshapes")) {
     if (!reshapes.IsSequence()) {
       diag.Report(reshapes, "reshapes: must be a list of {t, formation}");

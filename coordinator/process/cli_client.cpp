@@ -146,13 +146,23 @@ int Command(const ClientOptions& options, const char* verb, const Request& reque
 }  // namespace
 
 int ReshapeCommandLine(const ClientOptions& options, const std::string& target,
-                       std::int64_t at_tick, std::optional<double> spacing) {
+                       std::int64_t at_tick, std::optional<double> spacing,
+                       const std::optional<std::string>& assign) {
   constexpr const char* kVerb = "reshape";
-  // What needs no run first: a path to nothing, an unknown name or a bad spacing is
-  // refused before the run is looked for.
+  // What needs no run first: a path to nothing, an unknown name, a bad spacing or
+  // assignment is refused before the run is looked for.
   if (auto why = CheckReshapeArguments(target, spacing)) {
     std::fprintf(stderr, "swarm-coordinator %s: %s\n", kVerb, why->c_str());
     return 2;
+  }
+  std::optional<AssignmentPolicy> assignment;  // nullopt: the scenario's
+  if (assign) {
+    std::string why;
+    assignment = ParseAssignOption(*assign, &why);
+    if (!assignment) {
+      std::fprintf(stderr, "swarm-coordinator %s: %s\n", kVerb, why.c_str());
+      return 2;
+    }
   }
   const std::optional<ClientOptions> o = Located(options, kVerb);
   if (!o) return 2;
@@ -167,7 +177,8 @@ int ReshapeCommandLine(const ClientOptions& options, const std::string& target,
     }
     return 2;
   }
-  const wire::ReshapeWire request(wire::ReshapeCommand{std::move(*resolved.formation), at_tick});
+  const wire::ReshapeWire request(
+      wire::ReshapeCommand{std::move(*resolved.formation), at_tick, assignment});
   if (!session.Connect(outbox)) return 3;
   // `request` lives until the answer: the sample points into its slots.
   return Report(kVerb, session.Ask(outbox, request.sample));

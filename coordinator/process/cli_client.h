@@ -20,9 +20,11 @@ struct ClientOptions {
 };
 
 /// `target`: a built-in formation name or a formation file; `at_tick`: -1 for the next tick;
-/// `spacing`: a built-in shape's spacing (BuiltinFormation), default the shape's.
+/// `spacing`: a built-in shape's spacing (BuiltinFormation), default the shape's; `assign`:
+/// who takes which slot (ParseAssignOption), default the scenario's `assignment`.
 int ReshapeCommandLine(const ClientOptions& options, const std::string& target,
-                       std::int64_t at_tick, std::optional<double> spacing);
+                       std::int64_t at_tick, std::optional<double> spacing,
+                       const std::optional<std::string>& assign = std::nullopt);
 int GuideCommandLine(const ClientOptions& options, double speed, double omega);
 int StatusCommandLine(const ClientOptions& options, bool json);
 int StopCommandLine(const ClientOptions& options);

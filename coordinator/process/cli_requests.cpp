@@ -168,6 +168,16 @@ ReshapeResolution ResolveReshape(const std::string& target, std::int64_t at_tick
   return r;
 }
 
+std::optional<AssignmentPolicy> ParseAssignOption(const std::string& name, std::string* why) {
+  if (auto policy = ParseAssignmentPolicy(name)) return policy;
+  if (why) {
+    *why = "--assign " + name + ": must be " + JoinNames(AssignmentPolicyNames()) +
+           " (fixed: agent i takes slot i; min_travel: least total squared travel)" +
+           DidYouMean(name, AssignmentPolicyNames());
+  }
+  return std::nullopt;
+}
+
 std::string RunsDir(const std::string& fallback) {
   const char* env = std::getenv("SWARM_RUNS_DIR");
   return env != nullptr && *env != '\0' ? std::string(env) : fallback;

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "coordinator/plan/formation.h"
+#include "coordinator/plan/slot_assignment.h"
 #include "coordinator/process/status_table.h"
 
 namespace swarm {
@@ -41,6 +42,11 @@ ReshapeResolution ResolveReshape(const std::string& target, std::int64_t at_tick
 /// file or a shape that takes none. nullopt otherwise.
 std::optional<std::string> CheckReshapeArguments(const std::string& target,
                                                  std::optional<double> spacing);
+
+/// `reshape --assign NAME`: the policy it names (fixed, min_travel), or nullopt with `why`
+/// ("--assign minimal: must be fixed or min_travel; did you mean ...?"), checked before the
+/// run is looked for.
+std::optional<AssignmentPolicy> ParseAssignOption(const std::string& name, std::string* why);
 
 /// A live run's record: the domain and discovery mode its processes use.
 struct RunRecord {

@@ -225,7 +225,7 @@ void CoordinatorDaemon::OnReshape(const swarm_ReshapeRequest& r) {
     return refuse("tick " + std::to_string(c.at_tick) + " has passed (the leader is at tick " +
                   std::to_string(last_leader_->tick) + ")");
   }
-  StartReshape(c.formation, c.at_tick, r.header);
+  StartReshape(c.formation, c.at_tick, r.header, c.assignment);
 }
 
 void CoordinatorDaemon::OnGuide(const swarm_GuideRequest& r) {
@@ -245,9 +245,14 @@ void CoordinatorDaemon::OnStop(const swarm_StopRequest& r) {
 
 // ---- reshapes ----
 
-void CoordinatorDaemon::StartReshape(const Formation& f, std::int64_t at_tick,
-                                     std::optional<swarm_RequestHeader> client) {
+void CoordinatorDaemon::StartReshape(const Formation& requested, std::int64_t at_tick,
+                                     std::optional<swarm_RequestHeader> client,
+                                     std::optional<AssignmentPolicy> assignment) {
   const std::uint32_t epoch = next_epoch_++;
+  // Who takes which slot, from the slots of the epoch before (in force, or accepted to be):
+  // the same pure function of the same formations as swarm-sim's (simulation.cpp).
+  const Formation f = AssignFormation(formations_.at(epoch - 1), requested,
+                                      assignment.value_or(scenario_.assignment));
   formations_[epoch] = f;
   PublishSlots(epoch, f);
   swarm_EpochSwitchRequest request{};

@@ -14,6 +14,7 @@
 
 #include "config/scenario/scenario.h"
 #include "coordinator/plan/formation.h"
+#include "coordinator/plan/slot_assignment.h"
 #include "coordinator/plan/swarm_monitor.h"
 #include "coordinator/process/dds_recorder.h"
 #include "coordinator/process/status_table.h"
@@ -52,9 +53,11 @@ class CoordinatorDaemon {
   void OnReshape(const swarm_ReshapeRequest& r);
   void OnGuide(const swarm_GuideRequest& r);
   void OnStop(const swarm_StopRequest& r);
-  // Reshapes, from the CLI or the scenario's schedule.
-  void StartReshape(const Formation& f, std::int64_t at_tick,
-                    std::optional<swarm_RequestHeader> client);
+  // Reshapes, from the CLI or the scenario's schedule. `assignment`: who takes which of
+  // the requested slots (nullopt: the scenario's).
+  void StartReshape(const Formation& requested, std::int64_t at_tick,
+                    std::optional<swarm_RequestHeader> client,
+                    std::optional<AssignmentPolicy> assignment = std::nullopt);
   void CompleteReshape(const CommandAnswer& leader_answer);
   void RunSchedule();
   void PublishSlots(std::uint32_t epoch, const Formation& f);

@@ -86,6 +86,11 @@ int Main(int argc, char** argv) {
                       "shape's; coordinator/plan/formation.h)");
   reshape->add_option("--at-tick", at_tick, "lockstep: the leader tick the change lands on")
       ->check(CLI::NonNegativeNumber);
+  std::optional<std::string> assign;
+  reshape->add_option("--assign", assign,
+                      "who takes which slot: fixed (agent i takes slot i) or min_travel (least "
+                      "total squared travel from the current slots); default: the scenario's "
+                      "assignment");
   add_client(reshape);
   double speed = 0.0, omega = 0.0;
   CLI::App* guide = app.add_subcommand("guide", "move the formation: speed and turn rate");
@@ -174,7 +179,7 @@ int Main(int argc, char** argv) {
   }
   client.runs_dir = RunsDir(SWARM_REPO_RUNS_DIR);
   if (*view) return ViewCommand(view_dir, replay_port);
-  if (*reshape) return ReshapeCommandLine(client, target, at_tick, spacing);
+  if (*reshape) return ReshapeCommandLine(client, target, at_tick, spacing, assign);
   if (*guide) return GuideCommandLine(client, speed, omega);
   if (*status) return StatusCommandLine(client, json_out);
   return StopCommandLine(client);

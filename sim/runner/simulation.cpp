@@ -3,6 +3,7 @@
 #include <stdexcept>
 
 #include "agent/setup/agent_factory.h"
+#include "coordinator/plan/slot_assignment.h"
 
 namespace swarm {
 namespace {
@@ -25,21 +26,20 @@ Simulation::Simulation(const Scenario& scenario)
   for (std::size_t i = 0; i < scenario.AgentCount(); ++i) {
     agents_.push_back(MakeAgentCore(scenario, static_cast<int>(i) + 1));
   }
-  OfferFormation(agents_, epoch(), scenario.formation);
-}
-
-const Formation& Simulation::formation() const {
-  return formation_index_ < 0
-             ? scenario_.formation
-             : scenario_.reshapes[static_cast<std::size_t>(formation_index_)].formation;
+  formations_.push_back(scenario.formation);
+  OfferFormation(agents_, epoch(), formation());
 }
 
 void Simulation::Tick(const TickObserver& observer) {
   const auto next = static_cast<std::size_t>(formation_index_ + 1);
   if (next < scenario_.reshapes.size() && scenario_.TickOf(scenario_.reshapes[next].t) == tick_) {
+    // From the slots in force, as the coordinator does (coordinator_daemon.cpp
+    // StartReshape): the same pure function of the same formations.
+    formations_.push_back(
+        AssignFormation(formation(), scenario_.reshapes[next].formation, scenario_.assignment));
     ++formation_index_;
-    OfferFormation(agents_, epoch(), scenario_.reshapes[next].formation);
-    if (observer.on_formation) observer.on_formation(scenario_.reshapes[next].formation);
+    OfferFormation(agents_, epoch(), formation());
+    if (observer.on_formation) observer.on_formation(formation());
   }
   const LeaderSnapshot snap = vs_.Snapshot();
   if (observer.on_leaders) observer.on_leaders(snap);

@@ -1,8 +1,9 @@
 #pragma once
 // The in-process runner: every agent of a scenario, the virtual structure and the
 // formation schedule, in lockstep. One tick k (t_k = k dt):
-//   1. apply the formation change scheduled at tick k, if any (its slots, epoch k' + 1
-//      for the k'-th change, are offered to every agent);
+//   1. apply the formation change scheduled at tick k, if any (its slots, assigned to the
+//      agents from the formation in force by the scenario's policy, AssignFormation, are
+//      offered to every agent as epoch k' + 1 for the k'-th change);
 //   2. snapshot the leaders at t_k;
 //   3. every agent's core evaluates its law on (z_k, leaders_k), reports it and steps its
 //      plant by dt (RK4, input held);
@@ -31,7 +32,9 @@ class Simulation {
   bool done() const { return tick_ > scenario_.TickCount(); }
   /// Index into scenario().reshapes of the formation in force (-1: the initial one).
   int formation_index() const { return formation_index_; }
-  const Formation& formation() const;
+  /// The formation in force as the agents hold it: agent i has slots[i-1] (with
+  /// `assignment: min_travel` a permutation of the scenario's).
+  const Formation& formation() const { return formations_.back(); }
   /// The formation epoch in force: 0 for the initial formation, i + 1 for reshapes[i].
   std::uint32_t epoch() const { return static_cast<std::uint32_t>(formation_index_ + 1); }
 
@@ -59,6 +62,7 @@ class Simulation {
   AgentTickReport report_;  // each agent's row in turn, handed to the observer
   long tick_ = 0;
   int formation_index_ = -1;
+  std::vector<Formation> formations_;  ///< by epoch, as assigned; the last is in force
 };
 
 }  // namespace swarm

@@ -37,7 +37,7 @@ CONFIG = os.path.join(REPO, "config")
 def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h (where every test
     # domain range is listed). Offsets in use: 1..9, 11..14 (FeatureLockstepTest), 20
-    # (ViewTest).
+    # (ViewTest), 21..22 (AssignmentLockstepTest).
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -232,6 +232,60 @@ class Lockstep3DTest(unittest.TestCase):
         out = subprocess.run([AGENT, "--scenario", self.SCENARIO, "--id", "1", "--model", "4d"],
                              env=env, capture_output=True, text=True, timeout=30)
         self.assertNotEqual(out.returncode, 0)
+
+
+class AssignmentLockstepTest(unittest.TestCase):
+    """Slot assignment by least travel (issue #12) as processes: the climbing octahedron's
+    reshape to two_ring with `assignment: min_travel`, carried out by the coordinator on
+    its schedule, and the same reshape sent from the CLI with `--assign min_travel` over
+    the scenario's fixed rule, each record what swarm-sim records for `assignment:
+    min_travel`, byte for byte. (With the fixed rule agent 6, below VL1, would take a slot
+    of the upper ring.)"""
+
+    SCENARIO = "climbing_octahedron_short.yaml"
+
+    def min_travel_scenario(self):
+        return shortened(self, self.SCENARIO, "formation: octahedron\n",
+                         "formation: octahedron\nassignment: min_travel\n")
+
+    def check_assigned(self, run):
+        with open(os.path.join(run.run_dir, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual([c["formation"] for c in summary["formation_changes"]],
+                         ["octahedron", "two_ring"])
+        rings = {s["id"]: s for s in summary["slots"]["two_ring"]}
+        self.assertGreater(rings[5]["z"], 0)  # the top vertex to the upper ring
+        self.assertLess(rings[6]["z"], 0)  # the bottom one to the lower
+
+    def test_scheduled_reshape_equals_simulation(self):
+        scenario = self.min_travel_scenario()
+        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(21))
+        try:
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
+                            "the run did not finish")
+        finally:
+            run.down()
+        equals_simulation(self, run, scenario)
+        self.check_assigned(run)
+
+    def test_cli_assign_overrides_the_scenario(self):
+        scenario = os.path.join(CONFIG, self.SCENARIO)  # assignment: fixed (the default)
+        run = Run(self, scenario, ["--clock", "lockstep", "--manual-reshapes"], domain_for(22))
+        try:
+            run.wait_for(lambda s: s["leader"] and s["leader"]["tick"] == 799, 90,
+                         "the leader to hold before tick 800")
+            out = run.cli("reshape", "two_ring", "--assign", "min-travel")
+            self.assertEqual(out.returncode, 2, out.stderr)  # a usage error, nothing sent
+            self.assertIn("did you mean 'min_travel'?", out.stderr)
+            out = run.cli("reshape", "two_ring", "--assign", "min_travel", "--at-tick", "800",
+                          "--timeout", "10")
+            self.assertEqual(out.returncode, 0, out.stderr)
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
+                            "the run did not finish")
+        finally:
+            run.down()
+        equals_simulation(self, run, self.min_travel_scenario())
+        self.check_assigned(run)
 
 
 class SurveillanceTest(unittest.TestCase):
