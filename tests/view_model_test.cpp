@@ -320,6 +320,26 @@ TEST(RunReplayTest, FramesFollowTheRecording) {
   EXPECT_FLOAT_EQ(r.history[2].values[0], 2.0f);
 }
 
+// A formation that comes back with its slots handed out otherwise (assignment: min_travel)
+// is replayed with each change's own slots, not the last of that name.
+TEST(RunReplayTest, EachChangeKeepsItsOwnSlots) {
+  test_support::TempDir dir("view_replay");
+  dir.Write("summary.json", R"({
+  "scenario": "replayed", "model": "2d", "dt": 0.5, "duration": 1.5,
+  "formation_changes": [
+    {"t": 0, "formation": "a", "slots": [{"id": 1, "d": 5, "alpha": 0}, {"id": 2, "d": 6, "alpha": 3}]},
+    {"t": 1.0, "formation": "a", "slots": [{"id": 1, "d": 6, "alpha": 3}, {"id": 2, "d": 5, "alpha": 0}]}],
+  "slots": {"a": [{"id": 1, "d": 6, "alpha": 3}, {"id": 2, "d": 5, "alpha": 0}]},
+  "agents": [{"id": 1}, {"id": 2}]
+})");
+  dir.Write("leaders.csv", kLeaders);
+  dir.Write("agents.csv", kAgents);
+  const RunReplay r = LoadRunReplay(dir.path());
+  ASSERT_EQ(r.frames.size(), 4u);
+  EXPECT_DOUBLE_EQ(r.frames[1].slots[0].d, 5.0);
+  EXPECT_DOUBLE_EQ(r.frames[3].slots[0].d, 6.0);
+}
+
 TEST(RunReplayTest, WithoutSummaryThereAreNoSlots) {
   test_support::TempDir dir("view_replay");
   dir.Write("leaders.csv", kLeaders);

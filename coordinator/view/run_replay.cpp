@@ -131,7 +131,8 @@ Summary ReadSummary(const std::string& path) {
     }
     for (const auto& c : j.value("formation_changes", nlohmann::json::array())) {
       FormationChange change{c.at("t").get<double>(), c.at("formation").get<std::string>(), {}};
-      const auto& slots = j.at("slots").at(change.name);
+      // A change's own slots; recordings before they had them: the slots by name.
+      const auto& slots = c.contains("slots") ? c.at("slots") : j.at("slots").at(change.name);
       for (const auto& slot : slots) {
         change.slots.push_back(
             {slot.at("d").get<double>(), slot.at("alpha").get<double>(), slot.value("z", 0.0)});

@@ -175,13 +175,16 @@ RunSummary RunRecorder::Finish(double wall_time_s) {
   j["formation_changes"] = nlohmann::json::array();
   j["slots"] = nlohmann::json::object();
   for (const auto& [t, f] : formations_) {
-    j["formation_changes"].push_back({{"t", t}, {"formation", f.name}});
     nlohmann::json slots = nlohmann::json::array();
     for (std::size_t i = 0; i < f.slots.size(); ++i) {
       nlohmann::json slot = {{"id", i + 1}, {"d", f.slots[i].d}, {"alpha", f.slots[i].alpha}};
       if (three_d) slot["z"] = f.slots[i].z;
       slots.push_back(slot);
     }
+    // Each change carries its own slots: a formation that comes back (line, hexagon, line)
+    // may come back with its slots handed out otherwise (`assignment: min_travel`), which
+    // "slots" by name (the last one of that name) cannot tell.
+    j["formation_changes"].push_back({{"t", t}, {"formation", f.name}, {"slots", slots}});
     j["slots"][f.name] = slots;
   }
   j["agents"] = nlohmann::json::array();

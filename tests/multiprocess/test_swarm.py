@@ -253,7 +253,7 @@ class AssignmentLockstepTest(unittest.TestCase):
             summary = json.load(f)
         self.assertEqual([c["formation"] for c in summary["formation_changes"]],
                          ["octahedron", "two_ring"])
-        rings = {s["id"]: s for s in summary["slots"]["two_ring"]}
+        rings = {s["id"]: s for s in summary["formation_changes"][1]["slots"]}
         self.assertGreater(rings[5]["z"], 0)  # the top vertex to the upper ring
         self.assertLess(rings[6]["z"], 0)  # the bottom one to the lower
 
