@@ -22,11 +22,13 @@ namespace swarm {
 /// distance sum_i |from[i] - to[a_i]|^2 over all injective a (rectangular: from.size() <=
 /// to.size(), some `to` stay unused). Shortest augmenting paths with dual potentials
 /// (Hungarian / Jonker-Volgenant), O(n^2 m) time, O(n m) memory; exact up to rounding.
-/// Deterministic: a pure function of its inputs (no randomness, no unordered containers);
-/// among equally short augmenting steps the lower `to` index wins, and when the identity
+/// Deterministic: a pure function of its inputs (no randomness, no unordered containers,
+/// the same arithmetic in every caller); of equally short search steps one ending at a free
+/// `to` wins, then the first in a scan order fixed by the inputs; and when the identity
 /// a_i = i is as short as the solver's answer (within 1e-12 relative) the identity is
 /// returned, so an agent never changes slot for nothing. Throws std::invalid_argument if
-/// from.size() > to.size() or a coordinate is not finite.
+/// from.size() > to.size() or a coordinate is not finite (finite ones of any size are
+/// fine: beyond 1e100 they are scaled by a power of two).
 std::vector<int> MinSquaredTravelAssignment(const std::vector<Eigen::Vector3d>& from,
                                             const std::vector<Eigen::Vector3d>& to);
 
