@@ -258,7 +258,7 @@ void CoordinatorDaemon::OnReshape(const swarm_ReshapeRequest& r) {
     return refuse("tick " + std::to_string(c.at_tick) + " has passed (the leader is at tick " +
                   std::to_string(last_leader_->tick) + ")");
   }
-  StartReshape(c.formation, c.at_tick, r.header);
+  StartReshape(c.formation, c.at_tick, r.header, "reshape", nullptr, c.assignment);
 }
 
 void CoordinatorDaemon::OnGuide(const swarm_GuideRequest& r) {
@@ -310,7 +310,8 @@ void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
 
 void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_tick,
                                      std::optional<swarm_RequestHeader> client, const char* why,
-                                     const Formation* current) {
+                                     const Formation* current,
+                                     std::optional<AssignmentPolicy> assignment) {
   const std::uint32_t epoch = next_epoch_++;
   // Lockstep runs keep every agent (a lost one ends the run); realtime runs plan the
   // formation for its members by the scenario's policy (membership.h).
@@ -319,10 +320,15 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
   std::vector<bool> members = respace ? membership_.Mask()
                                       : std::vector<bool>(static_cast<std::size_t>(n_), true);
   RespacedFormation plan = RespaceFormation(design, members, scenario_.model, current);
+  // Who takes which slot, from the slots of the epoch before (in force, or accepted to be):
+  // the same pure function of the same formations as swarm-sim's (simulation.cpp); among
+  // the members only.
+  const Formation f = AssignFormation(formations_.at(epoch - 1), plan.formation,
+                                      assignment.value_or(scenario_.assignment), members);
   designs_[epoch] = design;
-  formations_[epoch] = plan.formation;
+  formations_[epoch] = f;
   members_by_epoch_[epoch] = members;
-  PublishSlots(epoch, plan.formation, members);
+  PublishSlots(epoch, f, members);
   swarm_EpochSwitchRequest request{};
   request.epoch = epoch;
   request.at_tick = at_tick;

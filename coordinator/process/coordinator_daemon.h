@@ -15,6 +15,7 @@
 #include "config/scenario/scenario.h"
 #include "coordinator/plan/formation.h"
 #include "coordinator/plan/membership.h"
+#include "coordinator/plan/slot_assignment.h"
 #include "coordinator/plan/swarm_monitor.h"
 #include "coordinator/process/dds_recorder.h"
 #include "coordinator/process/status_table.h"
@@ -55,10 +56,13 @@ class CoordinatorDaemon {
   void OnStop(const swarm_StopRequest& r);
   void OnRemove(const swarm_RemoveRequest& r);
   // Reshapes, from the CLI or the scenario's schedule, and re-plans for the members: a
-  // formation `design` for every agent of the run, planned for the members.
+  // formation `design` for every agent of the run, planned for the members (`current`:
+  // the slots they hold, for a re-plan of the same design), then assigned to them
+  // (`assignment`: who takes which slot; nullopt: the scenario's policy).
   void StartReshape(const Formation& design, std::int64_t at_tick,
                     std::optional<swarm_RequestHeader> client, const char* why = "reshape",
-                    const Formation* current = nullptr);
+                    const Formation* current = nullptr,
+                    std::optional<AssignmentPolicy> assignment = std::nullopt);
   // Membership and the leader's health (realtime runs).
   void WatchMembers(std::int64_t now_ns);
   void WatchLeader(std::int64_t now_ns);
