@@ -857,6 +857,10 @@ class LeaderRestartTest(unittest.TestCase):
                 lambda s: all(a.get("mode") == "no_leaders" for a in s["agents"]), 10,
                 "every agent braking (no_leaders)")
             self.assertEqual(braking["alive"], 6, "the agents keep running")
+            # The coordinator says so within the leader's 1 s lease, and keeps serving.
+            run.wait_for(lambda s: s["leader"]["lost"], 3, "the status: leader lost")
+            self.assertLess(time.monotonic() - killed_at, 10)
+            self.assertIn("leader: LOST", run.cli("status").stdout)
             with open(checkpoint_path) as f:
                 saved = json.load(f)
             # Saved before each tick went out: no one has seen a later tick.
@@ -885,8 +889,16 @@ class LeaderRestartTest(unittest.TestCase):
                     for a in s["agents"]),
                 60, "6 agents tracking the resumed leader below 0.1 m")
             self.assertGreater(tracking["leader"]["tick"], saved["tick"])
+            self.assertFalse(tracking["leader"]["lost"])
         finally:
             run.down()
+        # The loss, the brake (every member at a standstill, measured) and the return are
+        # events of the recording.
+        with open(os.path.join(run.run_dir, "events.csv")) as f:
+            events = [row["event"] for row in csv.DictReader(f)]
+        self.assertEqual([e for e in events if e.startswith("leader")],
+                         ["leader_lost", "leader_back"])
+        self.assertIn("braked", events)
         with open(os.path.join(run.run_dir, "leader.log")) as f:
             log = f.read()
         self.assertIn("resuming from %s after tick %d" % (checkpoint_path, saved["tick"]), log)
