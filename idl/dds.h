@@ -304,7 +304,8 @@ class Reader : public Entity {
   /// keep. The loan is returned even if fn throws. Returns the number of valid samples.
   template <class F>
   uint32_t TakeEach(F&& fn, uint32_t max = kDefaultTakeMax) {
-    return TakeEach(std::forward<F>(fn), [](const dds_sample_info_t&) {}, max);
+    return TakeEach(
+        std::forward<F>(fn), [](const dds_sample_info_t&) {}, max);
   }
   /// As above, and calls on_state(const dds_sample_info_t&) for each invalid sample: an
   /// instance-state notification (e.g. NOT_ALIVE_NO_WRITERS: every writer of the

@@ -53,6 +53,12 @@ Qos AgentStateQos(RunClock clock) {
   return qos;
 }
 
+Qos AgentStateRecorderQos(RunClock clock) {
+  Qos qos = AgentStateQos(clock);
+  if (clock == RunClock::kRealtime) qos.KeepLast(kRecorderDepth);
+  return qos;
+}
+
 Qos AgentStateQos() {
   Qos qos = BaseQos();
   // Manual-by-topic, not automatic: see qos.h (automatic costs O(N^2) at N agents).

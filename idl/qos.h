@@ -66,6 +66,12 @@ Qos AgentStateQos();
 /// 0.222 % of a core and 10.0 MB RSS per agent, best effort 0.172 % and 8.9 MB (the
 /// reliable writer's acknowledgements and heartbeats wake the event thread every tick).
 Qos AgentStateQos(RunClock clock);
+/// The coordinator's AgentState reader: AgentStateQos(clock), and in realtime a history of
+/// kRecorderDepth samples per agent rather than 1, so that a coordinator that takes a
+/// moment to come round (writing its recording) loses no agent's step: the recording is
+/// to hold every step (its summary counts the missing ones).
+Qos AgentStateRecorderQos(RunClock clock);
+inline constexpr int32_t kRecorderDepth = 32;
 /// Every request topic and CommandAck (idl/requests.h): reliable, volatile, keep-last
 /// kCommandDepth.
 Qos CommandQos();

@@ -98,22 +98,20 @@ add_test(NAME readme.commands COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DI
 set_tests_properties(readme.commands PROPERTIES LABELS "multiprocess;readme" RUN_SERIAL TRUE
   TIMEOUT 900)
 
-# The distributed swarm end to end (tests/multiprocess/test_swarm.py): one ctest entry
-# per test class, run serially so one run's processes do not starve another's.
-foreach(mp_case LockstepTest Lockstep3DTest AssignmentLockstepTest RealtimeTest DiscoveryTest
-    CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest CoordinatorKillTest LeaderRestartTest)
-  add_test(NAME multiprocess.${mp_case}
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_swarm.py ${mp_case})
-  set_tests_properties(multiprocess.${mp_case} PROPERTIES
-    LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 900
-    ENVIRONMENT "SWARM_BUILD_DIR=${CMAKE_BINARY_DIR};SWARM_BIN_DIR=${CMAKE_BINARY_DIR}")
-endforeach()
-
-# Agents lost, added and removed at runtime (tests/multiprocess/test_membership.py).
-foreach(mp_case AgentLossTest SpareUavTest LockstepLossTest)
-  add_test(NAME multiprocess.${mp_case}
-           COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/test_membership.py ${mp_case})
-  set_tests_properties(multiprocess.${mp_case} PROPERTIES
-    LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 900
-    ENVIRONMENT "SWARM_BUILD_DIR=${CMAKE_BINARY_DIR};SWARM_BIN_DIR=${CMAKE_BINARY_DIR}")
-endforeach()
+# The distributed swarm end to end: one ctest entry per test class of a script in
+# tests/multiprocess/, run serially so one run's processes do not starve another's.
+function(swarm_add_multiprocess_tests script)
+  foreach(mp_case ${ARGN})
+    add_test(NAME multiprocess.${mp_case}
+             COMMAND /usr/bin/python3 ${CMAKE_CURRENT_SOURCE_DIR}/multiprocess/${script} ${mp_case})
+    set_tests_properties(multiprocess.${mp_case} PROPERTIES
+      LABELS multiprocess RUN_SERIAL TRUE TIMEOUT 900
+      ENVIRONMENT "SWARM_BUILD_DIR=${CMAKE_BINARY_DIR};SWARM_BIN_DIR=${CMAKE_BINARY_DIR}")
+  endforeach()
+endfunction()
+swarm_add_multiprocess_tests(test_swarm.py LockstepTest Lockstep3DTest AssignmentLockstepTest
+  RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest
+  CoordinatorKillTest LeaderRestartTest)
+# Agents lost, added and removed at runtime, faults injected and scored.
+swarm_add_multiprocess_tests(test_membership.py AgentLossTest SpareUavTest FaultInjectionTest
+  LockstepLossTest)

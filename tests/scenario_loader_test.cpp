@@ -1255,18 +1255,62 @@ TEST(ScenarioLoaderMembers, SurveillanceCountTakesSpares) {
   const std::string fig16 =
       test_support::ReadAll(test_support::ConfigPath("surveillance_fig16.yaml"));
   const Scenario planned = ParseScenario(fig16, "fig16.yaml");
-  const Scenario spare = ParseScenario(With(fig16, "  count: plan", "  count: plan+1"), "fig16.yaml");
+  const Scenario spare =
+      ParseScenario(With(fig16, "  count: plan", "  count: plan+1"), "fig16.yaml");
   EXPECT_EQ(spare.AgentCount(), planned.AgentCount() + 1);
   EXPECT_EQ(spare.surveillance.spares, 1);
   EXPECT_EQ(spare.surveillance.n_star, planned.surveillance.n_star);
   EXPECT_TRUE(spare.surveillance.count_from_plan);
   for (const char* bad : {"count: plan+", "count: plan+x", "count: plan+101", "count: plan-1"}) {
-    const Msgs errors = ErrorsOf(With(fig16, "  count: plan", std::string("  ") + bad), "fig16.yaml");
+    const Msgs errors =
+        ErrorsOf(With(fig16, "  count: plan", std::string("  ") + bad), "fig16.yaml");
     ASSERT_EQ(errors.size(), 1u) << bad;
     EXPECT_NE(errors[0].find("must be `plan` (the planner's N*), `plan+K` (N* and K spares"),
               std::string::npos)
         << errors[0];
   }
+}
+
+}  // namespace
+}  // namespace swarm
+
+namespace swarm {
+namespace {
+
+TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
+  const Scenario sc = ParseScenario(kMini +
+                                        "faults:\n"
+                                        "  - {t: 2, kill: agent 3}\n"
+                                        "  - {t: 4, restart: agent 3}\n"
+                                        "  - {t: 6, stop: leader, for: 1.5}\n",
+                                    "mini.yaml");
+  ASSERT_EQ(sc.faults.size(), 3u);
+  EXPECT_EQ(sc.faults[0].action, FaultSpec::Action::kKill);
+  EXPECT_EQ(sc.faults[0].agent, 3);
+  EXPECT_EQ(sc.faults[1].action, FaultSpec::Action::kRestart);
+  EXPECT_EQ(sc.faults[2].action, FaultSpec::Action::kStop);
+  EXPECT_EQ(sc.faults[2].agent, 0);
+  EXPECT_DOUBLE_EQ(sc.faults[2].for_s, 1.5);
+  const Msgs errors = ErrorsOf(kMini +
+                               "faults:\n"
+                               "  - {t: 2, kill: agent 4}\n"
+                               "  - {t: 1, kill: leader}\n"
+                               "  - {t: 3, stop: leader}\n"
+                               "  - {t: 3, kill: leader, for: 2}\n"
+                               "  - {t: 3, kill: leader, stop: leader, for: 1}\n"
+                               "  - {t: 3, restart: coordinator}\n");
+  ASSERT_EQ(errors.size(), 6u);
+  EXPECT_EQ(WithoutLocation(errors[0]),
+            "faults[0].kill = agent 4: must be `leader` or `agent K` with K in 1..3 (the "
+            "coordinator cannot be restarted into a run yet)");
+  EXPECT_EQ(WithoutLocation(errors[1]),
+            "faults[1].t = 1: must not decrease and lie in [0, duration)");
+  EXPECT_NE(errors[2].find("faults[2].for"), std::string::npos) << errors[2];
+  EXPECT_EQ(WithoutLocation(errors[3]),
+            "faults[3].for: only a stop lasts (kill and restart are instants)");
+  EXPECT_EQ(WithoutLocation(errors[4]),
+            "faults[4]: must have exactly one of kill, restart, stop (it has 2)");
+  EXPECT_NE(errors[5].find("faults[5].restart = coordinator"), std::string::npos) << errors[5];
 }
 
 }  // namespace

@@ -330,17 +330,17 @@ TEST(AssignFormationMembersTest, OnlyMembersTradeSlots) {
   // Agents 1 and 3 hold each other's next slots; agent 2 is out and keeps next's entry.
   const Formation current{"a", {{10.0, 0.0, 0.0}, {10.0, 2.0, 0.0}, {10.0, 3.0, 0.0}}};
   const Formation next{"b", {{10.0, 3.0, 0.0}, {10.0, 0.5, 0.0}, {10.0, 0.0, 0.0}}};
-  const Formation f = AssignFormation(current, next, AssignmentPolicy::kMinTravel,
-                                      {true, false, true});
+  const Formation f =
+      AssignFormation(current, next, AssignmentPolicy::kMinTravel, {true, false, true});
   EXPECT_DOUBLE_EQ(f.slots[0].alpha, 0.0);
   EXPECT_DOUBLE_EQ(f.slots[1].alpha, 0.5);  // a non-member: untouched
   EXPECT_DOUBLE_EQ(f.slots[2].alpha, 3.0);
-  const Formation fixed = AssignFormation(current, next, AssignmentPolicy::kFixed,
-                                          {true, false, true});
+  const Formation fixed =
+      AssignFormation(current, next, AssignmentPolicy::kFixed, {true, false, true});
   EXPECT_DOUBLE_EQ(fixed.slots[0].alpha, 3.0);
   // All members: the same as the full assignment.
-  const Formation all = AssignFormation(current, next, AssignmentPolicy::kMinTravel,
-                                        {true, true, true});
+  const Formation all =
+      AssignFormation(current, next, AssignmentPolicy::kMinTravel, {true, true, true});
   const Formation full = AssignFormation(current, next, AssignmentPolicy::kMinTravel);
   for (std::size_t i = 0; i < 3; ++i) EXPECT_DOUBLE_EQ(all.slots[i].alpha, full.slots[i].alpha);
   EXPECT_THROW(AssignFormation(current, next, AssignmentPolicy::kMinTravel, {true}),

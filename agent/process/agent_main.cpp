@@ -323,8 +323,7 @@ class AgentProcess {
         // hears the agent. So it stands where it is and reports that (once a period, mode
         // no_leaders), and its first step starts from now.
         if (t_now - rt_.last_hold_report >= rt_.period) {
-          const double t_hold =
-              latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
+          const double t_hold = latest->t + static_cast<double>(t_now - latest->stamp_ns) * 1e-9;
           Publish(BrakeWith(rt_.tick++, t_hold, 0.0));
           rt_.last_hold_report = t_now;
           rt_.joining = true;

@@ -7,4 +7,16 @@ namespace swarm {
 long Scenario::TickCount() const { return std::lround(duration / dt); }
 long Scenario::TickOf(double t) const { return std::lround(t / dt); }
 
+const char* FaultActionName(FaultSpec::Action a) {
+  switch (a) {
+    case FaultSpec::Action::kKill:
+      return "kill";
+    case FaultSpec::Action::kRestart:
+      return "restart";
+    case FaultSpec::Action::kStop:
+      return "stop";
+  }
+  return "?";
+}
+
 }  // namespace swarm

@@ -23,6 +23,17 @@ struct FormationChange {
   Formation formation;
 };
 
+/// A fault a realtime run's launcher injects (the scenario's `faults`): at run time t,
+/// kill (SIGKILL) or restart a process, or stop it (SIGSTOP) for `for_s` seconds.
+struct FaultSpec {
+  enum class Action { kKill, kRestart, kStop };
+  double t = 0.0;
+  Action action = Action::kKill;
+  int agent = 0;       ///< the agent (1..N), or 0: the leader
+  double for_s = 0.0;  ///< kStop: how long
+};
+const char* FaultActionName(FaultSpec::Action a);
+
 struct Scenario {
   std::string name;
   double dt = 0.01;         ///< control period, s
@@ -44,6 +55,7 @@ struct Scenario {
   std::vector<Unicycle3DState> agents_3d;  ///< 3D: agent i (1-based) is agents_3d[i-1]
   Formation formation;                     ///< the formation at t = 0
   std::vector<FormationChange> reshapes;   ///< strictly increasing t in (0, duration)
+  std::vector<FaultSpec> faults;           ///< nondecreasing t in [0, duration)
   /// Which agent takes which slot at each reshape (AssignFormation, from the formation in
   /// force): by id (the paper, the default) or by least total squared travel. The CLI's
   /// reshapes take it too unless `reshape --assign` says otherwise.

@@ -712,6 +712,65 @@ void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_cou
   }
 }
 
+// faults: [{t, kill | restart | stop: "agent K" | leader, for: S (stop only)}]: what the
+// launcher injects into a realtime run (scripts/swarm); scored in its summary.
+void ReadFaults(Diagnostics& diag, MapReader& root, int agent_count, Scenario* sc) {
+  const YAML::Node faults = root.Child("faults");
+  if (!faults) return;
+  if (!faults.IsSequence()) {
+    diag.Report(faults, "faults: must be a list of {t, kill | restart | stop: agent K | leader}");
+    return;
+  }
+  double previous = 0.0;
+  for (std::size_t i = 0; i < faults.size(); ++i) {
+    const std::string key = "faults[" + std::to_string(i) + "]";
+    MapReader r(diag, faults[i], key);
+    if (!r.valid()) continue;
+    const std::size_t before = diag.count();
+    FaultSpec f;
+    f.t = r.Number("t", std::nullopt, Rule::kFinite);
+    if (diag.count() == before && (f.t < previous || f.t < 0.0 || f.t >= sc->duration)) {
+      diag.Report(r.Child("t"), key + ".t = " + MapReader::Text(r.Child("t")) +
+                                    ": must not decrease and lie in [0, duration)");
+    }
+    previous = std::max(previous, f.t);
+    std::vector<std::pair<FaultSpec::Action, const char*>> given;
+    for (auto [action, name] : {std::pair{FaultSpec::Action::kKill, "kill"},
+                                std::pair{FaultSpec::Action::kRestart, "restart"},
+                                std::pair{FaultSpec::Action::kStop, "stop"}}) {
+      if (r.Has(name)) given.emplace_back(action, name);
+    }
+    if (given.size() != 1) {
+      diag.Report(faults[i], key + ": must have exactly one of kill, restart, stop (it has " +
+                                 std::to_string(given.size()) + ")");
+      continue;
+    }
+    f.action = given[0].first;
+    const std::string target = r.String(given[0].second, std::nullopt);
+    const std::string where = r.Key(given[0].second) + " = " + target;
+    long id = 0;
+    if (target == "leader") {
+      f.agent = 0;
+    } else if (target.rfind("agent ", 0) == 0 && ParseLongText(target.substr(6), &id) && id >= 1 &&
+               id <= agent_count) {
+      f.agent = static_cast<int>(id);
+    } else if (!target.empty()) {
+      diag.Report(r.Child(given[0].second),
+                  where + ": must be `leader` or `agent K` with K in 1.." +
+                      std::to_string(agent_count) +
+                      " (the coordinator cannot be restarted into a run yet)");
+    }
+    if (f.action == FaultSpec::Action::kStop) {
+      f.for_s = r.Number("for", std::nullopt, Rule::kPositive);
+    } else if (r.Has("for")) {
+      diag.Report(r.Child("for"), r.Key("for") +
+                                      ": only a stop lasts (kill and restart are "
+                                      "instants)");
+    }
+    sc->faults.push_back(f);
+  }
+}
+
 Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<int> agent_count) {
   Scenario sc;
   MapReader root(diag, doc, "");
@@ -839,6 +898,7 @@ Scenario ReadScenario(Diagnostics& diag, const YAML::Node& doc, std::optional<in
       }
     }
   }
+  ReadFaults(diag, root, n, &sc);
   return sc;
 }
 

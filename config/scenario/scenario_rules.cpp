@@ -96,11 +96,10 @@ std::vector<RuleViolation> DeriveSurveillance(const SurveillanceRequest& rq, Sce
   if (rq.agent_count && *rq.agent_count != n) {
     return {{"surveillance",
              "surveillance: the run has " + std::to_string(n) + " UAVs (" +
-                 (rq.count ? "surveillance.count"
-                           : s.spares ? "the planner's N* and spares"
-                                      : "the planner's N*") +
-                 "), but " +
-                 std::to_string(*rq.agent_count) + " were asked for (-n)",
+                 (rq.count   ? "surveillance.count"
+                  : s.spares ? "the planner's N* and spares"
+                             : "the planner's N*") +
+                 "), but " + std::to_string(*rq.agent_count) + " were asked for (-n)",
              false}};
   }
   // A planned formation flies the plan's Theta' range: outside it the speeds may still

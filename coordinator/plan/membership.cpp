@@ -34,7 +34,8 @@ std::optional<Circle> EvenCircleOf(const Formation& f) {
   if (!(first.d > kSame)) return std::nullopt;
   std::vector<double> angles;
   for (const Slot& s : f.slots) {
-    if (std::abs(s.d - first.d) > kSame * std::max(1.0, first.d) || std::abs(s.z - first.z) > kSame) {
+    if (std::abs(s.d - first.d) > kSame * std::max(1.0, first.d) ||
+        std::abs(s.z - first.z) > kSame) {
       return std::nullopt;
     }
     angles.push_back(WrapTwoPi(s.alpha - first.alpha));
@@ -121,7 +122,7 @@ MemberState Membership::State(int id) const {
 }
 
 std::vector<MembershipChange> Membership::Update(const SwarmMonitor& monitor, std::int64_t now_ns,
-                                                bool run_begun) {
+                                                 bool run_begun) {
   std::vector<MembershipChange> changes;
   for (const AgentHealth& a : monitor.agents()) {
     if (a.id < 1 || a.id > agent_count()) continue;
@@ -238,7 +239,8 @@ RespacedFormation RespaceFormation(const Formation& design, const std::vector<bo
   if (out.rule == RespaceRule::kKept) return out;
   std::size_t k = 0;
   for (int i = 0; i < n; ++i) {
-    if (members[static_cast<std::size_t>(i)]) out.formation.slots[static_cast<std::size_t>(i)] = fresh[k++];
+    if (members[static_cast<std::size_t>(i)])
+      out.formation.slots[static_cast<std::size_t>(i)] = fresh[k++];
   }
   return out;
 }

@@ -63,8 +63,20 @@ class CoordinatorSession {
     if (!answer) {
       // The outbox and the request may go once this returns: never resend them.
       client_.Forget(id);
-      std::fprintf(stderr, "swarm-coordinator %s: no acknowledgement within %.1f s\n", verb_,
-                   options_.timeout_s);
+      // A dead coordinator from a busy one: its ack writer's 1 s liveliness lease lapses
+      // once its process is gone (or stopped), while its discovery lingers for long.
+      if (client_.ack_reader().LivelinessChanged().alive_count == 0) {
+        std::fprintf(stderr,
+                     "swarm-coordinator %s: no acknowledgement within %.1f s: the coordinator "
+                     "is not alive (its writers' 1 s liveliness has lapsed: killed or "
+                     "stopped)\n",
+                     verb_, options_.timeout_s);
+      } else {
+        std::fprintf(stderr,
+                     "swarm-coordinator %s: no acknowledgement within %.1f s, though the "
+                     "coordinator is alive: it is busy (a longer --timeout may do)\n",
+                     verb_, options_.timeout_s);
+      }
     }
     return answer;
   }

@@ -42,7 +42,7 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
       state_topic_(session_.participant),
       leader_topic_(session_.participant),
       slot_writer_(slot_topic_, dds::SlotQos()),
-      state_reader_(state_topic_, dds::AgentStateQos(timing_.clock)),
+      state_reader_(state_topic_, dds::AgentStateRecorderQos(timing_.clock)),
       leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
       server_(session_.participant),
       reshape_inbox_(session_.participant),
@@ -297,7 +297,8 @@ void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
     return refuse("agent " + std::to_string(id) + " is not in the formation (" +
                   MemberStateName(membership_.State(static_cast<int>(id))) + ")");
   }
-  if (membership_.MemberCount() == 1) return refuse("agent " + std::to_string(id) + " is the last one");
+  if (membership_.MemberCount() == 1)
+    return refuse("agent " + std::to_string(id) + " is the last one");
   membership_.Leave(static_cast<int>(id));
   spdlog::info("agent {} leaves the formation", id);
   Event(RunTimeNow(shell::MonotonicNs()), MembershipChangeName(MembershipChange::Kind::kLeaving),
@@ -315,10 +316,9 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
   const std::uint32_t epoch = next_epoch_++;
   // Lockstep runs keep every agent (a lost one ends the run); realtime runs plan the
   // formation for its members by the scenario's policy (membership.h).
-  const bool respace =
-      !timing_.Lockstep() && scenario_.on_agent_loss == AgentLossPolicy::kRespace;
-  std::vector<bool> members = respace ? membership_.Mask()
-                                      : std::vector<bool>(static_cast<std::size_t>(n_), true);
+  const bool respace = !timing_.Lockstep() && scenario_.on_agent_loss == AgentLossPolicy::kRespace;
+  std::vector<bool> members =
+      respace ? membership_.Mask() : std::vector<bool>(static_cast<std::size_t>(n_), true);
   RespacedFormation plan = RespaceFormation(design, members, scenario_.model, current);
   // Who takes which slot, from the slots of the epoch before (in force, or accepted to be):
   // the same pure function of the same formations as swarm-sim's (simulation.cpp); among
@@ -339,9 +339,9 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
   if (scenario_.surveillance.enabled) {
     // Chapter IV: N* UAVs on the circle cover the target (eq. 4.13); fewer leave gaps.
     const int n_star = scenario_.surveillance.n_star;
-    detail += m >= n_star ? "; covered: " + std::to_string(m) + " >= N* = " + std::to_string(n_star)
-                          : "; NOT covered: " + std::to_string(m) + " < N* = " +
-                                std::to_string(n_star);
+    detail += m >= n_star
+                  ? "; covered: " + std::to_string(m) + " >= N* = " + std::to_string(n_star)
+                  : "; NOT covered: " + std::to_string(m) + " < N* = " + std::to_string(n_star);
   }
   spdlog::info("{} to {} as epoch {} (from tick {}): {}", why, design.name, epoch, at_tick, detail);
   if (std::string(why) != "reshape" || m < n_) {
@@ -359,7 +359,8 @@ void CoordinatorDaemon::Replan(std::optional<swarm_RequestHeader> client) {
 
 double CoordinatorDaemon::RunTimeNow(std::int64_t now_ns) const {
   if (!last_leader_) return 0.0;
-  return last_leader_->t + static_cast<double>(std::max<std::int64_t>(now_ns - leader_heard_ns_, 0)) * 1e-9;
+  return last_leader_->t +
+         static_cast<double>(std::max<std::int64_t>(now_ns - leader_heard_ns_, 0)) * 1e-9;
 }
 
 void CoordinatorDaemon::Event(double t, const std::string& what, int agent, std::int64_t epoch,
@@ -378,8 +379,8 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
     std::string detail;
     switch (c.kind) {
       case MembershipChange::Kind::kLost:
-        detail = "silent for " +
-                 std::to_string(AgentLossAfterNs(timing_.period_ns) / 1'000'000) + " ms";
+        detail =
+            "silent for " + std::to_string(AgentLossAfterNs(timing_.period_ns) / 1'000'000) + " ms";
         spdlog::warn("agent {} lost: {}", c.id, detail);
         break;
       case MembershipChange::Kind::kRejoined:
@@ -428,7 +429,8 @@ void CoordinatorDaemon::WatchBraking(int id, double speed, std::int64_t now) {
   const double floor = std::isfinite(v_min) ? std::max(v_min, 0.0) : 0.0;
   braked_[static_cast<std::size_t>(id - 1)] = std::abs(speed) <= floor + kStandstillSpeed;
   for (int i = 1; i <= n_; ++i) {
-    if (membership_.IsMember(i) && monitor_.Alive(i, now) && !braked_[static_cast<std::size_t>(i - 1)]) {
+    if (membership_.IsMember(i) && monitor_.Alive(i, now) &&
+        !braked_[static_cast<std::size_t>(i - 1)]) {
       return;
     }
   }
@@ -495,8 +497,7 @@ StatusFacts CoordinatorDaemon::Facts() const {
     facts.leader = StatusFacts::Leader{last_leader_->tick, last_leader_->t, last_leader_->epoch,
                                        f == formations_.end() ? "?" : f->second.name};
     facts.leader->lost = leader_lost_;
-    facts.leader->silent_s =
-        static_cast<double>(shell::MonotonicNs() - leader_heard_ns_) * 1e-9;
+    facts.leader->silent_s = static_cast<double>(shell::MonotonicNs() - leader_heard_ns_) * 1e-9;
   }
   for (int id = 1; id <= n_; ++id) facts.members.push_back(membership_.State(id));
   if (scenario_.surveillance.enabled) facts.n_star = scenario_.surveillance.n_star;

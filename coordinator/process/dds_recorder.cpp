@@ -78,6 +78,11 @@ void DdsRecorder::AddAgent(const wire::AgentObservation& o) {
     WriteCompleteTicks();
     return;
   }
+  // Completeness: an agent process numbers its steps 0, 1, 2, ...; a gap is a sample
+  // lost on the way (best effort), a number not above the last a new process of that id.
+  auto& last = last_step_[o.report.id];
+  if (last && o.tick > *last + 1) missing_agent_steps_ += static_cast<long>(o.tick - *last - 1);
+  last = o.tick;
   if (const auto behind = realtime_->AddAgent(o.t, o.report)) {
     const long late = realtime_->stats().late_agent_samples;
     if (LogThisOne(late)) {
@@ -105,11 +110,13 @@ void DdsRecorder::Poll(std::int64_t now_ns) {
 RunSummary DdsRecorder::Finish(double wall_time) {
   if (!realtime_) return recorder_.Finish(wall_time);
   realtime_->WriteAll();
-  const StreamedRecordingStats stats = realtime_->stats();
+  StreamedRecordingStats stats = realtime_->stats();
+  stats.missing_agent_steps = missing_agent_steps_;
   spdlog::info(
       "recording: reorder window {:.3f} s, largest lag {:.3f} s, {} late agent samples "
-      "(recorded out of order), {} late leader samples (left out)",
-      stats.reorder_window_s, stats.max_lag_s, stats.late_agent_samples, stats.late_leader_samples);
+      "(recorded out of order), {} late leader samples (left out), {} agent steps missing",
+      stats.reorder_window_s, stats.max_lag_s, stats.late_agent_samples, stats.late_leader_samples,
+      stats.missing_agent_steps);
   return recorder_.Finish(wall_time, stats);
 }
 

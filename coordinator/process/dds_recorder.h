@@ -73,6 +73,8 @@ class DdsRecorder {
   std::map<std::uint64_t, std::vector<std::optional<wire::AgentObservation>>> agents_;
   std::uint64_t next_tick_ = 0;
   std::optional<RealtimeRecorder> realtime_;
+  std::map<int, std::optional<std::uint64_t>> last_step_;  ///< realtime: per agent id
+  long missing_agent_steps_ = 0;
   /// Realtime: stamp_ns - t of the leader's samples (when run time 0 was), to read the
   /// run's clock off the monotonic clock.
   std::optional<std::int64_t> run_start_ns_;

@@ -38,9 +38,9 @@ nlohmann::json StatusJson(const StatusFacts& facts, const SwarmMonitor& monitor,
     j["surveillance"] = {{"n_star", *facts.n_star}, {"covered", members >= *facts.n_star}};
   }
   if (facts.leader) {
-    j["leader"] = {{"tick", facts.leader->tick},          {"t", facts.leader->t},
-                   {"epoch", facts.leader->epoch},        {"formation", facts.leader->formation},
-                   {"lost", facts.leader->lost},          {"silent_s", facts.leader->silent_s}};
+    j["leader"] = {{"tick", facts.leader->tick},   {"t", facts.leader->t},
+                   {"epoch", facts.leader->epoch}, {"formation", facts.leader->formation},
+                   {"lost", facts.leader->lost},   {"silent_s", facts.leader->silent_s}};
   } else {
     j["leader"] = nullptr;
   }
@@ -96,8 +96,8 @@ std::string FormatStatus(const nlohmann::json& j) {
   os << "\n";
   if (j.contains("surveillance")) {
     const auto& sv = j["surveillance"];
-    os << "surveillance: " << j["members"].get<int>() << " UAVs on the circle, N* = "
-       << sv["n_star"].get<int>()
+    os << "surveillance: " << j["members"].get<int>()
+       << " UAVs on the circle, N* = " << sv["n_star"].get<int>()
        << (sv["covered"].get<bool>() ? ": covered\n" : ": NOT covered (fewer than N*)\n");
   }
   // 3D agents report |E_xy| and E_z in the e_l / e_theta columns (docs/processes.md).
@@ -114,8 +114,8 @@ std::string FormatStatus(const nlohmann::json& j) {
                     AliveText(a).c_str());
     } else {
       std::snprintf(line, sizeof line, "%5d  %-5s  %12.3e  %12.3e  %13.3e  %-14s  %llu\n",
-                    a["id"].get<int>(), AliveText(a).c_str(),
-                    a["pos_err"].get<double>(), a["e_l"].get<double>(), a["e_theta"].get<double>(),
+                    a["id"].get<int>(), AliveText(a).c_str(), a["pos_err"].get<double>(),
+                    a["e_l"].get<double>(), a["e_theta"].get<double>(),
                     a["mode"].get<std::string>().c_str(),
                     static_cast<unsigned long long>(a["tick"].get<std::uint64_t>()));
     }

@@ -6,9 +6,12 @@
 // realtime tick goes out (leader/checkpoint/), and --resume starts a realtime leader again
 // from such a file after the previous one was lost.
 
+#include <sys/stat.h>
+
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <ctime>
 #include <iostream>
 #include <iterator>
 #include <map>
@@ -97,7 +100,7 @@ class LeaderProcess {
 
   int Run() {
     // A resumed leader's structure is at this tick already (Resume).
-    const std::int64_t first = resume_ ? resume_->tick + 1 : 0;
+    std::int64_t first = resume_ ? resume_->tick + 1 : 0;
     const auto n = static_cast<std::uint32_t>(scenario_.AgentCount());
     // Every agent and the coordinator (and the target) must be listening before tick 0.
     const std::uint32_t readers = n + 1 + (target_reader_ ? 1 : 0);
@@ -152,6 +155,7 @@ class LeaderProcess {
       ServiceCommands(first);
       TakeTargets(lockstep);
     }
+    if (resume_) first = SkipTheOutage(first);
     SaveCheckpoint(first, true);  // with what the start wait changed
     const std::int64_t last = timing_.last_tick;
     const std::int64_t period_ns = timing_.period_ns;
@@ -252,6 +256,12 @@ class LeaderProcess {
                          std::to_string(timing_.last_tick) + "; nothing to resume");
     }
     if (!c.epochs.holds.empty()) refuse("epochs.holds", "a realtime leader holds nowhere");
+    // When the lost leader saved it (CLOCK_REALTIME: the file's time; the monotonic clock
+    // of a process that is gone cannot be read back): where the outage began.
+    struct stat st {};
+    if (::stat(file.c_str(), &st) != 0) refuse("file", "cannot be read again");
+    resume_written_ns_ =
+        static_cast<std::int64_t>(st.st_mtim.tv_sec) * 1'000'000'000 + st.st_mtim.tv_nsec;
     vs_ = VirtualStructure(c.structure);
     schedule_ = EpochSchedule::FromState(c.epochs);
     last_guide_ = c.guide;
@@ -266,6 +276,38 @@ class LeaderProcess {
                  c.epochs.pending.empty()
                      ? std::string()
                      : ", " + std::to_string(c.epochs.pending.size()) + " switch(es) pending");
+  }
+
+  // A resumed run's clock does not go back: the ticks that fell due while no leader ran
+  // (from the lost leader's last save, the checkpoint file's time, to now) are skipped, and
+  // the structure takes up its saved state at the tick now due, its profiles re-based by
+  // the outage as a guide re-bases them: it paused, the run's time did not. (A paused t
+  // would put every sample of the rest of the run behind the agents' and the recorder's
+  // clocks, which ran on.) Returns the first tick to publish.
+  std::int64_t SkipTheOutage(std::int64_t first) {
+    const double outage_s =
+        std::max(0.0, static_cast<double>(RealtimeNs() - resume_written_ns_) * 1e-9);
+    // The save of tick k is written as tick k - 1 goes out: k fell due one period later.
+    const auto skipped =
+        static_cast<std::int64_t>(std::max(0.0, std::floor(outage_s / timing_.dt) - 1.0));
+    if (skipped == 0) return first;
+    const std::int64_t resumed =
+        std::min<std::int64_t>(first + skipped, std::max<std::int64_t>(timing_.last_tick, first));
+    const double shift = static_cast<double>(resumed - first) * timing_.dt;
+    VirtualStructureFullState full = vs_.FullState();
+    full.state.t += shift;
+    full.profile_origin += shift;
+    full.climb_origin += shift;
+    vs_ = VirtualStructure(full);
+    spdlog::info("{:.2f} s without a leader: ticks {}..{} skipped, tick {} (t = {:.3f} s) next",
+                 outage_s, first, resumed - 1, resumed, timing_.TimeOf(resumed));
+    return resumed;
+  }
+
+  static std::int64_t RealtimeNs() {
+    timespec ts{};
+    clock_gettime(CLOCK_REALTIME, &ts);
+    return static_cast<std::int64_t>(ts.tv_sec) * 1'000'000'000 + ts.tv_nsec;
   }
 
   // The state tick k describes (the structure at k, the schedule before k's switches are
@@ -435,6 +477,7 @@ class LeaderProcess {
   std::string checkpoint_path_;  ///< empty: no checkpoint
   std::optional<LeaderCheckpoint> resume_;
   std::string resume_file_;
+  std::int64_t resume_written_ns_ = 0;          ///< CLOCK_REALTIME ns of the checkpoint resumed
   std::optional<LeaderCheckpoint> checkpoint_;  ///< the last one written
   std::int64_t last_checkpoint_ns_ = 0;
   std::int64_t last_checkpoint_warning_ns_ = 0;
@@ -463,7 +506,7 @@ class LeaderProcess {
   dds::WaitSet waitset_;
   std::vector<std::int64_t> agent_ticks_;
   std::map<dds_instance_handle_t, int> agent_instances_;  ///< AgentState instance -> agent id
-  std::optional<int> lost_agent_;                         ///< lockstep: an agent whose process is gone
+  std::optional<int> lost_agent_;  ///< lockstep: an agent whose process is gone
   std::vector<swarm_AgentState> state_buffer_;
   std::int64_t next_tick_ = 0;
   bool stop_requested_ = false;

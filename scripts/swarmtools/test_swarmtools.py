@@ -19,7 +19,7 @@ import unittest
 from pathlib import Path
 
 sys.path.insert(0, os.path.dirname(os.path.dirname(os.path.realpath(__file__))))
-from swarmtools import Fail, domains, paths, procfs, procs, runs, status  # noqa: E402
+from swarmtools import Fail, domains, faults, paths, procfs, procs, runs, status  # noqa: E402
 
 # /proc/PID/stat of a process whose comm holds spaces and parentheses: fields after the
 # last ')' are 3.. (state R, ppid 17, utime 111, stime 22, 9 threads, starttime 1234567).
@@ -537,6 +537,54 @@ class StatusTest(TempDirCase):
         self.assertIsNone(found)
         self.assertGreater(last["alive"], 3)
         self.assertGreaterEqual(time.monotonic() - t0, 0.3)
+
+
+class FaultsTest(TempDirCase):
+    def test_chaos_plan_is_the_seeds_and_faults_do_not_overlap(self):
+        a = faults.chaos_plan(7, 8, 10.0, 100.0, 4)
+        self.assertEqual(a, faults.chaos_plan(7, 8, 10.0, 100.0, 4))
+        self.assertNotEqual(a, faults.chaos_plan(8, 8, 10.0, 100.0, 4))
+        ts = [f["t"] for f in a]
+        self.assertEqual(ts, sorted(ts))
+        for f in a:
+            self.assertTrue(10.0 <= f["t"] < 100.0, f)
+            if f["target"] == "agent":
+                self.assertTrue(1 <= f["agent"] <= 8)
+            else:
+                self.assertTrue(1.0 <= f["for"] <= 3.0)
+        self.assertEqual(faults.chaos_plan(1, 8, 10.0, 10.5, 3), [])
+
+    def write(self, name, text):
+        (self.tmp / name).write_text(text)
+
+    def test_score_reads_detection_and_recovery_from_the_recording(self):
+        self.write("faults.csv", "t_planned,t_done,action,target,agent,pid,for\n"
+                                 "10,10.05,kill,agent,2,123,\n")
+        self.write("events.csv", "t,event,agent,epoch,detail\n"
+                                 "10.65,agent_lost,2,-1,silent\n10.66,replan,0,1,x\n")
+        rows = ["t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode"]
+        for k in range(0, 400):
+            t = k * 0.05
+            for a in (1, 2, 3):
+                if a == 2 and t > 10.05:
+                    continue    # killed
+                err = 0.5 if 10.66 <= t < 13.0 else 1e-4
+                rows.append(f"{t},{a},0,0,0,0,0,0,0,0,{err},fl")
+        self.write("agents.csv", "\n".join(rows) + "\n")
+        self.write("summary.json", json.dumps({"tolerance": 1e-3, "recording": {
+            "missing_agent_steps": 0, "late_leader_samples": 0}}))
+        s = faults.write_score(self.tmp)
+        f = s["faults"][0]
+        self.assertEqual(f["fault"], "kill agent 2")
+        self.assertAlmostEqual(f["detect_s"], 0.6, places=6)
+        self.assertAlmostEqual(f["recover_s"], 13.0 - 10.05, places=6)
+        self.assertEqual(f["worst_pos_err_m"], 0.5)
+        self.assertTrue(s["recording_complete"])
+        self.assertIn("faults", json.loads((self.tmp / "summary.json").read_text()))
+        self.assertIn("kill agent 2", faults.format_score(s))
+        # No faults.csv: nothing to score.
+        (self.tmp / "faults.csv").unlink()
+        self.assertIsNone(faults.score(self.tmp))
 
 
 if __name__ == "__main__":

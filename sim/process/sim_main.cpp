@@ -101,6 +101,15 @@ int Run(int argc, char** argv) {
                            {"n_star", sv.n_star},
                            {"count_from_plan", sv.count_from_plan}};
     }
+    j["faults"] = nlohmann::json::array();
+    for (const swarm::FaultSpec& f : scenario.faults) {
+      nlohmann::json fault = {{"t", f.t},
+                              {"action", swarm::FaultActionName(f.action)},
+                              {"target", f.agent > 0 ? "agent" : "leader"}};
+      if (f.agent > 0) fault["agent"] = f.agent;
+      if (f.action == swarm::FaultSpec::Action::kStop) fault["for"] = f.for_s;
+      j["faults"].push_back(fault);
+    }
     std::cout << j.dump() << '\n';
     return 0;
   }

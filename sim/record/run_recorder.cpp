@@ -311,6 +311,7 @@ RunSummary RunRecorder::Finish(double wall_time_s,
   if (streamed) {
     j["recording"] = {{"reorder_window_s", streamed->reorder_window_s},
                       {"late_agent_samples", streamed->late_agent_samples},
+                      {"missing_agent_steps", streamed->missing_agent_steps},
                       {"late_leader_samples", streamed->late_leader_samples},
                       {"max_lag_s", streamed->max_lag_s}};
   }

@@ -72,6 +72,9 @@ struct StreamedRecordingStats {
   long late_agent_samples = 0;    ///< arrived after later rows were written (written anyway)
   long late_leader_samples = 0;   ///< arrived after later rows were written (left out)
   double max_lag_s = 0.0;         ///< the furthest behind the run's newest time a sample came
+  /// Realtime agents number their steps (AgentState.tick): steps of a running agent
+  /// process that never reached the recorder (a best-effort sample lost), summed.
+  long missing_agent_steps = 0;
 };
 
 class RunRecorder {

@@ -183,6 +183,54 @@ class SpareUavTest(unittest.TestCase):
         self.assertEqual(unseen[:20], [], "unseen after the re-plan settled")
 
 
+class FaultInjectionTest(unittest.TestCase):
+    """The scenario's faults, carried out by `swarm up` in the foreground and scored: agent
+    3 killed at 15 s and started again at 25 s, the leader stopped for 2 s at 40 s. Each
+    is detected (a loss within 2 s), the swarm is back within tolerance after each, the recording
+    has every step of every agent process (nothing lost), and the score is in
+    summary.json."""
+
+    FAULTS = ("faults:\n"
+              "  - {t: 15, kill: agent 3}\n"
+              "  - {t: 25, restart: agent 3}\n"
+              "  - {t: 40, stop: leader, for: 2}\n")
+
+    def test_faults_are_carried_out_and_scored(self):
+        scenario = shortened(self, "polygon30.yaml", "duration: 40", "duration: 60")
+        with open(scenario, "a") as f:
+            f.write(self.FAULTS)
+        folder = tempfile.mkdtemp(prefix="swarm-test-")
+        run_dir = os.path.join(folder, "run")
+        env = dict(os.environ, SWARM_DOMAIN=str(domain_for(43)), SWARM_RUNS_DIR=folder)
+        env.pop("CYCLONEDDS_URI", None)
+        try:
+            out = subprocess.run([SWARM, "up", "--scenario", scenario, "-n", "6", "--run-dir",
+                                  run_dir, "--domain", str(domain_for(43)), "--clock",
+                                  "realtime", "--rate", "20"], env=env, capture_output=True,
+                                 text=True, timeout=240)
+        finally:
+            subprocess.run([SWARM, "down", "--run-dir", run_dir], env=env,
+                           capture_output=True, timeout=60)
+        text = out.stdout + out.stderr
+        self.assertEqual(out.returncode, 0, text[-4000:])
+        self.assertIn("fault at t = 15", text)
+        self.assertIn("faults (tolerance", text)
+        with open(os.path.join(run_dir, "summary.json")) as f:
+            summary = json.load(f)
+        score = summary["faults"]
+        self.assertEqual([f["fault"] for f in score["faults"]],
+                         ["kill agent 3", "restart agent 3", "stop leader for 2 s"])
+        for f in score["faults"]:
+            self.assertIsNotNone(f["detect_s"], f)
+            # A loss is seen in 0.5 s + 5 periods, a silent leader in 1 s; a restarted
+            # process must first come up and discover the hubs.
+            self.assertLess(f["detect_s"], 5.0 if f["fault"].startswith("restart") else 2.0, f)
+            self.assertIsNotNone(f["recover_s"], f)
+        self.assertTrue(score["recording_complete"], score)
+        info = runs.read_run(run_dir)
+        self.assertEqual([p for p in runs.recorded_pids(info) if procfs.alive(p)], [])
+
+
 class LockstepLossTest(unittest.TestCase):
     """A lockstep run cannot go on without an agent (its ticks are swarm-sim's): killing
     one ends the run, `swarm up` exits non-zero and names it."""

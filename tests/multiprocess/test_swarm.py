@@ -766,13 +766,15 @@ class CoordinatorKillTest(unittest.TestCase):
             status = run.wait_for(lambda s: s["alive"] == 6 and s["leader"] is not None
                                   and s["leader"]["t"] >= self.KILL_AT_S, 60,
                                   "6 agents and the leader past %g s" % self.KILL_AT_S)
-            answered = time.monotonic()
             self.assertTrue(runs.is_ours(coordinator.pid, coordinator.start, coordinator.binary),
                             "the coordinator is not the process started")
             os.kill(coordinator.pid, signal.SIGKILL)
-            killed = time.monotonic()
-            # The run time at the kill, from the leader's time the status answer carried.
-            kill_t = status["leader"]["t"] + (killed - answered)
+            # The run time at the kill: the leader saves each tick's state as the tick
+            # before goes out (RUN/leader.checkpoint), so its t is the run's now. (The
+            # status answer's t, plus the time since, counted the CLI's exit too.)
+            with open(os.path.join(run.run_dir, "leader.checkpoint")) as f:
+                kill_t = json.load(f)["t"]
+            self.assertGreaterEqual(kill_t, status["leader"]["t"])
             self.assertTrue(run.wait_exit(coordinator.pid, 10), "the coordinator survived SIGKILL")
             files = {}
             for name in ("agents.csv", "leaders.csv", "run.mcap"):
@@ -781,6 +783,14 @@ class CoordinatorKillTest(unittest.TestCase):
             # The agents fly on without the coordinator.
             leader = next(r for r in runs.recorded(run.info) if r.role == "leader")
             self.assertTrue(runs.is_ours(leader.pid, leader.start, leader.binary))
+            # The CLI tells a dead coordinator from a busy one (exit 3 either way).
+            out = run.cli("status", "--timeout", "3")
+            self.assertEqual(out.returncode, 3, out.stdout + out.stderr)
+            # (A client that starts after the kill finds no coordinator at all; one whose
+            # discovery still holds the dead one's writers sees their liveliness lapsed.)
+            self.assertTrue("the coordinator is not alive" in out.stderr
+                            or "no coordinator answered" in out.stderr, out.stderr)
+            self.assertNotIn("busy", out.stderr)
         finally:
             run.down()
         self.assertFalse(os.path.exists(os.path.join(run.run_dir, "summary.json")))
@@ -877,12 +887,14 @@ class LeaderRestartTest(unittest.TestCase):
             self.assertEqual(run.info["leader_restarts"][0]["lost_pid"], lost.pid)
             resumed = run.wait_for(lambda s: s["leader"]["tick"] > saved["tick"], 30,
                                    "ticks of the resumed leader")
-            # The structure paused while the leader was down: its t goes on from the saved t
-            # by at most the time since the restart, neither from 0 nor by the outage.
+            # The structure paused while the leader was down, the run's clock did not: t goes
+            # on from the saved t by the time since the kill (the skipped ticks), not from 0.
             self.assertEqual(resumed["leader"]["epoch"], saved["epochs"]["in_force"])
-            self.assertGreater(resumed["leader"]["t"], saved["t"])
+            self.assertGreater(resumed["leader"]["t"] - saved["t"], restarted_at - killed_at - 1.0)
             self.assertLessEqual(resumed["leader"]["t"] - saved["t"],
-                                 time.monotonic() - restarted_at + 0.1)
+                                 time.monotonic() - killed_at + 0.5)
+            # The gap in leaders.csv: from the kill to the resumed leader's first tick.
+            outage_s = (restarted_at - killed_at - 1.0, time.monotonic() - killed_at + 1.0)
             tracking = run.wait_for(
                 lambda s: s["alive"] == 6 and all(
                     a.get("mode") != "no_leaders" and a.get("pos_err", 1e9) < 0.1
@@ -902,13 +914,14 @@ class LeaderRestartTest(unittest.TestCase):
         with open(os.path.join(run.run_dir, "leader.log")) as f:
             log = f.read()
         self.assertIn("resuming from %s after tick %d" % (checkpoint_path, saved["tick"]), log)
-        last_t = self.check_leader_rows(saved, run.run_dir)
+        last_t = self.check_leader_rows(saved, run.run_dir, outage_s)
         self.check_brake(last_t, run.run_dir)
 
-    def check_leader_rows(self, saved, run_dir):
+    def check_leader_rows(self, saved, run_dir, outage_s):
         """leaders.csv across the restart: t rises by ticks (a few best-effort samples may be
-        missing), VL1 moves on continuously from where the lost leader left it. Returns the
-        t of the lost leader's last sample."""
+        missing) and once by the outage (the run's clock went on; `outage_s`: the shortest
+        and longest that gap can be), VL1 moves on continuously from where the lost leader
+        left it (the structure paused). Returns the t of the lost leader's last sample."""
         rows = read_rows(os.path.join(run_dir, "leaders.csv"))
         col = {name: rows[0].index(name) for name in ("t", "vl1_x", "vl1_y")}
         leaders = [(float(r[col["t"]]), float(r[col["vl1_x"]]), float(r[col["vl1_y"]]))
@@ -919,11 +932,20 @@ class LeaderRestartTest(unittest.TestCase):
         self.assertTrue(any(saved["t"] - 2 * dt < t <= saved["t"] for t, _, _ in leaders),
                         "the lost leader's last ticks")
         self.assertTrue(any(t > saved["t"] + 5 for t, _, _ in leaders), "the resumed leader's ticks")
+        jumps = 0
         for (t0, x0, y0), (t1, x1, y1) in zip(leaders, leaders[1:]):
             self.assertGreater(t1, t0 + dt / 2, "leader t went back at t = %r" % t0)
-            self.assertLess(t1, t0 + 10 * dt, "leader t jumped at t = %r" % t0)
+            if t1 >= t0 + 10 * dt:
+                # The one gap: the outage, less the resumed leader's start.
+                jumps += 1
+                self.assertLess(t1 - t0, outage_s[1], "leader t jumped at t = %r" % t0)
+                self.assertGreater(t1 - t0, outage_s[0], "leader t at t = %r" % t0)
+                self.assertLess(math.hypot(x1 - x0, y1 - y0), 10 * dt * 1.5,
+                                "VL1 jumped at t = %r (the structure pauses)" % t0)
+                continue
             # VL1 at 1 m/s (Table I): a tick moves it 5 cm.
             self.assertLess(math.hypot(x1 - x0, y1 - y0), (t1 - t0) * 1.5, "VL1 jumped at t = %r" % t0)
+        self.assertLessEqual(jumps, 1)
         return max(t for t, _, _ in leaders if t <= saved["t"])
 
     def check_brake(self, last_t, run_dir):
