@@ -152,9 +152,12 @@ def score(run_dir):
     result = {
         "tolerance": tolerance,
         "faults": scored,
-        "recording_complete": (None if missing is None else
-                               missing == 0 and recording.get("late_leader_samples", 0) == 0),
+        # Every step of every live agent process present (the "nothing lost");
+        # leader samples that came late (a stopped leader's overdue ticks, published at once
+        # when it continues) are left out of leaders.csv, and counted apart.
+        "recording_complete": None if missing is None else missing == 0,
         "missing_agent_steps": missing,
+        "late_leader_samples": recording.get("late_leader_samples"),
     }
     sv = summary.get("surveillance")
     if sv:
@@ -174,9 +177,11 @@ def format_score(s):
         lines.append(f"  coverage {s['coverage']:.4f}")
     rc = s.get("recording_complete")
     lines.append("  recording: " + ("no summary to judge it" if rc is None else
-                                    "complete" if rc else
+                                    "every agent step present" if rc else
                                     f"INCOMPLETE ({s.get('missing_agent_steps')} agent steps "
-                                    "missing)"))
+                                    "missing)")
+                 + (f"; {s['late_leader_samples']} late leader samples left out"
+                    if s.get("late_leader_samples") else ""))
     return "\n".join(lines)
 
 

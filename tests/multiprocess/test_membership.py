@@ -185,18 +185,20 @@ class SpareUavTest(unittest.TestCase):
 
 class FaultInjectionTest(unittest.TestCase):
     """The scenario's faults, carried out by `swarm up` in the foreground and scored: agent
-    3 killed at 15 s and started again at 25 s, the leader stopped for 2 s at 40 s. Each
+    3 killed at 12 s and started again at 32 s, the leader stopped for 2 s at 55 s (20 s
+    apart: five survivors re-spaced 8 m take about 10 s to be within 0.05 m, the restarted
+    agent, 20 m from its slot, about 15 s). Each
     is detected (a loss within 2 s), the swarm is back within tolerance after each, the recording
     has every step of every agent process (nothing lost), and the score is in
     summary.json."""
 
     FAULTS = ("faults:\n"
-              "  - {t: 15, kill: agent 3}\n"
-              "  - {t: 25, restart: agent 3}\n"
-              "  - {t: 40, stop: leader, for: 2}\n")
+              "  - {t: 12, kill: agent 3}\n"
+              "  - {t: 32, restart: agent 3}\n"
+              "  - {t: 55, stop: leader, for: 2}\n")
 
     def test_faults_are_carried_out_and_scored(self):
-        scenario = shortened(self, "polygon30.yaml", "duration: 40", "duration: 60")
+        scenario = shortened(self, "polygon30.yaml", "duration: 40", "duration: 78")
         with open(scenario, "a") as f:
             f.write(self.FAULTS)
         folder = tempfile.mkdtemp(prefix="swarm-test-")
@@ -213,7 +215,7 @@ class FaultInjectionTest(unittest.TestCase):
                            capture_output=True, timeout=60)
         text = out.stdout + out.stderr
         self.assertEqual(out.returncode, 0, text[-4000:])
-        self.assertIn("fault at t = 15", text)
+        self.assertIn("fault at t = 12", text)
         self.assertIn("faults (tolerance", text)
         with open(os.path.join(run_dir, "summary.json")) as f:
             summary = json.load(f)
