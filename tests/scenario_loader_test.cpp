@@ -1301,8 +1301,7 @@ TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
                                "  - {t: 3, restart: coordinator}\n");
   ASSERT_EQ(errors.size(), 6u);
   EXPECT_EQ(WithoutLocation(errors[0]),
-            "faults[0].kill = agent 4: must be `leader` or `agent K` with K in 1..3 (the "
-            "coordinator cannot be restarted into a run yet)");
+            "faults[0].kill = agent 4: must be `leader` or `agent K` with K in 1..3");
   EXPECT_EQ(WithoutLocation(errors[1]),
             "faults[1].t = 1: must not decrease and lie in [0, duration)");
   EXPECT_NE(errors[2].find("faults[2].for"), std::string::npos) << errors[2];

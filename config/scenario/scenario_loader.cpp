@@ -743,6 +743,7 @@ void ReadFaults(Diagnostics& diag, MapReader& root, int agent_count, Scenario* s
     if (given.size() != 1) {
       diag.Report(faults[i], key + ": must have exactly one of kill, restart, stop (it has " +
                                  std::to_string(given.size()) + ")");
+      r.Has("for");  // one message for the item, not its `for` too
       continue;
     }
     f.action = given[0].first;
@@ -758,7 +759,10 @@ void ReadFaults(Diagnostics& diag, MapReader& root, int agent_count, Scenario* s
       diag.Report(r.Child(given[0].second),
                   where + ": must be `leader` or `agent K` with K in 1.." +
                       std::to_string(agent_count) +
-                      " (the coordinator cannot be restarted into a run yet)");
+                      (target == "coordinator"
+                           ? " (faults of the coordinator are not supported: it cannot be "
+                             "restarted into a run yet)"
+                           : ""));
     }
     if (f.action == FaultSpec::Action::kStop) {
       f.for_s = r.Number("for", std::nullopt, Rule::kPositive);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <utility>
 
 #include "idl/qos.h"
 #include "idl/wire.h"
@@ -314,12 +315,16 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
                                      const Formation* current,
                                      std::optional<AssignmentPolicy> assignment) {
   const std::uint32_t epoch = next_epoch_++;
-  // Lockstep runs keep every agent (a lost one ends the run); realtime runs plan the
-  // formation for its members by the scenario's policy (membership.h).
-  const bool respace = !timing_.Lockstep() && scenario_.on_agent_loss == AgentLossPolicy::kRespace;
-  std::vector<bool> members =
-      respace ? membership_.Mask() : std::vector<bool>(static_cast<std::size_t>(n_), true);
-  RespacedFormation plan = RespaceFormation(design, members, scenario_.model, current);
+  // Lockstep runs keep every agent (a lost one ends the run); realtime runs give slots to
+  // the members, and re-plan the formation for them by the scenario's policy
+  // (membership.h): `keep` leaves the design's slots where they are.
+  const std::vector<bool> members = timing_.Lockstep()
+                                        ? std::vector<bool>(static_cast<std::size_t>(n_), true)
+                                        : membership_.Mask();
+  RespacedFormation plan{design, RespaceRule::kKept};
+  if (scenario_.on_agent_loss == AgentLossPolicy::kRespace) {
+    plan = RespaceFormation(design, members, scenario_.model, current);
+  }
   // Who takes which slot, from the slots of the epoch before (in force, or accepted to be):
   // the same pure function of the same formations as swarm-sim's (simulation.cpp); among
   // the members only.
@@ -393,14 +398,19 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
         break;
     }
     Event(RunTimeNow(now), what, c.id, -1, detail);
-    if (c.kind == MembershipChange::Kind::kLost || c.kind == MembershipChange::Kind::kRejoined) {
+    // A loss re-plans by the policy; an agent back always gets a slot of the epoch in force
+    // (restarted, it holds only an older one), `keep` too.
+    if ((c.kind == MembershipChange::Kind::kLost &&
+         scenario_.on_agent_loss == AgentLossPolicy::kRespace) ||
+        c.kind == MembershipChange::Kind::kRejoined) {
       replan_wanted_ = true;
+      rejoined_ = rejoined_ || c.kind == MembershipChange::Kind::kRejoined;
     }
   }
   if (!replan_wanted_ || pending_ || !last_leader_) return;
   replan_wanted_ = false;
-  if (scenario_.on_agent_loss != AgentLossPolicy::kRespace) return;
-  if (members_by_epoch_.at(next_epoch_ - 1) == membership_.Mask()) return;
+  const bool rejoined = std::exchange(rejoined_, false);
+  if (!rejoined && members_by_epoch_.at(next_epoch_ - 1) == membership_.Mask()) return;
   if (membership_.MemberCount() == 0) return;
   Replan(std::nullopt);
 }

@@ -113,6 +113,7 @@ class CoordinatorDaemon {
   std::map<std::uint32_t, std::vector<bool>> members_by_epoch_;  ///< who has a slot in it
   Membership membership_;
   bool replan_wanted_ = false;
+  bool rejoined_ = false;  ///< an agent came back since the last re-plan
   // The leader's health: lost when silent (realtime) or its writer is not alive.
   bool leader_lost_ = false;
   std::int64_t leader_heard_ns_ = 0;
