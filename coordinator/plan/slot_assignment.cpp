@@ -184,13 +184,7 @@ Formation AssignFormation(const Formation& current, const Formation& next,
     throw std::invalid_argument("AssignFormation: " + std::to_string(current.slots.size()) +
                                 " agents for " + std::to_string(next.slots.size()) + " slots");
   }
-  if (policy == AssignmentPolicy::kFixed) return next;
-  const std::vector<int> a =
-      MinSquaredTravelAssignment(SlotPoints(current.slots), SlotPoints(next.slots));
-  Formation assigned{next.name, {}};
-  assigned.slots.reserve(a.size());
-  for (int j : a) assigned.slots.push_back(next.slots[static_cast<std::size_t>(j)]);
-  return assigned;
+  return AssignFormation(current, next, policy, std::vector<bool>(next.slots.size(), true));
 }
 
 Formation AssignFormation(const Formation& current, const Formation& next, AssignmentPolicy policy,

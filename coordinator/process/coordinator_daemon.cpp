@@ -350,7 +350,7 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
   }
   spdlog::info("{} to {} as epoch {} (from tick {}): {}", why, design.name, epoch, at_tick, detail);
   if (std::string(why) != "reshape" || m < n_) {
-    Event(last_leader_ ? RunTimeNow(shell::MonotonicNs()) : 0.0, why, 0, epoch, detail);
+    Event(RunTimeNow(shell::MonotonicNs()), why, 0, epoch, detail);
   }
 }
 

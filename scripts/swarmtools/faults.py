@@ -90,19 +90,9 @@ def score(run_dir):
         if math.isfinite(t):
             rows.append((t, int(r["agent"]), pos_err, r.get("mode", "")))
     rows.sort(key=lambda x: (x[0], x[1]))
-    # Who is out of the formation when: from the events (lost/left until joined).
+    # The events in time order; who is out of the formation when follows from them (lost
+    # or leaving until joined), applied as the rows' time passes them.
     changes = sorted((_float(e["t"]), e["event"], int(e.get("agent") or 0)) for e in events)
-
-    def out_at(t):
-        out = set()
-        for te, what, a in changes:
-            if te > t:
-                break
-            if what in ("agent_lost", "agent_left", "agent_leaving"):
-                out.add(a)
-            elif what == "agent_joined":
-                out.discard(a)
-        return out
 
     ends = [_float(f["t_done"]) for f in done[1:]] + [math.inf]
     scored = []
@@ -130,13 +120,20 @@ def score(run_dir):
         if replan is not None and replan < t_next:
             start = replan
         latest, worst, recovered = {}, 0.0, None
+        out, k = set(), 0
         for t, a, e, mode in rows:
             if t >= t_next:
                 break
+            while k < len(changes) and changes[k][0] <= t:
+                _, what, who = changes[k]
+                k += 1
+                if what in ("agent_lost", "agent_left", "agent_leaving"):
+                    out.add(who)
+                elif what == "agent_joined":
+                    out.discard(who)
             latest[a] = e if math.isfinite(e) else math.inf
             if t < start:
                 continue
-            out = out_at(t)
             if a not in out:
                 worst = max(worst, latest[a])
             inside = all(v < tolerance for m, v in latest.items() if m not in out)
