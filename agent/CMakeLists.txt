@@ -4,6 +4,7 @@ add_library(swarm_agent_control STATIC
   control/unicycle.cpp
   control/unicycle3d.cpp
   control/virtual_leaders.cpp
+  control/leader_prediction.cpp
   control/formation_errors.cpp
   control/formation_controller.cpp
   control/formation_controller3d.cpp

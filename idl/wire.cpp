@@ -47,6 +47,12 @@ swarm_LeaderState LeaderStateToWire(const LeaderSnapshot& snap, std::uint64_t ti
   s.frame_accel = snap.frame_accel;
   s.path_heading = snap.vs.path_heading;
   s.speed = snap.vs.speed;
+  s.path_rate = snap.path_rate;
+  s.path_accel = snap.path_accel;
+  s.speed_rate = snap.speed_rate;
+  s.speed_accel = snap.speed_accel;
+  s.frame_jerk = snap.frame_jerk;
+  s.climb_jerk = z.z_dddot;
   s.stop = stop;
   return s;
 }
@@ -68,7 +74,10 @@ std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s) {
     return "LeaderState: a leader position, velocity or acceleration is not finite";
   }
   if (!std::isfinite(s.frame_angle) || !std::isfinite(s.frame_rate) ||
-      !std::isfinite(s.frame_accel) || !std::isfinite(s.path_heading) || !std::isfinite(s.speed)) {
+      !std::isfinite(s.frame_accel) || !std::isfinite(s.path_heading) || !std::isfinite(s.speed) ||
+      !std::isfinite(s.path_rate) || !std::isfinite(s.path_accel) || !std::isfinite(s.speed_rate) ||
+      !std::isfinite(s.speed_accel) || !std::isfinite(s.frame_jerk) ||
+      !std::isfinite(s.climb_jerk)) {
     return "LeaderState: a frame or path value is not finite";
   }
   if (s.run_clock != swarm_RUN_CLOCK_LOCKSTEP && s.run_clock != swarm_RUN_CLOCK_REALTIME) {
@@ -91,18 +100,21 @@ VirtualLeaders3D Leaders3DFromWire(const swarm_LeaderState& s) {
   return l;
 }
 
-VirtualLeaders3D ExtrapolateLeaders3D(const VirtualLeaders3D& l, double tau) {
-  auto move = [tau](const PointKinematics3D& k) {
-    return PointKinematics3D{k.p + tau * k.v + 0.5 * tau * tau * k.a, k.v + tau * k.a, k.a};
-  };
-  return {move(l.vl1), move(l.vl2)};
-}
-
-VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& l, double tau) {
-  auto move = [tau](const PointKinematics& k) {
-    return PointKinematics{k.p + tau * k.v + 0.5 * tau * tau * k.a, k.v + tau * k.a, k.a};
-  };
-  return {move(l.vl1), move(l.vl2)};
+LeaderMotion LeaderMotionFromWire(const swarm_LeaderState& s) {
+  LeaderMotion m;
+  m.leaders = Leaders3DFromWire(s);
+  m.path_heading = s.path_heading;
+  m.path_rate = s.path_rate;
+  m.path_accel = s.path_accel;
+  m.speed = s.speed;
+  m.speed_rate = s.speed_rate;
+  m.speed_accel = s.speed_accel;
+  m.frame_angle = s.frame_angle;
+  m.frame_rate = s.frame_rate;
+  m.frame_accel = s.frame_accel;
+  m.frame_jerk = s.frame_jerk;
+  m.climb_jerk = s.climb_jerk;
+  return m;
 }
 
 LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s) {
@@ -115,7 +127,12 @@ LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s) {
   snap.vs.speed = s.speed;
   snap.frame_rate = s.frame_rate;
   snap.frame_accel = s.frame_accel;
-  snap.vertical = {s.vl1_p[2], s.vl1_v[2], s.vl1_a[2]};
+  snap.vertical = {s.vl1_p[2], s.vl1_v[2], s.vl1_a[2], s.climb_jerk};
+  snap.path_rate = s.path_rate;
+  snap.path_accel = s.path_accel;
+  snap.speed_rate = s.speed_rate;
+  snap.speed_accel = s.speed_accel;
+  snap.frame_jerk = s.frame_jerk;
   snap.vs.altitude = s.vl1_p[2];
   return snap;
 }

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "agent/control/agent_core.h"
+#include "agent/control/leader_prediction.h"
 #include "agent/control/virtual_leaders.h"
 #include "coordinator/plan/formation.h"
 #include "coordinator/plan/slot_assignment.h"
@@ -34,10 +35,9 @@ std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s);
 VirtualLeaders LeadersFromWire(const swarm_LeaderState& s);
 /// The leaders with their z components, for 3D agents.
 VirtualLeaders3D Leaders3DFromWire(const swarm_LeaderState& s);
-/// The leaders `tau` seconds after the sample, at constant acceleration (realtime agents
-/// extrapolate the freshest sample to now).
-VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& leaders, double tau);
-VirtualLeaders3D ExtrapolateLeaders3D(const VirtualLeaders3D& leaders, double tau);
+/// The sample's leaders with the structure's state and rates: what a realtime agent
+/// predicts the leaders from, between samples (PredictLeaders).
+LeaderMotion LeaderMotionFromWire(const swarm_LeaderState& s);
 /// The snapshot part the recorder writes (positions, frame angle, path heading, speed).
 LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s);
 

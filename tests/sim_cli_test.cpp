@@ -3,9 +3,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <filesystem>
 #include <fstream>
+#include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
@@ -145,6 +147,52 @@ TEST(SimCli, ShortTable1RunWritesTheOutputs) {
   // --no-plots: no PNGs.
   for (const auto& entry : fs::directory_iterator(out)) {
     EXPECT_NE(entry.path().extension(), ".png") << entry.path();
+  }
+}
+
+// Issue #13: the summary says how each formation segment ended, its settle time counted
+// from the segment's own start (the Table III/IV run: hexagon, line at 20 s, triangle at
+// 50 s; each reshape is back within 1e-3 m about 20 s later).
+TEST(SimCli, SummaryJudgesEachSegmentFromItsOwnStart) {
+  TempDir tmp;
+  ASSERT_FALSE(tmp.path().empty());
+  const std::string out = tmp.path() + "/run";
+  const RunResult r = RunSim(
+      {swarm::test_support::ConfigPath("table3_transformation.yaml"), "--out", out, "--no-plots"},
+      tmp.path());
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const nlohmann::json s = nlohmann::json::parse(ReadAll(out + "/summary.json"));
+  const nlohmann::json& segments = s["segments"];
+  ASSERT_EQ(segments.size(), 3U) << s.dump();
+  const std::vector<std::string> names = {"hexagon", "line", "triangle"};
+  const std::vector<double> starts = {0.0, 20.0, 50.0};
+  const double tolerance = s["tolerance"].get<double>();
+  for (std::size_t k = 0; k < 3; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_EQ(segments[k]["formation"], names[k]);
+    EXPECT_DOUBLE_EQ(segments[k]["start"].get<double>(), starts[k]);
+    EXPECT_GT(segments[k]["end"].get<double>(), starts[k]);
+  }
+  // The hexagon has 20 s from Table III's scattered start: not enough for 1e-3 m.
+  EXPECT_FALSE(segments[0]["settled"].get<bool>());
+  EXPECT_TRUE(segments[0]["settle_time"].is_null());
+  EXPECT_GT(segments[0]["worst_end_pos_err"].get<double>(), tolerance);
+  for (std::size_t k = 1; k < 3; ++k) {
+    SCOPED_TRACE(k);
+    EXPECT_TRUE(segments[k]["settled"].get<bool>());
+    const double settle = segments[k]["settle_time"].get<double>();
+    EXPECT_GT(settle, 15.0);  // relative to the reshape, not the run's time (35-70 s)
+    EXPECT_LT(settle, 25.0);
+    EXPECT_LT(segments[k]["worst_end_pos_err"].get<double>(), tolerance);
+    double latest = 0.0;
+    for (const nlohmann::json& agent : s["agents"]) {
+      const nlohmann::json& own = agent["segments"][k];
+      EXPECT_DOUBLE_EQ(own["settle_time"].get<double>(),
+                       own["settled_at"].get<double>() - starts[k]);
+      EXPECT_LE(own["end_pos_err"].get<double>(), segments[k]["worst_end_pos_err"].get<double>());
+      latest = std::max(latest, own["settle_time"].get<double>());
+    }
+    EXPECT_DOUBLE_EQ(latest, settle);
   }
 }
 

@@ -177,6 +177,12 @@ TEST(SettleTrackerTest, SettleTimeIsFirstTimeAfterLastViolation) {
   ASSERT_EQ(tr.segments().size(), 2u);
   EXPECT_EQ(tr.segments()[0].settle_time[0], 3.0);
   EXPECT_EQ(tr.segments()[1].settle_time[0], 6.0);
+  // How each segment ended: its last row's time and pos_err.
+  EXPECT_EQ(tr.segments()[0].end, 4.0);
+  EXPECT_EQ(tr.segments()[0].end_pos_err[0], 0.4);
+  EXPECT_EQ(tr.segments()[1].start, 4.5);
+  EXPECT_EQ(tr.segments()[1].end, 6.0);
+  EXPECT_EQ(tr.segments()[1].end_pos_err[0], 0.1);
 }
 
 }  // namespace

@@ -32,6 +32,13 @@ void ExpectKinematicsConsistent(const VirtualStructureParams& params) {
   }
   EXPECT_NEAR((sp.vs.frame_angle - sm.vs.frame_angle) / (2 * h), s0.frame_rate, 1e-8);
   EXPECT_NEAR((sp.frame_rate - sm.frame_rate) / (2 * h), s0.frame_accel, 1e-7);
+  // The rates one order further (what realtime agents predict the leaders with).
+  EXPECT_NEAR((sp.frame_accel - sm.frame_accel) / (2 * h), s0.frame_jerk, 1e-7);
+  EXPECT_NEAR((sp.vs.path_heading - sm.vs.path_heading) / (2 * h), s0.path_rate, 1e-8);
+  EXPECT_NEAR((sp.path_rate - sm.path_rate) / (2 * h), s0.path_accel, 1e-7);
+  EXPECT_NEAR((sp.vs.speed - sm.vs.speed) / (2 * h), s0.speed_rate, 1e-8);
+  EXPECT_NEAR((sp.speed_rate - sm.speed_rate) / (2 * h), s0.speed_accel, 1e-7);
+  EXPECT_NEAR((sp.vertical.z_ddot - sm.vertical.z_ddot) / (2 * h), s0.vertical.z_dddot, 1e-7);
   EXPECT_NEAR((s0.leaders.vl2.p - s0.leaders.vl1.p).norm(), params.vl2_distance, 1e-12);
 }
 
@@ -58,6 +65,9 @@ TEST(VirtualStructureTest, InitialRatesMatchThePaper) {
 
 TEST(VirtualStructureTest, KinematicsConsistentInEveryFrameMode) {
   VirtualStructureParams p = ChapterTwo();
+  ExpectKinematicsConsistent(p);
+  p.speed_rate = {0.0, 0.05, 0.2, 0.0};  // VL1 speeding up and down: Omega'' has v1', v1''
+  p.climb_rate = {0.5, 0.2, 0.3, 0.1};
   ExpectKinematicsConsistent(p);
   p.frame_mode = FrameMode::kRate;
   p.frame_rate = {0.1, 0.05, 0.3, 0.0};

@@ -57,11 +57,46 @@ TEST(WireTest, LeaderStateBeyondTheTimeOrTickBoundsIsRejected) {
   EXPECT_FALSE(ValidateLeaderState(s).has_value());
 }
 
-TEST(WireTest, ExtrapolationIsConstantAcceleration) {
-  const VirtualLeaders l = ExtrapolateLeaders(LeadersFromWire(GoodLeader()), 2.0);
-  EXPECT_DOUBLE_EQ(l.vl1.p.x(), 1 + 0.5 * 0.1 * 4);
-  EXPECT_DOUBLE_EQ(l.vl1.p.y(), 2 + 2.0);
-  EXPECT_DOUBLE_EQ(l.vl1.v.x(), 0.2);
+TEST(WireTest, LeaderMotionCarriesTheStructuresRates) {
+  LeaderSnapshot snap;
+  snap.leaders.vl1 = {{1, 2}, {0, 1}, {0.1, 0}};
+  snap.leaders.vl2 = {{11, 2}, {0, 2}, {0, 0.2}};
+  snap.vs.frame_angle = 0.3;
+  snap.vs.path_heading = 0.4;
+  snap.vs.speed = 1.5;
+  snap.frame_rate = 0.02;
+  snap.frame_accel = 0.003;
+  snap.frame_jerk = -0.004;
+  snap.path_rate = 0.05;
+  snap.path_accel = 0.006;
+  snap.speed_rate = 0.07;
+  snap.speed_accel = 0.008;
+  snap.vertical = {12, 0.5, 0.09, -0.01};
+  const swarm_LeaderState s =
+      LeaderStateToWire(snap, 7, 0.07, 2, swarm_RUN_CLOCK_REALTIME, false, 9);
+  const LeaderMotion m = LeaderMotionFromWire(s);
+  EXPECT_EQ(m.leaders.vl1.p.z(), 12);
+  EXPECT_EQ(m.leaders.vl2.v.z(), 0.5);
+  EXPECT_EQ(m.frame_angle, 0.3);
+  EXPECT_EQ(m.path_heading, 0.4);
+  EXPECT_EQ(m.speed, 1.5);
+  EXPECT_EQ(m.frame_rate, 0.02);
+  EXPECT_EQ(m.frame_accel, 0.003);
+  EXPECT_EQ(m.frame_jerk, -0.004);
+  EXPECT_EQ(m.path_rate, 0.05);
+  EXPECT_EQ(m.path_accel, 0.006);
+  EXPECT_EQ(m.speed_rate, 0.07);
+  EXPECT_EQ(m.speed_accel, 0.008);
+  EXPECT_EQ(m.climb_jerk, -0.01);
+  const LeaderSnapshot back = SnapshotFromWire(s);
+  EXPECT_EQ(back.frame_jerk, -0.004);
+  EXPECT_EQ(back.vertical.z_dddot, -0.01);
+  swarm_LeaderState bad = s;
+  bad.frame_jerk = kNaN;
+  EXPECT_EQ(ValidateLeaderState(bad).value(), "LeaderState: a frame or path value is not finite");
+  bad = s;
+  bad.climb_jerk = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(ValidateLeaderState(bad).has_value());
 }
 
 TEST(WireTest, SlotIsValidatedForKeyAndValues) {

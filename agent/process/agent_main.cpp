@@ -19,6 +19,7 @@
 #include <vector>
 
 #include "agent/control/agent_core.h"
+#include "agent/control/leader_prediction.h"
 #include "agent/setup/agent_factory.h"
 #include "idl/command_line.h"
 #include "idl/dds.h"
@@ -153,13 +154,14 @@ class AgentProcess {
 
   std::optional<std::uint32_t> CurrentEpoch() const { return core_->current_epoch(); }
   bool HasSlotFor(std::uint32_t epoch) const { return core_->HasSlotFor(epoch); }
-  // One control step against the leader sample `s` extrapolated by `tau` (0 in lockstep);
-  // returns the AgentState of the step.
+  // One control step against the leaders `tau` seconds after the sample `s` (0 in
+  // lockstep: the sample itself), predicted along the structure's motion; returns the
+  // AgentState of the step.
   swarm_AgentState StepWith(std::uint32_t epoch, const swarm_LeaderState& s, double tau,
                             std::uint64_t tick, double t, double dt) {
-    const VirtualLeaders3D sampled = wire::Leaders3DFromWire(s);
-    const VirtualLeaders3D leaders =
-        tau == 0.0 ? sampled : wire::ExtrapolateLeaders3D(sampled, tau);
+    const VirtualLeaders3D leaders = tau == 0.0
+                                         ? wire::Leaders3DFromWire(s)
+                                         : PredictLeaders(wire::LeaderMotionFromWire(s), tau);
     return wire::AgentStateToWire(id_, tick, t, core_->Step(epoch, leaders, t, dt));
   }
   swarm_AgentState BrakeWith(std::uint64_t tick, double t, double dt) {
@@ -282,6 +284,7 @@ class AgentProcess {
     for (const auto& [s, received] : fresh_) {
       NoteLatency(s, received);
       if (!rt_.latest || s.tick > rt_.latest->tick) {
+        rt_.previous = rt_.latest;
         rt_.latest = s;
         rt_.latest_received = received;
         newer = true;
@@ -358,7 +361,7 @@ class AgentProcess {
     const double dt = static_cast<double>(t_now - t_start) * 1e-9;
     rt_.last_step = t_now;
     // The report describes the plant where the step starts, at t_start, and the law sees
-    // the leaders at that same instant (the sample extrapolated, possibly backwards): the
+    // the leaders at that same instant (predicted from the sample of that time): the
     // held input then drives the plant over [t_start, t_now]. Comparing the plant at
     // t_start with the leaders at t_now instead was a common lag of one period in every
     // agent's errors (about 1e-3 rad in e_theta at 20 Hz).
@@ -377,9 +380,12 @@ class AgentProcess {
     swarm_AgentState r{};
     if (epoch) {
       // The robot's own control loop runs at the scenario's dt between messages (the
-      // leaders extrapolated to each sub-step): the held-input error is O(dt) of the
-      // control period, not of the message period. A catch-up takes each sub-step's
-      // leaders from the newest sample of its time.
+      // leaders predicted to each sub-step): the held-input error is O(dt) of the
+      // control period, not of the message period. Each sub-step takes its leaders, and
+      // the epoch in force, from the newest sample of its time: a step starts about one
+      // period before the sample that wakes it describes, and tracking that sample's new
+      // epoch from there put every reshape a period early (and its rows into the old
+      // formation's segment). A catch-up likewise.
       const int substeps = std::max(1, static_cast<int>(std::ceil(dt / scenario_.dt - 1e-9)));
       const double h = dt / substeps;
       std::size_t k = 0;
@@ -389,6 +395,9 @@ class AgentProcess {
         if (!catch_up.empty()) {
           while (k + 1 < catch_up.size() && catch_up[k + 1].stamp_ns <= at) ++k;
           if (catch_up[k].stamp_ns <= at || k == 0) sample = &catch_up[k];
+        } else if (at < latest->stamp_ns && rt_.previous && rt_.previous->stamp_ns <= at &&
+                   rt_.previous->tick + 1 == latest->tick) {
+          sample = &*rt_.previous;
         }
         const double sample_tau = static_cast<double>(at - sample->stamp_ns) * 1e-9;
         const std::uint32_t step_epoch = HasSlotFor(sample->epoch) ? sample->epoch : *epoch;
@@ -477,6 +486,9 @@ class AgentProcess {
     // Before that: the leader samples since t = 0, which the first step flies against.
     std::deque<swarm_LeaderState> before_start;
     std::optional<swarm_LeaderState> latest;
+    // The sample before `latest`: the leaders (and the epoch in force) of the instants
+    // before latest's own, which most of a step lies in.
+    std::optional<swarm_LeaderState> previous;
     std::int64_t latest_received = 0;
     std::uint64_t tick = 0;
     bool stop_seen = false;

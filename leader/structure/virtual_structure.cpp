@@ -32,6 +32,10 @@ double Sinusoid::Derivative(double t) const {
   return amplitude * frequency * std::cos(frequency * t + phase);
 }
 
+double Sinusoid::SecondDerivative(double t) const {
+  return -amplitude * frequency * frequency * std::sin(frequency * t + phase);
+}
+
 void VirtualStructure::Validate(const VirtualStructureParams& params,
                                 const VirtualStructureState& initial) {
   RequireFinite(params.vl2_distance, "vl2_distance");
@@ -154,9 +158,46 @@ double VirtualStructure::FrameAccel(const VirtualStructureState& s, const Rates&
   return 0.0;
 }
 
+double VirtualStructure::FrameJerk(const VirtualStructureState& s, const Rates& rates,
+                                   double frame_accel) const {
+  const double tau = s.t - profile_origin_;
+  switch (params_.frame_mode) {
+    case FrameMode::kFollowPath:
+      return params_.path_rate.SecondDerivative(tau);
+    case FrameMode::kRate:
+      return params_.frame_rate.SecondDerivative(tau);
+    case FrameMode::kVl2Speed: {
+      // FrameAccel once more (docs/math.md section 2.3): with delta = psi - Theta_B,
+      // d_v Omega' = -v1' s - v1 c delta' + R',  R' = N / R,
+      // N = v1 v1' s^2 + v1^2 s c delta' - v1 v1', and R'' = (N' - R'^2) / R.
+      const double v1 = s.speed;
+      const double v1_dot = rates.speed_dot;
+      const double v1_ddot = params_.speed_rate.Derivative(tau);
+      const double v2 = params_.vl2_speed;
+      const double sn = std::sin(s.path_heading - s.frame_angle);
+      const double cs = std::cos(s.path_heading - s.frame_angle);
+      const double delta_dot = rates.psi_dot - rates.omega;
+      const double delta_ddot = params_.path_rate.Derivative(tau) - frame_accel;
+      const double root = std::sqrt(v1 * v1 * sn * sn + v2 * v2 - v1 * v1);
+      const double n = v1 * v1_dot * sn * sn + v1 * v1 * sn * cs * delta_dot - v1 * v1_dot;
+      const double root_dot = n / root;
+      const double n_dot = (v1_dot * v1_dot + v1 * v1_ddot) * sn * sn +
+                           4.0 * v1 * v1_dot * sn * cs * delta_dot +
+                           v1 * v1 * (cs * cs - sn * sn) * delta_dot * delta_dot +
+                           v1 * v1 * sn * cs * delta_ddot - v1_dot * v1_dot - v1 * v1_ddot;
+      const double root_ddot = (n_dot - root_dot * root_dot) / root;
+      return (-v1_ddot * sn - 2.0 * v1_dot * cs * delta_dot + v1 * sn * delta_dot * delta_dot -
+              v1 * cs * delta_ddot + root_ddot) /
+             params_.vl2_distance;
+    }
+  }
+  return 0.0;
+}
+
 VerticalKinematics VirtualStructure::VerticalAt(const VirtualStructureState& s) const {
   const double tau = s.t - climb_origin_;
-  return {s.altitude, params_.climb_rate.Value(tau), params_.climb_rate.Derivative(tau)};
+  return {s.altitude, params_.climb_rate.Value(tau), params_.climb_rate.Derivative(tau),
+          params_.climb_rate.SecondDerivative(tau)};
 }
 
 LeaderSnapshot VirtualStructure::Snapshot() const {
@@ -166,6 +207,12 @@ LeaderSnapshot VirtualStructure::Snapshot() const {
   snap.vertical = VerticalAt(state_);
   snap.frame_rate = rates.omega;
   snap.frame_accel = FrameAccel(state_, rates);
+  snap.frame_jerk = FrameJerk(state_, rates, snap.frame_accel);
+  const double tau = state_.t - profile_origin_;
+  snap.path_rate = rates.psi_dot;
+  snap.path_accel = params_.path_rate.Derivative(tau);
+  snap.speed_rate = rates.speed_dot;
+  snap.speed_accel = params_.speed_rate.Derivative(tau);
   const double psi = state_.path_heading;
   const double theta_b = state_.frame_angle;
   const double d = params_.vl2_distance;

@@ -37,6 +37,7 @@ struct Sinusoid {
 
   double Value(double t) const;
   double Derivative(double t) const;
+  double SecondDerivative(double t) const;
   static Sinusoid Constant(double value) { return {value, 0.0, 0.0, 0.0}; }
 };
 
@@ -75,9 +76,10 @@ struct VirtualStructureFullState {
 
 /// The leaders' common vertical motion: z_VS and its first two derivatives.
 struct VerticalKinematics {
-  double z = 0.0;       ///< m
-  double z_dot = 0.0;   ///< m/s
-  double z_ddot = 0.0;  ///< m/s^2
+  double z = 0.0;        ///< m
+  double z_dot = 0.0;    ///< m/s
+  double z_ddot = 0.0;   ///< m/s^2
+  double z_dddot = 0.0;  ///< m/s^3
 };
 
 /// Everything the leader publishes for one tick.
@@ -86,7 +88,14 @@ struct LeaderSnapshot {
   VirtualLeaders leaders;
   double frame_rate = 0.0;      ///< Omega, rad/s
   double frame_accel = 0.0;     ///< Omega', rad/s^2
-  VerticalKinematics vertical;  ///< both leaders' altitude, climb rate and its derivative
+  VerticalKinematics vertical;  ///< both leaders' altitude, climb rate and its derivatives
+  // The structure's rates one order further than the leaders' accelerations need: a
+  // realtime agent predicts the leaders between samples with them (leader_prediction.h).
+  double path_rate = 0.0;    ///< psi', rad/s
+  double path_accel = 0.0;   ///< psi'', rad/s^2
+  double speed_rate = 0.0;   ///< v_VS', m/s^2
+  double speed_accel = 0.0;  ///< v_VS'', m/s^3
+  double frame_jerk = 0.0;   ///< Omega'', rad/s^3
 };
 
 /// The 3D leaders of a snapshot: the horizontal kinematics of `leaders` with the common
@@ -140,6 +149,7 @@ class VirtualStructure {
   Rates RatesAt(const VirtualStructureState& s) const;
   VerticalKinematics VerticalAt(const VirtualStructureState& s) const;
   double FrameAccel(const VirtualStructureState& s, const Rates& rates) const;
+  double FrameJerk(const VirtualStructureState& s, const Rates& rates, double frame_accel) const;
   static void Validate(const VirtualStructureParams& params, const VirtualStructureState& state);
 
   VirtualStructureParams params_;

@@ -28,6 +28,10 @@ nlohmann::json TimeOrNull(double t) {
   return t == SettleTracker::kNever ? nlohmann::json(nullptr) : nlohmann::json(t);
 }
 
+nlohmann::json FiniteOrNull(double x) {
+  return std::isfinite(x) ? nlohmann::json(x) : nlohmann::json(nullptr);
+}
+
 }  // namespace
 
 RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
@@ -98,6 +102,7 @@ void RunRecorder::NoteEvent(const RunEvent& e) {
 void RunRecorder::BeginFormation(double t, const Formation& formation,
                                  const std::vector<bool>& members) {
   members_ = members;
+  segment_members_.push_back(members);
   settle_.BeginSegment(t);
   formations_.emplace_back(t, formation);
   mcap_->BeginFormation(formation);
@@ -243,9 +248,16 @@ RunSummary RunRecorder::Finish(double wall_time_s,
       summary.all_settled = summary.all_settled && a.settle_time != SettleTracker::kNever;
     }
     summary.agents.push_back(a);
+    // Per segment: settle_time counts from the segment's start (settled_at is the run
+    // time), end_pos_err is the agent's last pos_err in it.
     nlohmann::json seg = nlohmann::json::array();
     for (const auto& s : settle_.segments()) {
-      seg.push_back({{"start", s.start}, {"settle_time", TimeOrNull(s.settle_time[i])}});
+      const double at = s.settle_time[i];
+      seg.push_back({{"start", s.start},
+                     {"settle_time", at == SettleTracker::kNever ? nlohmann::json(nullptr)
+                                                                 : nlohmann::json(at - s.start)},
+                     {"settled_at", TimeOrNull(at)},
+                     {"end_pos_err", FiniteOrNull(s.end_pos_err[i])}});
     }
     nlohmann::json row = {{"id", a.id}};
     if (three_d) {
@@ -262,6 +274,37 @@ RunSummary RunRecorder::Finish(double wall_time_s,
   }
   j["max_final_pos_err"] = summary.max_final_pos_err;
   j["all_settled"] = summary.all_settled;
+  j["segments"] = nlohmann::json::array();
+  const auto& segments = settle_.segments();
+  for (std::size_t k = 0; k < segments.size(); ++k) {
+    const SettleTracker::Segment& s = segments[k];
+    SegmentSummary seg;
+    seg.formation = k < formations_.size() ? formations_[k].second.name : std::string();
+    seg.start = s.start;
+    seg.end = s.end;
+    seg.settled = true;
+    double last_settled = s.start;
+    const std::vector<bool>& members =
+        k < segment_members_.size() ? segment_members_[k] : std::vector<bool>();
+    for (std::size_t i = 0; i < s.end_pos_err.size(); ++i) {
+      // Members of this segment that reported in it.
+      if ((!members.empty() && !members[i]) || std::isnan(s.end_pos_err[i])) continue;
+      seg.worst_end_pos_err = std::max(seg.worst_end_pos_err, s.end_pos_err[i]);
+      if (s.settle_time[i] == SettleTracker::kNever) {
+        seg.settled = false;
+      } else {
+        last_settled = std::max(last_settled, s.settle_time[i]);
+      }
+    }
+    seg.settle_time = seg.settled ? last_settled - s.start : std::nan("");
+    j["segments"].push_back({{"formation", seg.formation},
+                             {"start", seg.start},
+                             {"end", seg.end},
+                             {"worst_end_pos_err", seg.worst_end_pos_err},
+                             {"settled", seg.settled},
+                             {"settle_time", FiniteOrNull(seg.settle_time)}});
+    summary.segments.push_back(seg);
+  }
   if (!events_noted_.empty()) {
     j["events"] = nlohmann::json::array();
     for (const RunEvent& e : events_noted_) {
@@ -355,6 +398,18 @@ std::string FormatRunSummary(const RunSummary& s, double tolerance) {
   }
   os << (s.all_settled ? "  all agents settled within " : "  not all agents settled within ")
      << tolerance << " m; max final pos_err " << s.max_final_pos_err << " m\n";
+  // Each formation segment: how it ended, its settle time counted from its own start.
+  for (const SegmentSummary& seg : s.segments) {
+    std::snprintf(line, sizeof line, "  %-12s %7.2f-%7.2f s: worst pos_err at its end %.3e m, ",
+                  seg.formation.c_str(), seg.start, seg.end, seg.worst_end_pos_err);
+    os << line;
+    if (seg.settled) {
+      std::snprintf(line, sizeof line, "settled %.2f s after it began\n", seg.settle_time);
+      os << line;
+    } else {
+      os << "not settled (< " << tolerance << " m) by its end\n";
+    }
+  }
   if (s.surveillance.enabled) {
     const SurveillanceSummary& v = s.surveillance;
     os << "  surveillance: " << v.agents << " UAVs, coverage " << v.coverage << ", longest gap "

@@ -55,8 +55,24 @@ struct RunEvent {
   std::string detail;       ///< free text (commas and newlines become spaces in the CSV)
 };
 
+/// One formation segment (the initial formation, then each reshape or re-plan): how it
+/// ended, over the agents in it.
+struct SegmentSummary {
+  std::string formation;
+  double start = 0.0;  ///< run time the segment began, s
+  double end = 0.0;    ///< the last row's run time in it, s
+  /// The worst pos_err of its members at its end (their last rows in it), m.
+  double worst_end_pos_err = 0.0;
+  /// Every member within the tolerance at the end (from then on, without leaving it).
+  bool settled = false;
+  /// Seconds from `start` until the last member came within the tolerance for good
+  /// (NaN when not settled).
+  double settle_time = 0.0;
+};
+
 struct RunSummary {
   std::string scenario;
+  std::vector<SegmentSummary> segments;
   SurveillanceSummary surveillance;
   double wall_time_s = 0.0;
   std::vector<AgentSummary> agents;
@@ -139,7 +155,8 @@ class RunRecorder {
   SettleTracker settle_;
   std::vector<AgentSample> last_;
   std::vector<std::pair<double, Formation>> formations_;
-  std::vector<bool> members_;  ///< of the formation in force; empty: all
+  std::vector<bool> members_;                       ///< of the formation in force; empty: all
+  std::vector<std::vector<bool>> segment_members_;  ///< members_ of each of formations_
   std::unique_ptr<AppendFile> events_;
   std::vector<RunEvent> events_noted_;
   std::optional<SurveillanceTally> tally_;

@@ -1,12 +1,17 @@
 #include "sim/record/run_samples.h"
 
+#include <algorithm>
+#include <limits>
+
 namespace swarm {
 
 SettleTracker::SettleTracker(int agent_count, double tolerance)
     : tolerance_(tolerance), overall_(static_cast<std::size_t>(agent_count), kNever) {}
 
 void SettleTracker::BeginSegment(double t) {
-  segments_.push_back({t, std::vector<double>(overall_.size(), kNever)});
+  segments_.push_back(
+      {t, t, std::vector<double>(overall_.size(), kNever),
+       std::vector<double>(overall_.size(), std::numeric_limits<double>::quiet_NaN())});
 }
 
 void SettleTracker::Observe(int index, double t, double pos_err) {
@@ -20,7 +25,11 @@ void SettleTracker::Observe(int index, double t, double pos_err) {
     }
   };
   update(overall_[i]);
-  if (!segments_.empty()) update(segments_.back().settle_time[i]);
+  if (segments_.empty()) return;
+  Segment& segment = segments_.back();
+  update(segment.settle_time[i]);
+  segment.end_pos_err[i] = pos_err;
+  segment.end = std::max(segment.end, t);
 }
 
 double SettleTracker::SettleTime(int index) const {

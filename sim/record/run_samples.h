@@ -32,7 +32,9 @@ class SettleTracker {
 
   struct Segment {
     double start = 0.0;
+    double end = 0.0;                 ///< the latest observation's time
     std::vector<double> settle_time;  ///< per agent, absolute time, or kNever
+    std::vector<double> end_pos_err;  ///< per agent, its latest pos_err (NaN: none seen)
   };
   const std::vector<Segment>& segments() const { return segments_; }
 
