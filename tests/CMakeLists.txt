@@ -116,3 +116,5 @@ swarm_add_multiprocess_tests(test_swarm.py LockstepTest Lockstep3DTest Assignmen
 # Agents lost, added and removed at runtime, faults injected and scored.
 swarm_add_multiprocess_tests(test_membership.py AgentLossTest SpareUavTest FaultInjectionTest
   LockstepLossTest)
+# Realtime runs as accurate as lockstep (issue #13).
+swarm_add_multiprocess_tests(test_fidelity.py FidelityTest)

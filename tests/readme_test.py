@@ -41,6 +41,7 @@ SHORTENED = {
                                              "--benchmark_min_time=0.05"],
     "scripts/bench_swarm": ["--sizes", "4", "--discovery", "star,mesh", "--settle", "2",
                             "--measure", "2"],
+    "scripts/bench_fidelity": ["--only", "polygon30", "--duration", "5"],
 }
 TIMEOUT_S = 300
 

@@ -370,6 +370,12 @@ class SurveillanceTest(unittest.TestCase):
                 self.assertAlmostEqual(got, want, delta=1e-9,
                                        msg="agent %d's first row: %s, not %s"
                                        % (agent, processes[agent], row))
+        # Issue #13: as accurate as lockstep, within 2x at the end (measured 0.78x: the
+        # UAVs at their speed limits about the weaving target end 0.14 vs 0.18 m off).
+        def end_error(folder):
+            with open(os.path.join(folder, "summary.json")) as f:
+                return json.load(f)["segments"][-1]["worst_end_pos_err"]
+        self.assertLessEqual(end_error(run.run_dir), 2.0 * end_error(sim_dir))
 
 
 class FeatureLockstepTest(unittest.TestCase):
