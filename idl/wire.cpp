@@ -364,15 +364,32 @@ TargetObservation TargetStateFromWire(const swarm_TargetState& s) {
 TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
   TargetObservation e = o;
   const double turn = o.omega * tau;
-  // The exact arc of a unicycle at constant speed and turn rate (a line when omega ~ 0).
-  if (std::abs(turn) < 1e-9) {
-    e.position += o.speed * tau * Heading(o.heading);
+  if (o.omega_dot == 0.0) {
+    // The exact arc of a unicycle at constant speed and turn rate (a line when omega ~ 0).
+    if (std::abs(turn) < 1e-9) {
+      e.position += o.speed * tau * Heading(o.heading);
+    } else {
+      e.position +=
+          (o.speed / o.omega) * (HeadingPerp(o.heading) - HeadingPerp(o.heading + turn));
+    }
   } else {
-    e.position += (o.speed / o.omega) * (HeadingPerp(o.heading) - HeadingPerp(o.heading + turn));
+    // Turning at omega + omega_dot s: the heading is quadratic in s and the path has no
+    // closed form; three-node Gauss-Legendre per 10 ms piece (error ~ (omega 0.01)^6).
+    constexpr double kNode = 0.38729833462074168852;  // sqrt(3/5) / 2
+    const auto velocity = [&o](double s) -> Eigen::Vector2d {
+      return o.speed * Heading(o.heading + s * (o.omega + 0.5 * s * o.omega_dot));
+    };
+    const int pieces = std::max(1, static_cast<int>(std::ceil(std::abs(tau) / 0.01)));
+    const double width = tau / pieces;
+    for (int k = 0; k < pieces; ++k) {
+      const double mid = (k + 0.5) * width;
+      e.position += width * ((5.0 / 18.0) * velocity(mid - kNode * width) +
+                             (8.0 / 18.0) * velocity(mid) +
+                             (5.0 / 18.0) * velocity(mid + kNode * width));
+    }
   }
-  // One consistent constant-omega arc: omega_dot is not applied (over the few periods a
-  // sample is extrapolated its effect is second order).
-  e.heading = o.heading + turn;
+  e.heading = o.heading + turn + 0.5 * o.omega_dot * tau * tau;
+  e.omega = o.omega + o.omega_dot * tau;
   e.t = o.t + tau;
   e.stamp_ns = o.stamp_ns + static_cast<std::int64_t>(std::llround(tau * 1e9));
   return e;

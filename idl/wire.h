@@ -97,8 +97,8 @@ swarm_TargetState TargetStateToWire(const TargetObservation& o);
 /// Why the sample is unusable (non-finite, or beyond the plausibility bounds), or nullopt.
 std::optional<std::string> ValidateTargetState(const swarm_TargetState& s);
 TargetObservation TargetStateFromWire(const swarm_TargetState& s);
-/// The target `tau` seconds later, along its arc at constant speed and turn rate
-/// (omega_dot is not applied). Requires |tau| small enough that stamp_ns stays in range.
+/// The target `tau` seconds later at constant speed, turning at omega + omega_dot s (the
+/// exact arc when omega_dot = 0). Requires |tau| small enough that stamp_ns stays in range.
 TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 
 // Requests (idl/requests.h carries them; these are their contents) ---------------------

@@ -87,6 +87,25 @@ TEST(VirtualStructureTest, FrameAngleIsIndependentOfPathHeadingInRateMode) {
   EXPECT_NEAR(vs.state().path_heading, kPi / 2 + 2.0, 1e-9);
 }
 
+TEST(VirtualStructureTest, RiddenPathTurnsAtTheSourcesRate) {
+  // A realtime surveillance leader: the path profile says psi' = 0.2, the target reports
+  // 0.5 rad/s, growing by 0.1 rad/s^2. VL1's acceleration and the published rates are the
+  // target's, and the structure turns as it does until the next sample.
+  VirtualStructureParams p;
+  p.path_rate = Sinusoid::Constant(0.2);
+  p.frame_mode = FrameMode::kRate;
+  VirtualStructure vs(p, Start());
+  vs.RidePath({3.0, 4.0}, 0.3, 10.0, 0.5, 0.1);
+  const LeaderSnapshot s = vs.Snapshot();
+  EXPECT_EQ(s.path_rate, 0.5);
+  EXPECT_EQ(s.path_accel, 0.1);
+  EXPECT_NEAR((s.leaders.vl1.a - 10.0 * 0.5 * HeadingPerp(0.3)).norm(), 0.0, 1e-15);
+  for (int k = 0; k < 100; ++k) vs.Step(0.01);
+  EXPECT_NEAR(vs.state().path_heading, 0.3 + 0.5 * 1.0 + 0.5 * 0.1 * 1.0, 1e-12);
+  EXPECT_NEAR(vs.Snapshot().path_rate, 0.6, 1e-12);
+  EXPECT_THROW(vs.RidePath({0, 0}, 0, 1, std::nan(""), 0), std::invalid_argument);
+}
+
 TEST(VirtualStructureTest, RejectsInfeasibleParameters) {
   VirtualStructureParams p = ChapterTwo();
   p.vl2_speed = 0.5;  // slower than VL1

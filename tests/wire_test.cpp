@@ -274,6 +274,19 @@ TEST(WireTest, TargetExtrapolationFollowsTheArc) {
   EXPECT_NEAR(half.heading, kPiForTest, 1e-12);
   o.omega = 0.0;  // a line
   EXPECT_NEAR(ExtrapolateTarget(o, 1.5).position.x(), 3.0, 1e-12);
+  // Turning ever faster: psi(s) = omega_dot s^2 / 2, against a fine midpoint sum.
+  o.omega_dot = 0.8;
+  const double tau = 0.2;
+  const TargetObservation turning = ExtrapolateTarget(o, tau);
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  const int n = 200000;
+  for (int k = 0; k < n; ++k) {
+    const double s = (k + 0.5) * tau / n;
+    sum += (tau / n) * 2.0 * Eigen::Vector2d(std::cos(0.4 * s * s), std::sin(0.4 * s * s));
+  }
+  EXPECT_NEAR((turning.position - o.position - sum).norm(), 0.0, 1e-10);
+  EXPECT_NEAR(turning.heading, 0.4 * tau * tau, 1e-15);
+  EXPECT_NEAR(turning.omega, 0.8 * tau, 1e-15);
 }
 
 // ---- requests ----------------------------------------------------------------------

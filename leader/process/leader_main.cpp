@@ -424,6 +424,10 @@ class LeaderProcess {
       // is not projected far.
       const double since = latest_target_->tick == 0 ? t : age;
       o = wire::ExtrapolateTarget(*latest_target_, std::clamp(since, 0.0, 2.0));
+      // VL1's acceleration, and the rates agents predict it with, from the target's own
+      // turn rate: the scenario's script of it runs on the target's clock, not this one.
+      vs_.RidePath(o.position, o.heading, o.speed, o.omega, o.omega_dot);
+      return;
     }
     vs_.SetPathState(o.position, o.heading, o.speed);
   }

@@ -92,6 +92,7 @@ void VirtualStructure::SetGuidance(const Sinusoid& path_rate, const Sinusoid& sp
   }
   params_.path_rate = path_rate;
   params_.speed_rate = speed_rate;
+  ridden_turn_.reset();  // the new profile from now on
   params_.frame_mode = mode;
   params_.frame_rate = frame_rate;
   profile_origin_ = state_.t;
@@ -108,7 +109,7 @@ void VirtualStructure::SetSpeed(double speed) {
 
 VirtualStructure::Rates VirtualStructure::RatesAt(const VirtualStructureState& s) const {
   const double tau = s.t - profile_origin_;
-  Rates r{params_.path_rate.Value(tau), params_.speed_rate.Value(tau), 0.0};
+  Rates r{PathRate(s.t), params_.speed_rate.Value(tau), 0.0};
   switch (params_.frame_mode) {
     case FrameMode::kFollowPath:
       r.omega = r.psi_dot;
@@ -137,7 +138,7 @@ double VirtualStructure::FrameAccel(const VirtualStructureState& s, const Rates&
   const double tau = s.t - profile_origin_;
   switch (params_.frame_mode) {
     case FrameMode::kFollowPath:
-      return params_.path_rate.Derivative(tau);
+      return PathAccel(s.t);
     case FrameMode::kRate:
       return params_.frame_rate.Derivative(tau);
     case FrameMode::kVl2Speed: {
@@ -163,7 +164,7 @@ double VirtualStructure::FrameJerk(const VirtualStructureState& s, const Rates& 
   const double tau = s.t - profile_origin_;
   switch (params_.frame_mode) {
     case FrameMode::kFollowPath:
-      return params_.path_rate.SecondDerivative(tau);
+      return ridden_turn_ ? 0.0 : params_.path_rate.SecondDerivative(tau);
     case FrameMode::kRate:
       return params_.frame_rate.SecondDerivative(tau);
     case FrameMode::kVl2Speed: {
@@ -177,7 +178,7 @@ double VirtualStructure::FrameJerk(const VirtualStructureState& s, const Rates& 
       const double sn = std::sin(s.path_heading - s.frame_angle);
       const double cs = std::cos(s.path_heading - s.frame_angle);
       const double delta_dot = rates.psi_dot - rates.omega;
-      const double delta_ddot = params_.path_rate.Derivative(tau) - frame_accel;
+      const double delta_ddot = PathAccel(s.t) - frame_accel;
       const double root = std::sqrt(v1 * v1 * sn * sn + v2 * v2 - v1 * v1);
       const double n = v1 * v1_dot * sn * sn + v1 * v1 * sn * cs * delta_dot - v1 * v1_dot;
       const double root_dot = n / root;
@@ -210,7 +211,7 @@ LeaderSnapshot VirtualStructure::Snapshot() const {
   snap.frame_jerk = FrameJerk(state_, rates, snap.frame_accel);
   const double tau = state_.t - profile_origin_;
   snap.path_rate = rates.psi_dot;
-  snap.path_accel = params_.path_rate.Derivative(tau);
+  snap.path_accel = PathAccel(state_.t);
   snap.speed_rate = rates.speed_dot;
   snap.speed_accel = params_.speed_rate.Derivative(tau);
   const double psi = state_.path_heading;
@@ -308,6 +309,25 @@ void VirtualStructure::SetPathState(const Eigen::Vector2d& position, double path
   state_.position = position;
   state_.path_heading = path_heading;
   state_.speed = speed;
+}
+
+void VirtualStructure::RidePath(const Eigen::Vector2d& position, double path_heading,
+                                double speed, double turn_rate, double turn_accel) {
+  if (!std::isfinite(turn_rate) || !std::isfinite(turn_accel)) {
+    throw std::invalid_argument("VirtualStructure::RidePath: values must be finite");
+  }
+  SetPathState(position, path_heading, speed);
+  ridden_turn_ = RiddenTurn{turn_rate, turn_accel, state_.t};
+}
+
+double VirtualStructure::PathRate(double t) const {
+  if (ridden_turn_) return ridden_turn_->rate + ridden_turn_->accel * (t - ridden_turn_->since);
+  return params_.path_rate.Value(t - profile_origin_);
+}
+
+double VirtualStructure::PathAccel(double t) const {
+  if (ridden_turn_) return ridden_turn_->accel;
+  return params_.path_rate.Derivative(t - profile_origin_);
 }
 
 }  // namespace swarm

@@ -22,6 +22,7 @@
 // h(Theta_B), z_VS). In 2D runs the altitude stays 0.
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "agent/control/formation_controller3d.h"
 #include "agent/control/virtual_leaders.h"
@@ -137,6 +138,15 @@ class VirtualStructure {
   /// are left alone. Throws std::invalid_argument if a value is not finite.
   void SetPathState(const Eigen::Vector2d& position, double path_heading, double speed);
 
+  /// SetPathState with the source's own turn rate: from now on psi' = turn_rate +
+  /// turn_accel (t - now) instead of the path-rate profile, until the next call. A
+  /// realtime surveillance leader rides the target's reported motion this way, so that
+  /// VL1's acceleration (v psi' hp(psi)) is the target's, not the scenario's script
+  /// evaluated on a clock the target process does not share. Throws
+  /// std::invalid_argument if a value is not finite.
+  void RidePath(const Eigen::Vector2d& position, double path_heading, double speed,
+                double turn_rate, double turn_accel);
+
   /// Sets the VS speed v_VS now (a step in the leaders' velocity, which the agents' law
   /// absorbs like any error). Throws std::invalid_argument if not finite or, in kVl2Speed,
   /// not below vl2_speed.
@@ -156,6 +166,15 @@ class VirtualStructure {
   VirtualStructureState state_;
   double profile_origin_ = 0.0;  ///< time at which the current profiles start
   double climb_origin_ = 0.0;    ///< time at which the climb profile starts (not re-based)
+  /// RidePath's turn rate: psi'(t) = rate + accel (t - since), replacing params_.path_rate.
+  struct RiddenTurn {
+    double rate = 0.0;
+    double accel = 0.0;
+    double since = 0.0;
+  };
+  std::optional<RiddenTurn> ridden_turn_;
+  double PathRate(double t) const;
+  double PathAccel(double t) const;
 };
 
 /// The chapter II run (Table I, docs/math.md section 7): VL1 a unicycle at speed 1 from
