@@ -21,15 +21,16 @@ target_link_libraries(swarm_view
 # coordinator/process/ (layer 3): the coordinator process. Its parts that need no DDS are a
 # library of their own, tested without DDS: the command line's arguments resolved and
 # checked for the run (cli_requests), the status JSON and table (status_table), and
-# plan-surveillance (plan_surveillance). They use JSON, text formatting and the scenario
-# loader, so they are not layer-0 math and stay here rather than in coordinator/plan/.
+# plan-surveillance (plan_surveillance). They use JSON, text formatting, the scenario
+# loader and (plan-surveillance's band flown) the in-process runner, so they are not
+# layer-0 math and stay here rather than in coordinator/plan/.
 add_library(swarm_coordinator_cli STATIC
   process/cli_requests.cpp
   process/status_table.cpp
   process/plan_surveillance.cpp)
 target_link_libraries(swarm_coordinator_cli
   PUBLIC swarm_coordinator_plan swarm_scenario_loader nlohmann_json::nlohmann_json
-  PRIVATE swarm_warnings)
+  PRIVATE swarm_runner swarm_warnings)
 
 # The view's HTTP server (cpp-httplib): no DDS either, so its test runs without a domain.
 add_library(swarm_view_server STATIC process/view_server.cpp)

@@ -6,8 +6,9 @@ target_include_directories(swarm_record PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_record PUBLIC swarm_scenario PRIVATE nlohmann_json::nlohmann_json swarm_warnings)
 target_compile_definitions(swarm_record PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-# sim/runner/: the in-process lockstep runner (layer 2).
-add_library(swarm_runner STATIC runner/simulation.cpp)
+# sim/runner/: the in-process lockstep runner and the surveillance flights the band advice
+# flies (layer 2).
+add_library(swarm_runner STATIC runner/simulation.cpp runner/surveillance_flight.cpp)
 target_include_directories(swarm_runner PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_runner PUBLIC swarm_scenario swarm_record
   PRIVATE swarm_agent_setup swarm_warnings)

@@ -88,6 +88,8 @@ std::vector<RuleViolation> DeriveSurveillance(const SurveillanceRequest& rq, Sce
     return {{"surveillance.count",
              why + " (or give an explicit count and spacing to run with gaps)", false}};
   }
+  s.alpha_1 = rq.alpha_1;
+  s.frame_angle = rq.frame_angle;
   s.count_from_plan = !rq.count;
   s.spares = rq.count ? 0 : rq.spares;
   const int n = rq.count.value_or(s.n_star + s.spares);

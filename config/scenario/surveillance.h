@@ -5,6 +5,7 @@
 // planner, coordinator/plan/surveillance_planner.h); the per-tick tally of a run is
 // sim/record/surveillance_tally.h.
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -39,6 +40,10 @@ struct SurveillanceSetup {
   bool count_from_plan = true;  ///< the agent count is the planner's N* (+ spares)
   int spares = 0;               ///< `count: plan+K`: K UAVs beyond N*
   bool half_circle = false;     ///< slots spaced pi/N (case II), else 2 pi/N
+  /// As given (surveillance.alpha_1, .frame_angle), so that the run can be derived again
+  /// with another count, spacing or Theta' (sim/runner/surveillance_flight.h).
+  std::optional<double> alpha_1;  ///< first slot angle; nullopt: the spacing's default
+  double frame_angle = 0.0;       ///< Theta at t = 0, rad
 };
 
 /// The virtual structure that carries VL1 along the target's track: path = the target's

@@ -499,4 +499,52 @@ BandAdvice AdviseBand(const SurveillanceInputs& in, int max_band_agents, int rat
   return advice;
 }
 
+FlownBandAdvice AdviseBandAsFlown(const SurveillanceInputs& in, const BandFlight& fly,
+                                  const FlownBandSearch& search) {
+  const auto errors = ValidateSurveillanceInputs(in);
+  if (!errors.empty()) throw InvalidSurveillanceInputs(errors);
+  if (search.max_agents < 1 || search.rate_samples < 1) {
+    throw std::invalid_argument("AdviseBandAsFlown: max_agents and rate_samples must be >= 1");
+  }
+  const double d = RadiusOf(in);
+  FlownBandAdvice advice;
+  advice.theta_rate_cap = (in.v_max - in.v_target) / d;
+  advice.coverage_goal = search.coverage_goal;
+  if (!(advice.theta_rate_cap > 0.0)) return advice;
+
+  const SpeedBand band{in.v_min, in.v_max};
+  for (int n = 1; n <= search.max_agents; ++n) {
+    std::optional<FlownBandOption> best;
+    for (bool half : {false, true}) {
+      if (half && n == 1) continue;  // one slot: the spacing is moot
+      for (int k = 1; k <= search.rate_samples; ++k) {
+        // The last sample is the cap itself, not cap k / samples rounded.
+        const double rate = k == search.rate_samples
+                                ? advice.theta_rate_cap
+                                : advice.theta_rate_cap * k / search.rate_samples;
+        const BandFormation formation{n, half, rate};
+        const BandFlightTally flown = fly(formation);
+        ++advice.flights;
+        // Most coverage, then the shortest longest gap; ties keep the earlier (full
+        // spacing, lower Theta').
+        const bool better = !best || flown.coverage > best->flown.coverage + 1e-12 ||
+                            (std::abs(flown.coverage - best->flown.coverage) <= 1e-12 &&
+                             flown.longest_gap_s < best->flown.longest_gap_s - 1e-12);
+        if (better) best = FlownBandOption{formation, flown, 0.0};
+      }
+    }
+    const auto slots = SurveillanceSlotAngles(
+        best->formation.half_circle ? SurveillanceCase::kCaseII : SurveillanceCase::kCaseI, n, 0.0);
+    best->kinematic_coverage =
+        CoverageOverPhases(slots, in.v_target, best->formation.theta_rate * d, in.gamma, band)
+            .fraction;
+    advice.options.push_back(*best);
+    if (best->flown.coverage >= search.coverage_goal) {
+      advice.n_for_goal = n;
+      break;
+    }
+  }
+  return advice;
+}
+
 }  // namespace swarm

@@ -39,6 +39,7 @@
 // Only Theta' (and, case-wide, v_t) is sampled.
 
 #include <Eigen/Core>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -225,5 +226,72 @@ struct BandAdvice {
 
 BandAdvice AdviseBand(const SurveillanceInputs& inputs, int max_band_agents = 12,
                       int rate_samples = 801);
+
+// ---------------------------------------------------------------- the band as flown
+
+/// A formation for the band, to be flown: N UAVs, their spacing, the constant Theta'.
+struct BandFormation {
+  int n = 0;
+  bool half_circle = false;  ///< spacing pi/n (else 2 pi/n)
+  double theta_rate = 0.0;   ///< rad/s
+};
+
+/// What a flight of a BandFormation measured, tick by tick, as a run's recorder tallies it
+/// (sim/record/surveillance_tally.h): coverage = fraction of ticks at least one UAV saw the
+/// target, the longest run of unseen ticks, and the speeds flown.
+struct BandFlightTally {
+  double coverage = 0.0;
+  double longest_gap_s = 0.0;
+  double min_speed = 0.0;  ///< m/s, over every UAV and tick
+  double max_speed = 0.0;
+  long speed_breach_ticks = 0;  ///< UAV-ticks outside [V_min, V_max]
+};
+
+/// Flies one formation and tallies it. The planner is layer 0 and knows no runner: the
+/// caller passes the flight (sim/runner/surveillance_flight.h BandFlightOver: the
+/// in-process Simulation of the agents' own control law, the target and the leader).
+using BandFlight = std::function<BandFlightTally(const BandFormation&)>;
+
+/// The best formation found for one N, as flown.
+struct FlownBandOption {
+  BandFormation formation;
+  BandFlightTally flown;
+  /// CoverageOverPhases of the same formation in the rejoin-at-once model (AdviseBand's),
+  /// for comparison: what the kinematics alone promise.
+  double kinematic_coverage = 0.0;
+};
+
+struct FlownBandSearch {
+  int max_agents = 12;  ///< largest N flown
+  /// Theta' values flown per N and spacing: cap k / rate_samples, k = 1..rate_samples (the
+  /// cap (V_max - v_t)/d included; Theta' <= 0 is not flown, see AdviseBandAsFlown).
+  int rate_samples = 8;
+  /// The search stops at the first N whose best flight covers at least this.
+  double coverage_goal = 0.99;
+};
+
+/// The band advice as flown (docs/math.md section 6.7).
+struct FlownBandAdvice {
+  /// Per N = 1, 2, ... the best flight (most coverage, then the shortest longest gap, then
+  /// the full spacing, then the lower Theta'), up to the first N reaching the goal or
+  /// max_agents.
+  std::vector<FlownBandOption> options;
+  double theta_rate_cap = 0.0;  ///< (V_max - v_t)/d, as BandAdvice
+  double coverage_goal = 0.0;
+  /// The smallest N whose best flight covers >= coverage_goal; 0 if none <= max_agents.
+  int n_for_goal = 0;
+  int flights = 0;  ///< formations flown
+};
+
+/// For the band (or any inputs with V_max > v_t): flies, for N = 1, 2, ..., every
+/// spacing (one for N = 1) and the Theta' grid of `search` with `fly`, and keeps the best
+/// flight per N. Only Theta' > 0 is flown: the sensor looks left, and with w = Theta' d < 0
+/// a UAV on its slot sees the target only where sin kappa < -|w| / v_t (eq. 4.7: cos beta
+/// > 0 needs w - v_t sin kappa > 0), less than half the phases and none for |w| >= v_t,
+/// against more than half for +|w|. Empty when V_max <= v_t. Throws
+/// InvalidSurveillanceInputs like PlanSurveillance, std::invalid_argument for a search
+/// with max_agents or rate_samples < 1.
+FlownBandAdvice AdviseBandAsFlown(const SurveillanceInputs& inputs, const BandFlight& fly,
+                                  const FlownBandSearch& search = {});
 
 }  // namespace swarm

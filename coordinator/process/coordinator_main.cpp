@@ -122,6 +122,11 @@ int Main(int argc, char** argv) {
   plan->add_option("--radius", plan_args.radius, "circle radius d, m (default mid-range)");
   plan->add_option("--alpha1", plan_args.alpha_1,
                    "first slot angle, rad, e.g. pi/4 (default 0 in case I, pi/4 in case II)");
+  plan->add_option("--scenario", plan_args.scenario,
+                   "a surveillance scenario file: the inputs from it instead of the options "
+                   "above, and the band flown with its target, controller, dt and duration");
+  plan->add_option("--coverage-goal", plan_args.coverage_goal,
+                   "band: the flown coverage to find an N for, in (0, 1] (default 0.99)");
   plan->add_flag("--json", plan_args.json, "print JSON");
   plan->add_flag("--verify", plan_args.verify,
                  "search the smallest N that covers every phase and print it beside N*");

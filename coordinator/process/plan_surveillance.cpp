@@ -1,6 +1,7 @@
 #include "coordinator/process/plan_surveillance.h"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <cstdarg>
 #include <cstdio>
@@ -10,8 +11,11 @@
 #include <optional>
 #include <vector>
 
+#include "config/scenario/config_error.h"
 #include "config/scenario/scalar_text.h"
+#include "config/scenario/scenario_loader.h"
 #include "coordinator/plan/surveillance_planner.h"
+#include "sim/runner/surveillance_flight.h"
 
 namespace swarm {
 namespace {
@@ -145,28 +149,83 @@ nlohmann::json BandAdviceJson(const BandAdvice& a) {
   return j;
 }
 
-void PrintBandAdvice(std::ostream& out, const SurveillanceInputs& in, const BandAdvice& a) {
-  if (a.options.empty()) {
+// The band flown: what the flights were, for the report.
+struct BandFlightReport {
+  FlownBandAdvice advice;
+  FlownBandSearch search;
+  std::string target;  ///< how the target moved, in words
+  double dt = 0.0;
+  double duration = 0.0;
+  double seconds = 0.0;  ///< wall time of the search
+};
+
+// "on a straight line" or "turning at omega_t = ..." for the flights' target.
+std::string TargetMotionText(const Sinusoid& turn_rate) {
+  if (turn_rate.offset == 0.0 && turn_rate.amplitude == 0.0) return "on a straight line";
+  char text[160];
+  std::snprintf(text, sizeof text, "turning at omega_t = %g + %g sin(%g t + %g) rad/s",
+                turn_rate.offset, turn_rate.amplitude, turn_rate.frequency, turn_rate.phase);
+  return text;
+}
+
+nlohmann::json FlownBandAdviceJson(const BandFlightReport& r) {
+  const FlownBandAdvice& a = r.advice;
+  nlohmann::json j = {{"theta_rate_cap", a.theta_rate_cap},
+                      {"coverage_goal", a.coverage_goal},
+                      {"flights", a.flights},
+                      {"rate_samples", r.search.rate_samples},
+                      {"max_agents", r.search.max_agents},
+                      {"target", r.target},
+                      {"dt", r.dt},
+                      {"duration", r.duration},
+                      {"seconds", r.seconds},
+                      {"options", nlohmann::json::array()}};
+  j["n_for_goal"] = a.n_for_goal > 0 ? nlohmann::json(a.n_for_goal) : nlohmann::json();
+  for (const FlownBandOption& o : a.options) {
+    j["options"].push_back({{"n", o.formation.n},
+                            {"spacing", o.formation.half_circle ? "pi/n" : "2pi/n"},
+                            {"theta_rate", o.formation.theta_rate},
+                            {"coverage", o.flown.coverage},
+                            {"longest_gap_s", o.flown.longest_gap_s},
+                            {"min_speed", o.flown.min_speed},
+                            {"max_speed", o.flown.max_speed},
+                            {"speed_breach_ticks", o.flown.speed_breach_ticks},
+                            {"kinematic_coverage", o.kinematic_coverage}});
+  }
+  return j;
+}
+
+void PrintBandAdvice(std::ostream& out, const SurveillanceInputs& in, const BandAdvice& a,
+                     const std::optional<BandFlightReport>& flown) {
+  if (a.options.empty() || !flown) {
     Print(out, "no rigid circle helps: every Theta' asks some slot for more than V_max\n");
     return;
   }
+  const FlownBandAdvice& f = flown->advice;
   Print(out,
         "what can be done: |Theta'| <= (V_max - v_t)/d = %.6g rad/s keeps every speed <= V_max,\n"
-        "  but at every such Theta' some slot is slower than V_min = %g (at best %.6g m/s).\n"
-        "  Letting a UAV weave about its slot (counted blind) while the slot is too slow, the\n"
-        "  best constant Theta' per N covers:\n",
-        a.theta_rate_cap, in.v_min, a.best_min_speed);
-  Print(out,
-        "   N  spacing  Theta' [rad/s]  coverage  longest gap [rad]  [s, straight target]  "
-        "on slot\n");
-  for (const BandOption& o : a.options) {
-    Print(out, "  %2d  %-7s  %14.6g  %8.4f  %17.4f  %20.3f  %7.3f\n", o.n,
-          o.half_circle ? "pi/N" : "2pi/N", o.theta_rate, o.coverage, o.longest_gap_rad,
-          o.longest_gap_s, o.on_slot_fraction);
-    if (o.coverage >= 1.0) {
-      Print(out, "  (coverage 1 from N = %d on; --json lists every N)\n", o.n);
-      break;
-    }
+        "  but at every such Theta' some slot is slower than V_min = %g (at best %.6g m/s): a\n"
+        "  UAV cannot sit on it, and its control law takes it off the slot and back.\n"
+        "  Flown in process (the agents' control law, the target %s,\n"
+        "  %g s at dt %g), Theta' = cap k/%d for k = 1..%d and both spacings, the best per N\n"
+        "  (%d flights, %.1f s); 'rejoin at once' is the kinematic estimate of the same circle:\n",
+        a.theta_rate_cap, in.v_min, a.best_min_speed, flown->target.c_str(), flown->duration,
+        flown->dt, flown->search.rate_samples, flown->search.rate_samples, f.flights,
+        flown->seconds);
+  Print(out, "   N  spacing  Theta' [rad/s]  coverage  longest gap [s]  rejoin at once\n");
+  for (const FlownBandOption& o : f.options) {
+    Print(out, "  %2d  %-7s  %14.6g  %8.4f  %15.2f  %14.4f\n", o.formation.n,
+          o.formation.half_circle ? "pi/N" : "2pi/N", o.formation.theta_rate, o.flown.coverage,
+          o.flown.longest_gap_s, o.kinematic_coverage);
+  }
+  if (f.n_for_goal > 0) {
+    const FlownBandOption& o = f.options.back();
+    Print(out, "  coverage >= %g from N = %d on (flown: %.4f at Theta' = %.6g, %s spacing)\n",
+          f.coverage_goal, f.n_for_goal, o.flown.coverage, o.formation.theta_rate,
+          o.formation.half_circle ? "pi/N" : "2pi/N");
+  } else {
+    Print(out, "  no N up to %d reaches coverage %g as flown\n", flown->search.max_agents,
+          f.coverage_goal);
   }
 }
 
@@ -190,10 +249,56 @@ int PlanSurveillanceCommand(const PlanSurveillanceArgs& args, std::ostream& out,
       }
     }
   };
-  number("--vmin", args.v_min, in.v_min, true);
-  number("--vmax", args.v_max, in.v_max, true);
-  number("--gamma", args.gamma, in.gamma, true, true);
-  number("--vt", args.v_target, in.v_target, true);
+  double coverage_goal = FlownBandSearch{}.coverage_goal;
+  if (!args.coverage_goal.empty()) {
+    number("--coverage-goal", args.coverage_goal, coverage_goal, false);
+    if (unparsed.empty() && !(coverage_goal > 0.0 && coverage_goal <= 1.0)) {
+      errors.push_back("--coverage-goal = " + args.coverage_goal + ": must be in (0, 1]");
+    }
+  }
+  // With a scenario file the inputs are its surveillance section, and the band is flown
+  // as the file flies it.
+  std::optional<Scenario> scenario;
+  if (!args.scenario.empty()) {
+    std::vector<std::string> given;
+    for (const auto& [option, text] :
+         {std::pair<const char*, const std::string&>{"--vmin", args.v_min},
+          {"--vmax", args.v_max},
+          {"--gamma", args.gamma},
+          {"--vt", args.v_target},
+          {"--range", args.range},
+          {"--radius", args.radius},
+          {"--alpha1", args.alpha_1}}) {
+      if (!text.empty()) given.push_back(option);
+    }
+    for (const std::string& option : given) {
+      errors.push_back(option + ": not with --scenario (the file's surveillance section gives it)");
+    }
+    if (given.empty()) {
+      try {
+        scenario = LoadScenarioFile(args.scenario);
+      } catch (const ConfigError& e) {
+        for (const auto& m : e.messages()) errors.push_back("--scenario: " + m);
+      } catch (const std::exception& e) {
+        errors.push_back("--scenario " + args.scenario + ": " + e.what());
+      }
+      if (scenario && !scenario->surveillance.enabled) {
+        errors.push_back("--scenario " + args.scenario +
+                         ": not a surveillance scenario (no surveillance section)");
+        scenario.reset();
+      }
+    }
+    if (!errors.empty()) {
+      for (const auto& e : errors) Print(err, "%s: %s\n", me, e.c_str());
+      return 2;
+    }
+    in = SurveillanceInputsOf(scenario->surveillance);
+  } else {
+    number("--vmin", args.v_min, in.v_min, true);
+    number("--vmax", args.v_max, in.v_max, true);
+    number("--gamma", args.gamma, in.gamma, true, true);
+    number("--vt", args.v_target, in.v_target, true);
+  }
   if (!args.range.empty()) {
     const auto colon = args.range.find(':');
     if (colon == std::string::npos || args.range.find(':', colon + 1) != std::string::npos) {
@@ -240,13 +345,29 @@ int PlanSurveillanceCommand(const PlanSurveillanceArgs& args, std::ostream& out,
     j["error"] = result.error;
     j["remedies"] = result.remedies;
     j["band_advice"] = BandAdviceJson(advice);
+    // The band as flown (math.md section 6.7): every candidate formation run in process.
+    std::optional<BandFlightReport> flown;
+    if (!advice.options.empty()) {
+      const Scenario base = scenario ? *scenario : SurveillanceScenarioOf(in);
+      flown.emplace();
+      flown->search.coverage_goal = coverage_goal;
+      flown->target = TargetMotionText(base.surveillance.target.turn_rate);
+      if (scenario) flown->target += " as " + args.scenario + " flies it";
+      flown->dt = base.dt;
+      flown->duration = base.duration;
+      const auto start = std::chrono::steady_clock::now();
+      flown->advice = AdviseBandAsFlown(in, BandFlightOver(base), flown->search);
+      flown->seconds =
+          std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+      j["band_advice_flown"] = FlownBandAdviceJson(*flown);
+    }
     Print(err, "%s: no plan (case %s): %s\n", me, SurveillanceCaseName(result.surveillance_case),
           result.error.c_str());
     for (const auto& r : result.remedies) Print(err, "  feasible if you %s\n", r.c_str());
     if (args.json) {
       out << j.dump(2) << "\n";
     } else {
-      PrintBandAdvice(out, in, advice);
+      PrintBandAdvice(out, in, advice, flown);
     }
     return 1;
   }
