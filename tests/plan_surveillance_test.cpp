@@ -66,8 +66,9 @@ TEST(PlanSurveillanceTest, TheBandHasNoPlanButAdvice) {
   EXPECT_NE(err.find("  feasible if you lower V_min to v_t = 5 or less"), std::string::npos);
   // Flown for a target on a straight line, two UAVs pi apart cover fully, as the
   // rejoin-at-once estimate says (docs/math.md section 6.7).
-  EXPECT_NE(out.find("the target on a straight line"), std::string::npos) << out;
-  EXPECT_NE(out.find("coverage >= 0.99 from N = 2 on (flown: 1.0000 at Theta' = 0.8, 2pi/N"),
+  EXPECT_NE(out.find("target on a straight line;"), std::string::npos) << out;
+  EXPECT_NE(out.find("the smallest N covering >= 0.99 as flown: 2 (1.0000 at Theta' = 0.8, "
+                     "2pi/N spacing)"),
             std::string::npos)
       << out;
   args.json = true;
@@ -91,7 +92,8 @@ TEST(PlanSurveillanceTest, TheBandFlownAsTheScenarioFileFliesIt) {
   EXPECT_NE(err.find("no plan (case band)"), std::string::npos) << err;
   const nlohmann::json j = nlohmann::json::parse(out);
   const nlohmann::json& flown = j["band_advice_flown"];
-  EXPECT_NE(flown["target"].get<std::string>().find("0.5 sin(0.3 t"), std::string::npos)
+  EXPECT_EQ(flown["target"],
+            "turning at omega_t = 0.5 sin(0.3 t) rad/s as " + args.scenario + " flies it")
       << flown["target"];
   EXPECT_EQ(flown["duration"], 60.0);
   ASSERT_EQ(flown["n_for_goal"], 4);  // 0.81, 0.88, 0.91 for N = 2, 3, 4

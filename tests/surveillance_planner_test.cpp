@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 #include <random>
@@ -197,6 +198,71 @@ TEST(PlanSurveillance, BandIsReportedWithRemediesAndAdvice) {
     EXPECT_GT(o.theta_rate, 0.0);  // the left-looking sensor needs the formation to turn left
     EXPECT_LE(o.theta_rate, a.theta_rate_cap + 1e-15);
   }
+}
+
+// The band as flown: the search over N, spacings and Theta' (the flights themselves are
+// sim/runner/surveillance_flight.h's, tested in surveillance_flight_test.cpp; here a made-up
+// flight whose coverage grows with N and Theta' and is lower on a half circle).
+TEST(PlanSurveillance, BandAsFlownKeepsTheBestFlightPerNUpToTheGoal) {
+  SurveillanceInputs in = Fig16();
+  in.v_target = 5.0;
+  std::vector<BandFormation> flown;
+  const BandFlight fly = [&](const BandFormation& f) {
+    flown.push_back(f);
+    BandFlightTally t;
+    t.coverage = std::min(1.0, 0.2 * f.n + 0.1 * f.theta_rate - (f.half_circle ? 0.05 : 0.0));
+    t.longest_gap_s = 1.0 - t.coverage;
+    return t;
+  };
+  FlownBandSearch search;
+  search.rate_samples = 4;
+  search.coverage_goal = 0.85;
+  const FlownBandAdvice a = AdviseBandAsFlown(in, fly, search);
+  EXPECT_NEAR(a.theta_rate_cap, 0.8, 1e-15);
+  // N = 1: 4 rates on one spacing; N = 2..4: 4 rates on each of two.
+  EXPECT_EQ(a.flights, 4 + 3 * 8);
+  EXPECT_EQ(static_cast<int>(flown.size()), a.flights);
+  ASSERT_EQ(a.options.size(), 4u);  // 0.2 n + 0.08 reaches 0.85 at n = 4
+  EXPECT_EQ(a.n_for_goal, 4);
+  for (int n = 1; n <= 4; ++n) {
+    const FlownBandOption& o = a.options[static_cast<std::size_t>(n - 1)];
+    EXPECT_EQ(o.formation.n, n);
+    EXPECT_FALSE(o.formation.half_circle);
+    EXPECT_EQ(o.formation.theta_rate, a.theta_rate_cap);  // the cap itself, not 0.8 * 4 / 4
+    EXPECT_DOUBLE_EQ(o.flown.coverage, 0.2 * n + 0.08);
+  }
+  // The rates flown: cap k / 4, every one > 0 and <= the cap.
+  for (const BandFormation& f : flown) {
+    EXPECT_GT(f.theta_rate, 0.0);
+    EXPECT_LE(f.theta_rate, a.theta_rate_cap);
+  }
+  EXPECT_DOUBLE_EQ(flown[0].theta_rate, 0.2);
+  // The rejoin-at-once estimate of the same circle rides along: 2 UAVs cover (above).
+  EXPECT_NEAR(a.options[0].kinematic_coverage, 2.0 / 3.0, 1e-9);
+  EXPECT_DOUBLE_EQ(a.options[1].kinematic_coverage, 1.0);
+
+  // A goal no N reaches: every N up to max_agents, n_for_goal 0.
+  search.coverage_goal = 1.0;
+  search.max_agents = 3;
+  const FlownBandAdvice none = AdviseBandAsFlown(in, fly, search);
+  EXPECT_EQ(none.options.size(), 3u);
+  EXPECT_EQ(none.n_for_goal, 0);
+
+  // Equal coverage and gap everywhere: the full spacing and the lowest Theta' win.
+  const FlownBandAdvice flat = AdviseBandAsFlown(
+      in,
+      [](const BandFormation&) {
+        return BandFlightTally{0.5, 1.0, 7.0, 13.0, 0};
+      },
+      search);
+  EXPECT_FALSE(flat.options[1].formation.half_circle);
+  EXPECT_DOUBLE_EQ(flat.options[1].formation.theta_rate, 0.2);
+
+  EXPECT_THROW(AdviseBandAsFlown(in, fly, FlownBandSearch{0, 4, 0.99}), std::invalid_argument);
+  in.v_target = 14.0;  // faster than V_max: nothing to fly
+  const FlownBandAdvice too_fast = AdviseBandAsFlown(in, fly, search);
+  EXPECT_TRUE(too_fast.options.empty());
+  EXPECT_EQ(too_fast.flights, 0);
 }
 
 TEST(PlanSurveillance, TargetFasterThanVmaxIsRefused) {

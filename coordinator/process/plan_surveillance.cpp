@@ -163,9 +163,22 @@ struct BandFlightReport {
 std::string TargetMotionText(const Sinusoid& turn_rate) {
   if (turn_rate.offset == 0.0 && turn_rate.amplitude == 0.0) return "on a straight line";
   char text[160];
-  std::snprintf(text, sizeof text, "turning at omega_t = %g + %g sin(%g t + %g) rad/s",
-                turn_rate.offset, turn_rate.amplitude, turn_rate.frequency, turn_rate.phase);
-  return text;
+  std::string omega;
+  if (turn_rate.offset != 0.0) {
+    std::snprintf(text, sizeof text, "%g", turn_rate.offset);
+    omega = text;
+  }
+  if (turn_rate.amplitude != 0.0) {
+    std::snprintf(text, sizeof text, "%s%g sin(%g t", omega.empty() ? "" : " + ",
+                  turn_rate.amplitude, turn_rate.frequency);
+    omega += text;
+    if (turn_rate.phase != 0.0) {
+      std::snprintf(text, sizeof text, " + %g", turn_rate.phase);
+      omega += text;
+    }
+    omega += ")";
+  }
+  return "turning at omega_t = " + omega + " rad/s";
 }
 
 nlohmann::json FlownBandAdviceJson(const BandFlightReport& r) {
@@ -206,11 +219,12 @@ void PrintBandAdvice(std::ostream& out, const SurveillanceInputs& in, const Band
         "what can be done: |Theta'| <= (V_max - v_t)/d = %.6g rad/s keeps every speed <= V_max,\n"
         "  but at every such Theta' some slot is slower than V_min = %g (at best %.6g m/s): a\n"
         "  UAV cannot sit on it, and its control law takes it off the slot and back.\n"
-        "  Flown in process (the agents' control law, the target %s,\n"
-        "  %g s at dt %g), Theta' = cap k/%d for k = 1..%d and both spacings, the best per N\n"
-        "  (%d flights, %.1f s); 'rejoin at once' is the kinematic estimate of the same circle:\n",
-        a.theta_rate_cap, in.v_min, a.best_min_speed, flown->target.c_str(), flown->duration,
-        flown->dt, flown->search.rate_samples, flown->search.rate_samples, f.flights,
+        "  Flown in process with the agents' control law for %g s at dt %g, the\n"
+        "  target %s;\n"
+        "  per N the best of Theta' = cap k/%d (k = 1..%d) on both spacings (%d flights,\n"
+        "  %.1f s). 'rejoin at once' is the kinematic estimate of the same circle:\n",
+        a.theta_rate_cap, in.v_min, a.best_min_speed, flown->duration, flown->dt,
+        flown->target.c_str(), flown->search.rate_samples, flown->search.rate_samples, f.flights,
         flown->seconds);
   Print(out, "   N  spacing  Theta' [rad/s]  coverage  longest gap [s]  rejoin at once\n");
   for (const FlownBandOption& o : f.options) {
@@ -220,7 +234,7 @@ void PrintBandAdvice(std::ostream& out, const SurveillanceInputs& in, const Band
   }
   if (f.n_for_goal > 0) {
     const FlownBandOption& o = f.options.back();
-    Print(out, "  coverage >= %g from N = %d on (flown: %.4f at Theta' = %.6g, %s spacing)\n",
+    Print(out, "  the smallest N covering >= %g as flown: %d (%.4f at Theta' = %.6g, %s spacing)\n",
           f.coverage_goal, f.n_for_goal, o.flown.coverage, o.formation.theta_rate,
           o.formation.half_circle ? "pi/N" : "2pi/N");
   } else {
