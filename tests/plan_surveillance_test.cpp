@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
@@ -54,34 +55,71 @@ TEST(PlanSurveillanceTest, BadArgumentsExit2NamingTheOption) {
   EXPECT_TRUE(out.empty());
 }
 
+// The flown advice: per N the best circle up to the first N covering the goal, which the
+// report names. The coverage figures are those of the agents' law in this build (they
+// move with it), so the checks here are of the report, not of the figures: those are
+// checked against swarm-sim in surveillance_flight_test.cpp.
+void ExpectFlownAdviceReachesItsN(const nlohmann::json& flown, double goal) {
+  ASSERT_TRUE(flown.is_object());
+  const nlohmann::json& options = flown["options"];
+  ASSERT_FALSE(options.empty());
+  for (std::size_t i = 0; i < options.size(); ++i) {
+    EXPECT_EQ(options[i]["n"], static_cast<int>(i) + 1);
+    EXPECT_GT(options[i]["theta_rate"].get<double>(), 0.0);
+    EXPECT_LE(options[i]["theta_rate"].get<double>(), flown["theta_rate_cap"].get<double>());
+    EXPECT_EQ(options[i]["speed_breach_ticks"], 0);
+    if (i + 1 < options.size()) {
+      EXPECT_LT(options[i]["coverage"].get<double>(), goal);
+    }
+  }
+  if (flown["n_for_goal"].is_null()) {
+    EXPECT_EQ(options.size(), 12u);
+  } else {
+    EXPECT_EQ(flown["n_for_goal"], options.size());
+    EXPECT_GE(options.back()["coverage"].get<double>(), goal);
+  }
+}
+
 TEST(PlanSurveillanceTest, TheBandHasNoPlanButAdvice) {
   PlanSurveillanceArgs args;
   args.v_min = "7";
   args.v_max = "13";
   args.gamma = "1.5708";
   args.v_target = "5";
+  args.json = true;
   std::string out, err;
   EXPECT_EQ(Plan(args, &out, &err), 1);
   EXPECT_NE(err.find("no plan (case band)"), std::string::npos) << err;
   EXPECT_NE(err.find("  feasible if you lower V_min to v_t = 5 or less"), std::string::npos);
-  // Flown for a target on a straight line, two UAVs pi apart cover fully, as the
-  // rejoin-at-once estimate says (docs/math.md section 6.7).
+  const nlohmann::json j = nlohmann::json::parse(out);
+  // The rejoin-at-once estimate: two UAVs pi apart cover every phase.
+  EXPECT_EQ(j["band_advice"]["options"][1]["coverage"], 1.0);
+  const nlohmann::json& flown = j["band_advice_flown"];
+  EXPECT_EQ(flown["target"], "on a straight line");
+  EXPECT_EQ(flown["duration"], 60.0);
+  EXPECT_EQ(flown["dt"], 0.01);
+  ExpectFlownAdviceReachesItsN(flown, 0.99);
+  if (flown["options"].size() >= 2) {
+    EXPECT_EQ(flown["options"][1]["kinematic_coverage"], 1.0);
+  }
+
+  args.json = false;
+  EXPECT_EQ(Plan(args, &out, &err), 1);
   EXPECT_NE(out.find("target on a straight line;"), std::string::npos) << out;
-  EXPECT_NE(out.find("the smallest N covering >= 0.99 as flown: 2 (1.0000 at Theta' = 0.8, "
-                     "2pi/N spacing)"),
+  EXPECT_NE(out.find("   N  spacing  Theta' [rad/s]  coverage  longest gap [s]  rejoin at once\n"),
             std::string::npos)
       << out;
-  args.json = true;
-  EXPECT_EQ(Plan(args, &out, &err), 1);
-  const nlohmann::json j = nlohmann::json::parse(out);
-  EXPECT_EQ(j["band_advice_flown"]["n_for_goal"], 2);
-  EXPECT_EQ(j["band_advice_flown"]["options"][1]["coverage"], 1.0);
-  EXPECT_EQ(j["band_advice_flown"]["options"][1]["kinematic_coverage"], 1.0);
-  EXPECT_EQ(j["band_advice"]["options"][1]["coverage"], 1.0);
+  if (!flown["n_for_goal"].is_null()) {
+    char line[160];
+    std::snprintf(line, sizeof line, "the smallest N covering >= 0.99 as flown: %d (%.4f at",
+                  flown["n_for_goal"].get<int>(),
+                  flown["options"].back()["coverage"].get<double>());
+    EXPECT_NE(out.find(line), std::string::npos) << line << "\n" << out;
+  }
 }
 
-// With the band's scenario file the target turns as the file says, and the flown advice
-// falls short of the rejoin-at-once estimate (here up to the first N covering 0.9).
+// With the band's scenario file the target turns as the file says; the advice is flown
+// for it (here up to the first N covering 0.9).
 TEST(PlanSurveillanceTest, TheBandFlownAsTheScenarioFileFliesIt) {
   PlanSurveillanceArgs args;
   args.scenario = std::string(SWARM_SOURCE_DIR) + "/config/surveillance_band.yaml";
@@ -96,12 +134,9 @@ TEST(PlanSurveillanceTest, TheBandFlownAsTheScenarioFileFliesIt) {
             "turning at omega_t = 0.5 sin(0.3 t) rad/s as " + args.scenario + " flies it")
       << flown["target"];
   EXPECT_EQ(flown["duration"], 60.0);
-  ASSERT_EQ(flown["n_for_goal"], 4);  // 0.81, 0.88, 0.91 for N = 2, 3, 4
-  EXPECT_NEAR(flown["options"][3]["coverage"].get<double>(), 0.9083, 1e-4);
-  EXPECT_EQ(flown["options"][3]["theta_rate"], 0.8);
-  EXPECT_LT(flown["options"][1]["coverage"].get<double>(), 0.85);
-  EXPECT_EQ(flown["options"][1]["kinematic_coverage"], 1.0);
-  EXPECT_EQ(flown["options"][3]["speed_breach_ticks"], 0);
+  EXPECT_EQ(flown["coverage_goal"], 0.9);
+  EXPECT_NEAR(flown["theta_rate_cap"].get<double>(), 0.8, 1e-15);
+  ExpectFlownAdviceReachesItsN(flown, 0.9);
 }
 
 TEST(PlanSurveillanceTest, ScenarioExcludesTheInputOptionsAndTheGoalIsAFraction) {

@@ -197,7 +197,9 @@ CoverageVerification VerifySurveillancePlan(const SurveillanceInputs& inputs,
 /// what it covers when each UAV counts as blind while its slot asks for less than V_min.
 /// There the UAV cannot sit on the slot; it weaves about it at V_min (possible because the
 /// slot moves slower than V_min) and rejoins. Turn rates are not modelled, and a weaving
-/// UAV is counted blind although its sensor may sweep across the target.
+/// UAV is counted blind although its sensor may sweep across the target. This is the
+/// rejoin-at-once estimate: right for a target on a straight line, over-optimistic for a
+/// turning one (math.md section 6.7); AdviseBandAsFlown flies the circles instead.
 struct BandOption {
   int n = 0;
   bool half_circle = false;  ///< spacing pi/n (else 2 pi/n)
