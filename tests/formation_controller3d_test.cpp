@@ -329,6 +329,9 @@ TEST(FormationController3DTest, InverseIsExactForRandomStates) {
     if (std::abs(s.v) < 0.05) s.v = 0.05;
     const ControlOutput3D out = controller.Compute(state, s, g);
     ASSERT_EQ(out.mode, ControlMode3D::kFeedbackLinearization) << "sample " << i;
+    // Slow samples (down to 0.05 m/s) 30 m off may ask for rates beyond the soft bound
+    // near the singularity (RatesAreBoundedAndContinuousAcrossTheThresholds): reported.
+    if (out.saturated) continue;
     // Errors and nu recomputed here from the definitions.
     const PointKinematics3D ref = SlotReference3D(g, slot_b);
     const Eigen::Vector3d e = s.Position() - ref.p;
@@ -350,7 +353,7 @@ TEST(FormationController3DTest, InverseIsExactForRandomStates) {
         << "sample " << i;
     ++checked;
   }
-  EXPECT_EQ(checked, 500);
+  EXPECT_GE(checked, 450);  // 484 of the 500: the others slower than ~0.2 m/s and far off
 }
 
 TEST(FormationController3DTest, ErrorFollowsDesignedDynamicsOnAClimbingTurn) {
@@ -499,6 +502,67 @@ TEST(FormationController3DTest, NearSingularStatesNeverGiveNaN) {
       EXPECT_EQ(out.mode, expected) << "v " << v << " phi " << phi;
     }
   }
+}
+
+// Issue #13: the rates just outside the thresholds used to jump from the fallback's bound
+// (2 rad/s) to yaw / (v cos(phi)), about 1e4 rad/s. Now they are bounded by rate_max times
+// the squared margin to the nearer threshold and change continuously across both.
+TEST(FormationController3DTest, RatesAreBoundedAndContinuousAcrossTheThresholds) {
+  const ControllerOptions3D options;
+  const FormationController3D controller(options);
+  const ControllerState3D state = FormationController3D::Start({-5, 5, 2});
+  const LeaderGeometry3D g = StaticLeaders();
+  const double rate_max = options.fallback_rate_max;
+  const auto check_sweep = [&](auto state_at, int steps, const char* what) {
+    Unicycle3DInput previous{};
+    for (int k = 0; k <= steps; ++k) {
+      const Unicycle3DState z = state_at(k);
+      const ControlOutput3D out = controller.Compute(state, z, g);
+      const double speed_margin = std::abs(z.v) / options.singular_speed;
+      const double climb_margin = std::cos(z.phi) / options.singular_cos;
+      const double near = std::max(1.0, std::min(speed_margin, climb_margin));
+      ASSERT_LE(std::abs(out.input.omega), rate_max * near * near) << what << " k " << k;
+      ASSERT_LE(std::abs(out.input.tau), rate_max * std::max(1.0, speed_margin * speed_margin))
+          << what << " k " << k;
+      if (k > 0) {
+        // 1e-6 of a threshold per step: no jump (the old law jumped by 1e4 rad/s).
+        ASSERT_LT(std::abs(out.input.omega - previous.omega), 0.05) << what << " k " << k;
+        ASSERT_LT(std::abs(out.input.tau - previous.tau), 0.05) << what << " k " << k;
+        ASSERT_LT(std::abs(out.input.u - previous.u), 0.05) << what << " k " << k;
+      }
+      previous = out.input;
+    }
+  };
+  // Speed through the low-speed threshold (0.01 m/s), level, 50 m from the slot.
+  check_sweep([](int k) { return Unicycle3DState{30, -40, 0, 0.5, 0.2, 0.005 + 1e-8 * k}; },
+              1'000'000, "speed");
+  // Pitch through the climb threshold (cos(phi) = 0.01) at 3 m/s.
+  check_sweep([](int k) { return Unicycle3DState{3, 4, 5, 1.0, std::acos(0.025 - 2e-8 * k), 3.0}; },
+              1'000'000, "climb");
+  // Away from both the law is eq. (2.16) untouched: the same input as without the bounds.
+  const Unicycle3DState regular{30, -40, 0, 0.5, 0.2, 2.0};
+  const ControlOutput3D out = controller.Compute(state, regular, g);
+  EXPECT_EQ(out.mode, ControlMode3D::kFeedbackLinearization);
+  const Unicycle3DFrame f = ComputeUnicycle3DFrame(regular);
+  const Eigen::Vector3d a = f.e_v * out.input.u + f.e_ph * (out.input.tau * regular.v) +
+                            f.e_th * (out.input.omega * regular.v * std::cos(regular.phi));
+  const PointKinematics3D ref = SlotReference3D(g, {-5, 5, 2});
+  const FormationGains3D& gains = options.gains;
+  const Eigen::Vector3d nu = -(gains.j + gains.k).cwiseProduct(out.E_dot) -
+                             gains.j.cwiseProduct(gains.k).cwiseProduct(out.E);
+  EXPECT_LT((a - (ref.a + nu)).norm(), 1e-12);
+}
+
+TEST(FormationController3DTest, SoftBoundIsTheIdentityBelowHalfAndBoundedAbove) {
+  EXPECT_EQ(SoftBound(0.9, 2.0), 0.9);
+  EXPECT_EQ(SoftBound(-1.0, 2.0), -1.0);
+  EXPECT_GT(SoftBound(1.5, 2.0), 1.0);
+  EXPECT_LT(SoftBound(1.5, 2.0), 1.5);
+  EXPECT_LE(SoftBound(1e9, 2.0), 2.0);
+  EXPECT_GE(SoftBound(-1e9, 2.0), -2.0);
+  // Continuously differentiable at the knee: slope 1 on both sides.
+  const double h = 1e-7;
+  EXPECT_NEAR((SoftBound(1.0 + h, 2.0) - SoftBound(1.0, 2.0)) / h, 1.0, 1e-6);
 }
 
 TEST(FormationController3DTest, MissingLeadersAreReportedAndBrake) {

@@ -165,8 +165,8 @@ ControlOutput3D FormationController3D::Compute(const ControllerState3D& in,
   out.input.u = u_lo <= u_hi ? std::clamp(out.input.u, u_lo, u_hi) : u_hi;
   out.input.omega = std::clamp(out.input.omega, -l.omega_max, l.omega_max);
   out.input.tau = std::clamp(out.input.tau, -l.tau_max, l.tau_max);
-  out.saturated =
-      out.input.u != wanted.u || out.input.omega != wanted.omega || out.input.tau != wanted.tau;
+  out.saturated = out.saturated || out.input.u != wanted.u || out.input.omega != wanted.omega ||
+                  out.input.tau != wanted.tau;
   return out;
 }
 
@@ -205,31 +205,73 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& s
   const double rate_max = options_.fallback_rate_max;
   const double accel_max = options_.fallback_accel_max;
 
-  if (cos_phi < options_.singular_cos) {
+  // How far the state is from each singularity, in thresholds: >= 1 outside the fallbacks.
+  const double speed_margin = std::abs(z.v) / options_.singular_speed;
+  const double climb_margin = cos_phi / options_.singular_cos;
+  if (climb_margin < 1.0) {
     // Near (or past) vertical the heading has no effect on the velocity: stop turning,
     // pitch back towards level flight and keep the acceleration along the velocity, which
     // is the only direction A still reaches well. Checked before low speed because omega
     // is ill-conditioned here whatever v is.
     out.mode = ControlMode3D::kClimbSingular;
-    out.input.omega = 0.0;
-    out.input.tau =
-        std::clamp(-options_.climb_recovery_gain * WrapAngle(z.phi), -rate_max, rate_max);
-    out.input.u = std::clamp(along, -accel_max, accel_max);
-  } else if (std::abs(z.v) < options_.singular_speed) {
+    out.input = ClimbRecoveryInput(z, along);
+    return out;
+  }
+  if (speed_margin < 1.0) {
     // det A = v^2 cos(phi) -> 0: keep the acceleration along e_v (it builds up speed) and
     // turn and pitch as if |v| were at the threshold, all bounded.
     const double v_floor = std::copysign(options_.singular_speed, z.v);
     out.mode = ControlMode3D::kLowSpeed;
     out.input.u = std::clamp(along, -accel_max, accel_max);
-    out.input.tau = std::clamp(pitch / v_floor, -rate_max, rate_max);
-    out.input.omega = std::clamp(yaw / (v_floor * cos_phi), -rate_max, rate_max);
+    out.input.tau = SoftBound(pitch / v_floor, rate_max);
+    out.input.omega = SoftBound(yaw / (v_floor * cos_phi), rate_max);
   } else {
+    // Eq. (2.16), with the rates softly bounded by rate_max times the squared margin to
+    // the nearer singularity (docs/math.md section 3.5): the bound is rate_max where the
+    // fallback takes over, so the rates are continuous across the threshold (they used to
+    // jump from the fallback's 2 rad/s to 1e4 rad/s just outside it), and it grows so fast
+    // (2e4 rad/s at 1 m/s and level flight) that away from the thresholds the law is the
+    // exact linearization (SoftBound is the identity below half its bound).
     out.mode = ControlMode3D::kFeedbackLinearization;
+    const double near = std::min(speed_margin, climb_margin);
     out.input.u = along;
-    out.input.tau = pitch / z.v;
-    out.input.omega = yaw / (z.v * cos_phi);
+    const double tau = pitch / z.v;
+    const double omega = yaw / (z.v * cos_phi);
+    out.input.tau = SoftBound(tau, rate_max * speed_margin * speed_margin);
+    out.input.omega = SoftBound(omega, rate_max * near * near);
+    // Reported like a limit that acted: the error then leaves the designed dynamics.
+    out.saturated = out.input.tau != tau || out.input.omega != omega;
+  }
+  if (climb_margin < 2.0) {
+    out.saturated = true;  // blended with the fallback: not the designed dynamics either
+    // Within a threshold of the climb fallback, blend into it smoothly (smoothstep in the
+    // margin): omega goes to 0 and tau to the levelling rate without a jump at the
+    // threshold.
+    const double w = climb_margin - 1.0;
+    const double blend = w * w * (3.0 - 2.0 * w);
+    const Unicycle3DInput recovery = ClimbRecoveryInput(z, along);
+    out.input.omega = blend * out.input.omega + (1.0 - blend) * recovery.omega;
+    out.input.tau = blend * out.input.tau + (1.0 - blend) * recovery.tau;
+    out.input.u = blend * out.input.u + (1.0 - blend) * recovery.u;
   }
   return out;
+}
+
+Unicycle3DInput FormationController3D::ClimbRecoveryInput(const Unicycle3DState& z,
+                                                          double along) const {
+  const double rate_max = options_.fallback_rate_max;
+  const double accel_max = options_.fallback_accel_max;
+  Unicycle3DInput in;
+  in.omega = 0.0;
+  in.tau = std::clamp(-options_.climb_recovery_gain * WrapAngle(z.phi), -rate_max, rate_max);
+  in.u = std::clamp(along, -accel_max, accel_max);
+  return in;
+}
+
+double SoftBound(double x, double bound) {
+  const double half = 0.5 * bound;
+  if (!(std::abs(x) > half)) return x;
+  return std::copysign(half * (1.0 + std::tanh((std::abs(x) - half) / half)), x);
 }
 
 Eigen::Vector3d ClosedLoopError3D(const FormationGains3D& gains, const Eigen::Vector3d& e0,

@@ -29,7 +29,9 @@
 //
 // det A = v^2 cos(phi): the law is singular at v = 0 and at |phi| = pi/2. Those states, and
 // a leader pair without a horizontal direction, are detected and reported through
-// ControlMode3D with a bounded fallback, never a division by zero.
+// ControlMode3D with a bounded fallback, never a division by zero. Near the thresholds the
+// rates are bounded softly and the climb fallback is blended in, so that the input is
+// continuous across them (docs/math.md section 3.5).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -142,7 +144,10 @@ struct ControlOutput3D {
   Eigen::Vector3d E = Eigen::Vector3d::Zero();      ///< r - r*, m (zero without leaders)
   Eigen::Vector3d E_dot = Eigen::Vector3d::Zero();  ///< r' - r*', m/s
   double pos_err = 0.0;                             ///< |E|, m
-  bool saturated = false;  ///< true when InputLimits3D changed the law's output
+  /// true when InputLimits3D changed the law's output, or near a singularity the soft rate
+  /// bound or the blend into the climb fallback did (the error then leaves eq. 2.16's
+  /// designed dynamics)
+  bool saturated = false;
 };
 
 /// What the 3D law works from besides the leaders and the plant: the slot vector b in
@@ -176,8 +181,15 @@ class FormationController3D {
  private:
   ControlOutput3D ComputeUnlimited(const Eigen::Vector3d& slot_b, const Unicycle3DState& z,
                                    const LeaderGeometry3D& leaders) const;
+  /// The climb-singular fallback's input (`along` = a.e_v).
+  Unicycle3DInput ClimbRecoveryInput(const Unicycle3DState& z, double along) const;
   ControllerOptions3D options_;
 };
+
+/// x where |x| <= bound / 2; beyond, bound / 2 (1 + tanh((|x| - bound / 2) / (bound / 2)))
+/// with x's sign: continuously differentiable, strictly below `bound` in magnitude (bound
+/// itself once tanh rounds to 1). How the 3D law bounds its rates near the singularities.
+double SoftBound(double x, double bound);
 
 /// The analytic solution of e'' + (j + k) e' + j k e = 0 on each axis from E(0) = e0,
 /// E'(0) = e0_dot: e(t) = ((k e0 + e0') exp(-j t) - (j e0 + e0') exp(-k t)) / (k - j), and
