@@ -6,6 +6,7 @@ add_library(swarm_agent_control STATIC
   control/virtual_leaders.cpp
   control/formation_errors.cpp
   control/formation_controller.cpp
+  control/hold_design.cpp
   control/formation_controller3d.cpp
   control/polar_controller.cpp
   control/robust_redesign.cpp

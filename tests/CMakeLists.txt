@@ -115,3 +115,5 @@ swarm_add_multiprocess_tests(test_swarm.py LockstepTest Lockstep3DTest Assignmen
 # Agents lost, added and removed at runtime, faults injected and scored.
 swarm_add_multiprocess_tests(test_membership.py AgentLossTest SpareUavTest FaultInjectionTest
   LockstepLossTest)
+swarm_add_unit_test(hold_law_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
+  swarm_leader_structure)

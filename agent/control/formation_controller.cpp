@@ -10,6 +10,10 @@
 namespace swarm {
 namespace {
 
+// Corrections of the held input on the RK4 prediction (math.md 8.5): each one contracts
+// the residual by O(dt); two leave it far below the hold's other effects.
+constexpr int kHoldCorrections = 2;
+
 void RequirePositive(double value, const char* name) {
   if (!std::isfinite(value) || value <= 0.0) {
     throw std::invalid_argument(std::string("ControllerOptions.") + name + " = " +
@@ -133,21 +137,25 @@ ControllerState FormationController2D::Reslot(const ControllerState& state, cons
   ControllerState next = state;
   next.slot = slot;
   next.e_theta_branch.reset();
+  next.hold.designed_until = std::numeric_limits<double>::quiet_NaN();  // errors jump: entry
   return next;
 }
 
 ControlOutput FormationController2D::Compute(const ControllerState& in, const UnicycleState& z,
                                              const LeaderGeometry& leaders,
+                                             const HoldInterval& hold,
                                              ControllerState* next) const {
   if (next != &in) {
     // The law evolves its state in place: in a copy of `in`, handed out afterwards.
     ControllerState state = in;
-    ControlOutput out = Compute(state, z, leaders, &state);
+    ControlOutput out = Compute(state, z, leaders, hold, &state);
     if (next) *next = state;
     return out;
   }
-  ControlOutput out = ComputeUnlimited(*next, z, leaders);
+  ControlOutput out = ComputeUnlimited(*next, z, leaders, hold);
   out.saturated = ApplyInputLimits(options_.limits, z, out.input);
+  // A clipped input does not follow the design: the next step is an entry (math.md 8.3).
+  if (out.saturated) next->hold.designed_until = std::numeric_limits<double>::quiet_NaN();
   return out;
 }
 
@@ -164,9 +172,21 @@ bool ApplyInputLimits(const InputLimits& l, const UnicycleState& z, UnicycleInpu
 
 ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
                                                       const UnicycleState& z,
-                                                      const LeaderGeometry& leaders) const {
+                                                      const LeaderGeometry& leaders,
+                                                      const HoldInterval& hold) const {
   const Slot& slot = state.slot;
   ControlOutput out;
+  const bool designing = options_.law == ControlLaw::kHold && hold.dt > 0.0 &&
+                         std::isfinite(hold.dt) && std::isfinite(hold.t);
+  // Whether this step continues the designed coordinates is decided by the previous one;
+  // unless the regular mode's hold law runs below, the next step is an entry.
+  const double designed_until = state.hold.designed_until;
+  state.hold.designed_until = std::numeric_limits<double>::quiet_NaN();
+  if (designing && leaders.valid) {
+    // Every sample is remembered, whatever the mode, so a hold that starts has a trend.
+    state.hold.vl1.Add(hold.t, leaders.vl1.a, hold.dt);
+    state.hold.phi_v.Add(hold.t, leaders.phi_v_ddot, hold.dt);
+  }
   if (!leaders.valid) {
     out.mode = ControlMode::kNoLeaders;
     out.input = BrakingInput(z, options_);
@@ -232,8 +252,13 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
         std::clamp(across / v_floor, -options_.fallback_omega_max, options_.fallback_omega_max);
   } else {
     out.mode = ControlMode::kFeedbackLinearization;
-    out.input.u = along;
-    out.input.omega = across / z.v;
+    if (designing) {
+      state.hold.designed_until = designed_until;  // read by HoldInput: entry or not
+      out.input = HoldInput(state.hold, z, h, e, slot, leaders, hold);
+    } else {
+      out.input.u = along;
+      out.input.omega = across / z.v;
+    }
     if (options_.robust.enabled) {
       // Only where eq. (2.9) linearizes exactly is chi' = H chi + Bm (du + delta) true.
       out.robust = ComputeRobustTerm(options_.gains, options_.robust, e).du;
@@ -243,6 +268,73 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
   }
   out.errors = e;
   return out;
+}
+
+UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
+                                               const UnicycleState& z,
+                                               const Eigen::Vector2d& heading,
+                                               const FormationErrors& e, const Slot& slot,
+                                               const LeaderGeometry& leaders,
+                                               const HoldInterval& hold) const {
+  const double dt = hold.dt;
+  if (memory.design_dt != dt) {
+    const ChannelGains& gl = options_.gains.distance;
+    const ChannelGains& gt = options_.gains.angle;
+    memory.distance = DesignHoldChannel(gl.gamma, gl.lambda, dt);
+    memory.angle = DesignHoldChannel(gt.gamma, gt.lambda, dt);
+    memory.design_dt = dt;
+  }
+  const HoldChannelDesign& dl = memory.distance;
+  const HoldChannelDesign& dth = memory.angle;
+  // Entry unless the previous step followed the design and ended where this one starts.
+  const bool entry = !(std::abs(memory.designed_until - hold.t) <= 1e-6 * dt);
+  memory.designed_until = hold.t + dt;
+  const double target_l = dl.Target(e.e_l, e.e_l_dot, entry);
+  const double target_t = dth.Target(e.e_theta, e.e_theta_dot, entry);
+
+  // M^-1 of eq. 2.9 in the closed form of math.md 1.6: the input whose error
+  // accelerations at z are D + f (distance) and DD + g (angle).
+  const Eigen::Vector2d r_perp(-e.r.y(), e.r.x());
+  const double inv_2rho2 = 1.0 / (2.0 * e.rho2);
+  auto input_for = [&](double f, double g) {
+    const Eigen::Vector2d a = (f * inv_2rho2) * e.r + g * r_perp;
+    return UnicycleInput{(-a.x() * heading.y() + a.y() * heading.x()) / z.v,
+                         a.x() * heading.x() + a.y() * heading.y()};
+  };
+  // First guess: the held error accelerations that bring the ZOH double integrator to the
+  // targets (math.md 8.5), realised at t_k.
+  UnicycleInput w = input_for(dl.HeldAcceleration(e.e_l, e.e_l_dot, target_l) - e.D,
+                              dth.HeldAcceleration(e.e_theta, e.e_theta_dot, target_t) - e.DD);
+
+  // The leaders at t_k + dt from their samples (math.md 8.4).
+  const PredictedPoint<Eigen::Vector2d> vl1 =
+      PredictPoint(leaders.vl1.p, leaders.vl1.v, leaders.vl1.a,
+                   memory.vl1.Trend(Eigen::Vector2d::Zero()), dt);
+  const PredictedPoint<double> phi =
+      PredictPoint(leaders.phi_v, leaders.phi_v_dot, leaders.phi_v_ddot,
+                   memory.phi_v.Trend(0.0), dt);
+  // Corrections on the prediction: the agent stepped by the plant's RK4 with the held
+  // input, its errors against the predicted leaders, the residual of each matched
+  // combination mapped back through M(t_k) and the double integrator's gain.
+  for (int i = 0; i < kHoldCorrections; ++i) {
+    const UnicycleState z1 = StepUnicycleRk4(z, w, dt);
+    const Eigen::Vector2d h1 = Heading(z1.theta);
+    const Eigen::Vector2d r1(z1.x - vl1.p.x(), z1.y - vl1.p.y());
+    const Eigen::Vector2d rd1 = z1.v * h1 - vl1.v;
+    const double rho2 = r1.squaredNorm();
+    if (!(rho2 > 0.0)) break;
+    const double e_l1 = rho2 - slot.d * slot.d;
+    const double e_l1_dot = 2.0 * r1.dot(rd1);
+    const double e_t1 =
+        e.e_theta + WrapAngle(AngleOf(r1) - phi.p - slot.alpha - e.e_theta);  // e's branch
+    const double e_t1_dot = Cross(r1, rd1) / rho2 - phi.v;
+    const double res_l = dl.Combination(e_l1, e_l1_dot) - target_l;
+    const double res_t = dth.Combination(e_t1, e_t1_dot) - target_t;
+    const UnicycleInput dw = input_for(-res_l / dl.gain, -res_t / dth.gain);
+    w.omega += dw.omega;
+    w.u += dw.u;
+  }
+  return w;
 }
 
 double ClosedLoopError(const ChannelGains& gains, double e0, double e0_dot, double t) {

@@ -11,6 +11,12 @@
 // the law is singular only at v = 0 (and at rho = 0, where e_theta is undefined). Those
 // cases are detected and reported through ControlMode, with a bounded fallback, never a
 // division by zero.
+//
+// Sampled and held (docs/math.md section 8): with ControlLaw::kHold (the default) the
+// regular mode chooses the held input so that the sampled errors follow the exact
+// discrete-time map of those dynamics over each hold, predicting the agent with the
+// plant's own RK4 step and the leaders from their latest samples; kContinuous evaluates
+// the formula above at each tick and holds it (an O(dt) bias).
 
 #include <cmath>
 #include <cstdint>
@@ -19,6 +25,7 @@
 #include <string_view>
 
 #include "agent/control/formation_errors.h"
+#include "agent/control/hold_design.h"
 #include "agent/control/polar_controller.h"
 #include "agent/control/robust_redesign.h"
 #include "agent/control/unicycle.h"
@@ -69,6 +76,8 @@ struct InputLimits {
 
 struct ControllerOptions {
   FormationGains gains;
+  /// The regular mode's law: designed for the hold (math.md section 8) or eq. 2.9 held.
+  ControlLaw law = ControlLaw::kHold;
   StandstillOptions standstill;
   InputLimits limits;
   /// The Lyapunov-redesign term added to the feedback-linearizing law (eq. 3.6-3.12).
@@ -126,6 +135,26 @@ struct ControllerState {
   /// until the first such evaluation after Start or Reslot.
   std::optional<double> e_theta_branch;
   bool polar_active = false;
+  /// What the law designed for the hold remembers (math.md section 8).
+  struct Hold {
+    /// VL1's and phi_v's accelerations at the latest contiguous samples (section 8.4).
+    AccelerationHistory<Eigen::Vector2d> vl1;
+    AccelerationHistory<double> phi_v;
+    /// The end t + dt of the latest step that followed the design (unsaturated, regular
+    /// mode); a step starting there continues the designed coordinates, any other is an
+    /// entry (section 8.3). NaN: none.
+    double designed_until = std::numeric_limits<double>::quiet_NaN();
+    /// The channels' designs for the hold `design_dt` (recomputed when dt changes).
+    double design_dt = 0.0;
+    HoldChannelDesign distance, angle;
+  } hold;
+};
+
+/// The sampling of one evaluation: the run time t of the tick and the hold dt over which
+/// its input will be applied.
+struct HoldInterval {
+  double t = 0.0;
+  double dt = 0.0;
 };
 
 /// The per-agent law. Holds its options only (the parameters); the state it evolves is a
@@ -148,14 +177,27 @@ class FormationController2D {
   static ControllerState Reslot(const ControllerState& state, const Slot& slot);
 
   /// Evaluates the law for state z against the leaders of this tick, from the law's state
-  /// `in` (made by Start or Reslot). The state after the evaluation goes to `*next`,
-  /// which may be `&in`; nullptr discards it.
+  /// `in` (made by Start or Reslot), for an input held over `hold` (options().law ==
+  /// kHold designs the regular mode's input for it; hold.dt <= 0 or kContinuous: eq. 2.9
+  /// held). The state after the evaluation goes to `*next`, which may be `&in`; nullptr
+  /// discards it.
   ControlOutput Compute(const ControllerState& in, const UnicycleState& z,
-                        const LeaderGeometry& leaders, ControllerState* next) const;
+                        const LeaderGeometry& leaders, const HoldInterval& hold,
+                        ControllerState* next) const;
+  /// The same with no hold known: eq. 2.9 evaluated at z (the continuous-time law).
+  ControlOutput Compute(const ControllerState& in, const UnicycleState& z,
+                        const LeaderGeometry& leaders, ControllerState* next) const {
+    return Compute(in, z, leaders, HoldInterval{}, next);
+  }
 
  private:
   ControlOutput ComputeUnlimited(ControllerState& state, const UnicycleState& z,
-                                 const LeaderGeometry& leaders) const;
+                                 const LeaderGeometry& leaders, const HoldInterval& hold) const;
+  /// The held input of the regular mode designed for `hold` (math.md section 8.5).
+  UnicycleInput HoldInput(ControllerState::Hold& memory, const UnicycleState& z,
+                          const Eigen::Vector2d& heading, const FormationErrors& e,
+                          const Slot& slot, const LeaderGeometry& leaders,
+                          const HoldInterval& hold) const;
   ControllerOptions options_;
 };
 

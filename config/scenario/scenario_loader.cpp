@@ -349,6 +349,21 @@ void ReadController(Diagnostics& diag, MapReader& root, Scenario* sc) {
   if (!node) return;  // the paper's defaults
   MapReader m(diag, node, "controller");
   if (!m.valid()) return;
+  // law: hold | continuous (docs/math.md section 8), for either model.
+  if (const YAML::Node law = m.Child("law")) {
+    const std::optional<ControlLaw> parsed =
+        law.IsScalar() ? ControlLawFromName(law.Scalar()) : std::nullopt;
+    if (parsed) {
+      sc->controller.law = *parsed;
+      sc->controller_3d.law = *parsed;
+    } else {
+      diag.Report(law, "controller.law = " + MapReader::Text(law) +
+                           ": must be hold (the law designed for the sample-and-hold) or "
+                           "continuous (eq. 2.9 / 2.16 evaluated at each tick and held)" +
+                           (law.IsScalar() ? DidYouMean(law.Scalar(), {"hold", "continuous"})
+                                           : ""));
+    }
+  }
   if (sc->model == AgentModel::k3D) {
     ReadController3D(diag, m, &sc->controller_3d);
     return;
