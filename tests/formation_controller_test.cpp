@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 
 #include "agent/control/geometry.h"
 #include "leader/structure/virtual_structure.h"
@@ -21,21 +22,31 @@ struct ChannelTrace {
   bool regular = true;
 };
 
+// How Trace applies the law.
+enum class Feedback {
+  kContinuous,      ///< eq. 2.9 evaluated at every RK4 stage: the continuous-time loop
+  kHeldContinuous,  ///< eq. 2.9 evaluated at each tick and held over the step
+  kHeldDesigned,    ///< the law designed for the hold (math.md section 8), held
+};
+
 // Runs one agent against the leaders and compares each channel to the analytic solution
-// of e'' + (g + l) e' + g l e = 0. With `continuous_feedback` the law is evaluated at
+// of e'' + (g + l) e' + g l e = 0. With Feedback::kContinuous the law is evaluated at
 // every RK4 stage (leaders at the stage time), which integrates the continuous-time closed
-// loop to O(dt^4) and so checks the law itself; without it the input is held over each
-// step, as in the simulator, whose O(dt) deviation is checked separately.
+// loop to O(dt^4) and so checks the law itself; otherwise the input is held over each
+// step, as in the simulator: eq. 2.9 held deviates by O(dt) (checked separately), the law
+// designed for the hold follows the analytic solution at the ticks.
 ChannelTrace Trace(const UnicycleState& z0, const Slot& slot, const ControllerOptions& options,
-                   double dt, double duration, bool continuous_feedback) {
+                   double dt, double duration, Feedback feedback) {
+  const bool continuous_feedback = feedback == Feedback::kContinuous;
   VirtualStructure vs = ChapterTwoLeaders();
   const FormationController2D controller(options);
   ControllerState state = FormationController2D::Start(slot);
   UnicycleState z = z0;
   ChannelTrace tr;
   auto law = [&](const UnicycleState& s, const VirtualStructure& at) {
-    const ControlOutput out =
-        controller.Compute(state, s, ComputeLeaderGeometry(at.Snapshot().leaders), &state);
+    const HoldInterval hold{at.state().t, feedback == Feedback::kHeldDesigned ? dt : 0.0};
+    const ControlOutput out = controller.Compute(
+        state, s, ComputeLeaderGeometry(at.Snapshot().leaders), hold, &state);
     if (out.mode != ControlMode::kFeedbackLinearization) tr.regular = false;
     return out;
   };
@@ -85,7 +96,7 @@ ChannelTrace Trace(const UnicycleState& z0, const Slot& slot, const ControllerOp
 TEST(FormationControllerTest, EachChannelFollowsTheDesignedLinearDynamics) {
   ControllerOptions options;  // lambda 0.5, gamma 0.4 on both channels (Table I run)
   // Table I agent 1 in its Table II slot: v stays well away from 0.
-  const ChannelTrace tr = Trace({23, -32, 1.2, 10}, {10, kPi / 6}, options, 1e-3, 30.0, true);
+  const ChannelTrace tr = Trace({23, -32, 1.2, 10}, {10, kPi / 6}, options, 1e-3, 30.0, Feedback::kContinuous);
   ASSERT_TRUE(tr.regular);
   EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
   EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
@@ -95,7 +106,7 @@ TEST(FormationControllerTest, DistinctGainsPerChannelAreHonoured) {
   ControllerOptions options;
   options.gains.distance = {0.9, 0.3};
   options.gains.angle = {0.6, 1.1};
-  const ChannelTrace tr = Trace({5, -40, 0.3, 6}, {8, -kPi / 2}, options, 1e-3, 20.0, true);
+  const ChannelTrace tr = Trace({5, -40, 0.3, 6}, {8, -kPi / 2}, options, 1e-3, 20.0, Feedback::kContinuous);
   ASSERT_TRUE(tr.regular);
   EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
   EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
@@ -110,19 +121,48 @@ TEST(FormationControllerTest, ThetaBranchIsContinuousThroughPi) {
   // < 0 drive the error past -pi before it decays.
   const Eigen::Vector2d p0 = Eigen::Vector2d(-10, -20) + 10.0 * Heading(-3.0);
   const UnicycleState z0{p0.x(), p0.y(), -3.0 - kPi / 2, 8};
-  const ChannelTrace tr = Trace(z0, {10, 0.0}, options, 1e-3, 30.0, true);
+  const ChannelTrace tr = Trace(z0, {10, 0.0}, options, 1e-3, 30.0, Feedback::kContinuous);
   ASSERT_TRUE(tr.regular);
   ASSERT_LT(tr.min_e_t, -kPi) << "premise: the error must cross -pi";
   EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
 }
 
-// With the input held over each step (the simulator), the deviation from the designed
-// dynamics is a discretisation effect: first order in dt, so it halves with dt.
+// The law designed for the hold (math.md section 8): at dt = 0.01 s, sampled and held,
+// each channel follows the analytic solution at the ticks to 1e-6 of its initial error,
+// as the continuous-time loop does above at dt = 0.001 s.
+TEST(FormationControllerTest, HoldLawFollowsTheAnalyticSolutionAtTheTicks) {
+  ControllerOptions options;  // law: hold
+  const ChannelTrace tr =
+      Trace({23, -32, 1.2, 10}, {10, kPi / 6}, options, 0.01, 30.0, Feedback::kHeldDesigned);
+  ASSERT_TRUE(tr.regular);
+  EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
+  EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
+  std::printf("hold dt 0.01: dev_l %.3g  dev_t %.3g (relative)\n", tr.max_dev_l / std::abs(tr.e_l0),
+              tr.max_dev_t / std::abs(tr.e_t0));
+}
+
+TEST(FormationControllerTest, HoldLawHonoursDistinctGainsPerChannel) {
+  ControllerOptions options;
+  options.gains.distance = {0.9, 0.3};
+  options.gains.angle = {0.6, 1.1};
+  const ChannelTrace tr =
+      Trace({5, -40, 0.3, 6}, {8, -kPi / 2}, options, 0.01, 20.0, Feedback::kHeldDesigned);
+  ASSERT_TRUE(tr.regular);
+  EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
+  EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
+  std::printf("hold dt 0.01 gains: dev_l %.3g  dev_t %.3g (relative)\n",
+              tr.max_dev_l / std::abs(tr.e_l0), tr.max_dev_t / std::abs(tr.e_t0));
+}
+
+// Eq. 2.9 with the input held over each step (today's law, `law: continuous`): the
+// deviation from the designed dynamics is a discretisation effect, first order in dt, so
+// it halves with dt.
 TEST(FormationControllerTest, HeldInputDeviationIsFirstOrderInDt) {
   ControllerOptions options;
+  options.law = ControlLaw::kContinuous;
   const UnicycleState z0{23, -32, 1.2, 10};
-  const ChannelTrace coarse = Trace(z0, {10, kPi / 6}, options, 2e-3, 20.0, false);
-  const ChannelTrace fine = Trace(z0, {10, kPi / 6}, options, 1e-3, 20.0, false);
+  const ChannelTrace coarse = Trace(z0, {10, kPi / 6}, options, 2e-3, 20.0, Feedback::kHeldContinuous);
+  const ChannelTrace fine = Trace(z0, {10, kPi / 6}, options, 1e-3, 20.0, Feedback::kHeldContinuous);
   ASSERT_TRUE(coarse.regular && fine.regular);
   const double ratio = coarse.max_dev_l / fine.max_dev_l;
   EXPECT_GT(ratio, 1.8);

@@ -10,9 +10,10 @@
 namespace swarm {
 namespace {
 
-// Corrections of the held input on the RK4 prediction (math.md 8.5): each one contracts
-// the residual by O(dt); two leave it far below the hold's other effects.
-constexpr int kHoldCorrections = 2;
+// Corrections of the held input on the RK4 prediction (math.md 8.5). One leaves a residual
+// of the matched combinations that the deviation loop removes in the next holds; more
+// change the Table I run's pos_err by less than 1e-9 m (measured).
+constexpr int kHoldCorrections = 1;
 
 void RequirePositive(double value, const char* name) {
   if (!std::isfinite(value) || value <= 0.0) {
@@ -286,11 +287,23 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   }
   const HoldChannelDesign& dl = memory.distance;
   const HoldChannelDesign& dth = memory.angle;
-  // Entry unless the previous step followed the design and ended where this one starts.
+  // Entry unless the previous step followed the design and ended where this one starts:
+  // then the designed state starts from the measured errors (math.md 8.3).
   const bool entry = !(std::abs(memory.designed_until - hold.t) <= 1e-6 * dt);
   memory.designed_until = hold.t + dt;
-  const double target_l = dl.Target(e.e_l, e.e_l_dot, entry);
-  const double target_t = dth.Target(e.e_theta, e.e_theta_dot, entry);
+  // The designed trajectory y-hat = S^-1 chi - d (d: the deviation left by the previous
+  // holds) and the deviation, both from the measured errors at an entry.
+  const Eigen::Vector2d d_l = entry ? Eigen::Vector2d::Zero() : memory.deviation_distance;
+  const Eigen::Vector2d d_t = entry ? Eigen::Vector2d::Zero() : memory.deviation_angle;
+  const Eigen::Vector2d y_l = entry ? Eigen::Vector2d(e.e_l, e.e_l_dot)
+                                    : Eigen::Vector2d(dl.Designed(e.e_l, e.e_l_dot) - d_l);
+  const Eigen::Vector2d y_t =
+      entry ? Eigen::Vector2d(e.e_theta, e.e_theta_dot)
+            : Eigen::Vector2d(dth.Designed(e.e_theta, e.e_theta_dot) - d_t);
+  const Eigen::Vector2d next_l = dl.Map(y_l);  // Phi y-hat: where the design goes
+  const Eigen::Vector2d next_t = dth.Map(y_t);
+  const double target_l = dl.Matched(next_l) + dl.DeviationTarget(d_l);
+  const double target_t = dth.Matched(next_t) + dth.DeviationTarget(d_t);
 
   // M^-1 of eq. 2.9 in the closed form of math.md 1.6: the input whose error
   // accelerations at z are D + f (distance) and DD + g (angle).
@@ -302,9 +315,10 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
                          a.x() * heading.x() + a.y() * heading.y()};
   };
   // First guess: the held error accelerations that bring the ZOH double integrator to the
-  // targets (math.md 8.5), realised at t_k.
-  UnicycleInput w = input_for(dl.HeldAcceleration(e.e_l, e.e_l_dot, target_l) - e.D,
-                              dth.HeldAcceleration(e.e_theta, e.e_theta_dot, target_t) - e.DD);
+  // targets (math.md 8.5), realised at t_k; chi predicted by that double integrator.
+  const double a_l = dl.HeldAcceleration(e.e_l, e.e_l_dot, target_l);
+  const double a_t = dth.HeldAcceleration(e.e_theta, e.e_theta_dot, target_t);
+  UnicycleInput w = input_for(a_l - e.D, a_t - e.DD);
 
   // The leaders at t_k + dt from their samples (math.md 8.4).
   const PredictedPoint<Eigen::Vector2d> vl1 =
@@ -313,26 +327,36 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   const PredictedPoint<double> phi =
       PredictPoint(leaders.phi_v, leaders.phi_v_dot, leaders.phi_v_ddot,
                    memory.phi_v.Trend(0.0), dt);
-  // Corrections on the prediction: the agent stepped by the plant's RK4 with the held
-  // input, its errors against the predicted leaders, the residual of each matched
-  // combination mapped back through M(t_k) and the double integrator's gain.
-  for (int i = 0; i < kHoldCorrections; ++i) {
-    const UnicycleState z1 = StepUnicycleRk4(z, w, dt);
-    const Eigen::Vector2d h1 = Heading(z1.theta);
+  // The errors at t_k + dt predicted for the held input w: the agent stepped by the
+  // plant's own RK4, against the predicted leaders (e_theta on e's branch).
+  Eigen::Vector2d chi_l, chi_t;
+  auto predict = [&](const UnicycleInput& held) {
+    const UnicycleState z1 = StepUnicycleRk4(z, held, dt);
     const Eigen::Vector2d r1(z1.x - vl1.p.x(), z1.y - vl1.p.y());
-    const Eigen::Vector2d rd1 = z1.v * h1 - vl1.v;
+    const Eigen::Vector2d rd1 = z1.v * Heading(z1.theta) - vl1.v;
     const double rho2 = r1.squaredNorm();
-    if (!(rho2 > 0.0)) break;
-    const double e_l1 = rho2 - slot.d * slot.d;
-    const double e_l1_dot = 2.0 * r1.dot(rd1);
-    const double e_t1 =
-        e.e_theta + WrapAngle(AngleOf(r1) - phi.p - slot.alpha - e.e_theta);  // e's branch
-    const double e_t1_dot = Cross(r1, rd1) / rho2 - phi.v;
-    const double res_l = dl.Combination(e_l1, e_l1_dot) - target_l;
-    const double res_t = dth.Combination(e_t1, e_t1_dot) - target_t;
-    const UnicycleInput dw = input_for(-res_l / dl.gain, -res_t / dth.gain);
+    if (!(rho2 > 0.0)) return false;
+    chi_l = Eigen::Vector2d(rho2 - slot.d * slot.d, 2.0 * r1.dot(rd1));
+    chi_t = Eigen::Vector2d(e.e_theta + WrapAngle(AngleOf(r1) - phi.p - slot.alpha - e.e_theta),
+                            Cross(r1, rd1) / rho2 - phi.v);
+    return true;
+  };
+  // Corrections on the prediction: the residual of each matched combination mapped back
+  // through the double integrator's gain and M(t_k). Whatever residual is left, and the
+  // part of chi no input places, goes into the deviation d from the final prediction.
+  bool predicted = predict(w);
+  for (int i = 0; predicted && i < kHoldCorrections; ++i) {
+    const UnicycleInput dw = input_for((target_l - dl.Combination(chi_l.x(), chi_l.y())) / dl.gain,
+                                       (target_t - dth.Combination(chi_t.x(), chi_t.y())) / dth.gain);
     w.omega += dw.omega;
     w.u += dw.u;
+    predicted = predict(w);
+  }
+  if (predicted) {
+    memory.deviation_distance = dl.Designed(chi_l.x(), chi_l.y()) - next_l;
+    memory.deviation_angle = dth.Designed(chi_t.x(), chi_t.y()) - next_t;
+  } else {  // the prediction ends on VL1, where e_theta is undefined: the next step enters
+    memory.designed_until = std::numeric_limits<double>::quiet_NaN();
   }
   return w;
 }

@@ -144,6 +144,11 @@ struct ControllerState {
     /// mode); a step starting there continues the designed coordinates, any other is an
     /// entry (section 8.3). NaN: none.
     double designed_until = std::numeric_limits<double>::quiet_NaN();
+    /// Per channel, the deviation d of the designed coordinates from the designed
+    /// trajectory that the latest step's input was predicted to leave (its one input per
+    /// channel places only the matched combination, section 8.5); d decays deadbeat.
+    Eigen::Vector2d deviation_distance = Eigen::Vector2d::Zero();
+    Eigen::Vector2d deviation_angle = Eigen::Vector2d::Zero();
     /// The channels' designs for the hold `design_dt` (recomputed when dt changes).
     double design_dt = 0.0;
     HoldChannelDesign distance, angle;

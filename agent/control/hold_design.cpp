@@ -1,5 +1,6 @@
 #include "agent/control/hold_design.h"
 
+#include <Eigen/LU>
 #include <cmath>
 #include <stdexcept>
 
@@ -66,12 +67,17 @@ HoldChannelDesign DesignHoldChannel(double p1, double p2, double dt) {
   d.gamma1 = d.c1 + d.c2 * d.s21;
   d.gamma2 = d.c2 * d.s22;
   d.gain = d.gamma1 * 0.5 * dt * dt + d.gamma2 * dt;
+  // Ackermann for the characteristic polynomial z^2: kd = e2^T [g, Phi g]^-1 Phi^2.
+  Eigen::Matrix2d phi;
+  phi << d.phi11, d.phi12, d.phi21, d.phi22;
+  const Eigen::Vector2d g(0.5 * dt * dt, d.s21 * 0.5 * dt * dt + d.s22 * dt);
+  Eigen::Matrix2d reach;
+  reach.col(0) = g;
+  reach.col(1) = phi * g;
+  const Eigen::RowVector2d kd = reach.inverse().row(1) * phi * phi;
+  d.kd1 = kd(0);
+  d.kd2 = kd(1);
   return d;
-}
-
-double HoldChannelDesign::Target(double e, double e_dot, bool entry) const {
-  const double y2 = entry ? e_dot : s21 * e + s22 * e_dot;
-  return c1 * (phi11 * e + phi12 * y2) + c2 * (phi21 * e + phi22 * y2);
 }
 
 Eigen::Vector2d ExactChannelMap(double p1, double p2, double dt, double e, double e_dot) {

@@ -52,13 +52,28 @@ struct HoldChannelDesign {
   /// gamma.(dt^2/2, dt): how the matched combination moves with a held error
   /// acceleration (the ZOH double integrator).
   double gain = 1.0;
+  /// Deadbeat gains on the deviation d from the designed trajectory: Phi - g kd is
+  /// nilpotent, g = S^-1 (dt^2/2, dt) (math.md 8.5).
+  double kd1 = 0.0, kd2 = 0.0;
 
-  /// c.(Phi y) with y = S^-1 chi, or y = chi at the entry.
-  double Target(double e, double e_dot, bool entry) const;
-  /// The matched combination of chi = (e, e').
+  /// The designed coordinates y = S^-1 chi of chi = (e, e').
+  Eigen::Vector2d Designed(double e, double e_dot) const { return {e, s21 * e + s22 * e_dot}; }
+  /// Phi y.
+  Eigen::Vector2d Map(const Eigen::Vector2d& y) const {
+    return {phi11 * y.x() + phi12 * y.y(), phi21 * y.x() + phi22 * y.y()};
+  }
+  /// The matched combination c.y.
+  double Matched(const Eigen::Vector2d& y) const { return c1 * y.x() + c2 * y.y(); }
+  /// What the matched combination of the deviation d should be after the hold:
+  /// c.((Phi - g kd) d), the deadbeat decay of d.
+  double DeviationTarget(const Eigen::Vector2d& d) const {
+    return Matched(Map(d)) - gain * (kd1 * d.x() + kd2 * d.y());
+  }
+  /// The matched combination of chi = (e, e'): c.(S^-1 chi).
   double Combination(double e, double e_dot) const { return gamma1 * e + gamma2 * e_dot; }
   /// The held error acceleration that makes the ZOH double integrator from (e, e') reach
-  /// `target` (the first guess of the law, before the corrections on the prediction).
+  /// `target` in the matched combination (the first guess of the law, before the
+  /// corrections on the prediction).
   double HeldAcceleration(double e, double e_dot, double target) const {
     return (target - gamma1 * (e + e_dot * dt) - gamma2 * e_dot) / gain;
   }
