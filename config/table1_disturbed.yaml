@@ -3,7 +3,7 @@
 # eq. (2.9) leaves a steady error of 0.2-0.6 m; config/table1_robust.yaml adds the
 # Lyapunov-redesign term and removes it.
 name: table1_disturbed
-dt: 0.001   # control period; the held input biases pos_err by O(dt): 7e-4 m at 0.01 s, 7e-5 m here
+dt: 0.001   # control period; the default law is designed for the hold (docs/math.md section 8), law: continuous biases pos_err by O(dt)
 duration: 60
 record_every: 20
 tolerance: 1.0e-3

@@ -2,7 +2,7 @@
 # Initial conditions as reconstructed in docs/math.md section 7. VL1 is a unicycle with
 # u = 0, omega = -0.2 sin(t/10); VL2 keeps speed 2 at d_v = 10 (eq. 2.17).
 name: table1_hexagon_limited
-dt: 0.001   # control period; the held input biases pos_err by O(dt): 7e-4 m at 0.01 s, 7e-5 m here
+dt: 0.001   # control period; the default law is designed for the hold (docs/math.md section 8), law: continuous biases pos_err by O(dt)
 duration: 60
 record_every: 20
 tolerance: 1.0e-3

@@ -4,7 +4,7 @@
 # balances the two channels' units (agent/control/robust_redesign.h). Final pos_err ~1e-3 m
 # instead of 0.2-0.6 m.
 name: table1_robust
-dt: 0.001   # control period; the held input biases pos_err by O(dt): 7e-4 m at 0.01 s, 7e-5 m here
+dt: 0.001   # control period; the default law is designed for the hold (docs/math.md section 8), law: continuous biases pos_err by O(dt)
 duration: 60
 record_every: 20
 tolerance: 1.0e-3

@@ -2,7 +2,7 @@
 # line for 20-50 s, the Table IV triangle afterwards (Fig. 10/11). Leaders as in
 # chapter II (docs/math.md section 7).
 name: table3_transformation
-dt: 0.001   # control period; the held input biases pos_err by O(dt): 7e-4 m at 0.01 s, 7e-5 m here
+dt: 0.001   # control period; the default law is designed for the hold (docs/math.md section 8), law: continuous biases pos_err by O(dt)
 duration: 80
 record_every: 20
 tolerance: 1.0e-3

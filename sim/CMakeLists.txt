@@ -20,7 +20,10 @@ target_link_libraries(swarm-sim PRIVATE swarm_runner swarm_scenario_loader swarm
 if(SWARM_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED)
   add_executable(swarm-bench-sim process/sim_bench.cpp)
-  target_link_libraries(swarm-bench-sim PRIVATE swarm_runner benchmark::benchmark swarm_warnings)
+  target_link_libraries(swarm-bench-sim PRIVATE swarm_runner swarm_scenario_loader benchmark::benchmark
+    swarm_warnings)
+  # BM_TableOneAccuracy loads config/table1_hexagon.yaml from the source tree.
+  target_compile_definitions(swarm-bench-sim PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
 
 # The ground target of surveillance runs as its own process (publishes TargetState).

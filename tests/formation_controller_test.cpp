@@ -45,8 +45,8 @@ ChannelTrace Trace(const UnicycleState& z0, const Slot& slot, const ControllerOp
   ChannelTrace tr;
   auto law = [&](const UnicycleState& s, const VirtualStructure& at) {
     const HoldInterval hold{at.state().t, feedback == Feedback::kHeldDesigned ? dt : 0.0};
-    const ControlOutput out = controller.Compute(
-        state, s, ComputeLeaderGeometry(at.Snapshot().leaders), hold, &state);
+    const ControlOutput out =
+        controller.Compute(state, s, ComputeLeaderGeometry(at.Snapshot().leaders), hold, &state);
     if (out.mode != ControlMode::kFeedbackLinearization) tr.regular = false;
     return out;
   };
@@ -96,7 +96,8 @@ ChannelTrace Trace(const UnicycleState& z0, const Slot& slot, const ControllerOp
 TEST(FormationControllerTest, EachChannelFollowsTheDesignedLinearDynamics) {
   ControllerOptions options;  // lambda 0.5, gamma 0.4 on both channels (Table I run)
   // Table I agent 1 in its Table II slot: v stays well away from 0.
-  const ChannelTrace tr = Trace({23, -32, 1.2, 10}, {10, kPi / 6}, options, 1e-3, 30.0, Feedback::kContinuous);
+  const ChannelTrace tr =
+      Trace({23, -32, 1.2, 10}, {10, kPi / 6}, options, 1e-3, 30.0, Feedback::kContinuous);
   ASSERT_TRUE(tr.regular);
   EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
   EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
@@ -106,7 +107,8 @@ TEST(FormationControllerTest, DistinctGainsPerChannelAreHonoured) {
   ControllerOptions options;
   options.gains.distance = {0.9, 0.3};
   options.gains.angle = {0.6, 1.1};
-  const ChannelTrace tr = Trace({5, -40, 0.3, 6}, {8, -kPi / 2}, options, 1e-3, 20.0, Feedback::kContinuous);
+  const ChannelTrace tr =
+      Trace({5, -40, 0.3, 6}, {8, -kPi / 2}, options, 1e-3, 20.0, Feedback::kContinuous);
   ASSERT_TRUE(tr.regular);
   EXPECT_LT(tr.max_dev_l, 1e-6 * std::abs(tr.e_l0));
   EXPECT_LT(tr.max_dev_t, 1e-6 * std::abs(tr.e_t0));
@@ -161,8 +163,10 @@ TEST(FormationControllerTest, HeldInputDeviationIsFirstOrderInDt) {
   ControllerOptions options;
   options.law = ControlLaw::kContinuous;
   const UnicycleState z0{23, -32, 1.2, 10};
-  const ChannelTrace coarse = Trace(z0, {10, kPi / 6}, options, 2e-3, 20.0, Feedback::kHeldContinuous);
-  const ChannelTrace fine = Trace(z0, {10, kPi / 6}, options, 1e-3, 20.0, Feedback::kHeldContinuous);
+  const ChannelTrace coarse =
+      Trace(z0, {10, kPi / 6}, options, 2e-3, 20.0, Feedback::kHeldContinuous);
+  const ChannelTrace fine =
+      Trace(z0, {10, kPi / 6}, options, 1e-3, 20.0, Feedback::kHeldContinuous);
   ASSERT_TRUE(coarse.regular && fine.regular);
   const double ratio = coarse.max_dev_l / fine.max_dev_l;
   EXPECT_GT(ratio, 1.8);

@@ -31,9 +31,9 @@ TEST(HoldDesignTest, PhiIsTheClosedLoopSolutionAfterOneHold) {
   EXPECT_NEAR(next.x(), ClosedLoopError(gains, e0, e0_dot, dt), 1e-14);
   // e'(dt) by a central difference of the closed form.
   const double h = 1e-5;
-  const double rate = (ClosedLoopError(gains, e0, e0_dot, dt + h) -
-                       ClosedLoopError(gains, e0, e0_dot, dt - h)) /
-                      (2 * h);
+  const double rate =
+      (ClosedLoopError(gains, e0, e0_dot, dt + h) - ClosedLoopError(gains, e0, e0_dot, dt - h)) /
+      (2 * h);
   EXPECT_NEAR(next.y(), rate, 1e-9);
   const Eigen::Vector2d exact = ExactChannelMap(g, l, dt, e0, e0_dot);
   EXPECT_DOUBLE_EQ(exact.x(), next.x());

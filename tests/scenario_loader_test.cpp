@@ -344,7 +344,25 @@ TEST(ScenarioLoaderValid, AssignmentDefaultsToFixedAndReadsMinTravel) {
             AssignmentPolicy::kMinTravel);
 }
 
+TEST(ScenarioLoaderValid, LawDefaultsToHoldAndReadsContinuous) {
+  EXPECT_EQ(ParseScenario(kMini, "mini.yaml").controller.law, ControlLaw::kHold);
+  const std::string continuous = With(kMini, "controller:\n", "controller:\n  law: continuous\n");
+  EXPECT_EQ(ParseScenario(continuous, "mini.yaml").controller.law, ControlLaw::kContinuous);
+  const std::string hold = With(kMini, "controller:\n", "controller:\n  law: hold\n");
+  EXPECT_EQ(ParseScenario(hold, "mini.yaml").controller.law, ControlLaw::kHold);
+}
+
 // ---------------------------------------------------------------- one test per rule
+
+TEST(ScenarioLoaderRules, LawMustBeHoldOrContinuous) {
+  const std::string rule =
+      ": must be hold (the law designed for the sample-and-hold) or continuous (eq. 2.9 / 2.16 "
+      "evaluated at each tick and held)";
+  EXPECT_EQ(ErrorsOf(With(kMini, "controller:\n", "controller:\n  law: hodl\n")),
+            (Msgs{"mini.yaml:7:8: controller.law = hodl" + rule + "; did you mean 'hold'?"}));
+  EXPECT_EQ(ErrorsOf(With(kMini, "controller:\n", "controller:\n  law: [hold]\n")),
+            (Msgs{"mini.yaml:7:8: controller.law = [...]" + rule}));
+}
 
 TEST(ScenarioLoaderRules, MissingRequiredKey) {
   EXPECT_EQ(ErrorsOf(With(kMini, "duration: 10\n", "")),
@@ -1310,6 +1328,15 @@ TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
   EXPECT_EQ(WithoutLocation(errors[4]),
             "faults[4]: must have exactly one of kill, restart, stop (it has 2)");
   EXPECT_NE(errors[5].find("faults[5].restart = coordinator"), std::string::npos) << errors[5];
+}
+
+// 3D agents have eq. 2.16 held only (docs/math.md section 8.5).
+TEST(ScenarioLoaderRules, LawHoldIsRefusedFor3D) {
+  EXPECT_EQ(ErrorsOf(With(k3D, "controller:\n", "controller:\n  law: hold\n"), "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:6:8: controller.law = hold: not available for model 3d yet (3D "
+                  "agents run eq. 2.16 held, docs/math.md section 8.5); use continuous"}));
+  EXPECT_NO_THROW(
+      ParseScenario(With(k3D, "controller:\n", "controller:\n  law: continuous\n"), "mini3d.yaml"));
 }
 
 }  // namespace

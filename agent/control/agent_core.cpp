@@ -47,9 +47,8 @@ class Dynamics2D final : public AgentDynamics {
 
   void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) override {
     report.state = plant_;
-    new (&report.control)
-        ControlOutput(law_.Compute(*law_state_, plant_, leaders.geometry, HoldInterval{t, dt},
-                                   &*law_state_));
+    new (&report.control) ControlOutput(
+        law_.Compute(*law_state_, plant_, leaders.geometry, HoldInterval{t, dt}, &*law_state_));
     // Surveillance runs: VL1 is the target; is it in this UAV's sensor footprint (eq. 4.6)?
     report.detected =
         sensor_ && Detects(plant_.Position(), plant_.theta, leaders.planar.vl1.p, *sensor_);

@@ -12,7 +12,7 @@ namespace {
 
 // Corrections of the held input on the RK4 prediction (math.md 8.5). One leaves a residual
 // of the matched combinations that the deviation loop removes in the next holds; more
-// change the Table I run's pos_err by less than 1e-9 m (measured).
+// change the Table I run's pos_err by less than 5e-9 m (measured).
 constexpr int kHoldCorrections = 1;
 
 void RequirePositive(double value, const char* name) {
@@ -297,9 +297,8 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   const Eigen::Vector2d d_t = entry ? Eigen::Vector2d::Zero() : memory.deviation_angle;
   const Eigen::Vector2d y_l = entry ? Eigen::Vector2d(e.e_l, e.e_l_dot)
                                     : Eigen::Vector2d(dl.Designed(e.e_l, e.e_l_dot) - d_l);
-  const Eigen::Vector2d y_t =
-      entry ? Eigen::Vector2d(e.e_theta, e.e_theta_dot)
-            : Eigen::Vector2d(dth.Designed(e.e_theta, e.e_theta_dot) - d_t);
+  const Eigen::Vector2d y_t = entry ? Eigen::Vector2d(e.e_theta, e.e_theta_dot)
+                                    : Eigen::Vector2d(dth.Designed(e.e_theta, e.e_theta_dot) - d_t);
   const Eigen::Vector2d next_l = dl.Map(y_l);  // Phi y-hat: where the design goes
   const Eigen::Vector2d next_t = dth.Map(y_t);
   const double target_l = dl.Matched(next_l) + dl.DeviationTarget(d_l);
@@ -321,12 +320,10 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   UnicycleInput w = input_for(a_l - e.D, a_t - e.DD);
 
   // The leaders at t_k + dt from their samples (math.md 8.4).
-  const PredictedPoint<Eigen::Vector2d> vl1 =
-      PredictPoint(leaders.vl1.p, leaders.vl1.v, leaders.vl1.a,
-                   memory.vl1.Trend(Eigen::Vector2d::Zero()), dt);
-  const PredictedPoint<double> phi =
-      PredictPoint(leaders.phi_v, leaders.phi_v_dot, leaders.phi_v_ddot,
-                   memory.phi_v.Trend(0.0), dt);
+  const PredictedPoint<Eigen::Vector2d> vl1 = PredictPoint(
+      leaders.vl1.p, leaders.vl1.v, leaders.vl1.a, memory.vl1.Trend(Eigen::Vector2d::Zero()), dt);
+  const PredictedPoint<double> phi = PredictPoint(leaders.phi_v, leaders.phi_v_dot,
+                                                  leaders.phi_v_ddot, memory.phi_v.Trend(0.0), dt);
   // The errors at t_k + dt predicted for the held input w: the agent stepped by the
   // plant's own RK4, against the predicted leaders (e_theta on e's branch).
   Eigen::Vector2d chi_l, chi_t;
@@ -346,8 +343,9 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   // part of chi no input places, goes into the deviation d from the final prediction.
   bool predicted = predict(w);
   for (int i = 0; predicted && i < kHoldCorrections; ++i) {
-    const UnicycleInput dw = input_for((target_l - dl.Combination(chi_l.x(), chi_l.y())) / dl.gain,
-                                       (target_t - dth.Combination(chi_t.x(), chi_t.y())) / dth.gain);
+    const UnicycleInput dw =
+        input_for((target_l - dl.Combination(chi_l.x(), chi_l.y())) / dl.gain,
+                  (target_t - dth.Combination(chi_t.x(), chi_t.y())) / dth.gain);
     w.omega += dw.omega;
     w.u += dw.u;
     predicted = predict(w);

@@ -37,7 +37,6 @@
 #include <optional>
 #include <string_view>
 
-#include "agent/control/hold_design.h"
 #include "agent/control/unicycle3d.h"
 
 namespace swarm {
@@ -102,8 +101,6 @@ struct InputLimits3D {
 
 struct ControllerOptions3D {
   FormationGains3D gains;
-  /// The regular mode's law: designed for the hold (math.md section 8) or eq. 2.16 held.
-  ControlLaw law = ControlLaw::kHold;
   InputLimits3D limits;
   /// Below this |v| (m/s) tau = a.e_ph / v and omega are ill-conditioned: low-speed
   /// fallback.

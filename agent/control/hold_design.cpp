@@ -82,8 +82,7 @@ HoldChannelDesign DesignHoldChannel(double p1, double p2, double dt) {
 
 Eigen::Vector2d ExactChannelMap(double p1, double p2, double dt, double e, double e_dot) {
   const ExpCoefficients x = ChannelExp(p1, p2, dt);
-  return {x.f0 * e + x.f1 * e_dot,
-          -p1 * p2 * x.f1 * e + (x.f0 - (p1 + p2) * x.f1) * e_dot};
+  return {x.f0 * e + x.f1 * e_dot, -p1 * p2 * x.f1 * e + (x.f0 - (p1 + p2) * x.f1) * e_dot};
 }
 
 }  // namespace swarm

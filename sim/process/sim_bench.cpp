@@ -7,16 +7,25 @@
 //   build/sim/swarm-bench-sim --benchmark_filter=Tick
 //
 // The "items_per_second" counter of BM_SwarmTick and BM_SimulationTick* is agent-steps/s.
+//
+// BM_TableOneAccuracy/<dt in ms>/<law> is no timing: it runs config/table1_hexagon.yaml
+// once at dt = 1, 10 or 50 ms with law hold (0) or continuous (1) and reports the max
+// pos_err over the agents at t = 20, 40, 60 s as counters (docs/math.md section 8.6):
+//
+//   build/sim/swarm-bench-sim --benchmark_filter=TableOneAccuracy
 
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "agent/control/formation_controller.h"
 #include "agent/control/geometry.h"
 #include "agent/control/unicycle.h"
 #include "config/scenario/scenario.h"
+#include "config/scenario/scenario_loader.h"
 #include "coordinator/plan/formation.h"
 #include "leader/structure/virtual_structure.h"
 #include "sim/runner/simulation.h"
@@ -105,9 +114,11 @@ Scenario BenchScenario(std::size_t n, bool three_d) {
   return sc;
 }
 
-void SimulationTick(benchmark::State& state, bool three_d) {
+void SimulationTick(benchmark::State& state, bool three_d, ControlLaw law = ControlLaw::kHold) {
   const auto n = static_cast<std::size_t>(state.range(0));
-  Simulation sim(BenchScenario(n, three_d));
+  Scenario sc = BenchScenario(n, three_d);
+  sc.controller.law = law;
+  Simulation sim(sc);
   for (auto _ : state) {
     sim.Tick();
     benchmark::ClobberMemory();
@@ -118,6 +129,13 @@ void SimulationTick(benchmark::State& state, bool three_d) {
 
 void BM_SimulationTick(benchmark::State& state) { SimulationTick(state, false); }
 BENCHMARK(BM_SimulationTick)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
+
+// The same with eq. 2.9 held (`law: continuous`), for the cost of the law designed for the
+// hold (BM_SimulationTick, the default).
+void BM_SimulationTickContinuousLaw(benchmark::State& state) {
+  SimulationTick(state, false, ControlLaw::kContinuous);
+}
+BENCHMARK(BM_SimulationTickContinuousLaw)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
 // As swarm-sim runs it: every row goes to an observer (here one that sums pos_err).
 void BM_SimulationTickObserved(benchmark::State& state) {
@@ -168,6 +186,38 @@ void BM_LeaderStep(benchmark::State& state) {
   }
 }
 BENCHMARK(BM_LeaderStep);
+
+// The Table I run at a given dt and law; counters: max pos_err (m) at t = 20, 40, 60 s.
+void BM_TableOneAccuracy(benchmark::State& state) {
+  Scenario sc = LoadScenarioFile(std::string(SWARM_SOURCE_DIR) + "/config/table1_hexagon.yaml");
+  sc.dt = static_cast<double>(state.range(0)) * 1e-3;
+  sc.controller.law = state.range(1) == 0 ? ControlLaw::kHold : ControlLaw::kContinuous;
+  state.SetLabel(std::string(ControlLawName(sc.controller.law)));
+  double at[3] = {0, 0, 0};
+  for (auto _ : state) {
+    Simulation sim(sc);
+    const long ticks[3] = {sc.TickOf(20), sc.TickOf(40), sc.TickOf(60)};
+    double* slot = nullptr;
+    Simulation::TickObserver observer;
+    observer.on_agent = [&slot](const AgentSample& s) {
+      if (slot) *slot = std::max(*slot, s.control.pos_err);
+    };
+    while (!sim.done()) {
+      slot = nullptr;
+      for (int i = 0; i < 3; ++i) {
+        if (sim.tick() == ticks[i]) slot = &at[i];
+      }
+      sim.Tick(observer);
+    }
+  }
+  state.counters["pos_err_20s"] = at[0];
+  state.counters["pos_err_40s"] = at[1];
+  state.counters["pos_err_60s"] = at[2];
+}
+BENCHMARK(BM_TableOneAccuracy)
+    ->ArgsProduct({{1, 10, 50}, {0, 1}})
+    ->Iterations(1)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 }  // namespace swarm
