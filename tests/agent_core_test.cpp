@@ -35,9 +35,10 @@ TEST(AgentCoreTest, SameArithmeticAsTheController) {
   ControllerState state = FormationController2D::Start({10, kPi / 6});
   UnicycleState z = z0;
   for (int k = 0; k < 100; ++k) {
-    const AgentTickReport r = core.Step(0, Leaders(), 0.0, 0.01);
-    const ControlOutput out =
-        reference.Compute(state, z, ComputeLeaderGeometry(Planar(Leaders())), &state);
+    const double t = 0.01 * k;  // the law designed for the hold: tick times and the hold
+    const AgentTickReport r = core.Step(0, Leaders(), t, 0.01);
+    const ControlOutput out = reference.Compute(state, z, ComputeLeaderGeometry(Planar(Leaders())),
+                                                HoldInterval{t, 0.01}, &state);
     ASSERT_EQ(r.id, 1);
     ASSERT_EQ(r.model, AgentModel::k2D);
     ASSERT_EQ(r.state.x, z.x);
@@ -131,8 +132,10 @@ TEST(AgentCoreTest, ReshapeIsTheLawsReslot) {
       EXPECT_EQ(state.polar_active, saw_polar_carried);
       EXPECT_FALSE(state.e_theta_branch.has_value());
     }
-    const AgentTickReport r = core.Step(epoch, at_rest, 0.0, 0.01);
-    const ControlOutput out = law.Compute(state, z, ComputeLeaderGeometry(Planar(at_rest)), &state);
+    const double t = 0.01 * k;
+    const AgentTickReport r = core.Step(epoch, at_rest, t, 0.01);
+    const ControlOutput out = law.Compute(state, z, ComputeLeaderGeometry(Planar(at_rest)),
+                                          HoldInterval{t, 0.01}, &state);
     ASSERT_EQ(r.control.mode, out.mode) << "tick " << k;
     ASSERT_EQ(r.control.input.u, out.input.u) << "tick " << k;
     ASSERT_EQ(r.control.errors.e_theta, out.errors.e_theta) << "tick " << k;

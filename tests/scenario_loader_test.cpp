@@ -358,8 +358,9 @@ TEST(ScenarioLoaderRules, LawMustBeHoldOrContinuous) {
   const std::string rule =
       ": must be hold (the law designed for the sample-and-hold) or continuous (eq. 2.9 / 2.16 "
       "evaluated at each tick and held)";
-  EXPECT_EQ(ErrorsOf(With(kMini, "controller:\n", "controller:\n  law: hodl\n")),
-            (Msgs{"mini.yaml:7:8: controller.law = hodl" + rule + "; did you mean 'hold'?"}));
+  EXPECT_EQ(
+      ErrorsOf(With(kMini, "controller:\n", "controller:\n  law: continous\n")),
+      (Msgs{"mini.yaml:7:8: controller.law = continous" + rule + "; did you mean 'continuous'?"}));
   EXPECT_EQ(ErrorsOf(With(kMini, "controller:\n", "controller:\n  law: [hold]\n")),
             (Msgs{"mini.yaml:7:8: controller.law = [...]" + rule}));
 }
