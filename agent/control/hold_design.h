@@ -16,14 +16,18 @@
 // t_k + dt equals c.(Phi y_k), c = (1 - Phi22, Phi12) / dt, the combination whose residual
 // leaves no steady-state error in e (section 8.3). Where the hold starts (the law's entry,
 // or after a step that did not follow the design) y_k = chi_k: the designed solution then
-// starts from the measured error, not from its designed coordinates.
+// starts from the measured error, not from its designed coordinates. What one input per
+// channel cannot place is kept as a deviation d from the designed trajectory, removed
+// deadbeat by the gains kd (section 8.5).
 //
 // The leaders are predicted over the hold from their latest samples: position, velocity
 // and acceleration of the newest, and a quadratic through the accelerations of the last
 // three contiguous samples for the jerk and snap (section 8.4).
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <optional>
 #include <string_view>
