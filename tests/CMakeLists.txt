@@ -22,6 +22,8 @@ endfunction()
 swarm_add_unit_test(unicycle_test swarm_agent_control)
 swarm_add_unit_test(formation_errors_test swarm_agent_control)
 swarm_add_unit_test(formation_controller_test swarm_agent_control swarm_leader_structure)
+swarm_add_unit_test(hold_law_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
+  swarm_leader_structure)
 swarm_add_unit_test(virtual_structure_test swarm_leader_structure)
 swarm_add_unit_test(formation_test swarm_coordinator_plan)
 swarm_add_unit_test(slot_assignment_test swarm_coordinator_plan)
@@ -115,5 +117,3 @@ swarm_add_multiprocess_tests(test_swarm.py LockstepTest Lockstep3DTest Assignmen
 # Agents lost, added and removed at runtime, faults injected and scored.
 swarm_add_multiprocess_tests(test_membership.py AgentLossTest SpareUavTest FaultInjectionTest
   LockstepLossTest)
-swarm_add_unit_test(hold_law_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
-  swarm_leader_structure)
