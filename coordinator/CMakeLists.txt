@@ -6,6 +6,14 @@ add_library(swarm_coordinator_plan STATIC plan/formation.cpp plan/slot_assignmen
 target_include_directories(swarm_coordinator_plan PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_coordinator_plan PUBLIC swarm_agent_control Eigen3::Eigen PRIVATE swarm_warnings)
 
+# coordinator/journal/: the coordinator's journal (JSON Lines, validated on read), from which
+# a restarted coordinator takes over a running realtime run. No DDS, so tested without a
+# domain (layer 1, over the plan, as leader/checkpoint is over the structure).
+add_library(swarm_coordinator_journal STATIC journal/coordinator_journal.cpp)
+target_include_directories(swarm_coordinator_journal PUBLIC ${SWARM_INCLUDE_ROOT})
+target_link_libraries(swarm_coordinator_journal PUBLIC swarm_coordinator_plan
+  PRIVATE nlohmann_json::nlohmann_json swarm_warnings)
+
 # coordinator/view/: the live view's model, its JSON and the page; the replay of a run
 # folder. No DDS and no HTTP: tested alone (layer 2, beside sim/record).
 add_library(swarm_view STATIC
@@ -46,7 +54,8 @@ add_executable(swarm-coordinator
 # The runs folder `scripts/swarm` uses without SWARM_RUNS_DIR (scripts/swarmtools/paths.py),
 # where the CLI finds the live run's record.
 target_compile_definitions(swarm-coordinator PRIVATE SWARM_REPO_RUNS_DIR="${PROJECT_SOURCE_DIR}/runs")
-target_link_libraries(swarm-coordinator PRIVATE swarm_coordinator_cli swarm_shell swarm_signals
+target_link_libraries(swarm-coordinator PRIVATE swarm_coordinator_cli swarm_coordinator_journal
+  swarm_shell swarm_signals
   swarm_qos swarm_requests swarm_wire swarm_record swarm_view_server nlohmann_json::nlohmann_json
   swarm_warnings)
 

@@ -90,6 +90,18 @@ class RequestServer {
   /// Answers the request of `header` (kept in the ledger for resends).
   void Answer(const swarm_RequestHeader& header, CommandAnswer answer);
 
+  /// A restarted server taking over its predecessor's ledger (the coordinator's journal):
+  /// a resend of `header` gets `answer`, as it would have, and is not carried out again.
+  void Remember(const swarm_RequestHeader& header, CommandAnswer answer) {
+    ledger_.Check(header.client_id, header.request_id);
+    ledger_.Answer(header.client_id, header.request_id, std::move(answer));
+  }
+  /// ... and a request its predecessor took and had not answered: resends are ignored
+  /// until Answer().
+  void Expect(const swarm_RequestHeader& header) {
+    ledger_.Check(header.client_id, header.request_id);
+  }
+
   /// Waits until every matched reader has acknowledged the acks written (before a server
   /// exits); false on timeout.
   bool WaitForAcks(dds_duration_t timeout) { return writer_.WaitForAcks(timeout); }

@@ -1,7 +1,8 @@
 # sim/record/: the rows a run reports and the files it writes (agents.csv, leaders.csv,
 # summary.json, run.mcap), shared by swarm-sim and the coordinator's recorder (layer 2).
 add_library(swarm_record STATIC record/run_samples.cpp record/surveillance_tally.cpp
-  record/run_recorder.cpp record/realtime_recorder.cpp record/append_file.cpp record/mcap_writer.cpp record/run_mcap.cpp record/foxglove_schemas.cpp)
+  record/run_recorder.cpp record/realtime_recorder.cpp record/append_file.cpp record/mcap_writer.cpp
+  record/run_mcap.cpp record/recording_resume.cpp record/foxglove_schemas.cpp)
 target_include_directories(swarm_record PUBLIC ${SWARM_INCLUDE_ROOT})
 target_link_libraries(swarm_record PUBLIC swarm_scenario PRIVATE nlohmann_json::nlohmann_json swarm_warnings)
 target_compile_definitions(swarm_record PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -38,6 +38,7 @@ swarm_add_unit_test(epoch_schedule_test swarm_leader_structure)
 swarm_add_unit_test(leader_checkpoint_test swarm_leader_checkpoint nlohmann_json::nlohmann_json)
 swarm_add_unit_test(swarm_monitor_test swarm_coordinator_plan)
 swarm_add_unit_test(membership_test swarm_coordinator_plan)
+swarm_add_unit_test(coordinator_journal_test swarm_coordinator_journal)
 swarm_add_unit_test(surveillance_planner_test swarm_coordinator_plan)
 swarm_add_unit_test(sensor_footprint_test swarm_agent_control)
 swarm_add_unit_test(command_ledger_test swarm_dds)
@@ -52,6 +53,8 @@ swarm_add_unit_test(mcap_writer_test swarm_record)
 swarm_add_unit_test(run_mcap_test swarm_test_scenarios swarm_scenario_loader swarm_record
   nlohmann_json::nlohmann_json)
 swarm_add_unit_test(realtime_recorder_test swarm_test_scenarios swarm_scenario_loader swarm_record
+  nlohmann_json::nlohmann_json)
+swarm_add_unit_test(recording_resume_test swarm_test_scenarios swarm_scenario_loader swarm_record
   nlohmann_json::nlohmann_json)
 swarm_add_unit_test(runner_equivalence_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner
   swarm_agent_setup swarm_wire)
@@ -111,7 +114,7 @@ function(swarm_add_multiprocess_tests script)
 endfunction()
 swarm_add_multiprocess_tests(test_swarm.py LockstepTest Lockstep3DTest AssignmentLockstepTest
   RealtimeTest DiscoveryTest CliErrorTest SurveillanceTest FeatureLockstepTest ViewTest
-  CoordinatorKillTest LeaderRestartTest)
+  CoordinatorKillTest LeaderRestartTest CoordinatorRestartTest)
 # Agents lost, added and removed at runtime, faults injected and scored.
 swarm_add_multiprocess_tests(test_membership.py AgentLossTest SpareUavTest FaultInjectionTest
   LockstepLossTest)

@@ -18,6 +18,9 @@ ALLOWED = {
     # The leader's checkpoint file (JSON) over the structure's state: no DDS.
     "leader/checkpoint": MATH,
     "coordinator/plan": ["agent/control"],
+    # The coordinator's journal (JSON Lines) over the plan's formations and membership:
+    # no DDS, as the leader's checkpoint.
+    "coordinator/journal": MATH,
     "config/scenario": MATH,
     "agent/setup": MATH + ["config/scenario"],
     # The generic Cyclone layer knows nothing of the swarm; the swarm's topics, QoS,

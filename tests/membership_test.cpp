@@ -36,6 +36,38 @@ TEST(MembershipTest, SilentMemberIsLostAndRejoinsWhenHeardAgain) {
   EXPECT_TRUE(members.IsMember(2));
 }
 
+TEST(MembershipTest, ARestoredMembershipWaitsForAgentsToBeHeard) {
+  // A restarted coordinator: 1 and 2 members, 3 leaving, 4 lost, as journaled; every agent
+  // has until 10000 to be heard by the new reader.
+  SwarmMonitor monitor(4, 1000);
+  Membership members(4, 1000);
+  members.Restore(
+      {MemberState::kMember, MemberState::kMember, MemberState::kLeaving, MemberState::kLost},
+      10000);
+  EXPECT_EQ(members.Mask(), (std::vector<bool>{true, true, false, false}));
+  EXPECT_TRUE(members.Update(monitor, 9000).empty());  // nobody heard yet: still waiting
+  Hear(monitor, 1, 9500);
+  Hear(monitor, 3, 9500);  // still talking: leaving, not left
+  EXPECT_TRUE(members.Update(monitor, 9600).empty());
+  // After the deadline: 2, never heard, is lost (it died meanwhile); 4 stays lost.
+  Hear(monitor, 1, 10100);
+  Hear(monitor, 3, 10100);
+  const auto changes = members.Update(monitor, 10200);
+  ASSERT_EQ(changes.size(), 1u);
+  EXPECT_EQ(changes[0].kind, MembershipChange::Kind::kLost);
+  EXPECT_EQ(changes[0].id, 2);
+  // 3 goes quiet: it has left; 4 is heard: it rejoins.
+  Hear(monitor, 1, 11500);
+  Hear(monitor, 4, 11500);
+  const auto later = members.Update(monitor, 11500);
+  ASSERT_EQ(later.size(), 2u);
+  EXPECT_EQ(later[0].kind, MembershipChange::Kind::kLeft);
+  EXPECT_EQ(later[0].id, 3);
+  EXPECT_EQ(later[1].kind, MembershipChange::Kind::kRejoined);
+  EXPECT_EQ(later[1].id, 4);
+  EXPECT_THROW(members.Restore({MemberState::kMember}, 0), std::invalid_argument);
+}
+
 TEST(MembershipTest, LeavingAgentIsNotTakenBackWhileItTalks) {
   SwarmMonitor monitor(2, 1000);
   Membership members(2, 1000);

@@ -1282,15 +1282,23 @@ TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
                                         "faults:\n"
                                         "  - {t: 2, kill: agent 3}\n"
                                         "  - {t: 4, restart: agent 3}\n"
-                                        "  - {t: 6, stop: leader, for: 1.5}\n",
+                                        "  - {t: 6, stop: leader, for: 1.5}\n"
+                                        "  - {t: 7, kill: coordinator}\n"
+                                        "  - {t: 8, restart: coordinator}\n",
                                     "mini.yaml");
-  ASSERT_EQ(sc.faults.size(), 3u);
+  ASSERT_EQ(sc.faults.size(), 5u);
   EXPECT_EQ(sc.faults[0].action, FaultSpec::Action::kKill);
+  EXPECT_EQ(sc.faults[0].target, FaultSpec::Target::kAgent);
   EXPECT_EQ(sc.faults[0].agent, 3);
   EXPECT_EQ(sc.faults[1].action, FaultSpec::Action::kRestart);
   EXPECT_EQ(sc.faults[2].action, FaultSpec::Action::kStop);
+  EXPECT_EQ(sc.faults[2].target, FaultSpec::Target::kLeader);
   EXPECT_EQ(sc.faults[2].agent, 0);
   EXPECT_DOUBLE_EQ(sc.faults[2].for_s, 1.5);
+  EXPECT_EQ(sc.faults[3].target, FaultSpec::Target::kCoordinator);
+  EXPECT_EQ(sc.faults[3].action, FaultSpec::Action::kKill);
+  EXPECT_EQ(sc.faults[4].target, FaultSpec::Target::kCoordinator);
+  EXPECT_EQ(sc.faults[4].action, FaultSpec::Action::kRestart);
   const Msgs errors = ErrorsOf(kMini +
                                "faults:\n"
                                "  - {t: 2, kill: agent 4}\n"
@@ -1298,10 +1306,12 @@ TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
                                "  - {t: 3, stop: leader}\n"
                                "  - {t: 3, kill: leader, for: 2}\n"
                                "  - {t: 3, kill: leader, stop: leader, for: 1}\n"
-                               "  - {t: 3, restart: coordinator}\n");
-  ASSERT_EQ(errors.size(), 6u);
-  EXPECT_EQ(WithoutLocation(errors[0]),
-            "faults[0].kill = agent 4: must be `leader` or `agent K` with K in 1..3");
+                               "  - {t: 3, stop: coordinator, for: 1}\n"
+                               "  - {t: 3, kill: the coordinator}\n");
+  ASSERT_EQ(errors.size(), 7u);
+  EXPECT_EQ(
+      WithoutLocation(errors[0]),
+      "faults[0].kill = agent 4: must be `leader`, `coordinator` or `agent K` with K in 1..3");
   EXPECT_EQ(WithoutLocation(errors[1]),
             "faults[1].t = 1: must not decrease and lie in [0, duration)");
   EXPECT_NE(errors[2].find("faults[2].for"), std::string::npos) << errors[2];
@@ -1309,7 +1319,11 @@ TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
             "faults[3].for: only a stop lasts (kill and restart are instants)");
   EXPECT_EQ(WithoutLocation(errors[4]),
             "faults[4]: must have exactly one of kill, restart, stop (it has 2)");
-  EXPECT_NE(errors[5].find("faults[5].restart = coordinator"), std::string::npos) << errors[5];
+  EXPECT_EQ(WithoutLocation(errors[5]),
+            "faults[5].stop = coordinator: the coordinator is killed and restarted, not "
+            "stopped (its recording would lose the stop's samples with no mark of it)");
+  EXPECT_NE(errors[6].find("faults[6].kill = the coordinator: must be"), std::string::npos)
+      << errors[6];
 }
 
 }  // namespace

@@ -19,4 +19,16 @@ const char* FaultActionName(FaultSpec::Action a) {
   return "?";
 }
 
+const char* FaultTargetName(FaultSpec::Target t) {
+  switch (t) {
+    case FaultSpec::Target::kAgent:
+      return "agent";
+    case FaultSpec::Target::kLeader:
+      return "leader";
+    case FaultSpec::Target::kCoordinator:
+      return "coordinator";
+  }
+  return "?";
+}
+
 }  // namespace swarm

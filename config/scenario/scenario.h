@@ -24,15 +24,21 @@ struct FormationChange {
 };
 
 /// A fault a realtime run's launcher injects (the scenario's `faults`): at run time t,
-/// kill (SIGKILL) or restart a process, or stop it (SIGSTOP) for `for_s` seconds.
+/// kill (SIGKILL) or restart a process, or stop it (SIGSTOP) for `for_s` seconds. The
+/// coordinator is killed and restarted only (a stopped one would leave a gap in the
+/// recording that nothing marks).
 struct FaultSpec {
   enum class Action { kKill, kRestart, kStop };
+  enum class Target { kAgent, kLeader, kCoordinator };
   double t = 0.0;
   Action action = Action::kKill;
-  int agent = 0;       ///< the agent (1..N), or 0: the leader
+  Target target = Target::kLeader;
+  int agent = 0;       ///< kAgent: the agent (1..N); 0 otherwise
   double for_s = 0.0;  ///< kStop: how long
 };
 const char* FaultActionName(FaultSpec::Action a);
+/// "agent", "leader", "coordinator".
+const char* FaultTargetName(FaultSpec::Target t);
 
 struct Scenario {
   std::string name;

@@ -712,13 +712,15 @@ void ReadAgents(Diagnostics& diag, MapReader& root, std::optional<int> agent_cou
   }
 }
 
-// faults: [{t, kill | restart | stop: "agent K" | leader, for: S (stop only)}]: what the
-// launcher injects into a realtime run (scripts/swarm); scored in its summary.
+// faults: [{t, kill | restart | stop: "agent K" | leader | coordinator, for: S (stop only)}]:
+// what the launcher injects into a realtime run (scripts/swarm); scored in its summary.
 void ReadFaults(Diagnostics& diag, MapReader& root, int agent_count, Scenario* sc) {
   const YAML::Node faults = root.Child("faults");
   if (!faults) return;
   if (!faults.IsSequence()) {
-    diag.Report(faults, "faults: must be a list of {t, kill | restart | stop: agent K | leader}");
+    diag.Report(faults,
+                "faults: must be a list of {t, kill | restart | stop: agent K | leader | "
+                "coordinator}");
     return;
   }
   double previous = 0.0;
@@ -751,18 +753,23 @@ void ReadFaults(Diagnostics& diag, MapReader& root, int agent_count, Scenario* s
     const std::string where = r.Key(given[0].second) + " = " + target;
     long id = 0;
     if (target == "leader") {
-      f.agent = 0;
+      f.target = FaultSpec::Target::kLeader;
+    } else if (target == "coordinator") {
+      f.target = FaultSpec::Target::kCoordinator;
+      if (f.action == FaultSpec::Action::kStop) {
+        diag.Report(r.Child(given[0].second),
+                    where +
+                        ": the coordinator is killed and restarted, not stopped (its "
+                        "recording would lose the stop's samples with no mark of it)");
+      }
     } else if (target.rfind("agent ", 0) == 0 && ParseLongText(target.substr(6), &id) && id >= 1 &&
                id <= agent_count) {
+      f.target = FaultSpec::Target::kAgent;
       f.agent = static_cast<int>(id);
     } else if (!target.empty()) {
       diag.Report(r.Child(given[0].second),
-                  where + ": must be `leader` or `agent K` with K in 1.." +
-                      std::to_string(agent_count) +
-                      (target == "coordinator"
-                           ? " (faults of the coordinator are not supported: it cannot be "
-                             "restarted into a run yet)"
-                           : ""));
+                  where + ": must be `leader`, `coordinator` or `agent K` with K in 1.." +
+                      std::to_string(agent_count));
     }
     if (f.action == FaultSpec::Action::kStop) {
       f.for_s = r.Number("for", std::nullopt, Rule::kPositive);

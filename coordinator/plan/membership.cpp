@@ -129,7 +129,11 @@ std::vector<MembershipChange> Membership::Update(const SwarmMonitor& monitor, st
     MemberState& s = states_[static_cast<std::size_t>(a.id - 1)];
     const bool alive = a.seen && now_ns - a.last_seen_ns <= loss_after_ns_;
     if (!run_begun && s != MemberState::kLeaving) continue;
-    if (s == MemberState::kMember && a.seen && !alive) {
+    // Restored: an agent not heard yet is given until the deadline; then it counts as
+    // heard and silent (a member is lost, a leaving one has left).
+    const bool overdue = !a.seen && heard_by_ns_ && now_ns > *heard_by_ns_;
+    if (!a.seen && heard_by_ns_ && !overdue) continue;
+    if (s == MemberState::kMember && (a.seen || overdue) && !alive) {
       s = MemberState::kLost;
       changes.push_back({MembershipChange::Kind::kLost, a.id});
     } else if (s == MemberState::kLost && alive) {
@@ -141,6 +145,15 @@ std::vector<MembershipChange> Membership::Update(const SwarmMonitor& monitor, st
     }
   }
   return changes;
+}
+
+void Membership::Restore(const std::vector<MemberState>& states, std::int64_t heard_by_ns) {
+  if (states.size() != states_.size()) {
+    throw std::invalid_argument("Membership::Restore: " + std::to_string(states.size()) +
+                                " states for " + std::to_string(states_.size()) + " agents");
+  }
+  states_ = states;
+  heard_by_ns_ = heard_by_ns;
 }
 
 bool Membership::Leave(int id) {

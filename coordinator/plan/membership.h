@@ -56,6 +56,13 @@ class Membership {
   /// Takes agent `id` out of the formation at once (`remove`); false if it is not a
   /// member (then nothing changes).
   bool Leave(int id);
+  /// A restarted coordinator's membership: the states its predecessor left (one per
+  /// agent, index id - 1; throws std::invalid_argument for another count), and the
+  /// monotonic instant by which each agent must have been heard. Until then an agent not
+  /// heard yet keeps its state (the new coordinator's reader is still being discovered);
+  /// after it, a member never heard is lost and a leaving one has left, as if heard and
+  /// then silent. A lost one stays lost until heard.
+  void Restore(const std::vector<MemberState>& states, std::int64_t heard_by_ns);
 
   bool IsMember(int id) const { return State(id) == MemberState::kMember; }
   MemberState State(int id) const;
@@ -67,6 +74,7 @@ class Membership {
  private:
   std::int64_t loss_after_ns_;
   std::vector<MemberState> states_;
+  std::optional<std::int64_t> heard_by_ns_;  ///< Restore's deadline
 };
 
 /// How a re-planned formation was made from its design (for the events and the docs).

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <functional>
 #include <utility>
 
 #include "idl/qos.h"
@@ -27,11 +28,35 @@ constexpr double kStandstillSpeed = 0.05;
 // is re-spaced before the target slips through it (measured: at 1.5 s, Fig. 16 with a
 // spare lost 0.4 s of coverage). A false loss costs two epochs: it rejoins when heard.
 std::int64_t AgentLossAfterNs(std::int64_t period_ns) { return 500'000'000 + 5 * period_ns; }
+// A restarted coordinator gives every agent this long to be heard before counting a member
+// lost: an agent's AgentState writer finds the new reader when the agent re-announces
+// itself to the coordinator's fixed address, every 2 s (kSpokeSpdpIntervalS); two of those
+// and a second for the match and the first report.
+constexpr std::int64_t kRestartHearingNs = 5'000'000'000;
+// The recording's counts go to the journal at most this often (they change with samples).
+constexpr std::int64_t kCountsJournalPeriodNs = 250'000'000;
+// The run's clock origin is journaled again when it moves by more than this (a resumed
+// leader's, whose t paused; not the nanoseconds of rounding between two ticks).
+constexpr std::int64_t kClockJournalSlackNs = 1'000'000;
+
+std::string Seconds(double t) {
+  char text[40];
+  std::snprintf(text, sizeof text, "%.3f s", t);
+  return text;
+}
+
+swarm_RequestHeader HeaderOf(const ClientRequest& r) {
+  swarm_RequestHeader h{};
+  h.client_id = r.client;
+  h.request_id = r.request;
+  return h;
+}
 
 }  // namespace
 
 CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std::string& run_dir,
-                                     bool manual, std::optional<int> view_port)
+                                     bool manual, std::optional<int> view_port,
+                                     const CoordinatorJournal* resume)
     : run_dir_(run_dir),
       manual_reshapes_(manual),
       scenario_(shell::LoadRunScenario(options)),
@@ -69,8 +94,111 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
   formations_[0] = scenario_.formation;
   designs_[0] = scenario_.formation;
   members_by_epoch_[0] = std::vector<bool>(static_cast<std::size_t>(n_), true);
-  if (!run_dir_.empty()) recorder_.emplace(run_dir_, scenario_, timing_);
+  if (resume) {
+    ResumeFrom(*resume);
+  } else if (!run_dir_.empty()) {
+    recorder_.emplace(run_dir_, scenario_, timing_);
+    journal_ = JournalWriter::Create(JournalPath(run_dir_),
+                                     JournalRun{scenario_.name, n_, options.clock, timing_.dt});
+  }
+  if (recorder_) {
+    recorder_->OnFormation([this](std::uint32_t epoch, double t) {
+      Journal([&](JournalWriter& j) { j.InForce(epoch, t); });
+    });
+  }
   if (view_port) StartView(*view_port);
+}
+
+void CoordinatorDaemon::ResumeFrom(const CoordinatorJournal& j) {
+  const std::string path = JournalPath(run_dir_);
+  if (auto why = JournalRunMismatch(
+          j, JournalRun{scenario_.name, n_, timing_.Lockstep() ? "lockstep" : "realtime",
+                        timing_.dt})) {
+    throw JournalError(path + ": " + *why);
+  }
+  resumed_ = true;
+  first_heard_t_.assign(static_cast<std::size_t>(n_), std::nullopt);
+  // The epochs, as published: slots, designs, members; the one still awaiting the
+  // leader's answer is pending again, without a request of ours (the leader's next sample
+  // tells whether it took it: SettleInheritedEpoch).
+  for (const auto& [epoch, e] : j.epochs) {
+    formations_[epoch] = e.formation;
+    designs_[epoch] = e.design;
+    members_by_epoch_[epoch] = e.members;
+  }
+  next_epoch_ = j.NextEpoch();
+  next_scheduled_ = j.scheduled;
+  if (j.pending) {
+    const JournalEpoch& e = j.epochs.at(*j.pending);
+    pending_ = PendingReshape{e.epoch, 0, std::nullopt};
+    if (e.client) {
+      pending_->client = HeaderOf(*e.client);
+      server_.Expect(*pending_->client);
+    }
+    inherited_epoch_ = true;
+  }
+  // The CLI's answers: a resend of an answered reshape or remove gets its answer again.
+  for (const JournalCliAnswer& a : j.cli_answers) {
+    server_.Remember(HeaderOf(a.request), {a.accepted, a.reason, a.payload});
+  }
+  // Members as journaled; the live agents' states decide the rest (a member not heard
+  // within kRestartHearingNs is lost, a lost one heard rejoins).
+  membership_.Restore(j.members, shell::MonotonicNs() + kRestartHearingNs);
+  replan_wanted_ = true;  // if the membership moved on from the last epoch's members
+  run_start_ns_ = j.run_start_ns;
+  for (const JournalRecordingCounts& c : j.recording) {
+    earlier_recording_.late_agent_samples += c.late_agent_samples;
+    earlier_recording_.late_leader_samples += c.late_leader_samples;
+    earlier_recording_.missing_agent_steps += c.missing_agent_steps;
+    earlier_recording_.max_lag_s = std::max(earlier_recording_.max_lag_s, c.max_lag_s);
+  }
+  for (const JournalGap& g : j.gaps) earlier_recording_.gaps.push_back({g.start, g.end});
+  // A gap still open (a resumed coordinator lost before it wrote): this restart's is the
+  // same one.
+  if (!earlier_recording_.gaps.empty() && !earlier_recording_.gaps.back().end) {
+    earlier_recording_.gaps.pop_back();
+  }
+  earlier_recording_.mcap_files.push_back("run.mcap");
+  for (const std::string& f : j.mcap_files) earlier_recording_.mcap_files.push_back(f);
+  // The recording: the same files, appended to; MCAP into a file of its own (the lost
+  // one's run.mcap has no footer and is not written again).
+  for (int k = 2;; ++k) {
+    mcap_file_ = "run-" + std::to_string(k) + ".mcap";
+    if (std::count(earlier_recording_.mcap_files.begin(), earlier_recording_.mcap_files.end(),
+                   mcap_file_) == 0 &&
+        !std::ifstream(run_dir_ + "/" + mcap_file_)) {
+      break;
+    }
+  }
+  RecordingResume recording;
+  recording.mcap_file = mcap_file_;
+  for (const auto& [epoch, t] : j.in_force) {
+    recording.segments.push_back({epoch, t, formations_.at(epoch), members_by_epoch_.at(epoch)});
+  }
+  recorder_.emplace(run_dir_, scenario_, timing_, &recording);
+  const ResumedRecording& found = *recorder_->resumed();
+  gap_start_ = found.newest_t;
+  events_ = recorder_->events();
+  journal_ = JournalWriter::Continue(path, j.whole_bytes);
+  Journal([&](JournalWriter& w) { w.Restart(gap_start_, mcap_file_); });
+
+  const std::uint32_t in_force = j.in_force.empty() ? 0 : j.in_force.back().first;
+  std::string detail = "from " + std::string(path.substr(run_dir_.size() + 1)) + ": epoch " +
+                       std::to_string(in_force) + " (" + formations_.at(in_force).name +
+                       ") in force";
+  if (j.pending) detail += ", epoch " + std::to_string(*j.pending) + " awaiting the leader";
+  detail += "; " + std::to_string(membership_.MemberCount()) + " of " + std::to_string(n_) +
+            " agents members; recording gap from t = " +
+            (gap_start_ ? Seconds(*gap_start_) : std::string("the start"));
+  std::string cut;
+  for (const std::string& f : found.cut_files)
+    cut += (cut.empty() ? "; cut last line removed from " : ", ") + f;
+  spdlog::info(
+      "coordinator restarted into the run: {} ({} agents.csv rows ({} late), {} "
+      "leaders.csv rows, {} events read back{})",
+      detail, found.agent_rows, found.late_rows, found.leader_rows, found.events, cut);
+  if (j.dropped_partial_line) spdlog::warn("{}: its cut last line was dropped", path);
+  Event(RunTimeNow(shell::MonotonicNs()), "coordinator_restarted", 0, in_force, detail);
 }
 
 void CoordinatorDaemon::StartView(int port) {
@@ -99,13 +227,20 @@ void CoordinatorDaemon::StartView(int port) {
 
 int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
-  PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
+  // Restarted: the slots as the lost writer held them, once the epoch it left pending is
+  // settled (the leader's next sample).
+  if (!resumed_) {
+    PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
+  } else if (!inherited_epoch_) {
+    RepublishSlots();
+  }
   bool leader_seen = false;
   while (!session_.signals.StopRequested() && !leader_stopped_) {
     waitset_.Wait(DDS_MSECS(100));
     TakeAgents();
     TakeLeader();
     if (recorder_) recorder_->Poll(shell::MonotonicNs());
+    WatchRecording(shell::MonotonicNs());
     leader_seen = leader_seen || last_leader_;
     TakeLeaderAnswers();
     leader_.ResendDue();
@@ -160,6 +295,9 @@ void CoordinatorDaemon::TakeAgents() {
                        r.control.errors.e_theta, r.control.mode);
     }
     monitor_.ObserveParticipants(r.id, s.participants);
+    if (resumed_ && !first_heard_t_[static_cast<std::size_t>(r.id - 1)]) {
+      first_heard_t_[static_cast<std::size_t>(r.id - 1)] = o.t;
+    }
     WatchBraking(r.id, r.model == AgentModel::k3D ? r.state_3d.v : r.state.v, now);
     if (recorder_) recorder_->AddAgent(o);
     if (view_) {
@@ -191,6 +329,7 @@ void CoordinatorDaemon::TakeLeader() {
       spdlog::warn("dropped leader sample: {}", *why);
       continue;
     }
+    if (inherited_epoch_) SettleInheritedEpoch(s.epoch);
     const auto f = formations_.find(s.epoch);
     if (f == formations_.end()) {
       ++bad_samples_;
@@ -198,6 +337,15 @@ void CoordinatorDaemon::TakeLeader() {
       continue;
     }
     leader_heard_ns_ = shell::MonotonicNs();
+    if (!timing_.Lockstep()) {
+      // Realtime: the stamp is the instant the tick describes, so stamp - t is when run
+      // time 0 was (a resumed leader's moves by its outage).
+      const std::int64_t run_start = s.stamp_ns - std::llround(s.t * 1e9);
+      if (!run_start_ns_ || std::abs(run_start - *run_start_ns_) > kClockJournalSlackNs) {
+        run_start_ns_ = run_start;
+        Journal([&](JournalWriter& j) { j.Clock(run_start); });
+      }
+    }
     if (leader_lost_) {
       leader_lost_ = false;
       braking_since_ns_.reset();
@@ -246,7 +394,7 @@ void CoordinatorDaemon::ServeRequests() {
 void CoordinatorDaemon::OnReshape(const swarm_ReshapeRequest& r) {
   auto refuse = [&](const std::string& why) {
     spdlog::warn("refused reshape: {}", why);
-    server_.Answer(r.header, {false, why, ""});
+    AnswerCli(r.header, {false, why, ""});
   };
   // The CLI checked all of this for the run; the wire is not trusted, and time has passed.
   if (pending_) {
@@ -259,7 +407,7 @@ void CoordinatorDaemon::OnReshape(const swarm_ReshapeRequest& r) {
     return refuse("tick " + std::to_string(c.at_tick) + " has passed (the leader is at tick " +
                   std::to_string(last_leader_->tick) + ")");
   }
-  StartReshape(c.formation, c.at_tick, r.header, "reshape", nullptr, c.assignment);
+  StartReshape(c.formation, c.at_tick, r.header, EpochSource::kCli, nullptr, c.assignment);
 }
 
 void CoordinatorDaemon::OnGuide(const swarm_GuideRequest& r) {
@@ -281,7 +429,7 @@ void CoordinatorDaemon::OnStop(const swarm_StopRequest& r) {
 void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
   auto refuse = [&](const std::string& why) {
     spdlog::warn("refused remove: {}", why);
-    server_.Answer(r.header, {false, why, ""});
+    AnswerCli(r.header, {false, why, ""});
   };
   const long id = static_cast<long>(r.agent);
   if (id < 1 || id > n_) {
@@ -301,6 +449,7 @@ void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
   if (membership_.MemberCount() == 1)
     return refuse("agent " + std::to_string(id) + " is the last one");
   membership_.Leave(static_cast<int>(id));
+  Journal([&](JournalWriter& j) { j.Member(static_cast<int>(id), MemberState::kLeaving); });
   spdlog::info("agent {} leaves the formation", id);
   Event(RunTimeNow(shell::MonotonicNs()), MembershipChangeName(MembershipChange::Kind::kLeaving),
         static_cast<int>(id), -1, "removed from the CLI");
@@ -311,9 +460,10 @@ void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
 // ---- reshapes ----
 
 void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_tick,
-                                     std::optional<swarm_RequestHeader> client, const char* why,
+                                     std::optional<swarm_RequestHeader> client, EpochSource source,
                                      const Formation* current,
                                      std::optional<AssignmentPolicy> assignment) {
+  const char* why = source == EpochSource::kReplan ? "replan" : "reshape";
   const std::uint32_t epoch = next_epoch_++;
   // Lockstep runs keep every agent (a lost one ends the run); realtime runs give slots to
   // the members, and re-plan the formation for them by the scenario's policy
@@ -333,6 +483,12 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
   designs_[epoch] = design;
   formations_[epoch] = f;
   members_by_epoch_[epoch] = members;
+  // In the journal before any agent or the leader can hear of the epoch.
+  Journal([&](JournalWriter& j) {
+    JournalEpoch e{epoch, source, design, f, members, std::nullopt};
+    if (client) e.client = ClientRequest{client->client_id, client->request_id};
+    j.Epoch(e);
+  });
   PublishSlots(epoch, f, members);
   swarm_EpochSwitchRequest request{};
   request.epoch = epoch;
@@ -357,13 +513,18 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
 void CoordinatorDaemon::Replan(std::optional<swarm_RequestHeader> client) {
   const std::uint32_t current = next_epoch_ - 1;
   replan_wanted_ = false;
-  StartReshape(designs_.at(current), -1, client, "replan", &formations_.at(current));
+  StartReshape(designs_.at(current), -1, client, EpochSource::kReplan, &formations_.at(current));
 }
 
 // ---- membership and the leader's health ----
 
 double CoordinatorDaemon::RunTimeNow(std::int64_t now_ns) const {
-  if (!last_leader_) return 0.0;
+  // Restarted and not yet heard the leader: the run's clock as its last samples set it.
+  if (!last_leader_) {
+    return run_start_ns_ && !timing_.Lockstep()
+               ? static_cast<double>(now_ns - *run_start_ns_) * 1e-9
+               : 0.0;
+  }
   return last_leader_->t +
          static_cast<double>(std::max<std::int64_t>(now_ns - leader_heard_ns_, 0)) * 1e-9;
 }
@@ -397,6 +558,10 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
         spdlog::info("agent {} has left", c.id);
         break;
     }
+    Journal([&](JournalWriter& j) {
+      j.Member(c.id, c.kind == MembershipChange::Kind::kRejoined ? MemberState::kMember
+                                                                 : MemberState::kLost);
+    });
     Event(RunTimeNow(now), what, c.id, -1, detail);
     // A loss re-plans by the policy; an agent back always gets a slot of the epoch in force
     // (restarted, it holds only an older one), `keep` too.
@@ -453,11 +618,15 @@ void CoordinatorDaemon::WatchBraking(int id, double speed, std::int64_t now) {
   braking_since_ns_.reset();
 }
 
-void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer) {
+void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer, bool from_leader) {
   const bool accepted = leader_answer.accepted;
+  Journal([&](JournalWriter& j) {
+    j.LeaderAnswer(pending_->epoch, accepted, accepted ? "" : leader_answer.reason);
+  });
   if (pending_->client) {
-    server_.Answer(*pending_->client, {accepted, accepted ? "" : "leader: " + leader_answer.reason,
-                                       accepted ? "epoch " + std::to_string(pending_->epoch) : ""});
+    const std::string reason = (from_leader ? "leader: " : "") + leader_answer.reason;
+    AnswerCli(*pending_->client, {accepted, accepted ? "" : reason,
+                                  accepted ? "epoch " + std::to_string(pending_->epoch) : ""});
   }
   if (!accepted) {
     // The slots of the refused epoch stay unused; the next reshape reuses its number so the
@@ -481,7 +650,8 @@ void CoordinatorDaemon::RunSchedule() {
   const bool lockstep = timing_.Lockstep();
   if (!lockstep && (!last_leader_ || last_leader_->t + 1e-9 < change.t)) return;
   ++next_scheduled_;
-  StartReshape(change.formation, lockstep ? timing_.TickOf(change.t) : -1, std::nullopt);
+  StartReshape(change.formation, lockstep ? timing_.TickOf(change.t) : -1, std::nullopt,
+               EpochSource::kSchedule);
 }
 
 void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
@@ -494,6 +664,101 @@ void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
     slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
                                         f.slots[static_cast<std::size_t>(i)]));
   }
+}
+
+// ---- the journal and a restart ----
+
+void CoordinatorDaemon::Journal(const std::function<void(JournalWriter&)>& write) {
+  if (!journal_) return;
+  try {
+    write(*journal_);
+  } catch (const std::exception& e) {
+    spdlog::error(
+        "{}; the journal is given up: a coordinator restarted into this run would "
+        "not know what followed",
+        e.what());
+    journal_.reset();
+  }
+}
+
+void CoordinatorDaemon::AnswerCli(const swarm_RequestHeader& header, const CommandAnswer& answer) {
+  Journal([&](JournalWriter& j) {
+    j.CliAnswer({ClientRequest{header.client_id, header.request_id}, answer.accepted, answer.reason,
+                 answer.payload});
+  });
+  server_.Answer(header, answer);
+}
+
+void CoordinatorDaemon::RepublishSlots() {
+  const std::vector<std::uint32_t> last = LastSlotEpochs(members_by_epoch_, n_);
+  for (int i = 0; i < n_; ++i) {
+    const std::uint32_t epoch = last[static_cast<std::size_t>(i)];
+    const Formation& f = formations_.at(epoch);
+    slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
+                                        f.slots[static_cast<std::size_t>(i)]));
+  }
+  const std::uint32_t current = next_epoch_ - 1;
+  if (view_)
+    view_->Update(
+        [&](view::ViewModel& m) { m.ObserveFormation(current, formations_.at(current)); });
+}
+
+void CoordinatorDaemon::SettleInheritedEpoch(std::uint32_t leader_epoch) {
+  inherited_epoch_ = false;
+  const std::uint32_t epoch = pending_->epoch;
+  // The leader switches to an epoch at its next tick once it has taken it, and the
+  // restart took seconds: a leader still at an older epoch never had the request.
+  const bool taken = leader_epoch >= epoch;
+  spdlog::info("epoch {}, published before the restart: {} (the leader is at epoch {})", epoch,
+               taken ? "taken by the leader" : "never reached the leader; dropped", leader_epoch);
+  CompleteReshape(
+      {taken, taken ? "" : "the coordinator was restarted before the leader had it; send it again",
+       ""},
+      /*from_leader=*/false);
+  RepublishSlots();
+}
+
+void CoordinatorDaemon::WatchRecording(std::int64_t now) {
+  if (!recorder_) return;
+  if (resumed_ && !gap_end_) {
+    // The gap ends when every member is recorded again: the newest of the members' first
+    // samples since the restart (each agent finds the new reader at its own next
+    // announcement, up to 2 s apart). Rows of the agents heard earlier fall inside it and
+    // are kept. Members never heard are lost after kRestartHearingNs and drop out.
+    std::optional<double> end;
+    bool all_heard = last_leader_.has_value();
+    for (int i = 0; i < n_ && all_heard; ++i) {
+      if (!membership_.IsMember(i + 1)) continue;
+      const auto& first = first_heard_t_[static_cast<std::size_t>(i)];
+      all_heard = first.has_value();
+      if (first) end = std::max(end.value_or(*first), *first);
+    }
+    if (all_heard && !end) end = recorder_->FirstWrittenTime();  // no member left: the leader's
+    if (all_heard && end) {
+      gap_end_ = end;
+      Journal([&](JournalWriter& j) { j.GapEnd(*end); });
+      const std::string detail = "every member recorded again from t = " + Seconds(*end) +
+                                 "; nothing between the newest row before the restart at t = " +
+                                 (gap_start_ ? Seconds(*gap_start_) : std::string("0 s")) +
+                                 " and then (" + Seconds(*end - gap_start_.value_or(0.0)) +
+                                 ") but the first rows of the agents heard earlier";
+      spdlog::info("recording resumed: {}", detail);
+      Event(*end, "recording_resumed", 0, -1, detail);
+    }
+  }
+  if (now - counts_journaled_ns_ < kCountsJournalPeriodNs || timing_.Lockstep()) return;
+  counts_journaled_ns_ = now;
+  const StreamedRecordingStats s = recorder_->Counts();
+  const JournalRecordingCounts c{s.late_agent_samples, s.late_leader_samples, s.missing_agent_steps,
+                                 s.max_lag_s};
+  if (c.late_agent_samples == journaled_counts_.late_agent_samples &&
+      c.late_leader_samples == journaled_counts_.late_leader_samples &&
+      c.missing_agent_steps == journaled_counts_.missing_agent_steps &&
+      c.max_lag_s == journaled_counts_.max_lag_s) {
+    return;
+  }
+  journaled_counts_ = c;
+  Journal([&](JournalWriter& j) { j.Recording(c); });
 }
 
 // ---- status and the end ----
@@ -518,7 +783,12 @@ StatusFacts CoordinatorDaemon::Facts() const {
 
 void CoordinatorDaemon::Finish(double wall) {
   if (recorder_) {
-    const RunSummary summary = recorder_->Finish(wall);
+    StreamedRecordingStats earlier = earlier_recording_;
+    if (resumed_) {
+      earlier.gaps.push_back({gap_start_, gap_end_});
+      earlier.mcap_files.push_back(mcap_file_);
+    }
+    const RunSummary summary = recorder_->Finish(wall, earlier);
     std::ofstream status(run_dir_ + "/status.txt");
     status << FormatStatus(StatusJson(Facts(), monitor_, shell::MonotonicNs(), true))
            << FormatRunSummary(summary, scenario_.tolerance);

@@ -3,9 +3,12 @@
 // the agents (the status), records the run (DdsRecorder), carries out the scenario's
 // scheduled reshapes and serves the CLI's requests (reshape, guide, status, stop),
 // relaying to the leader what is the leader's (the epoch switch of a reshape, guide,
-// stop), and with --view serves the live view (view_server.h).
+// stop), and with --view serves the live view (view_server.h). It journals its state
+// (coordinator/journal/coordinator_journal.h) so that, lost, it can be restarted into the
+// running realtime run (--resume).
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <memory>
 #include <optional>
@@ -13,6 +16,7 @@
 #include <vector>
 
 #include "config/scenario/scenario.h"
+#include "coordinator/journal/coordinator_journal.h"
 #include "coordinator/plan/formation.h"
 #include "coordinator/plan/membership.h"
 #include "coordinator/plan/slot_assignment.h"
@@ -29,11 +33,21 @@ namespace swarm {
 
 class CoordinatorDaemon {
  public:
-  /// `run_dir`: where the recording goes (empty: none); `manual_reshapes`: leave the
-  /// scenario's reshapes to the CLI; `view_port`: serve the live view on 127.0.0.1 at
-  /// this port (0: a free one; its URL goes to stderr and to RUN_DIR/view.url).
+  /// `run_dir`: where the recording and the journal go (empty: none); `manual_reshapes`:
+  /// leave the scenario's reshapes to the CLI; `view_port`: serve the live view on
+  /// 127.0.0.1 at this port (0: a free one; its URL goes to stderr and to
+  /// RUN_DIR/view.url). `resume`: RUN_DIR's journal, left by a coordinator lost in the
+  /// running realtime run: take over from it (epochs, slots, members, the CLI's answers)
+  /// and continue the recording; throws JournalError for a journal of another run and
+  /// RecordingReadError for a recording that cannot be continued.
   CoordinatorDaemon(const shell::RunOptions& options, const std::string& run_dir,
-                    bool manual_reshapes, std::optional<int> view_port = std::nullopt);
+                    bool manual_reshapes, std::optional<int> view_port = std::nullopt,
+                    const CoordinatorJournal* resume = nullptr);
+
+  /// The journal's file in a run folder.
+  static std::string JournalPath(const std::string& run_dir) {
+    return run_dir + "/coordinator.journal";
+  }
   /// Until the leader's last tick (or its loss, or a signal); then writes the recording.
   int Run();
 
@@ -60,7 +74,7 @@ class CoordinatorDaemon {
   // the slots they hold, for a re-plan of the same design), then assigned to them
   // (`assignment`: who takes which slot; nullopt: the scenario's policy).
   void StartReshape(const Formation& design, std::int64_t at_tick,
-                    std::optional<swarm_RequestHeader> client, const char* why = "reshape",
+                    std::optional<swarm_RequestHeader> client, EpochSource source,
                     const Formation* current = nullptr,
                     std::optional<AssignmentPolicy> assignment = std::nullopt);
   // Membership and the leader's health (realtime runs).
@@ -72,9 +86,27 @@ class CoordinatorDaemon {
   double RunTimeNow(std::int64_t now_ns) const;
   void Event(double t, const std::string& what, int agent, std::int64_t epoch,
              const std::string& detail);
-  void CompleteReshape(const CommandAnswer& leader_answer);
+  /// The pending reshape answered (by the leader, or `from_leader` false: settled after a
+  /// restart).
+  void CompleteReshape(const CommandAnswer& leader_answer, bool from_leader = true);
   void RunSchedule();
   void PublishSlots(std::uint32_t epoch, const Formation& f, const std::vector<bool>& members);
+  // Taking over from a lost coordinator (--resume) and keeping the journal for a successor.
+  void ResumeFrom(const CoordinatorJournal& journal);
+  /// Each agent's slot as the lost coordinator's FormationSlot writer last held it (which
+  /// died with it): what a restarted agent would have found.
+  void RepublishSlots();
+  /// The epoch the lost coordinator published last without hearing the leader's answer:
+  /// taken if the leader runs it (or a later one), lost with it otherwise.
+  void SettleInheritedEpoch(std::uint32_t leader_epoch);
+  /// Runs `write` on the journal; a journal that cannot be written is logged and given up
+  /// (the run goes on; a restart would then find it behind).
+  void Journal(const std::function<void(JournalWriter&)>& write);
+  /// Answers a CLI request that changes the swarm (reshape, remove), journaled first.
+  void AnswerCli(const swarm_RequestHeader& header, const CommandAnswer& answer);
+  /// The run's clock origin, the recording's counts and (resumed) the gap's end, journaled
+  /// as they change.
+  void WatchRecording(std::int64_t now_ns);
   void StartView(int port);
   // Status and the end.
   StatusFacts Facts() const;
@@ -135,6 +167,21 @@ class CoordinatorDaemon {
   std::unique_ptr<view::LiveView> view_;
   std::unique_ptr<view::ViewServer> view_server_;
   std::vector<std::pair<int, view::AgentView>> view_agents_;  ///< one batch's samples
+  // The journal, and what a coordinator restarted into the run (--resume) took over.
+  std::optional<JournalWriter> journal_;
+  bool resumed_ = false;
+  /// pending_ is the lost coordinator's last epoch, whose fate the leader's next sample tells.
+  bool inherited_epoch_ = false;
+  /// The monotonic instant of run time 0 (LeaderState.stamp_ns - t), as last journaled:
+  /// the run's time before a restarted coordinator has heard the leader.
+  std::optional<std::int64_t> run_start_ns_;
+  std::optional<double> gap_start_;  ///< resumed: the newest time the files held
+  std::optional<double> gap_end_;    ///< resumed: every member recorded again from here
+  std::vector<std::optional<double>> first_heard_t_;  ///< resumed: per agent, its first sample
+  StreamedRecordingStats earlier_recording_;  ///< the lost coordinators' counts, gaps, files
+  std::string mcap_file_ = "run.mcap";
+  JournalRecordingCounts journaled_counts_;
+  std::int64_t counts_journaled_ns_ = 0;
 };
 
 }  // namespace swarm

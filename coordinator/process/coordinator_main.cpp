@@ -9,12 +9,14 @@
 #include <csignal>
 #include <cstdint>
 #include <cstdio>
+#include <filesystem>
 #include <iostream>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <vector>
 
+#include "coordinator/journal/coordinator_journal.h"
 #include "coordinator/process/cli_client.h"
 #include "coordinator/process/cli_requests.h"
 #include "coordinator/process/coordinator_daemon.h"
@@ -23,6 +25,7 @@
 #include "idl/command_line.h"
 #include "idl/discovery.h"
 #include "idl/shell.h"
+#include "sim/record/recording_resume.h"
 
 namespace swarm {
 namespace {
@@ -60,6 +63,12 @@ int Main(int argc, char** argv) {
   run->add_option("--run-dir", run_dir, "write agents.csv, leaders.csv, summary.json, plots here");
   run->add_flag("--manual-reshapes", manual,
                 "do not carry out the scenario's reshapes (the CLI will)");
+  std::string resume_dir;
+  run->add_option("--resume", resume_dir,
+                  "realtime only: take over the running run in DIR whose coordinator was lost: "
+                  "its state from DIR/coordinator.journal and the live agents, the recording "
+                  "continued in DIR (the gap marked); DIR is the run folder")
+      ->type_name("DIR");
   std::optional<int> view_port;
   run->add_option("--view", view_port,
                   "serve the live view on 127.0.0.1:PORT (0: a free port; the URL goes to "
@@ -181,8 +190,37 @@ int Main(int argc, char** argv) {
     return 0;
   }
   if (*run) {
-    CoordinatorDaemon coordinator(run_options, run_dir, manual, view_port);
-    return coordinator.Run();
+    std::optional<CoordinatorJournal> journal;
+    if (!resume_dir.empty()) {
+      // A lockstep run is swarm-sim's tick for tick: its recording cannot have a gap.
+      if (run_options.clock != "realtime") {
+        std::fprintf(stderr,
+                     "swarm-coordinator run: --resume: only a realtime run can be taken over "
+                     "(--clock realtime); a lockstep run must equal swarm-sim's tick for tick\n");
+        return 2;
+      }
+      std::error_code ec;
+      if (!run_dir.empty() && !std::filesystem::equivalent(run_dir, resume_dir, ec)) {
+        std::fprintf(stderr,
+                     "swarm-coordinator run: --resume %s: the run folder is that one, not "
+                     "--run-dir %s\n",
+                     resume_dir.c_str(), run_dir.c_str());
+        return 2;
+      }
+      run_dir = resume_dir;
+    }
+    try {
+      if (!resume_dir.empty()) journal = ReadJournal(CoordinatorDaemon::JournalPath(run_dir));
+      CoordinatorDaemon coordinator(run_options, run_dir, manual, view_port,
+                                    journal ? &*journal : nullptr);
+      return coordinator.Run();
+    } catch (const JournalError& e) {
+      std::fprintf(stderr, "swarm-coordinator run: --resume: %s\n", e.what());
+      return 2;
+    } catch (const RecordingReadError& e) {
+      std::fprintf(stderr, "swarm-coordinator run: --resume: %s\n", e.what());
+      return 2;
+    }
   }
   client.runs_dir = RunsDir(SWARM_REPO_RUNS_DIR);
   if (*view) return ViewCommand(view_dir, replay_port);

@@ -37,17 +37,35 @@ constexpr double kStartHoldS = 10.0;
 double DdsRecorder::ReorderWindowS(double period_s) { return std::max(5.0 * period_s, 0.5) + 0.25; }
 
 DdsRecorder::DdsRecorder(const std::string& dir, const Scenario& scenario,
-                         const shell::RunTiming& timing)
+                         const shell::RunTiming& timing, const RecordingResume* resume)
     : scenario_(scenario),
       lockstep_(timing.Lockstep()),
       period_(timing.dt),
-      recorder_(
-          dir, scenario_, timing.dt,
-          timing.Lockstep() ? std::nullopt : std::optional<double>(DetectionHoldS(timing.dt))) {
+      recorder_(dir, scenario_, timing.dt,
+                timing.Lockstep() ? std::nullopt : std::optional<double>(DetectionHoldS(timing.dt)),
+                resume) {
   if (!lockstep_) {
     realtime_.emplace(recorder_, period_, ReorderWindowS(period_),
                       static_cast<int>(scenario.AgentCount()), kStartHoldS);
+    if (resume) {
+      // No segment: nothing was written; the first leader sample begins one.
+      std::optional<std::uint32_t> in_force;
+      if (!resume->segments.empty()) in_force = resume->segments.back().epoch;
+      realtime_->ResumeAfter(in_force, recorder_.resumed()->newest_t);
+    }
   }
+}
+
+void DdsRecorder::OnFormation(std::function<void(std::uint32_t epoch, double t)> on_formation) {
+  on_formation_ = on_formation;
+  if (realtime_) realtime_->OnFormation(std::move(on_formation));
+}
+
+StreamedRecordingStats DdsRecorder::Counts() const {
+  StreamedRecordingStats stats;
+  if (realtime_) stats = realtime_->stats();
+  stats.missing_agent_steps = missing_agent_steps_;
+  return stats;
 }
 
 void DdsRecorder::AddLeader(const swarm_LeaderState& s, const Formation& formation,
@@ -107,11 +125,16 @@ void DdsRecorder::Poll(std::int64_t now_ns) {
   }
 }
 
-RunSummary DdsRecorder::Finish(double wall_time) {
+RunSummary DdsRecorder::Finish(double wall_time, const StreamedRecordingStats& earlier) {
   if (!realtime_) return recorder_.Finish(wall_time);
   realtime_->WriteAll();
-  StreamedRecordingStats stats = realtime_->stats();
-  stats.missing_agent_steps = missing_agent_steps_;
+  StreamedRecordingStats stats = Counts();
+  stats.late_agent_samples += earlier.late_agent_samples;
+  stats.late_leader_samples += earlier.late_leader_samples;
+  stats.missing_agent_steps += earlier.missing_agent_steps;
+  stats.max_lag_s = std::max(stats.max_lag_s, earlier.max_lag_s);
+  stats.gaps = earlier.gaps;
+  stats.mcap_files = earlier.mcap_files;
   spdlog::info(
       "recording: reorder window {:.3f} s, largest lag {:.3f} s, {} late agent samples "
       "(recorded out of order), {} late leader samples (left out), {} agent steps missing",
@@ -124,6 +147,7 @@ void DdsRecorder::BeginEpochIfChanged(std::uint32_t epoch, double t) {
   if (current_epoch_ && *current_epoch_ == epoch) return;
   current_epoch_ = epoch;
   recorder_.BeginFormation(t, epoch_formations_.at(epoch), epoch_members_.at(epoch));
+  if (on_formation_) on_formation_(epoch, t);
 }
 
 void DdsRecorder::WriteCompleteTicks() {

@@ -10,6 +10,7 @@
 // written at the end.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <string>
@@ -32,8 +33,26 @@ class DdsRecorder {
   static constexpr std::int64_t kFlushPeriodNs = 250'000'000;
 
   /// Records into `dir`; `scenario` must outlive the recorder. `timing`: the run's
-  /// (shell::TimingOf): a recorded tick stands for timing.dt.
-  DdsRecorder(const std::string& dir, const Scenario& scenario, const shell::RunTiming& timing);
+  /// (shell::TimingOf): a recorded tick stands for timing.dt. `resume` (realtime): continue
+  /// the recording a lost coordinator left in `dir` (RunRecorder's resume; throws
+  /// RecordingReadError naming FILE:LINE for a row that does not parse): its last segment's
+  /// epoch is in force, and nothing older than the newest row read back is written again.
+  DdsRecorder(const std::string& dir, const Scenario& scenario, const shell::RunTiming& timing,
+              const RecordingResume* resume = nullptr);
+
+  /// Called with (epoch, t) when a formation begins in the recording.
+  void OnFormation(std::function<void(std::uint32_t epoch, double t)> on_formation);
+  /// The time of the first row written in time order (realtime), if any: after a restart,
+  /// where the gap ends.
+  std::optional<double> FirstWrittenTime() const {
+    return realtime_ ? realtime_->first_written() : std::nullopt;
+  }
+  /// What a continued recording read back (nullopt: a new recording).
+  const std::optional<ResumedRecording>& resumed() const { return recorder_.resumed(); }
+  /// The events so far (a continued recording's include the earlier ones).
+  const std::vector<RunEvent>& events() const { return recorder_.events(); }
+  /// The recording's counts so far (realtime; zero in lockstep).
+  StreamedRecordingStats Counts() const;
 
   /// A leader sample and the formation of its epoch, with the agents that have a slot in
   /// it (empty: all).
@@ -46,8 +65,10 @@ class DdsRecorder {
   /// shell::MonotonicNs's clock: writes what has become final and flushes the files every
   /// kFlushPeriodNs.
   void Poll(std::int64_t now_ns);
-  /// Writes what is left and summary.json.
-  RunSummary Finish(double wall_time);
+  /// Writes what is left and summary.json. `earlier`: what the coordinators lost before
+  /// this one recorded (their counts are added, the largest lag kept), with the recording's
+  /// gaps and MCAP files (taken as they are).
+  RunSummary Finish(double wall_time, const StreamedRecordingStats& earlier = {});
 
   /// The realtime reorder window for a leader period, s (derived in dds_recorder.cpp).
   static double ReorderWindowS(double period_s);
@@ -79,6 +100,7 @@ class DdsRecorder {
   /// run's clock off the monotonic clock.
   std::optional<std::int64_t> run_start_ns_;
   std::optional<std::int64_t> last_flush_ns_;
+  std::function<void(std::uint32_t, double)> on_formation_;
 };
 
 }  // namespace swarm

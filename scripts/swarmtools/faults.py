@@ -1,7 +1,7 @@
 """Faults injected into a realtime run, and their score (issue #12).
 
-A fault is a dict {t, action: kill | restart | stop, target: agent | leader, agent: K,
-for: S (stop)}: the scenario's `faults` (as `swarm-sim --describe` reads them) or a
+A fault is a dict {t, action: kill | restart | stop, target: agent | leader | coordinator,
+agent: K, for: S (stop)}: the scenario's `faults` (as `swarm-sim --describe` reads them) or a
 `chaos_plan`. The launcher carries them out by PID and logs each to RUN_DIR/faults.csv
 (t_planned, t_done, action, target, agent, pid, for); `score` reads that log with the
 recording (events.csv, agents.csv, summary.json) and says, per fault, how long the swarm
@@ -20,13 +20,16 @@ FAULT_FIELDS = ["t_planned", "t_done", "action", "target", "agent", "pid", "for"
 
 # The event of the recording each fault should cause (docs/processes.md, "Members: agents
 # lost, joining, leaving (realtime)").
+# A killed coordinator is noticed by nobody (the agents fly on with the slots they hold);
+# its restart is the `coordinator_restarted` event, and the recording's gap is marked.
 DETECTED_BY = {("kill", "agent"): "agent_lost", ("restart", "agent"): "agent_joined",
                ("stop", "agent"): "agent_lost", ("kill", "leader"): "leader_lost",
-               ("restart", "leader"): "leader_back", ("stop", "leader"): "leader_lost"}
+               ("restart", "leader"): "leader_back", ("stop", "leader"): "leader_lost",
+               ("restart", "coordinator"): "coordinator_restarted"}
 
 
 def describe(f):
-    who = f"agent {f['agent']}" if f.get("target") == "agent" else "leader"
+    who = f"agent {f['agent']}" if f.get("target") == "agent" else f.get("target", "leader")
     extra = f" for {float(f['for']):g} s" if f.get("action") == "stop" else ""
     return f"{f['action']} {who}{extra}"
 
@@ -149,12 +152,14 @@ def score(run_dir):
     result = {
         "tolerance": tolerance,
         "faults": scored,
-        # Every step of every live agent process present (the issue's "nothing lost");
+        # Every step of every live agent process present (the issue's "nothing lost"),
+        # outside the gaps a restarted coordinator marks (nobody recorded those);
         # leader samples that came late (a stopped leader's overdue ticks, published at once
         # when it continues) are left out of leaders.csv, and counted apart.
         "recording_complete": None if missing is None else missing == 0,
         "missing_agent_steps": missing,
         "late_leader_samples": recording.get("late_leader_samples"),
+        "recording_gaps": recording.get("gaps", []),
     }
     sv = summary.get("surveillance")
     if sv:
@@ -178,8 +183,15 @@ def format_score(s):
                                     f"INCOMPLETE ({s.get('missing_agent_steps')} agent steps "
                                     "missing)")
                  + (f"; {s['late_leader_samples']} late leader samples left out"
-                    if s.get("late_leader_samples") else ""))
+                    if s.get("late_leader_samples") else "")
+                 + "".join(f"; not recorded from t = {_gap_time(g.get('start'))} to "
+                           f"{_gap_time(g.get('end'))} (coordinator restarted)"
+                           for g in s.get("recording_gaps") or []))
     return "\n".join(lines)
+
+
+def _gap_time(t):
+    return "?" if t is None else f"{float(t):.2f} s"
 
 
 def write_score(run_dir):

@@ -586,6 +586,32 @@ class FaultsTest(TempDirCase):
         (self.tmp / "faults.csv").unlink()
         self.assertIsNone(faults.score(self.tmp))
 
+    def test_a_coordinator_restart_is_scored_with_the_gap_it_left(self):
+        self.write("faults.csv", "t_planned,t_done,action,target,agent,pid,for\n"
+                                 "7,7.02,kill,coordinator,0,123,\n"
+                                 "10,10.01,restart,coordinator,0,456,\n")
+        self.write("events.csv", "t,event,agent,epoch,detail\n"
+                                 "10.4,coordinator_restarted,0,1,x\n"
+                                 "11.9,recording_resumed,0,-1,y\n")
+        rows = ["t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode"]
+        for k in range(0, 400):
+            t = k * 0.05
+            if not 6.2 < t < 11.9:
+                rows.append(f"{t},1,0,0,0,0,0,0,0,0,1e-4,fl")
+        self.write("agents.csv", "\n".join(rows) + "\n")
+        self.write("summary.json", json.dumps({"tolerance": 1e-3, "recording": {
+            "missing_agent_steps": 0, "gaps": [{"start": 6.2, "end": 11.9}]}}))
+        s = faults.score(self.tmp)
+        kill, restart = s["faults"]
+        self.assertEqual(kill["fault"], "kill coordinator")
+        self.assertIsNone(kill["detect_s"])      # nobody notices: the agents fly on
+        self.assertEqual(restart["fault"], "restart coordinator")
+        self.assertAlmostEqual(restart["detect_s"], 0.39, places=6)
+        self.assertTrue(s["recording_complete"])
+        self.assertEqual(s["recording_gaps"], [{"start": 6.2, "end": 11.9}])
+        self.assertIn("not recorded from t = 6.20 s to 11.90 s (coordinator restarted)",
+                      faults.format_score(s))
+
 
 if __name__ == "__main__":
     unittest.main()

@@ -105,8 +105,8 @@ int Run(int argc, char** argv) {
     for (const swarm::FaultSpec& f : scenario.faults) {
       nlohmann::json fault = {{"t", f.t},
                               {"action", swarm::FaultActionName(f.action)},
-                              {"target", f.agent > 0 ? "agent" : "leader"}};
-      if (f.agent > 0) fault["agent"] = f.agent;
+                              {"target", swarm::FaultTargetName(f.target)}};
+      if (f.target == swarm::FaultSpec::Target::kAgent) fault["agent"] = f.agent;
       if (f.action == swarm::FaultSpec::Action::kStop) fault["for"] = f.for_s;
       j["faults"].push_back(fault);
     }

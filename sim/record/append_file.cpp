@@ -11,8 +11,8 @@
 
 namespace swarm {
 
-AppendFile::AppendFile(const std::string& path) : path_(path) {
-  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, 0644);
+AppendFile::AppendFile(const std::string& path, bool append) : path_(path) {
+  fd_ = ::open(path.c_str(), O_WRONLY | O_CREAT | O_CLOEXEC | (append ? O_APPEND : O_TRUNC), 0644);
   if (fd_ < 0) {
     throw std::runtime_error(path + ": cannot open for writing: " + std::strerror(errno));
   }

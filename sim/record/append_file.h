@@ -21,8 +21,9 @@ namespace swarm {
 
 class AppendFile {
  public:
-  /// Creates (truncates) `path`; throws std::runtime_error naming it on failure.
-  explicit AppendFile(const std::string& path);
+  /// Creates (truncates) `path`, or with `append` continues it after what it holds (a
+  /// restarted recorder's); throws std::runtime_error naming it on failure.
+  explicit AppendFile(const std::string& path, bool append = false);
   /// Writes what is buffered and closes the file (errors are swallowed: a destructor
   /// cannot report them; call Close() to see them).
   ~AppendFile();

@@ -51,6 +51,14 @@ std::optional<double> RealtimeRecorder::AddAgent(double t, const AgentSample& sa
   return std::nullopt;
 }
 
+void RealtimeRecorder::ResumeAfter(std::optional<std::uint32_t> epoch,
+                                   std::optional<double> written_t) {
+  current_epoch_ = epoch;
+  written_ = written_t;
+  std::fill(reported_.begin(), reported_.end(), true);
+  unreported_ = 0;
+}
+
 void RealtimeRecorder::AdvanceTo(double t) { clock_ = clock_ ? std::max(*clock_, t) : t; }
 
 void RealtimeRecorder::WriteFinal() {
@@ -76,15 +84,18 @@ void RealtimeRecorder::Write(double horizon, bool end_of_run) {
         current_epoch_ = l->second.epoch;
         out_.BeginFormation(t, epoch_formations_.at(l->second.epoch),
                             epoch_members_.at(l->second.epoch));
+        if (on_formation_) on_formation_(l->second.epoch, t);
       }
       out_.RecordLeaders(0, t, l->second.snapshot);
       written_ = t;
+      if (!first_written_) first_written_ = t;
       leaders_.erase(l);
     } else if (agent_final) {
       const double t = a->first.first;
       // Realtime agents keep their own ticks: coverage is tallied per leader period.
       out_.RecordAgent(0, t, a->second, std::lround(std::floor(t / period_s_)));
       written_ = t;
+      if (!first_written_) first_written_ = t;
       agents_.erase(a);
     } else {
       return;

@@ -30,6 +30,7 @@
 // the run (WriteAll) leader samples later than every agent sample are left out, as before.
 
 #include <cstdint>
+#include <functional>
 #include <map>
 #include <optional>
 #include <utility>
@@ -67,6 +68,20 @@ class RealtimeRecorder {
   /// samples later than every agent sample are left out).
   void WriteAll();
 
+  /// A recording continued by a restarted coordinator (RunRecorder's resume): `epoch` is
+  /// in force already (its formation began before the restart: no new segment for it;
+  /// nullopt: none began), and
+  /// `written_t` is the newest time the files hold (a sample before it would be late).
+  /// Nothing waits for every agent's first report (the run is under way).
+  void ResumeAfter(std::optional<std::uint32_t> epoch, std::optional<double> written_t);
+  /// Called with (epoch, t) whenever a formation begins in the recording
+  /// (RunRecorder::BeginFormation): the coordinator's journal keeps them.
+  void OnFormation(std::function<void(std::uint32_t epoch, double t)> on_formation) {
+    on_formation_ = std::move(on_formation);
+  }
+  /// The time of the first sample this recorder wrote in time order, if any.
+  std::optional<double> first_written() const { return first_written_; }
+
   StreamedRecordingStats stats() const { return stats_; }
   double window_s() const { return window_s_; }
   /// Samples waiting for their turn.
@@ -95,6 +110,8 @@ class RealtimeRecorder {
   std::multimap<double, Leader> leaders_;
   std::optional<double> clock_;    ///< the newest time seen (samples or AdvanceTo)
   std::optional<double> written_;  ///< the time of the newest sample written in order
+  std::optional<double> first_written_;
+  std::function<void(std::uint32_t, double)> on_formation_;
   StreamedRecordingStats stats_;
 };
 

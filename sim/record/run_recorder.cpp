@@ -3,17 +3,23 @@
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
+#include <unistd.h>
 
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <stdexcept>
+#include <utility>
+
+#include "sim/record/recording_resume.h"
 
 extern char** environ;
 
@@ -31,7 +37,8 @@ nlohmann::json TimeOrNull(double t) {
 }  // namespace
 
 RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
-                         std::optional<double> coverage_dt, std::optional<double> detection_hold_s)
+                         std::optional<double> coverage_dt, std::optional<double> detection_hold_s,
+                         const RecordingResume* resume)
     : dir_(dir),
       scenario_(scenario),
       settle_(static_cast<int>(scenario.AgentCount()), scenario.tolerance),
@@ -40,23 +47,77 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
   std::error_code ec;
   std::filesystem::create_directories(dir, ec);
   if (ec) throw std::runtime_error(dir + ": cannot create directory: " + ec.message());
-  agents_ = std::make_unique<AppendFile>(dir + "/agents.csv");
-  leaders_ = std::make_unique<AppendFile>(dir + "/leaders.csv");
-  mcap_ = std::make_unique<RunMcap>(dir + "/run.mcap", scenario);
-  if (scenario.model == AgentModel::k3D) {
-    agents_->Append("t,agent,x,y,z,theta,phi,v,omega,tau,u,ex,ey,ez,pos_err,mode\n");
-    leaders_->Append("t,vl1_x,vl1_y,vl1_z,vl2_x,vl2_y,vl2_z,frame_angle,path_heading,speed\n");
-  } else {
-    // Surveillance runs add whether the agent's sensor sees the target.
-    agents_->Append(scenario.surveillance.enabled
-                        ? "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode,detected\n"
-                        : "t,agent,x,y,theta,v,omega,u,e_l,e_theta,pos_err,mode\n");
-    leaders_->Append("t,vl1_x,vl1_y,vl2_x,vl2_y,frame_angle,path_heading,speed\n");
-  }
   if (scenario.surveillance.enabled) {
     tally_.emplace(scenario.surveillance, static_cast<int>(scenario.agents.size()), coverage_dt_,
                    detection_hold_s);
   }
+  if (resume) {
+    Resume(*resume);
+    return;
+  }
+  agents_ = std::make_unique<AppendFile>(dir + "/agents.csv");
+  leaders_ = std::make_unique<AppendFile>(dir + "/leaders.csv");
+  mcap_ = std::make_unique<RunMcap>(dir + "/run.mcap", scenario);
+  agents_->Append(AgentsCsvHeader(scenario));
+  leaders_->Append(LeadersCsvHeader(scenario));
+}
+
+void RunRecorder::Resume(const RecordingResume& resume) {
+  const RecordedRun run = ReadRecording(dir_, scenario_);
+  ResumedRecording info;
+  // A cut last line is no row: it goes before anything is appended.
+  auto cut = [&](const char* name, const RecordedFile& file) {
+    if (!file.exists) return;
+    const std::string path = dir_ + "/" + name;
+    if (::truncate(path.c_str(), static_cast<off_t>(file.whole_bytes)) != 0) {
+      throw std::runtime_error(path + ": cannot cut its last line: " + std::strerror(errno));
+    }
+    if (file.cut) info.cut_files.push_back(name);
+  };
+  cut("agents.csv", run.agents_file);
+  cut("leaders.csv", run.leaders_file);
+  cut("events.csv", run.events_file);
+  agents_ = std::make_unique<AppendFile>(dir_ + "/agents.csv", true);
+  leaders_ = std::make_unique<AppendFile>(dir_ + "/leaders.csv", true);
+  if (run.agents_file.whole_bytes == 0) agents_->Append(AgentsCsvHeader(scenario_));
+  if (run.leaders_file.whole_bytes == 0) leaders_->Append(LeadersCsvHeader(scenario_));
+  if (run.events_file.exists) {
+    events_ = std::make_unique<AppendFile>(dir_ + "/events.csv", true);
+    if (run.events_file.whole_bytes == 0) events_->Append(kEventsCsvHeader);
+    events_noted_ = run.events;
+  }
+  mcap_ = std::make_unique<RunMcap>(dir_ + "/" + resume.mcap_file, scenario_);
+  // The settle times, the final rows and the tally, rebuilt from the rows in time order,
+  // each formation beginning where it came into force (before the agents of that time, as
+  // the realtime recorder writes the leaders first).
+  std::size_t next = 0;
+  auto begin_until = [&](double t) {
+    for (; next < resume.segments.size() && resume.segments[next].t <= t; ++next) {
+      const RecordingResume::Segment& s = resume.segments[next];
+      BeginSegment(s.t, s.formation, s.members);
+    }
+  };
+  std::optional<double> newest;
+  for (const RecordedAgentRow& row : run.agents) {
+    if (newest && row.t < *newest) {
+      ++info.late_rows;  // written late: the settle times and the tally never saw it
+      continue;
+    }
+    begin_until(row.t);
+    newest = row.t;
+    Observe(0, row.t, row.sample, std::lround(std::floor(row.t / coverage_dt_)));
+  }
+  begin_until(std::numeric_limits<double>::infinity());
+  if (!formations_.empty()) mcap_->BeginFormation(formations_.back().second);
+  info.agent_rows = static_cast<long>(run.agents.size());
+  info.leader_rows = run.leader_rows;
+  info.events = static_cast<long>(run.events.size());
+  info.newest_t = newest;
+  if (run.last_leader_t && (!newest || *run.last_leader_t > *newest)) {
+    info.newest_t = run.last_leader_t;
+  }
+  tally_after_gap_ = true;
+  resumed_ = info;
 }
 
 // The AppendFiles write what is buffered when they go (a recorder destroyed by an
@@ -82,7 +143,7 @@ bool RunRecorder::ShouldWrite(long tick) const {
 void RunRecorder::NoteEvent(const RunEvent& e) {
   if (!events_) {
     events_ = std::make_unique<AppendFile>(dir_ + "/events.csv");
-    events_->Append("t,event,agent,epoch,detail\n");
+    events_->Append(kEventsCsvHeader);
   }
   std::string detail = e.detail;
   for (char& c : detail) {
@@ -97,10 +158,15 @@ void RunRecorder::NoteEvent(const RunEvent& e) {
 
 void RunRecorder::BeginFormation(double t, const Formation& formation,
                                  const std::vector<bool>& members) {
+  BeginSegment(t, formation, members);
+  mcap_->BeginFormation(formation);
+}
+
+void RunRecorder::BeginSegment(double t, const Formation& formation,
+                               const std::vector<bool>& members) {
   members_ = members;
   settle_.BeginSegment(t);
   formations_.emplace_back(t, formation);
-  mcap_->BeginFormation(formation);
 }
 
 void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
@@ -121,12 +187,17 @@ void RunRecorder::RecordLeaders(long tick, double t, const LeaderSnapshot& s) {
   Bound(*leaders_);
 }
 
-void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long coverage_tick) {
+void RunRecorder::Observe(long tick, double t, const AgentSample& a, long coverage_tick) {
   const bool three_d = scenario_.model == AgentModel::k3D;
   const int index = a.id - 1;
   settle_.Observe(index, t, three_d ? a.control_3d.pos_err : a.control.pos_err);
   last_[static_cast<std::size_t>(index)] = a;
   if (tally_) Tally(tick, t, a, coverage_tick);
+}
+
+void RunRecorder::RecordAgent(long tick, double t, const AgentSample& a, long coverage_tick) {
+  const bool three_d = scenario_.model == AgentModel::k3D;
+  Observe(tick, t, a, coverage_tick);
   if (!ShouldWrite(tick)) return;
   mcap_->RecordAgent(t, a);
   if (three_d) {
@@ -149,6 +220,13 @@ void RunRecorder::RecordLateAgent(double t, const AgentSample& a) {
 
 void RunRecorder::Tally(long tick, double t, const AgentSample& a, long coverage_tick) {
   const long group = coverage_tick >= 0 ? coverage_tick : tick;
+  if (group != tally_tick_ && std::exchange(tally_after_gap_, false) && tally_tick_ >= 0) {
+    // The first sample after a coordinator's restart: the ticks since the last one read
+    // back are the gap, which nobody recorded (neither seen nor missed).
+    tally_->EndTick();
+    tally_->BeginTick(t);
+    tally_tick_ = group;
+  }
   if (group != tally_tick_) {
     tally_->EndTick();
     // Coverage ticks no agent reported in (realtime agents descheduled) are counted too:
@@ -314,6 +392,21 @@ RunSummary RunRecorder::Finish(double wall_time_s,
                       {"missing_agent_steps", streamed->missing_agent_steps},
                       {"late_leader_samples", streamed->late_leader_samples},
                       {"max_lag_s", streamed->max_lag_s}};
+    if (!streamed->gaps.empty()) {
+      auto time_or_null = [](const std::optional<double>& t) {
+        return t ? nlohmann::json(*t) : nlohmann::json(nullptr);
+      };
+      nlohmann::json gaps = nlohmann::json::array();
+      for (const RecordingGap& g : streamed->gaps) {
+        nlohmann::json gap = {{"start", time_or_null(g.start)},
+                              {"end", time_or_null(g.end)},
+                              {"cause", "coordinator restarted"}};
+        if (g.start && g.end) gap["length_s"] = *g.end - *g.start;
+        gaps.push_back(gap);
+      }
+      j["recording"]["gaps"] = gaps;
+    }
+    if (!streamed->mcap_files.empty()) j["recording"]["mcap_files"] = streamed->mcap_files;
   }
   const std::string path = dir_ + "/summary.json";
   std::ofstream out(path);

@@ -65,6 +65,14 @@ struct RunSummary {
   AgentModel model = AgentModel::k2D;
 };
 
+/// A stretch of run time nobody recorded: a coordinator was lost some time after `start`
+/// (the newest time written before it) and the one restarted into the run first wrote at
+/// `end`.
+struct RecordingGap {
+  std::optional<double> start;  ///< nullopt: nothing had been written
+  std::optional<double> end;    ///< nullopt: nothing was written after it
+};
+
 /// How a recording made while a realtime run went on turned out (the coordinator's,
 /// sim/record/realtime_recorder.h): summary.json's "recording".
 struct StreamedRecordingStats {
@@ -73,8 +81,43 @@ struct StreamedRecordingStats {
   long late_leader_samples = 0;   ///< arrived after later rows were written (left out)
   double max_lag_s = 0.0;         ///< the furthest behind the run's newest time a sample came
   /// Realtime agents number their steps (AgentState.tick): steps of a running agent
-  /// process that never reached the recorder (a best-effort sample lost), summed.
+  /// process that never reached the recorder (a best-effort sample lost), summed. Steps
+  /// inside a gap (below) are not counted: a restarted coordinator counts each agent's
+  /// steps from the first sample it hears.
   long missing_agent_steps = 0;
+  /// Stretches nobody recorded (a coordinator lost and restarted into the run), in order.
+  std::vector<RecordingGap> gaps;
+  /// The MCAP files of the recording, in order ("run.mcap", then "run-2.mcap" written by
+  /// the first restarted coordinator, ...).
+  std::vector<std::string> mcap_files;
+};
+
+/// A recording continued by a coordinator restarted into the run (RunRecorder's resume):
+/// the formations that came into force before the restart, and the MCAP file to write
+/// (the lost coordinator's run.mcap stays as it was left, readable by a stream reader).
+struct RecordingResume {
+  struct Segment {
+    std::uint32_t epoch = 0;
+    double t = 0.0;  ///< when it came into force (the recording's t)
+    Formation formation;
+    std::vector<bool> members;  ///< empty: all
+  };
+  std::vector<Segment> segments;  ///< in order
+  std::string mcap_file;          ///< e.g. "run-2.mcap"
+};
+
+/// What a continued recording found in the files (RunRecorder::resumed()).
+struct ResumedRecording {
+  long agent_rows = 0;   ///< agents.csv rows read back
+  long leader_rows = 0;  ///< leaders.csv rows
+  long events = 0;       ///< events.csv rows
+  /// agents.csv rows out of time order (written late): kept, not replayed into the settle
+  /// times and the tally (which had not seen them either).
+  long late_rows = 0;
+  /// The newest time written in time order (agents.csv, leaders.csv): where the gap
+  /// starts; nullopt when nothing was written.
+  std::optional<double> newest_t;
+  std::vector<std::string> cut_files;  ///< files whose cut last line was removed
 };
 
 class RunRecorder {
@@ -89,9 +132,17 @@ class RunRecorder {
   /// summary.json's dt.
   /// `detection_hold_s`: realtime recordings, how long an agent's sensor reading stands
   /// for it (see SurveillanceTally).
+  /// `resume`: continue the recording a lost coordinator left in `dir` (a realtime one):
+  /// agents.csv, leaders.csv and events.csv are read back (RecordingReadError, naming
+  /// FILE:LINE, if a row does not parse; a cut last line is removed) and appended to, the
+  /// settle times, the tally and the final rows are rebuilt from agents.csv's rows (with
+  /// the formations in force from resume->segments), and the MCAP rows go to
+  /// resume->mcap_file. The time between the newest row and the first one recorded next
+  /// is a gap: the tally does not count it as ticks nobody saw.
   RunRecorder(const std::string& dir, const Scenario& scenario,
               std::optional<double> coverage_dt = std::nullopt,
-              std::optional<double> detection_hold_s = std::nullopt);
+              std::optional<double> detection_hold_s = std::nullopt,
+              const RecordingResume* resume = nullptr);
   ~RunRecorder();
   RunRecorder(const RunRecorder&) = delete;
   RunRecorder& operator=(const RunRecorder&) = delete;
@@ -123,7 +174,16 @@ class RunRecorder {
   RunSummary Finish(double wall_time_s,
                     const std::optional<StreamedRecordingStats>& streamed = std::nullopt);
 
+  /// Set when the recording was continued (the constructor's `resume`).
+  const std::optional<ResumedRecording>& resumed() const { return resumed_; }
+  /// The events noted so far (a continued recording's include events.csv's earlier rows).
+  const std::vector<RunEvent>& events() const { return events_noted_; }
+
  private:
+  void Resume(const RecordingResume& resume);
+  void BeginSegment(double t, const Formation& formation, const std::vector<bool>& members);
+  /// The settle times, the final row and the tally, for a sample in time order.
+  void Observe(long tick, double t, const AgentSample& sample, long coverage_tick);
   bool ShouldWrite(long tick) const;
   void Tally(long tick, double t, const AgentSample& sample, long coverage_tick);
   void WriteRow(double t, const AgentSample& sample);
@@ -144,7 +204,11 @@ class RunRecorder {
   std::vector<RunEvent> events_noted_;
   std::optional<SurveillanceTally> tally_;
   long tally_tick_ = -1;
+  /// A continued recording: the ticks between the last replayed sample and the first new
+  /// one are the gap, not ticks nobody saw.
+  bool tally_after_gap_ = false;
   double coverage_dt_ = 0.0;
+  std::optional<ResumedRecording> resumed_;
 };
 
 /// Human summary of a run for stdout.

@@ -42,7 +42,7 @@ def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h (where every test
     # domain range is listed). Offsets in use: 1..9, 11..14 (FeatureLockstepTest), 20
     # (ViewTest), 21 (LeaderRestartTest), 23..24 (AssignmentLockstepTest), 30
-    # (CoordinatorKillTest); test_membership.py uses 40..49.
+    # (CoordinatorKillTest), 31 (CoordinatorRestartTest); test_membership.py uses 40..49.
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -977,6 +977,150 @@ class LeaderRestartTest(unittest.TestCase):
             self.assertLess(start_t - last_t, self.BRAKE_TIMEOUT_S + 0.3)
             self.assertLess(stop_t - start_t, abs(start_v) / self.FALLBACK_ACCEL + 0.2, report[-1])
         sys.stderr.write("leader lost at t = %.2f s:\n  %s\n" % (last_t, "\n  ".join(report)))
+
+
+class CoordinatorRestartTest(unittest.TestCase):
+    """Issue #12: a realtime run (the Table I hexagon, 6 agents, 20 Hz) reshaped to a line
+    from the CLI, its coordinator then SIGKILLed at t ~ 7 s and `swarm restart coordinator`
+    3 s later. The restarted one rebuilds its state from RUN/coordinator.journal and the
+    live agents: the status names epoch 1 (line) and six members, and a reshape to a
+    triangle is taken as epoch 2 (a coordinator starting afresh would offer epoch 1, which
+    the leader refuses). The recording goes on in the same files: nothing written before
+    the kill is lost or written twice, the gap is marked (events coordinator_restarted and
+    recording_resumed, summary.json "recording.gaps" from the newest row before the kill
+    to the first one after), every agent is recorded at every period outside it, and the
+    run ends normally with summary.json over the whole run."""
+
+    SCENARIO = os.path.join(CONFIG, "table1_hexagon.yaml")
+    RATE = 20
+    KILL_AT_S = 7.0
+    OUTAGE_S = 3.0
+
+    def test_a_restarted_coordinator_takes_over_the_run(self):
+        started = time.monotonic()
+        run = Run(self, self.SCENARIO, ["--clock", "realtime", "--rate", str(self.RATE)],
+                  domain_for(31))
+        lost = next(r for r in runs.recorded(run.info) if r.role == "coordinator")
+        try:
+            run.wait_for(lambda s: s["alive"] == 6 and s["leader"] is not None
+                         and s["leader"]["t"] >= 2.0, 60, "6 agents and the leader at t = 2 s")
+            out = run.cli("reshape", "line", "--timeout", "20")
+            self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+            self.assertIn("epoch 1", out.stdout)
+            run.wait_for(lambda s: s["leader"]["t"] >= self.KILL_AT_S
+                         and all(a.get("epoch") == 1 for a in s["agents"]), 30,
+                         "every agent in epoch 1 and t = %g s" % self.KILL_AT_S)
+            self.assertTrue(Proc.of_recorded(lost).send(signal.SIGKILL), "not our coordinator")
+            killed_at = time.monotonic()
+            self.assertTrue(run.wait_exit(lost.pid, 10), "the coordinator survived SIGKILL")
+            before = {}
+            for name in ("agents.csv", "leaders.csv", "run.mcap"):
+                with open(os.path.join(run.run_dir, name), "rb") as f:
+                    before[name] = f.read()
+            time.sleep(max(0.0, killed_at + self.OUTAGE_S - time.monotonic()))
+            out = subprocess.run([SWARM, "restart", "coordinator", "--run-dir", run.run_dir],
+                                 env=run.env, capture_output=True, text=True, timeout=60)
+            self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+            self.assertIn("coordinator restarted", out.stdout)
+            restarted_at = time.monotonic()
+            run.info = runs.read_run(run.run_dir)   # `down` must stop the new coordinator
+            self.assertEqual(run.info["coordinator_restarts"][0]["lost_pid"], lost.pid)
+            self.assertNotEqual(run.info["pids"]["coordinator"], lost.pid)
+            # The state rebuilt: epoch 1 (line) in force, six members heard again.
+            status = run.wait_for(lambda s: s["alive"] == 6 and s["leader"] is not None
+                                  and s["members"] == 6, 20, "the restarted coordinator's status")
+            self.assertEqual((status["leader"]["epoch"], status["leader"]["formation"]),
+                             (1, "line"))
+            heard_s = time.monotonic() - restarted_at
+            out = run.cli("reshape", "triangle", "--timeout", "20")
+            self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+            self.assertIn("epoch 2", out.stdout)
+            run.wait_for(lambda s: all(a.get("epoch") == 2 for a in s["agents"])
+                         and s["leader"]["epoch"] == 2, 20, "every agent in epoch 2")
+            time.sleep(1.0)
+            out = run.cli("stop", "--timeout", "30", timeout=40)
+            self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
+            coordinator = run.info["pids"]["coordinator"]
+            self.assertTrue(run.wait_exit(coordinator, 30), "the restarted coordinator did not end")
+        finally:
+            run.down()
+        wall = time.monotonic() - started
+        d = run.run_dir
+        with open(os.path.join(d, "summary.json")) as f:
+            summary = json.load(f)
+        self.assertEqual([c["formation"] for c in summary["formation_changes"]],
+                         ["hexagon", "line", "triangle"])
+        self.assertEqual(len(summary["agents"]), 6)
+        recording = summary["recording"]
+        self.assertEqual(recording["mcap_files"], ["run.mcap", "run-2.mcap"])
+        self.assertEqual(len(recording["gaps"]), 1, recording)
+        gap = recording["gaps"][0]
+
+        # Nothing written before the kill is lost or written again: the files go on from
+        # where the lost coordinator left them (a last line its kill cut would go).
+        for name in ("agents.csv", "leaders.csv"):
+            with open(os.path.join(d, name), "rb") as f:
+                now = f.read()
+            kept = before[name][:before[name].rfind(b"\n") + 1]
+            self.assertTrue(now.startswith(kept), name)
+        with open(os.path.join(d, "run.mcap"), "rb") as f:
+            self.assertEqual(f.read(), before["run.mcap"], "run.mcap was written after the kill")
+        rows = read_rows(os.path.join(d, "agents.csv"))
+        col = {name: rows[0].index(name) for name in ("t", "agent")}
+        kept_rows = before["agents.csv"].count(b"\n") - 1
+        newest_before = max(float(r[col["t"]]) for r in rows[1:kept_rows + 1])
+        leaders = [float(r[0]) for r in read_rows(os.path.join(d, "leaders.csv"))[1:]]
+        leaders_before = before["leaders.csv"].count(b"\n") - 1
+        newest_before = max(newest_before, max(leaders[:leaders_before]))
+        # The gap: from the newest row before the kill to the instant every agent is
+        # recorded again (each finds the new coordinator at its own next announcement).
+        self.assertEqual(gap["start"], newest_before)
+        first_after = {}
+        for r in rows[kept_rows + 1:]:
+            first_after.setdefault(int(r[col["agent"]]), float(r[col["t"]]))
+        self.assertEqual(gap["end"], max(first_after.values()))
+        with open(os.path.join(d, "events.csv")) as f:
+            events = list(csv.DictReader(f))
+        names = [e["event"] for e in events]
+        self.assertIn("coordinator_restarted", names)
+        resumed = events[names.index("recording_resumed")]
+        self.assertEqual(float(resumed["t"]), gap["end"])
+        self.assertGreater(names.index("recording_resumed"), names.index("coordinator_restarted"))
+
+        # Every agent at every period outside the gap: no hole longer than 2.5 periods but
+        # the one across the gap, which begins at its start and ends by its end.
+        period = 1.0 / self.RATE
+        holes = {}
+        by_agent = {}
+        for r in rows[1:]:
+            by_agent.setdefault(int(r[col["agent"]]), []).append(float(r[col["t"]]))
+        self.assertEqual(sorted(by_agent), [1, 2, 3, 4, 5, 6])
+        for agent, ts in by_agent.items():
+            self.assertEqual(ts, sorted(ts), "agent %d out of order" % agent)
+            for t0, t1 in zip(ts, ts[1:]):
+                if t1 - t0 <= 2.5 * period:
+                    continue
+                where = "agent %d: no rows from %r to %r" % (agent, t0, t1)
+                self.assertNotIn(agent, holes, where + ": a second hole")
+                self.assertLessEqual(t0, gap["start"], where)
+                self.assertGreater(t0, gap["start"] - 2.5 * period, where)
+                self.assertLessEqual(t1, gap["end"], where)
+                holes[agent] = (t0, t1)
+        self.assertEqual(sorted(holes), [1, 2, 3, 4, 5, 6], "each agent's one hole is the gap")
+        self.assertEqual(recording["missing_agent_steps"], 0, recording)
+        # run-2.mcap: complete, its agent rows agents.csv's after the gap.
+        doc = mcap_check.read_mcap(self, os.path.join(d, "run-2.mcap"))
+        self.assertTrue(doc["complete"])
+        after = mcap_check.agents_csv(d)[kept_rows:]
+        self.assertEqual(len(doc["agents"]), len(after))
+        mcap_check.check_same_rows(self, after, doc["agents"])
+        lost_steps = sum(round((t1 - t0) / period) - 1 for t0, t1 in holes.values())
+        sys.stderr.write(
+            "coordinator killed at +%.1f s, restarted %.1f s later, its status whole %.1f s "
+            "after that; gap %.3f .. %.3f s (%.3f s; %d agent steps, %d rows read back, %d "
+            "rows after); test %.1f s\n"
+            % (killed_at - started, restarted_at - killed_at, heard_s, gap["start"], gap["end"],
+               gap["end"] - gap["start"], lost_steps, kept_rows, len(after), wall))
 
 
 if __name__ == "__main__":
