@@ -226,8 +226,7 @@ TEST(CoordinatorJournal, AJournalOfAnotherRunIsNamed) {
   EXPECT_EQ(JournalRunMismatch(j, other), "agents = 3: this run has 4");
   other = kRun;
   other.dt = 0.02;
-  EXPECT_EQ(JournalRunMismatch(j, other),
-            "dt = 0.050000000000000003: this run's tick is 0.02 s (another --rate)");
+  EXPECT_EQ(JournalRunMismatch(j, other), "dt = 0.05: this run's tick is 0.02 s (another --rate)");
   other = kRun;
   other.scenario = "polygon30";
   EXPECT_EQ(JournalRunMismatch(j, other), "scenario = table1_hexagon: this run's is polygon30");

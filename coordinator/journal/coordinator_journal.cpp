@@ -391,10 +391,8 @@ std::optional<std::string> JournalRunMismatch(const CoordinatorJournal& journal,
   if (j.clock != run.clock) return "clock = " + j.clock + ": this run's is " + run.clock;
   // The same rate gives the same double (1 / rate).
   if (j.dt != run.dt) {
-    std::ostringstream os;
-    os.precision(17);
-    os << "dt = " << j.dt << ": this run's tick is " << run.dt << " s (another --rate)";
-    return os.str();
+    return "dt = " + json(j.dt).dump() + ": this run's tick is " + json(run.dt).dump() +
+           " s (another --rate)";
   }
   return std::nullopt;
 }

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <fstream>
 #include <functional>
 #include <utility>
@@ -146,6 +147,30 @@ void CoordinatorDaemon::ResumeFrom(const CoordinatorJournal& j) {
   membership_.Restore(j.members, shell::MonotonicNs() + kRestartHearingNs);
   replan_wanted_ = true;  // if the membership moved on from the last epoch's members
   run_start_ns_ = j.run_start_ns;
+  ContinueRecording(j);
+
+  const std::uint32_t in_force = j.LastAccepted();
+  std::string detail = "from " + path.substr(run_dir_.size() + 1) + ": epoch " +
+                       std::to_string(in_force) + " (" + formations_.at(in_force).name +
+                       ") in force";
+  if (j.pending) detail += ", epoch " + std::to_string(*j.pending) + " awaiting the leader";
+  detail += "; " + std::to_string(membership_.MemberCount()) + " of " + std::to_string(n_) +
+            " agents members; recording gap from t = " +
+            (gap_start_ ? Seconds(*gap_start_) : std::string("the start"));
+  const ResumedRecording& found = *recorder_->resumed();
+  std::string cut;
+  for (const std::string& f : found.cut_files) {
+    cut += (cut.empty() ? "; cut last line removed from " : ", ") + f;
+  }
+  spdlog::info(
+      "coordinator restarted into the run: {} ({} agents.csv rows ({} late), {} "
+      "leaders.csv rows, {} events read back{})",
+      detail, found.agent_rows, found.late_rows, found.leader_rows, found.events, cut);
+  if (j.dropped_partial_line) spdlog::warn("{}: its cut last line was dropped", path);
+  Event(RunTimeNow(shell::MonotonicNs()), "coordinator_restarted", 0, in_force, detail);
+}
+
+void CoordinatorDaemon::ContinueRecording(const CoordinatorJournal& j) {
   for (const JournalRecordingCounts& c : j.recording) {
     earlier_recording_.late_agent_samples += c.late_agent_samples;
     earlier_recording_.late_leader_samples += c.late_leader_samples;
@@ -166,7 +191,7 @@ void CoordinatorDaemon::ResumeFrom(const CoordinatorJournal& j) {
     mcap_file_ = "run-" + std::to_string(k) + ".mcap";
     if (std::count(earlier_recording_.mcap_files.begin(), earlier_recording_.mcap_files.end(),
                    mcap_file_) == 0 &&
-        !std::ifstream(run_dir_ + "/" + mcap_file_)) {
+        !std::filesystem::exists(run_dir_ + "/" + mcap_file_)) {
       break;
     }
   }
@@ -176,29 +201,10 @@ void CoordinatorDaemon::ResumeFrom(const CoordinatorJournal& j) {
     recording.segments.push_back({epoch, t, formations_.at(epoch), members_by_epoch_.at(epoch)});
   }
   recorder_.emplace(run_dir_, scenario_, timing_, &recording);
-  const ResumedRecording& found = *recorder_->resumed();
-  gap_start_ = found.newest_t;
+  gap_start_ = recorder_->resumed()->newest_t;
   events_ = recorder_->events();
-  journal_ = JournalWriter::Continue(path, j.whole_bytes);
+  journal_ = JournalWriter::Continue(JournalPath(run_dir_), j.whole_bytes);
   Journal([&](JournalWriter& w) { w.Restart(gap_start_, mcap_file_); });
-
-  const std::uint32_t in_force = j.in_force.empty() ? 0 : j.in_force.back().first;
-  std::string detail = "from " + std::string(path.substr(run_dir_.size() + 1)) + ": epoch " +
-                       std::to_string(in_force) + " (" + formations_.at(in_force).name +
-                       ") in force";
-  if (j.pending) detail += ", epoch " + std::to_string(*j.pending) + " awaiting the leader";
-  detail += "; " + std::to_string(membership_.MemberCount()) + " of " + std::to_string(n_) +
-            " agents members; recording gap from t = " +
-            (gap_start_ ? Seconds(*gap_start_) : std::string("the start"));
-  std::string cut;
-  for (const std::string& f : found.cut_files)
-    cut += (cut.empty() ? "; cut last line removed from " : ", ") + f;
-  spdlog::info(
-      "coordinator restarted into the run: {} ({} agents.csv rows ({} late), {} "
-      "leaders.csv rows, {} events read back{})",
-      detail, found.agent_rows, found.late_rows, found.leader_rows, found.events, cut);
-  if (j.dropped_partial_line) spdlog::warn("{}: its cut last line was dropped", path);
-  Event(RunTimeNow(shell::MonotonicNs()), "coordinator_restarted", 0, in_force, detail);
 }
 
 void CoordinatorDaemon::StartView(int port) {

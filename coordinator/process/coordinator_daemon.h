@@ -93,6 +93,8 @@ class CoordinatorDaemon {
   void PublishSlots(std::uint32_t epoch, const Formation& f, const std::vector<bool>& members);
   // Taking over from a lost coordinator (--resume) and keeping the journal for a successor.
   void ResumeFrom(const CoordinatorJournal& journal);
+  /// The recording read back and continued (RunRecorder's resume), the journal appended to.
+  void ContinueRecording(const CoordinatorJournal& journal);
   /// Each agent's slot as the lost coordinator's FormationSlot writer last held it (which
   /// died with it): what a restarted agent would have found.
   void RepublishSlots();

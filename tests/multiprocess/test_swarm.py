@@ -1012,12 +1012,17 @@ class CoordinatorRestartTest(unittest.TestCase):
                          "every agent in epoch 1 and t = %g s" % self.KILL_AT_S)
             self.assertTrue(Proc.of_recorded(lost).send(signal.SIGKILL), "not our coordinator")
             killed_at = time.monotonic()
+            checkpoint = os.path.join(run.run_dir, "leader.checkpoint")
+            with open(checkpoint) as f:
+                kill_t = json.load(f)["t"]   # the run's time at the kill (LeaderRestartTest)
             self.assertTrue(run.wait_exit(lost.pid, 10), "the coordinator survived SIGKILL")
             before = {}
             for name in ("agents.csv", "leaders.csv", "run.mcap"):
                 with open(os.path.join(run.run_dir, name), "rb") as f:
                     before[name] = f.read()
             time.sleep(max(0.0, killed_at + self.OUTAGE_S - time.monotonic()))
+            with open(checkpoint) as f:
+                restart_t = json.load(f)["t"]
             out = subprocess.run([SWARM, "restart", "coordinator", "--run-dir", run.run_dir],
                                  env=run.env, capture_output=True, text=True, timeout=60)
             self.assertEqual(out.returncode, 0, out.stdout + out.stderr)
@@ -1087,9 +1092,13 @@ class CoordinatorRestartTest(unittest.TestCase):
         self.assertEqual(float(resumed["t"]), gap["end"])
         self.assertGreater(names.index("recording_resumed"), names.index("coordinator_restarted"))
 
-        # Every agent at every period outside the gap: no hole longer than 2.5 periods but
-        # the one across the gap, which begins at its start and ends by its end.
+        # Every agent step outside the gap: the agents number their steps and none is
+        # missing (`missing_agent_steps`, counted by the recorders from each agent's first
+        # sample after the restart), and the one hole in an agent's rows longer than its
+        # longest step (max(5 periods, 0.5 s) after a wait on a loaded machine, DdsRecorder::
+        # ReorderWindowS) is the gap's: it begins at its start and ends by its end.
         period = 1.0 / self.RATE
+        longest_step = max(5 * period, 0.5) + period
         holes = {}
         by_agent = {}
         for r in rows[1:]:
@@ -1098,12 +1107,12 @@ class CoordinatorRestartTest(unittest.TestCase):
         for agent, ts in by_agent.items():
             self.assertEqual(ts, sorted(ts), "agent %d out of order" % agent)
             for t0, t1 in zip(ts, ts[1:]):
-                if t1 - t0 <= 2.5 * period:
+                if t1 - t0 <= longest_step:
                     continue
                 where = "agent %d: no rows from %r to %r" % (agent, t0, t1)
                 self.assertNotIn(agent, holes, where + ": a second hole")
                 self.assertLessEqual(t0, gap["start"], where)
-                self.assertGreater(t0, gap["start"] - 2.5 * period, where)
+                self.assertGreater(t0, gap["start"] - longest_step, where)
                 self.assertLessEqual(t1, gap["end"], where)
                 holes[agent] = (t0, t1)
         self.assertEqual(sorted(holes), [1, 2, 3, 4, 5, 6], "each agent's one hole is the gap")
@@ -1115,12 +1124,15 @@ class CoordinatorRestartTest(unittest.TestCase):
         self.assertEqual(len(doc["agents"]), len(after))
         mcap_check.check_same_rows(self, after, doc["agents"])
         lost_steps = sum(round((t1 - t0) / period) - 1 for t0, t1 in holes.values())
+        self.assertLess(kill_t - gap["start"], 0.75 + 1.0, "the rows lost before the kill")
         sys.stderr.write(
-            "coordinator killed at +%.1f s, restarted %.1f s later, its status whole %.1f s "
-            "after that; gap %.3f .. %.3f s (%.3f s; %d agent steps, %d rows read back, %d "
-            "rows after); test %.1f s\n"
-            % (killed_at - started, restarted_at - killed_at, heard_s, gap["start"], gap["end"],
-               gap["end"] - gap["start"], lost_steps, kept_rows, len(after), wall))
+            "killed at t = %.2f s (newest row %.2f s older), restarted at t = %.2f s, every "
+            "agent recorded again at t = %.2f s (%.2f s after the restart; the status whole "
+            "%.1f s after `swarm restart` returned): gap %.3f .. %.3f s = %.3f s, %d agent "
+            "steps in it lost; %d agents.csv rows read back, %d after; test %.1f s\n"
+            % (kill_t, kill_t - gap["start"], restart_t, gap["end"], gap["end"] - restart_t,
+               heard_s, gap["start"], gap["end"], gap["end"] - gap["start"], lost_steps,
+               kept_rows, len(after), wall))
 
 
 if __name__ == "__main__":
