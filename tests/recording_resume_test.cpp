@@ -39,7 +39,7 @@ LeaderSnapshot Leaders(double x) {
 /// The error ReadRecording throws for `dir`, or "".
 std::string ErrorOf(const std::string& dir, const Scenario& scenario) {
   try {
-    ReadRecording(dir, scenario);
+    ReadRecording(dir, scenario, [](const RecordedAgentRow&) {});
   } catch (const RecordingReadError& e) {
     return e.what();
   }
@@ -69,15 +69,18 @@ TEST(RecordingResume, RowsReadBackAsTheyWereWritten) {
     }
     out.Flush();
   }
-  const RecordedRun run = ReadRecording(dir.path(), scenario);
-  ASSERT_EQ(run.agents.size(), 6U);
+  std::vector<RecordedAgentRow> rows;
+  const RecordedRun run =
+      ReadRecording(dir.path(), scenario, [&](const RecordedAgentRow& r) { rows.push_back(r); });
+  ASSERT_EQ(rows.size(), 6U);
+  EXPECT_EQ(run.agent_rows, 6);
   EXPECT_EQ(run.leader_rows, 1);
   EXPECT_EQ(run.last_leader_t, 0.0);
   EXPECT_FALSE(run.agents_file.cut);
   for (std::size_t i = 0; i < 6; ++i) {
     const AgentSample& a = written[i];
-    const AgentSample& b = run.agents[i].sample;
-    EXPECT_EQ(run.agents[i].t, 0.05 * static_cast<double>(i + 1));
+    const AgentSample& b = rows[i].sample;
+    EXPECT_EQ(rows[i].t, 0.05 * static_cast<double>(i + 1));
     EXPECT_EQ(b.id, a.id);
     EXPECT_EQ(b.state.x, a.state.x);
     EXPECT_EQ(b.state.y, a.state.y);
@@ -115,9 +118,11 @@ TEST(RecordingResume, ThreeDimensionalRowsReadBackToo) {
     out.RecordAgent(0, 1.5, a);
     out.Flush();
   }
-  const RecordedRun run = ReadRecording(dir.path(), scenario);
-  ASSERT_EQ(run.agents.size(), 1U);
-  const AgentSample& b = run.agents[0].sample;
+  std::vector<RecordedAgentRow> rows;
+  const RecordedRun run =
+      ReadRecording(dir.path(), scenario, [&](const RecordedAgentRow& r) { rows.push_back(r); });
+  ASSERT_EQ(rows.size(), 1U);
+  const AgentSample& b = rows[0].sample;
   EXPECT_EQ(b.model, AgentModel::k3D);
   EXPECT_EQ(b.state_3d.x, a.state_3d.x);
   EXPECT_EQ(b.state_3d.z, a.state_3d.z);

@@ -7,7 +7,6 @@
 #include <cstring>
 #include <fstream>
 #include <limits>
-#include <sstream>
 #include <string_view>
 
 namespace swarm {
@@ -55,40 +54,41 @@ std::string Quoted(std::string_view text) {
   return s + (text.size() > 40 ? "..." : "");
 }
 
-std::string FileText(const std::string& path, bool* exists) {
+// Reads `path` a line at a time (a long run's agents.csv is too big to hold): checks the
+// header and passes each whole row after it, without its newline, to on_row(row, line
+// number). A last line without its newline is no row. Returns the file's facts; a file
+// that does not exist has exists = false (`required`: an error).
+template <class OnRow>
+RecordedFile ReadRows(const std::string& path, const std::string& header, bool required,
+                      OnRow&& on_row) {
+  RecordedFile file;
   std::ifstream in(path, std::ios::binary);
-  *exists = static_cast<bool>(in);
-  if (!in) return {};
-  std::ostringstream text;
-  text << in.rdbuf();
+  if (!in) {
+    if (required) throw RecordingReadError(path + ": cannot read: " + std::strerror(errno));
+    return file;
+  }
+  file.exists = true;
+  std::string line;
+  std::size_t number = 0;
+  while (std::getline(in, line)) {
+    if (in.eof()) {  // no newline after it: cut by the kill
+      file.cut = !line.empty();
+      break;
+    }
+    ++number;
+    if (number == 1) {
+      if (line + "\n" != header) {
+        throw RecordingReadError(path + ":1: header = " + Quoted(line) + ": must be " +
+                                 header.substr(0, header.size() - 1) +
+                                 " (another model, or not this recorder's file)");
+      }
+    } else {
+      on_row(line, number);
+    }
+    file.whole_bytes += line.size() + 1;
+  }
   if (in.bad()) throw RecordingReadError(path + ": cannot read: " + std::strerror(errno));
-  return text.str();
-}
-
-// The whole lines of `text` (each without its newline) after the header, checked against
-// `header`; the file's facts into `file`.
-std::vector<std::string_view> WholeLines(const std::string& path, const std::string& text,
-                                         const std::string& header, RecordedFile* file) {
-  const std::size_t last = text.rfind('\n');
-  file->whole_bytes = last == std::string::npos ? 0 : last + 1;
-  file->cut = file->whole_bytes < text.size();
-  // Killed before its first flush: not even the header is whole (the continuation writes it).
-  if (file->whole_bytes == 0) return {};
-  if (text.compare(0, header.size(), header) != 0) {
-    const std::string first = text.substr(0, text.find('\n'));
-    throw RecordingReadError(path + ":1: header = " + Quoted(first) + ": must be " +
-                             header.substr(0, header.size() - 1) +
-                             " (another model, or not this recorder's file)");
-  }
-  std::vector<std::string_view> lines;
-  const std::string_view whole(text.data(), file->whole_bytes);
-  std::size_t begin = header.size();
-  while (begin < whole.size()) {
-    const std::size_t end = whole.find('\n', begin);
-    lines.push_back(whole.substr(begin, end - begin));
-    begin = end + 1;
-  }
-  return lines;
+  return file;
 }
 
 }  // namespace
@@ -176,96 +176,81 @@ std::optional<std::string> ParseAgentRow(const std::string& line, const Scenario
   return std::nullopt;
 }
 
-RecordedRun ReadRecording(const std::string& dir, const Scenario& scenario) {
+RecordedRun ReadRecording(const std::string& dir, const Scenario& scenario,
+                          const std::function<void(const RecordedAgentRow&)>& on_agent_row) {
   RecordedRun run;
-  // agents.csv
   const std::string agents_path = dir + "/agents.csv";
-  const std::string agents_text = FileText(agents_path, &run.agents_file.exists);
-  if (!run.agents_file.exists) {
-    throw RecordingReadError(agents_path + ": cannot read: " + std::strerror(errno));
-  }
-  std::size_t n = 1;
-  std::string line;
-  for (std::string_view l :
-       WholeLines(agents_path, agents_text, AgentsCsvHeader(scenario), &run.agents_file)) {
-    ++n;
-    line.assign(l);
-    RecordedAgentRow row;
-    if (auto why = ParseAgentRow(line, scenario, &row)) {
-      throw RecordingReadError(agents_path + ":" + std::to_string(n) + ": " + *why);
-    }
-    run.agents.push_back(row);
-  }
+  RecordedAgentRow row;
+  run.agents_file = ReadRows(
+      agents_path, AgentsCsvHeader(scenario), true, [&](const std::string& line, std::size_t n) {
+        if (auto why = ParseAgentRow(line, scenario, &row)) {
+          throw RecordingReadError(agents_path + ":" + std::to_string(n) + ": " + *why);
+        }
+        ++run.agent_rows;
+        on_agent_row(row);
+      });
   // leaders.csv: checked row by row; its last t is all a continuation needs.
   const std::string leaders_path = dir + "/leaders.csv";
-  const std::string leaders_text = FileText(leaders_path, &run.leaders_file.exists);
-  if (!run.leaders_file.exists) {
-    throw RecordingReadError(leaders_path + ": cannot read: " + std::strerror(errno));
-  }
   const std::string leaders_header = LeadersCsvHeader(scenario);
-  const std::size_t leader_columns = Split(leaders_header).size();
-  n = 1;
-  for (std::string_view l :
-       WholeLines(leaders_path, leaders_text, leaders_header, &run.leaders_file)) {
-    ++n;
-    const std::vector<std::string_view> fields = Split(l);
-    const std::string where = leaders_path + ":" + std::to_string(n) + ": ";
-    if (fields.size() != leader_columns) {
-      throw RecordingReadError(where + std::to_string(fields.size()) + " columns: must have " +
-                               std::to_string(leader_columns));
-    }
-    double t = 0.0;
-    for (std::size_t i = 0; i < fields.size(); ++i) {
-      double x = 0.0;
-      if (!ParseNumber(fields[i], &x)) {
-        throw RecordingReadError(where + "column " + std::to_string(i + 1) + " = " +
-                                 Quoted(fields[i]) + ": must be a number");
-      }
-      if (i == 0) t = x;
-    }
-    if (!std::isfinite(t)) throw RecordingReadError(where + "t: must be finite");
-    if (run.last_leader_t && t < *run.last_leader_t) {
-      throw RecordingReadError(where + "t = " + Quoted(fields[0]) +
-                               ": before the row above (leaders.csv is in time order)");
-    }
-    run.last_leader_t = t;
-    ++run.leader_rows;
-  }
+  const std::size_t leader_columns =
+      Split(std::string_view(leaders_header).substr(0, leaders_header.size() - 1)).size();
+  run.leaders_file =
+      ReadRows(leaders_path, leaders_header, true, [&](const std::string& line, std::size_t n) {
+        const std::vector<std::string_view> fields = Split(line);
+        const std::string where = leaders_path + ":" + std::to_string(n) + ": ";
+        if (fields.size() != leader_columns) {
+          throw RecordingReadError(where + std::to_string(fields.size()) + " columns: must have " +
+                                   std::to_string(leader_columns));
+        }
+        double t = 0.0;
+        for (std::size_t i = 0; i < fields.size(); ++i) {
+          double x = 0.0;
+          if (!ParseNumber(fields[i], &x)) {
+            throw RecordingReadError(where + "column " + std::to_string(i + 1) + " = " +
+                                     Quoted(fields[i]) + ": must be a number");
+          }
+          if (i == 0) t = x;
+        }
+        if (!std::isfinite(t)) throw RecordingReadError(where + "t: must be finite");
+        if (run.last_leader_t && t < *run.last_leader_t) {
+          throw RecordingReadError(where + "t = " + Quoted(fields[0]) +
+                                   ": before the row above (leaders.csv is in time order)");
+        }
+        run.last_leader_t = t;
+        ++run.leader_rows;
+      });
   // events.csv: written only once something happened.
   const std::string events_path = dir + "/events.csv";
-  const std::string events_text = FileText(events_path, &run.events_file.exists);
-  if (!run.events_file.exists) return run;
-  n = 1;
-  for (std::string_view l :
-       WholeLines(events_path, events_text, kEventsCsvHeader, &run.events_file)) {
-    ++n;
-    const std::vector<std::string_view> fields = Split(l);
-    const std::string where = events_path + ":" + std::to_string(n) + ": ";
-    if (fields.size() != 5) {
-      throw RecordingReadError(where + std::to_string(fields.size()) +
-                               " columns: must have 5 (t,event,agent,epoch,detail)");
-    }
-    RunEvent e;
-    long agent = 0;
-    long epoch = 0;
-    if (!ParseNumber(fields[0], &e.t) || !std::isfinite(e.t)) {
-      throw RecordingReadError(where + "t = " + Quoted(fields[0]) + ": must be a finite number");
-    }
-    if (fields[1].empty()) throw RecordingReadError(where + "event: must not be empty");
-    if (!ParseInteger(fields[2], 0, static_cast<long>(scenario.AgentCount()), &agent)) {
-      throw RecordingReadError(where + "agent = " + Quoted(fields[2]) + ": must be 0..N (" +
-                               std::to_string(scenario.AgentCount()) + ")");
-    }
-    if (!ParseInteger(fields[3], -1, std::numeric_limits<std::uint32_t>::max(), &epoch)) {
-      throw RecordingReadError(where + "epoch = " + Quoted(fields[3]) +
-                               ": must be -1 (none) or an epoch");
-    }
-    e.what = std::string(fields[1]);
-    e.agent = static_cast<int>(agent);
-    e.epoch = epoch;
-    e.detail = std::string(fields[4]);
-    run.events.push_back(e);
-  }
+  run.events_file =
+      ReadRows(events_path, kEventsCsvHeader, false, [&](const std::string& line, std::size_t n) {
+        const std::vector<std::string_view> fields = Split(line);
+        const std::string where = events_path + ":" + std::to_string(n) + ": ";
+        if (fields.size() != 5) {
+          throw RecordingReadError(where + std::to_string(fields.size()) +
+                                   " columns: must have 5 (t,event,agent,epoch,detail)");
+        }
+        RunEvent e;
+        long agent = 0;
+        long epoch = 0;
+        if (!ParseNumber(fields[0], &e.t) || !std::isfinite(e.t)) {
+          throw RecordingReadError(where + "t = " + Quoted(fields[0]) +
+                                   ": must be a finite number");
+        }
+        if (fields[1].empty()) throw RecordingReadError(where + "event: must not be empty");
+        if (!ParseInteger(fields[2], 0, static_cast<long>(scenario.AgentCount()), &agent)) {
+          throw RecordingReadError(where + "agent = " + Quoted(fields[2]) + ": must be 0..N (" +
+                                   std::to_string(scenario.AgentCount()) + ")");
+        }
+        if (!ParseInteger(fields[3], -1, std::numeric_limits<std::uint32_t>::max(), &epoch)) {
+          throw RecordingReadError(where + "epoch = " + Quoted(fields[3]) +
+                                   ": must be -1 (none) or an epoch");
+        }
+        e.what = std::string(fields[1]);
+        e.agent = static_cast<int>(agent);
+        e.epoch = epoch;
+        e.detail = std::string(fields[4]);
+        run.events.push_back(e);
+      });
   return run;
 }
 

@@ -7,6 +7,7 @@
 // FILE:LINE, the column and the rule.
 
 #include <cstddef>
+#include <functional>
 #include <optional>
 #include <stdexcept>
 #include <string>
@@ -44,7 +45,7 @@ struct RecordedFile {
 };
 
 struct RecordedRun {
-  std::vector<RecordedAgentRow> agents;  ///< agents.csv's rows in file order
+  long agent_rows = 0;
   long leader_rows = 0;
   std::optional<double> last_leader_t;  ///< leaders.csv's last row (it is in time order)
   std::vector<RunEvent> events;         ///< events.csv's rows
@@ -52,8 +53,11 @@ struct RecordedRun {
 };
 
 /// Reads `dir`'s agents.csv and leaders.csv (both must exist, with `scenario`'s header)
-/// and events.csv (if there). Throws RecordingReadError.
-RecordedRun ReadRecording(const std::string& dir, const Scenario& scenario);
+/// and events.csv (if there), a line at a time: each agents.csv row goes to
+/// on_agent_row, in file order, as it is read (a long run's file is not held in memory).
+/// Throws RecordingReadError.
+RecordedRun ReadRecording(const std::string& dir, const Scenario& scenario,
+                          const std::function<void(const RecordedAgentRow&)>& on_agent_row);
 
 /// Parses one agents.csv row of `scenario` (without its newline) into its time and
 /// sample, or says why not ("pos_err = x: must be a number"); agent ids must be

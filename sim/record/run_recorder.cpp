@@ -63,8 +63,28 @@ RunRecorder::RunRecorder(const std::string& dir, const Scenario& scenario,
 }
 
 void RunRecorder::Resume(const RecordingResume& resume) {
-  const RecordedRun run = ReadRecording(dir_, scenario_);
   ResumedRecording info;
+  // The settle times, the final rows and the tally, rebuilt from the rows in time order as
+  // they are read, each formation beginning where it came into force (before the agents
+  // of that time, as the realtime recorder writes the leaders first).
+  std::size_t next = 0;
+  auto begin_until = [&](double t) {
+    for (; next < resume.segments.size() && resume.segments[next].t <= t; ++next) {
+      const RecordingResume::Segment& s = resume.segments[next];
+      BeginSegment(s.t, s.formation, s.members);
+    }
+  };
+  std::optional<double> newest;
+  const RecordedRun run = ReadRecording(dir_, scenario_, [&](const RecordedAgentRow& row) {
+    if (newest && row.t < *newest) {
+      ++info.late_rows;  // written late: the settle times and the tally never saw it
+      return;
+    }
+    begin_until(row.t);
+    newest = row.t;
+    Observe(0, row.t, row.sample, std::lround(std::floor(row.t / coverage_dt_)));
+  });
+  begin_until(std::numeric_limits<double>::infinity());
   // A cut last line is no row: it goes before anything is appended.
   auto cut = [&](const char* name, const RecordedFile& file) {
     if (!file.exists) return;
@@ -87,29 +107,8 @@ void RunRecorder::Resume(const RecordingResume& resume) {
     events_noted_ = run.events;
   }
   mcap_ = std::make_unique<RunMcap>(dir_ + "/" + resume.mcap_file, scenario_);
-  // The settle times, the final rows and the tally, rebuilt from the rows in time order,
-  // each formation beginning where it came into force (before the agents of that time, as
-  // the realtime recorder writes the leaders first).
-  std::size_t next = 0;
-  auto begin_until = [&](double t) {
-    for (; next < resume.segments.size() && resume.segments[next].t <= t; ++next) {
-      const RecordingResume::Segment& s = resume.segments[next];
-      BeginSegment(s.t, s.formation, s.members);
-    }
-  };
-  std::optional<double> newest;
-  for (const RecordedAgentRow& row : run.agents) {
-    if (newest && row.t < *newest) {
-      ++info.late_rows;  // written late: the settle times and the tally never saw it
-      continue;
-    }
-    begin_until(row.t);
-    newest = row.t;
-    Observe(0, row.t, row.sample, std::lround(std::floor(row.t / coverage_dt_)));
-  }
-  begin_until(std::numeric_limits<double>::infinity());
   if (!formations_.empty()) mcap_->BeginFormation(formations_.back().second);
-  info.agent_rows = static_cast<long>(run.agents.size());
+  info.agent_rows = run.agent_rows;
   info.leader_rows = run.leader_rows;
   info.events = static_cast<long>(run.events.size());
   info.newest_t = newest;
