@@ -104,7 +104,7 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
   }
   if (recorder_) {
     recorder_->OnFormation([this](std::uint32_t epoch, double t) {
-      Journal([&](JournalWriter& j) { j.InForce(epoch, t); });
+      WriteJournal([&](JournalWriter& j) { j.InForce(epoch, t); });
     });
   }
   if (view_port) StartView(*view_port);
@@ -204,7 +204,7 @@ void CoordinatorDaemon::ContinueRecording(const CoordinatorJournal& j) {
   gap_start_ = recorder_->resumed()->newest_t;
   events_ = recorder_->events();
   journal_ = JournalWriter::Continue(JournalPath(run_dir_), j.whole_bytes);
-  Journal([&](JournalWriter& w) { w.Restart(gap_start_, mcap_file_); });
+  WriteJournal([&](JournalWriter& w) { w.Restart(gap_start_, mcap_file_); });
 }
 
 void CoordinatorDaemon::StartView(int port) {
@@ -349,7 +349,7 @@ void CoordinatorDaemon::TakeLeader() {
       const std::int64_t run_start = s.stamp_ns - std::llround(s.t * 1e9);
       if (!run_start_ns_ || std::abs(run_start - *run_start_ns_) > kClockJournalSlackNs) {
         run_start_ns_ = run_start;
-        Journal([&](JournalWriter& j) { j.Clock(run_start); });
+        WriteJournal([&](JournalWriter& j) { j.Clock(run_start); });
       }
     }
     if (leader_lost_) {
@@ -455,7 +455,7 @@ void CoordinatorDaemon::OnRemove(const swarm_RemoveRequest& r) {
   if (membership_.MemberCount() == 1)
     return refuse("agent " + std::to_string(id) + " is the last one");
   membership_.Leave(static_cast<int>(id));
-  Journal([&](JournalWriter& j) { j.Member(static_cast<int>(id), MemberState::kLeaving); });
+  WriteJournal([&](JournalWriter& j) { j.Member(static_cast<int>(id), MemberState::kLeaving); });
   spdlog::info("agent {} leaves the formation", id);
   Event(RunTimeNow(shell::MonotonicNs()), MembershipChangeName(MembershipChange::Kind::kLeaving),
         static_cast<int>(id), -1, "removed from the CLI");
@@ -490,7 +490,7 @@ void CoordinatorDaemon::StartReshape(const Formation& design, std::int64_t at_ti
   formations_[epoch] = f;
   members_by_epoch_[epoch] = members;
   // In the journal before any agent or the leader can hear of the epoch.
-  Journal([&](JournalWriter& j) {
+  WriteJournal([&](JournalWriter& j) {
     JournalEpoch e{epoch, source, design, f, members, std::nullopt};
     if (client) e.client = ClientRequest{client->client_id, client->request_id};
     j.Epoch(e);
@@ -564,7 +564,7 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
         spdlog::info("agent {} has left", c.id);
         break;
     }
-    Journal([&](JournalWriter& j) {
+    WriteJournal([&](JournalWriter& j) {
       j.Member(c.id, c.kind == MembershipChange::Kind::kRejoined ? MemberState::kMember
                                                                  : MemberState::kLost);
     });
@@ -626,7 +626,7 @@ void CoordinatorDaemon::WatchBraking(int id, double speed, std::int64_t now) {
 
 void CoordinatorDaemon::CompleteReshape(const CommandAnswer& leader_answer, bool from_leader) {
   const bool accepted = leader_answer.accepted;
-  Journal([&](JournalWriter& j) {
+  WriteJournal([&](JournalWriter& j) {
     j.LeaderAnswer(pending_->epoch, accepted, accepted ? "" : leader_answer.reason);
   });
   if (pending_->client) {
@@ -674,7 +674,7 @@ void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
 
 // ---- the journal and a restart ----
 
-void CoordinatorDaemon::Journal(const std::function<void(JournalWriter&)>& write) {
+void CoordinatorDaemon::WriteJournal(const std::function<void(JournalWriter&)>& write) {
   if (!journal_) return;
   try {
     write(*journal_);
@@ -688,7 +688,7 @@ void CoordinatorDaemon::Journal(const std::function<void(JournalWriter&)>& write
 }
 
 void CoordinatorDaemon::AnswerCli(const swarm_RequestHeader& header, const CommandAnswer& answer) {
-  Journal([&](JournalWriter& j) {
+  WriteJournal([&](JournalWriter& j) {
     j.CliAnswer({ClientRequest{header.client_id, header.request_id}, answer.accepted, answer.reason,
                  answer.payload});
   });
@@ -704,9 +704,10 @@ void CoordinatorDaemon::RepublishSlots() {
                                         f.slots[static_cast<std::size_t>(i)]));
   }
   const std::uint32_t current = next_epoch_ - 1;
-  if (view_)
+  if (view_) {
     view_->Update(
         [&](view::ViewModel& m) { m.ObserveFormation(current, formations_.at(current)); });
+  }
 }
 
 void CoordinatorDaemon::SettleInheritedEpoch(std::uint32_t leader_epoch) {
@@ -742,7 +743,7 @@ void CoordinatorDaemon::WatchRecording(std::int64_t now) {
     if (all_heard && !end) end = recorder_->FirstWrittenTime();  // no member left: the leader's
     if (all_heard && end) {
       gap_end_ = end;
-      Journal([&](JournalWriter& j) { j.GapEnd(*end); });
+      WriteJournal([&](JournalWriter& j) { j.GapEnd(*end); });
       const std::string detail = "every member recorded again from t = " + Seconds(*end) +
                                  "; nothing between the newest row before the restart at t = " +
                                  (gap_start_ ? Seconds(*gap_start_) : std::string("0 s")) +
@@ -764,7 +765,7 @@ void CoordinatorDaemon::WatchRecording(std::int64_t now) {
     return;
   }
   journaled_counts_ = c;
-  Journal([&](JournalWriter& j) { j.Recording(c); });
+  WriteJournal([&](JournalWriter& j) { j.Recording(c); });
 }
 
 // ---- status and the end ----

@@ -103,7 +103,7 @@ class CoordinatorDaemon {
   void SettleInheritedEpoch(std::uint32_t leader_epoch);
   /// Runs `write` on the journal; a journal that cannot be written is logged and given up
   /// (the run goes on; a restart would then find it behind).
-  void Journal(const std::function<void(JournalWriter&)>& write);
+  void WriteJournal(const std::function<void(JournalWriter&)>& write);
   /// Answers a CLI request that changes the swarm (reshape, remove), journaled first.
   void AnswerCli(const swarm_RequestHeader& header, const CommandAnswer& answer);
   /// The run's clock origin, the recording's counts and (resumed) the gap's end, journaled
