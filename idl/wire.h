@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "agent/control/agent_core.h"
+#include "agent/control/leader_prediction.h"
 #include "agent/control/virtual_leaders.h"
 #include "coordinator/plan/formation.h"
 #include "coordinator/plan/slot_assignment.h"
@@ -34,10 +35,9 @@ std::optional<std::string> ValidateLeaderState(const swarm_LeaderState& s);
 VirtualLeaders LeadersFromWire(const swarm_LeaderState& s);
 /// The leaders with their z components, for 3D agents.
 VirtualLeaders3D Leaders3DFromWire(const swarm_LeaderState& s);
-/// The leaders `tau` seconds after the sample, at constant acceleration (realtime agents
-/// extrapolate the freshest sample to now).
-VirtualLeaders ExtrapolateLeaders(const VirtualLeaders& leaders, double tau);
-VirtualLeaders3D ExtrapolateLeaders3D(const VirtualLeaders3D& leaders, double tau);
+/// The sample's leaders with the structure's state and rates: what a realtime agent
+/// predicts the leaders from, between samples (PredictLeaders).
+LeaderMotion LeaderMotionFromWire(const swarm_LeaderState& s);
 /// The snapshot part the recorder writes (positions, frame angle, path heading, speed).
 LeaderSnapshot SnapshotFromWire(const swarm_LeaderState& s);
 
@@ -97,8 +97,8 @@ swarm_TargetState TargetStateToWire(const TargetObservation& o);
 /// Why the sample is unusable (non-finite, or beyond the plausibility bounds), or nullopt.
 std::optional<std::string> ValidateTargetState(const swarm_TargetState& s);
 TargetObservation TargetStateFromWire(const swarm_TargetState& s);
-/// The target `tau` seconds later, along its arc at constant speed and turn rate
-/// (omega_dot is not applied). Requires |tau| small enough that stamp_ns stays in range.
+/// The target `tau` seconds later at constant speed, turning at omega + omega_dot s (the
+/// exact arc when omega_dot = 0). Requires |tau| small enough that stamp_ns stays in range.
 TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau);
 
 // Requests (idl/requests.h carries them; these are their contents) ---------------------

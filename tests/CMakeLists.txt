@@ -23,16 +23,19 @@ swarm_add_unit_test(unicycle_test swarm_agent_control)
 swarm_add_unit_test(formation_errors_test swarm_agent_control)
 swarm_add_unit_test(formation_controller_test swarm_agent_control swarm_leader_structure)
 swarm_add_unit_test(virtual_structure_test swarm_leader_structure)
+swarm_add_unit_test(leader_prediction_test swarm_agent_control swarm_leader_structure)
 swarm_add_unit_test(formation_test swarm_coordinator_plan)
 swarm_add_unit_test(slot_assignment_test swarm_coordinator_plan)
 swarm_add_unit_test(scenario_loader_test swarm_scenario_loader)
 swarm_add_unit_test(simulation_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner)
-swarm_add_unit_test(sim_cli_test swarm_runner)
+swarm_add_unit_test(sim_cli_test swarm_runner nlohmann_json::nlohmann_json)
 swarm_add_unit_test(agent_core_test swarm_agent_control)
 swarm_add_unit_test(polar_controller_test swarm_agent_control)
 swarm_add_unit_test(robust_redesign_test swarm_agent_control)
 swarm_add_unit_test(robust_run_test swarm_test_scenarios swarm_scenario_loader swarm_runner)
 swarm_add_unit_test(surveillance_sim_test swarm_test_scenarios swarm_scenario_loader swarm_record swarm_runner)
+swarm_add_unit_test(surveillance_flight_test swarm_test_scenarios swarm_scenario_loader swarm_record
+  swarm_runner)
 swarm_add_unit_test(formation_controller3d_test swarm_agent_control)
 swarm_add_unit_test(epoch_schedule_test swarm_leader_structure)
 swarm_add_unit_test(leader_checkpoint_test swarm_leader_checkpoint nlohmann_json::nlohmann_json)
@@ -118,3 +121,5 @@ swarm_add_multiprocess_tests(test_swarm.py LockstepTest Lockstep3DTest Assignmen
 # Agents lost, added and removed at runtime, faults injected and scored.
 swarm_add_multiprocess_tests(test_membership.py AgentLossTest SpareUavTest FaultInjectionTest
   LockstepLossTest)
+# Realtime runs as accurate as lockstep (issue #13).
+swarm_add_multiprocess_tests(test_fidelity.py FidelityTest)

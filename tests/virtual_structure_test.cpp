@@ -32,6 +32,13 @@ void ExpectKinematicsConsistent(const VirtualStructureParams& params) {
   }
   EXPECT_NEAR((sp.vs.frame_angle - sm.vs.frame_angle) / (2 * h), s0.frame_rate, 1e-8);
   EXPECT_NEAR((sp.frame_rate - sm.frame_rate) / (2 * h), s0.frame_accel, 1e-7);
+  // The rates one order further (what realtime agents predict the leaders with).
+  EXPECT_NEAR((sp.frame_accel - sm.frame_accel) / (2 * h), s0.frame_jerk, 1e-7);
+  EXPECT_NEAR((sp.vs.path_heading - sm.vs.path_heading) / (2 * h), s0.path_rate, 1e-8);
+  EXPECT_NEAR((sp.path_rate - sm.path_rate) / (2 * h), s0.path_accel, 1e-7);
+  EXPECT_NEAR((sp.vs.speed - sm.vs.speed) / (2 * h), s0.speed_rate, 1e-8);
+  EXPECT_NEAR((sp.speed_rate - sm.speed_rate) / (2 * h), s0.speed_accel, 1e-7);
+  EXPECT_NEAR((sp.vertical.z_ddot - sm.vertical.z_ddot) / (2 * h), s0.vertical.z_dddot, 1e-7);
   EXPECT_NEAR((s0.leaders.vl2.p - s0.leaders.vl1.p).norm(), params.vl2_distance, 1e-12);
 }
 
@@ -59,6 +66,9 @@ TEST(VirtualStructureTest, InitialRatesMatchThePaper) {
 TEST(VirtualStructureTest, KinematicsConsistentInEveryFrameMode) {
   VirtualStructureParams p = ChapterTwo();
   ExpectKinematicsConsistent(p);
+  p.speed_rate = {0.0, 0.05, 0.2, 0.0};  // VL1 speeding up and down: Omega'' has v1', v1''
+  p.climb_rate = {0.5, 0.2, 0.3, 0.1};
+  ExpectKinematicsConsistent(p);
   p.frame_mode = FrameMode::kRate;
   p.frame_rate = {0.1, 0.05, 0.3, 0.0};
   p.speed_rate = {0.0, 0.1, 0.2, 0.0};
@@ -75,6 +85,25 @@ TEST(VirtualStructureTest, FrameAngleIsIndependentOfPathHeadingInRateMode) {
   for (int k = 0; k < 10000; ++k) vs.Step(1e-3);
   EXPECT_NEAR(vs.state().frame_angle, 0.0, 1e-15);
   EXPECT_NEAR(vs.state().path_heading, kPi / 2 + 2.0, 1e-9);
+}
+
+TEST(VirtualStructureTest, RiddenPathTurnsAtTheSourcesRate) {
+  // A realtime surveillance leader: the path profile says psi' = 0.2, the target reports
+  // 0.5 rad/s, growing by 0.1 rad/s^2. VL1's acceleration and the published rates are the
+  // target's, and the structure turns as it does until the next sample.
+  VirtualStructureParams p;
+  p.path_rate = Sinusoid::Constant(0.2);
+  p.frame_mode = FrameMode::kRate;
+  VirtualStructure vs(p, Start());
+  vs.RidePath({3.0, 4.0}, 0.3, 10.0, 0.5, 0.1);
+  const LeaderSnapshot s = vs.Snapshot();
+  EXPECT_EQ(s.path_rate, 0.5);
+  EXPECT_EQ(s.path_accel, 0.1);
+  EXPECT_NEAR((s.leaders.vl1.a - 10.0 * 0.5 * HeadingPerp(0.3)).norm(), 0.0, 1e-15);
+  for (int k = 0; k < 100; ++k) vs.Step(0.01);
+  EXPECT_NEAR(vs.state().path_heading, 0.3 + 0.5 * 1.0 + 0.5 * 0.1 * 1.0, 1e-12);
+  EXPECT_NEAR(vs.Snapshot().path_rate, 0.6, 1e-12);
+  EXPECT_THROW(vs.RidePath({0, 0}, 0, 1, std::nan(""), 0), std::invalid_argument);
 }
 
 TEST(VirtualStructureTest, RejectsInfeasibleParameters) {

@@ -57,11 +57,46 @@ TEST(WireTest, LeaderStateBeyondTheTimeOrTickBoundsIsRejected) {
   EXPECT_FALSE(ValidateLeaderState(s).has_value());
 }
 
-TEST(WireTest, ExtrapolationIsConstantAcceleration) {
-  const VirtualLeaders l = ExtrapolateLeaders(LeadersFromWire(GoodLeader()), 2.0);
-  EXPECT_DOUBLE_EQ(l.vl1.p.x(), 1 + 0.5 * 0.1 * 4);
-  EXPECT_DOUBLE_EQ(l.vl1.p.y(), 2 + 2.0);
-  EXPECT_DOUBLE_EQ(l.vl1.v.x(), 0.2);
+TEST(WireTest, LeaderMotionCarriesTheStructuresRates) {
+  LeaderSnapshot snap;
+  snap.leaders.vl1 = {{1, 2}, {0, 1}, {0.1, 0}};
+  snap.leaders.vl2 = {{11, 2}, {0, 2}, {0, 0.2}};
+  snap.vs.frame_angle = 0.3;
+  snap.vs.path_heading = 0.4;
+  snap.vs.speed = 1.5;
+  snap.frame_rate = 0.02;
+  snap.frame_accel = 0.003;
+  snap.frame_jerk = -0.004;
+  snap.path_rate = 0.05;
+  snap.path_accel = 0.006;
+  snap.speed_rate = 0.07;
+  snap.speed_accel = 0.008;
+  snap.vertical = {12, 0.5, 0.09, -0.01};
+  const swarm_LeaderState s =
+      LeaderStateToWire(snap, 7, 0.07, 2, swarm_RUN_CLOCK_REALTIME, false, 9);
+  const LeaderMotion m = LeaderMotionFromWire(s);
+  EXPECT_EQ(m.leaders.vl1.p.z(), 12);
+  EXPECT_EQ(m.leaders.vl2.v.z(), 0.5);
+  EXPECT_EQ(m.frame_angle, 0.3);
+  EXPECT_EQ(m.path_heading, 0.4);
+  EXPECT_EQ(m.speed, 1.5);
+  EXPECT_EQ(m.frame_rate, 0.02);
+  EXPECT_EQ(m.frame_accel, 0.003);
+  EXPECT_EQ(m.frame_jerk, -0.004);
+  EXPECT_EQ(m.path_rate, 0.05);
+  EXPECT_EQ(m.path_accel, 0.006);
+  EXPECT_EQ(m.speed_rate, 0.07);
+  EXPECT_EQ(m.speed_accel, 0.008);
+  EXPECT_EQ(m.climb_jerk, -0.01);
+  const LeaderSnapshot back = SnapshotFromWire(s);
+  EXPECT_EQ(back.frame_jerk, -0.004);
+  EXPECT_EQ(back.vertical.z_dddot, -0.01);
+  swarm_LeaderState bad = s;
+  bad.frame_jerk = kNaN;
+  EXPECT_EQ(ValidateLeaderState(bad).value(), "LeaderState: a frame or path value is not finite");
+  bad = s;
+  bad.climb_jerk = std::numeric_limits<double>::infinity();
+  EXPECT_TRUE(ValidateLeaderState(bad).has_value());
 }
 
 TEST(WireTest, SlotIsValidatedForKeyAndValues) {
@@ -239,6 +274,19 @@ TEST(WireTest, TargetExtrapolationFollowsTheArc) {
   EXPECT_NEAR(half.heading, kPiForTest, 1e-12);
   o.omega = 0.0;  // a line
   EXPECT_NEAR(ExtrapolateTarget(o, 1.5).position.x(), 3.0, 1e-12);
+  // Turning ever faster: psi(s) = omega_dot s^2 / 2, against a fine midpoint sum.
+  o.omega_dot = 0.8;
+  const double tau = 0.2;
+  const TargetObservation turning = ExtrapolateTarget(o, tau);
+  Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+  const int n = 200000;
+  for (int k = 0; k < n; ++k) {
+    const double s = (k + 0.5) * tau / n;
+    sum += (tau / n) * 2.0 * Eigen::Vector2d(std::cos(0.4 * s * s), std::sin(0.4 * s * s));
+  }
+  EXPECT_NEAR((turning.position - o.position - sum).norm(), 0.0, 1e-10);
+  EXPECT_NEAR(turning.heading, 0.4 * tau * tau, 1e-15);
+  EXPECT_NEAR(turning.omega, 0.8 * tau, 1e-15);
 }
 
 // ---- requests ----------------------------------------------------------------------

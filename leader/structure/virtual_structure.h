@@ -22,6 +22,7 @@
 // h(Theta_B), z_VS). In 2D runs the altitude stays 0.
 
 #include <Eigen/Core>
+#include <optional>
 
 #include "agent/control/formation_controller3d.h"
 #include "agent/control/virtual_leaders.h"
@@ -37,6 +38,7 @@ struct Sinusoid {
 
   double Value(double t) const;
   double Derivative(double t) const;
+  double SecondDerivative(double t) const;
   static Sinusoid Constant(double value) { return {value, 0.0, 0.0, 0.0}; }
 };
 
@@ -75,9 +77,10 @@ struct VirtualStructureFullState {
 
 /// The leaders' common vertical motion: z_VS and its first two derivatives.
 struct VerticalKinematics {
-  double z = 0.0;       ///< m
-  double z_dot = 0.0;   ///< m/s
-  double z_ddot = 0.0;  ///< m/s^2
+  double z = 0.0;        ///< m
+  double z_dot = 0.0;    ///< m/s
+  double z_ddot = 0.0;   ///< m/s^2
+  double z_dddot = 0.0;  ///< m/s^3
 };
 
 /// Everything the leader publishes for one tick.
@@ -86,7 +89,14 @@ struct LeaderSnapshot {
   VirtualLeaders leaders;
   double frame_rate = 0.0;      ///< Omega, rad/s
   double frame_accel = 0.0;     ///< Omega', rad/s^2
-  VerticalKinematics vertical;  ///< both leaders' altitude, climb rate and its derivative
+  VerticalKinematics vertical;  ///< both leaders' altitude, climb rate and its derivatives
+  // The structure's rates one order further than the leaders' accelerations need: a
+  // realtime agent predicts the leaders between samples with them (leader_prediction.h).
+  double path_rate = 0.0;    ///< psi', rad/s
+  double path_accel = 0.0;   ///< psi'', rad/s^2
+  double speed_rate = 0.0;   ///< v_VS', m/s^2
+  double speed_accel = 0.0;  ///< v_VS'', m/s^3
+  double frame_jerk = 0.0;   ///< Omega'', rad/s^3
 };
 
 /// The 3D leaders of a snapshot: the horizontal kinematics of `leaders` with the common
@@ -128,6 +138,15 @@ class VirtualStructure {
   /// are left alone. Throws std::invalid_argument if a value is not finite.
   void SetPathState(const Eigen::Vector2d& position, double path_heading, double speed);
 
+  /// SetPathState with the source's own turn rate: from now on psi' = turn_rate +
+  /// turn_accel (t - now) instead of the path-rate profile, until the next call. A
+  /// realtime surveillance leader rides the target's reported motion this way, so that
+  /// VL1's acceleration (v psi' hp(psi)) is the target's, not the scenario's script
+  /// evaluated on a clock the target process does not share. Throws
+  /// std::invalid_argument if a value is not finite.
+  void RidePath(const Eigen::Vector2d& position, double path_heading, double speed,
+                double turn_rate, double turn_accel);
+
   /// Sets the VS speed v_VS now (a step in the leaders' velocity, which the agents' law
   /// absorbs like any error). Throws std::invalid_argument if not finite or, in kVl2Speed,
   /// not below vl2_speed.
@@ -140,12 +159,22 @@ class VirtualStructure {
   Rates RatesAt(const VirtualStructureState& s) const;
   VerticalKinematics VerticalAt(const VirtualStructureState& s) const;
   double FrameAccel(const VirtualStructureState& s, const Rates& rates) const;
+  double FrameJerk(const VirtualStructureState& s, const Rates& rates, double frame_accel) const;
   static void Validate(const VirtualStructureParams& params, const VirtualStructureState& state);
 
   VirtualStructureParams params_;
   VirtualStructureState state_;
   double profile_origin_ = 0.0;  ///< time at which the current profiles start
   double climb_origin_ = 0.0;    ///< time at which the climb profile starts (not re-based)
+  /// RidePath's turn rate: psi'(t) = rate + accel (t - since), replacing params_.path_rate.
+  struct RiddenTurn {
+    double rate = 0.0;
+    double accel = 0.0;
+    double since = 0.0;
+  };
+  std::optional<RiddenTurn> ridden_turn_;
+  double PathRate(double t) const;
+  double PathAccel(double t) const;
 };
 
 /// The chapter II run (Table I, docs/math.md section 7): VL1 a unicycle at speed 1 from
