@@ -369,8 +369,7 @@ TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
     if (std::abs(turn) < 1e-9) {
       e.position += o.speed * tau * Heading(o.heading);
     } else {
-      e.position +=
-          (o.speed / o.omega) * (HeadingPerp(o.heading) - HeadingPerp(o.heading + turn));
+      e.position += (o.speed / o.omega) * (HeadingPerp(o.heading) - HeadingPerp(o.heading + turn));
     }
   } else {
     // Turning at omega + omega_dot s: the heading is quadratic in s and the path has no
@@ -383,9 +382,9 @@ TargetObservation ExtrapolateTarget(const TargetObservation& o, double tau) {
     const double width = tau / pieces;
     for (int k = 0; k < pieces; ++k) {
       const double mid = (k + 0.5) * width;
-      e.position += width * ((5.0 / 18.0) * velocity(mid - kNode * width) +
-                             (8.0 / 18.0) * velocity(mid) +
-                             (5.0 / 18.0) * velocity(mid + kNode * width));
+      e.position +=
+          width * ((5.0 / 18.0) * velocity(mid - kNode * width) + (8.0 / 18.0) * velocity(mid) +
+                   (5.0 / 18.0) * velocity(mid + kNode * width));
     }
   }
   e.heading = o.heading + turn + 0.5 * o.omega_dot * tau * tau;

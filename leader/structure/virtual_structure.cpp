@@ -311,8 +311,8 @@ void VirtualStructure::SetPathState(const Eigen::Vector2d& position, double path
   state_.speed = speed;
 }
 
-void VirtualStructure::RidePath(const Eigen::Vector2d& position, double path_heading,
-                                double speed, double turn_rate, double turn_accel) {
+void VirtualStructure::RidePath(const Eigen::Vector2d& position, double path_heading, double speed,
+                                double turn_rate, double turn_accel) {
   if (!std::isfinite(turn_rate) || !std::isfinite(turn_accel)) {
     throw std::invalid_argument("VirtualStructure::RidePath: values must be finite");
   }
