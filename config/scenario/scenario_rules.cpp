@@ -58,13 +58,8 @@ std::optional<RuleViolation> CheckGuidanceFeasible(const Scenario& sc) {
 
 std::vector<RuleViolation> DeriveSurveillance(const SurveillanceRequest& rq, Scenario* sc) {
   SurveillanceSetup& s = sc->surveillance;
-  SurveillanceInputs in;
-  in.v_min = s.v_min;
-  in.v_max = s.v_max;
-  in.gamma = s.sensor.gamma;
-  in.v_target = s.target.speed;
-  in.l_min = s.sensor.l_min;
-  in.l_max = s.sensor.l_max;
+  // The setup's inputs with the requested circle (the setup's own is derived below).
+  SurveillanceInputs in = SurveillanceInputsOf(s);
   in.radius = rq.radius;
   in.alpha_1 = rq.alpha_1;
   std::vector<RuleViolation> broken;

@@ -15,6 +15,19 @@ VirtualStructureParams SurveillanceLeaderParams(const SurveillanceSetup& s) {
   return p;
 }
 
+SurveillanceInputs SurveillanceInputsOf(const SurveillanceSetup& s) {
+  SurveillanceInputs in;
+  in.v_min = s.v_min;
+  in.v_max = s.v_max;
+  in.gamma = s.sensor.gamma;
+  in.v_target = s.target.speed;
+  in.l_min = s.sensor.l_min;
+  in.l_max = s.sensor.l_max;
+  in.radius = s.radius;
+  in.alpha_1 = s.alpha_1;
+  return in;
+}
+
 VirtualStructureState SurveillanceLeaderStart(const SurveillanceSetup& s, double frame_angle) {
   VirtualStructureState v;
   v.position = s.target.position;

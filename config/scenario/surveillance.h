@@ -51,6 +51,9 @@ struct SurveillanceSetup {
 /// decoupled form), VL2 at the circle's radius. The leader process and swarm-target
 /// integrate exactly this, so a lockstep run reproduces swarm-sim.
 VirtualStructureParams SurveillanceLeaderParams(const SurveillanceSetup& s);
+/// What the planner is told about a surveillance scenario: its speed band, sensor,
+/// target speed, radius and alpha_1.
+SurveillanceInputs SurveillanceInputsOf(const SurveillanceSetup& setup);
 VirtualStructureState SurveillanceLeaderStart(const SurveillanceSetup& s, double frame_angle);
 
 }  // namespace swarm

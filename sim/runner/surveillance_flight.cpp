@@ -72,19 +72,6 @@ BandFlight BandFlightOver(const Scenario& scenario) {
   };
 }
 
-SurveillanceInputs SurveillanceInputsOf(const SurveillanceSetup& s) {
-  SurveillanceInputs in;
-  in.v_min = s.v_min;
-  in.v_max = s.v_max;
-  in.gamma = s.sensor.gamma;
-  in.v_target = s.target.speed;
-  in.l_min = s.sensor.l_min;
-  in.l_max = s.sensor.l_max;
-  in.radius = s.radius;
-  in.alpha_1 = s.alpha_1;
-  return in;
-}
-
 Scenario SurveillanceScenarioOf(const SurveillanceInputs& inputs,
                                 const FlightConditions& conditions) {
   const auto errors = ValidateSurveillanceInputs(inputs);

@@ -30,10 +30,6 @@ Scenario WithBandFormation(const Scenario& scenario, const BandFormation& format
 /// Keeps a copy of the scenario.
 BandFlight BandFlightOver(const Scenario& scenario);
 
-/// What the planner is told about a surveillance scenario: its speed band, sensor,
-/// target speed, radius and alpha_1.
-SurveillanceInputs SurveillanceInputsOf(const SurveillanceSetup& setup);
-
 /// How a flight for bare planner inputs flies: the target's turn rate, the step and the
 /// run's length. The defaults are the chapter IV runs' dt and duration with a target on a
 /// straight line.
