@@ -1,6 +1,7 @@
 # agent/control/: the agent's control law (models, formation errors, controllers, the agent
 # core both runners step). Layer 0: Eigen only, no DDS, no YAML.
 add_library(swarm_agent_control STATIC
+  control/lane_math.cpp
   control/unicycle.cpp
   control/unicycle3d.cpp
   control/virtual_leaders.cpp
@@ -15,7 +16,8 @@ add_library(swarm_agent_control STATIC
   control/sensor_footprint.cpp
   control/agent_core.cpp)
 target_include_directories(swarm_agent_control PUBLIC ${SWARM_INCLUDE_ROOT})
-target_link_libraries(swarm_agent_control PUBLIC Eigen3::Eigen PRIVATE swarm_warnings)
+# mvec: glibc's vector math, the lane functions of control/lane_math.h.
+target_link_libraries(swarm_agent_control PUBLIC Eigen3::Eigen mvec m PRIVATE swarm_warnings)
 
 # agent/setup/: the agent core a scenario describes, the one place where the run's model
 # picks the plant and law (layer 1: on the scenario model, no YAML, no DDS).

@@ -9,9 +9,16 @@ target_compile_definitions(swarm_record PRIVATE SWARM_SOURCE_DIR="${PROJECT_SOUR
 
 # sim/runner/: the in-process lockstep runner and the surveillance flights the band advice
 # flies (layer 2).
-add_library(swarm_runner STATIC runner/simulation.cpp runner/surveillance_flight.cpp)
+# runner/agent_batch.cpp: the vectorized fast path (AVX2 kernels selected at run time, the
+# vector sin/cos/atan2 of glibc's libmvec).
+add_library(swarm_runner STATIC runner/simulation.cpp runner/surveillance_flight.cpp
+  runner/agent_batch.cpp)
 target_include_directories(swarm_runner PUBLIC ${SWARM_INCLUDE_ROOT})
-target_link_libraries(swarm_runner PUBLIC swarm_scenario swarm_record
+# No fused multiply-adds but the one written out: the kernel must do the per-agent law's
+# arithmetic operation for operation (the per-agent code is compiled without FMA).
+set_source_files_properties(runner/agent_batch.cpp PROPERTIES COMPILE_OPTIONS "-ffp-contract=off;-O3")
+find_package(Threads REQUIRED)
+target_link_libraries(swarm_runner PUBLIC swarm_scenario swarm_record Threads::Threads mvec m
   PRIVATE swarm_agent_setup swarm_warnings)
 
 # sim/process/: the tools' processes (layer 3).

@@ -6,6 +6,7 @@
 #include <string>
 
 #include "agent/control/geometry.h"
+#include "agent/control/lane_math.h"
 
 namespace swarm {
 namespace {
@@ -193,7 +194,7 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
     out.input = BrakingInput(z, options_);
     return out;
   }
-  const Eigen::Vector2d h = Heading(z.theta);  // h(theta), for the errors and the law
+  const Eigen::Vector2d h = LaneHeading(z.theta);  // h(theta), for the errors and the law
   FormationErrors e = ComputeFormationErrors(z, h, leaders, slot);
   out.pos_err = (z.Position() - SlotPosition(leaders, slot)).norm();
   const double singular_rho2 = options_.singular_distance * options_.singular_distance;
@@ -237,7 +238,7 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
   const double G =
       -(gt.gamma + gt.lambda) * e.e_theta_dot - gt.gamma * gt.lambda * e.e_theta - e.DD;
   const Eigen::Vector2d r_perp(-e.r.y(), e.r.x());
-  const Eigen::Vector2d a_star = (F / (2.0 * e.rho2)) * e.r + G * r_perp;
+  const Eigen::Vector2d a_star = (F * (0.5 / e.rho2)) * e.r + G * r_perp;
   const double c = h.x();                                  // cos(theta)
   const double s = h.y();                                  // sin(theta)
   const double along = a_star.x() * c + a_star.y() * s;    // a*.h(theta)
@@ -307,10 +308,11 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   // M^-1 of eq. 2.9 in the closed form of math.md 1.6: the input whose error
   // accelerations at z are D + f (distance) and DD + g (angle).
   const Eigen::Vector2d r_perp(-e.r.y(), e.r.x());
-  const double inv_2rho2 = 1.0 / (2.0 * e.rho2);
+  const double inv_2rho2 = 0.5 / e.rho2;
+  const double inv_v = 1.0 / z.v;
   auto input_for = [&](double f, double g) {
     const Eigen::Vector2d a = (f * inv_2rho2) * e.r + g * r_perp;
-    return UnicycleInput{(-a.x() * heading.y() + a.y() * heading.x()) / z.v,
+    return UnicycleInput{(-a.x() * heading.y() + a.y() * heading.x()) * inv_v,
                          a.x() * heading.x() + a.y() * heading.y()};
   };
   // First guess: the held error accelerations that bring the ZOH double integrator to the
@@ -328,13 +330,15 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   // plant's own RK4, against the predicted leaders (e_theta on e's branch).
   Eigen::Vector2d chi_l, chi_t;
   auto predict = [&](const UnicycleInput& held) {
-    const UnicycleState z1 = StepUnicycleRk4(z, held, dt);
+    Eigen::Vector2d h1;  // h(theta) at t_k + dt, from the step's rotation
+    const UnicycleState z1 = StepUnicycleRk4(z, held, dt, &h1);
     const Eigen::Vector2d r1(z1.x - vl1.p.x(), z1.y - vl1.p.y());
-    const Eigen::Vector2d rd1 = z1.v * Heading(z1.theta) - vl1.v;
+    const Eigen::Vector2d rd1 = z1.v * h1 - vl1.v;
     const double rho2 = r1.squaredNorm();
     if (!(rho2 > 0.0)) return false;
     chi_l = Eigen::Vector2d(rho2 - slot.d * slot.d, 2.0 * r1.dot(rd1));
-    chi_t = Eigen::Vector2d(e.e_theta + WrapAngle(AngleOf(r1) - phi.p - slot.alpha - e.e_theta),
+    chi_t = Eigen::Vector2d(
+        e.e_theta + WrapAngle(LaneAtan2(r1.y(), r1.x()) - phi.p - slot.alpha - e.e_theta),
                             Cross(r1, rd1) / rho2 - phi.v);
     return true;
   };
@@ -344,8 +348,8 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   bool predicted = predict(w);
   for (int i = 0; predicted && i < kHoldCorrections; ++i) {
     const UnicycleInput dw =
-        input_for((target_l - dl.Combination(chi_l.x(), chi_l.y())) / dl.gain,
-                  (target_t - dth.Combination(chi_t.x(), chi_t.y())) / dth.gain);
+        input_for((target_l - dl.Combination(chi_l.x(), chi_l.y())) * dl.inv_gain,
+                  (target_t - dth.Combination(chi_t.x(), chi_t.y())) * dth.inv_gain);
     w.omega += dw.omega;
     w.u += dw.u;
     predicted = predict(w);

@@ -3,12 +3,13 @@
 #include <cmath>
 
 #include "agent/control/geometry.h"
+#include "agent/control/lane_math.h"
 
 namespace swarm {
 
 FormationErrors ComputeFormationErrors(const UnicycleState& z, const LeaderGeometry& leaders,
                                        const Slot& slot) {
-  return ComputeFormationErrors(z, Heading(z.theta), leaders, slot);
+  return ComputeFormationErrors(z, LaneHeading(z.theta), leaders, slot);
 }
 
 FormationErrors ComputeFormationErrors(const UnicycleState& z, const Eigen::Vector2d& heading,
@@ -30,13 +31,16 @@ FormationErrors ComputeFormationErrors(const UnicycleState& z, const Eigen::Vect
   e.C = 2.0 * z.v * (r.y() * c - r.x() * s);
   if (rho2 <= 0.0) return e;  // agent on VL1: angle(r) undefined
   const double r_cross_rd = Cross(r, rd);
-  e.e_theta = WrapAngle(AngleOf(r) - leaders.phi_v - slot.alpha);
-  e.e_theta_dot = r_cross_rd / rho2 - leaders.phi_v_dot;
-  e.DD = -Cross(r, leaders.vl1.a) / rho2 - 2.0 * r_cross_rd * r_dot_rd / (rho2 * rho2) -
+  // One division for all the angular terms (the in-process batch does the same
+  // arithmetic, sim/runner/agent_batch.cpp, and divisions are what its time goes to).
+  const double inv_rho2 = 1.0 / rho2;
+  e.e_theta = WrapAngle(LaneAtan2(r.y(), r.x()) - leaders.phi_v - slot.alpha);
+  e.e_theta_dot = r_cross_rd * inv_rho2 - leaders.phi_v_dot;
+  e.DD = -Cross(r, leaders.vl1.a) * inv_rho2 - 2.0 * r_cross_rd * r_dot_rd * (inv_rho2 * inv_rho2) -
          leaders.phi_v_ddot;
   // math.md: the printed BB = (rx cos - ry sin)/rho2 is wrong; r x h(theta) is right.
-  e.BB = (r.x() * s - r.y() * c) / rho2;
-  e.CC = z.v * (r.x() * c + r.y() * s) / rho2;
+  e.BB = (r.x() * s - r.y() * c) * inv_rho2;
+  e.CC = z.v * (r.x() * c + r.y() * s) * inv_rho2;
   return e;
 }
 

@@ -67,6 +67,7 @@ HoldChannelDesign DesignHoldChannel(double p1, double p2, double dt) {
   d.gamma1 = d.c1 + d.c2 * d.s21;
   d.gamma2 = d.c2 * d.s22;
   d.gain = d.gamma1 * 0.5 * dt * dt + d.gamma2 * dt;
+  d.inv_gain = 1.0 / d.gain;
   // Ackermann for the characteristic polynomial z^2: kd = e2^T [g, Phi g]^-1 Phi^2.
   Eigen::Matrix2d phi;
   phi << d.phi11, d.phi12, d.phi21, d.phi22;

@@ -56,6 +56,7 @@ struct HoldChannelDesign {
   /// gamma.(dt^2/2, dt): how the matched combination moves with a held error
   /// acceleration (the ZOH double integrator).
   double gain = 1.0;
+  double inv_gain = 1.0;  ///< 1 / gain
   /// Deadbeat gains on the deviation d from the designed trajectory: Phi - g kd is
   /// nilpotent, g = S^-1 (dt^2/2, dt) (math.md 8.5).
   double kd1 = 0.0, kd2 = 0.0;
@@ -79,7 +80,7 @@ struct HoldChannelDesign {
   /// `target` in the matched combination (the first guess of the law, before the
   /// corrections on the prediction).
   double HeldAcceleration(double e, double e_dot, double target) const {
-    return (target - gamma1 * (e + e_dot * dt) - gamma2 * e_dot) / gain;
+    return (target - gamma1 * (e + e_dot * dt) - gamma2 * e_dot) * inv_gain;
   }
 };
 

@@ -26,7 +26,11 @@ UnicycleState UnicycleDerivative(const UnicycleState& z, const UnicycleInput& in
 /// One classical RK4 step of length dt with the input held constant over the step
 /// (zero-order hold). With a held input the stages k2 and k3 coincide, which the
 /// implementation exploits; the result is bit-for-bit the same arithmetic on every call,
-/// so the in-process and the distributed runs agree to rounding.
-UnicycleState StepUnicycleRk4(const UnicycleState& z, const UnicycleInput& in, double dt);
+/// so the in-process and the distributed runs agree to rounding. Its sines and cosines are
+/// the lane functions of agent/control/lane_math.h (what the in-process batch computes).
+/// With `heading_after`, h(theta + omega dt) as the step's own rotation gives it (the last
+/// stage's cos and sin) goes there.
+UnicycleState StepUnicycleRk4(const UnicycleState& z, const UnicycleInput& in, double dt,
+                              Eigen::Vector2d* heading_after = nullptr);
 
 }  // namespace swarm

@@ -154,6 +154,39 @@ void BM_SimulationTickObserved(benchmark::State& state) {
 }
 BENCHMARK(BM_SimulationTickObserved)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
 
+// The batch (sim/runner/agent_batch.h): the same scenario stepped through AgentBatch2D,
+// /<N>/<threads>/<law: 0 hold, 1 continuous>. Side by side with BM_SimulationTick (the
+// per-agent path) in one run: items_per_second is agent-steps/s, CPU time is the calling
+// thread's only, so compare wall times ("Time") for two threads. "vector_share" is the
+// fraction of agent-steps the vector kernel took (the rest: the per-agent law).
+void BM_BatchTick(benchmark::State& state) {
+  const auto n = static_cast<std::size_t>(state.range(0));
+  Scenario sc = BenchScenario(n, false);
+  sc.controller.law = state.range(2) == 0 ? ControlLaw::kHold : ControlLaw::kContinuous;
+  Simulation sim(sc, RunnerOptions{true, static_cast<int>(state.range(1))});
+  for (auto _ : state) {
+    sim.Tick();
+    benchmark::ClobberMemory();
+  }
+  state.SetItemsProcessed(static_cast<int64_t>(state.iterations()) * static_cast<int64_t>(n));
+  state.counters["agents"] = static_cast<double>(n);
+  state.counters["threads"] = static_cast<double>(state.range(1));
+  const AgentBatch2D::LaneCounts lanes = sim.batch()->lane_counts();
+  state.counters["vector_share"] =
+      static_cast<double>(lanes.vector) / static_cast<double>(lanes.vector + lanes.per_agent);
+}
+BENCHMARK(BM_BatchTick)
+    ->Args({6, 1, 0})
+    ->Args({100, 1, 0})
+    ->Args({10000, 1, 0})
+    ->Args({10000, 2, 0})
+    ->Args({10000, 1, 1})
+    ->Args({10000, 2, 1})
+    ->Args({1000000, 1, 0})
+    ->Args({1000000, 2, 0})
+    ->UseRealTime()
+    ->Unit(benchmark::kMicrosecond);
+
 void BM_SimulationTick3D(benchmark::State& state) { SimulationTick(state, true); }
 BENCHMARK(BM_SimulationTick3D)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchmark::kMicrosecond);
 

@@ -17,16 +17,21 @@ void OfferFormation(std::vector<AgentCore>& agents, std::uint32_t epoch,
 
 }  // namespace
 
-Simulation::Simulation(const Scenario& scenario)
+Simulation::Simulation(const Scenario& scenario, const RunnerOptions& options)
     : scenario_(scenario), vs_(scenario.leader, scenario.leader_initial) {
   if (scenario.formation.slots.size() != scenario.AgentCount()) {
     throw std::invalid_argument("Simulation: slot count != agent count");
+  }
+  formations_.push_back(scenario.formation);
+  if (options.batch) {
+    batch_ = std::make_unique<AgentBatch2D>(scenario, options.threads);
+    batch_->Track(epoch(), formation().slots);
+    return;
   }
   agents_.reserve(scenario.AgentCount());
   for (std::size_t i = 0; i < scenario.AgentCount(); ++i) {
     agents_.push_back(MakeAgentCore(scenario, static_cast<int>(i) + 1));
   }
-  formations_.push_back(scenario.formation);
   OfferFormation(agents_, epoch(), formation());
 }
 
@@ -38,13 +43,27 @@ void Simulation::Tick(const TickObserver& observer) {
     formations_.push_back(
         AssignFormation(formation(), scenario_.reshapes[next].formation, scenario_.assignment));
     ++formation_index_;
-    OfferFormation(agents_, epoch(), formation());
+    if (batch_) {
+      batch_->Track(epoch(), formation().slots);
+    } else {
+      OfferFormation(agents_, epoch(), formation());
+    }
     if (observer.on_formation) observer.on_formation(formation());
   }
   const LeaderSnapshot snap = vs_.Snapshot();
   if (observer.on_leaders) observer.on_leaders(snap);
   const StepLeaders leaders(Leaders3DFromSnapshot(snap));
   const double t = time();
+  if (batch_) {
+    const bool report = static_cast<bool>(observer.on_agent);
+    batch_->Step(leaders, t, scenario_.dt, report);
+    if (report) {
+      for (std::size_t i = 0; i < batch_->size(); ++i) observer.on_agent(batch_->Report(i));
+    }
+    vs_.Step(scenario_.dt);
+    ++tick_;
+    return;
+  }
   for (AgentCore& agent : agents_) {
     agent.Step(epoch(), leaders, t, scenario_.dt, report_);
     if (observer.on_agent) observer.on_agent(report_);

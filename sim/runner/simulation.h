@@ -11,20 +11,37 @@
 // The agents are the AgentCore objects the agent processes step (MakeAgentCore from the
 // scenario), fed the same leaders, times and slots, so a lockstep distributed run
 // reproduces this one by construction.
+//
+// For large 2D studies RunnerOptions::batch steps the agents instead through AgentBatch2D
+// (sim/runner/agent_batch.h: laid out for the vector unit, on RunnerOptions::threads
+// threads), equal to the per-agent path to about 1e-12, not to the bit.
 
 #include <functional>
+#include <memory>
 #include <vector>
 
 #include "agent/control/agent_core.h"
 #include "config/scenario/scenario.h"
 #include "leader/structure/virtual_structure.h"
 #include "sim/record/run_samples.h"
+#include "sim/runner/agent_batch.h"
 
 namespace swarm {
 
+/// How the in-process runner steps its agents.
+struct RunnerOptions {
+  /// The AgentCore objects one by one (false: the default, what lockstep processes equal
+  /// byte for byte) or AgentBatch2D (2D runs only).
+  bool batch = false;
+  /// Threads of the batch (>= 1).
+  int threads = 1;
+};
+
 class Simulation {
  public:
-  explicit Simulation(const Scenario& scenario);
+  /// Throws std::invalid_argument for a slot count other than the agent count, and for
+  /// options.batch on a run the batch refuses (AgentBatchRefusal) or threads < 1.
+  explicit Simulation(const Scenario& scenario, const RunnerOptions& options = {});
 
   const Scenario& scenario() const { return scenario_; }
   long tick() const { return tick_; }
@@ -52,13 +69,16 @@ class Simulation {
   /// steps to lies past the run and is never reported.
   void Tick(const TickObserver& observer = {});
 
-  /// The agents' cores, agent i (1-based) at [i - 1].
+  /// The agents' cores, agent i (1-based) at [i - 1] (empty with RunnerOptions::batch).
   const std::vector<AgentCore>& agents() const { return agents_; }
+  /// The batch stepping the agents (nullptr without RunnerOptions::batch).
+  const AgentBatch2D* batch() const { return batch_.get(); }
 
  private:
   Scenario scenario_;
   VirtualStructure vs_;
   std::vector<AgentCore> agents_;
+  std::unique_ptr<AgentBatch2D> batch_;  // instead of agents_ with RunnerOptions::batch
   AgentTickReport report_;  // each agent's row in turn, handed to the observer
   long tick_ = 0;
   int formation_index_ = -1;
