@@ -11,8 +11,10 @@
 #include "agent/control/formation_controller.h"
 #include "agent/control/hold_design.h"
 #include "config/scenario/scenario.h"
+#include "config/scenario/scenario_loader.h"
 #include "sim/runner/simulation.h"
 #include "tests/support/scenarios.h"
+#include "tests/support/test_support.h"
 
 namespace swarm {
 namespace {
@@ -166,6 +168,39 @@ TEST(HoldLawTest, HoldLawIsDeterministic) {
   const RunErrors b = TableOneRun(0.05, ControlLaw::kHold);
   EXPECT_EQ(a.at20, b.at20);
   EXPECT_EQ(a.at60, b.at60);
+}
+
+TEST(HoldLawTest, TheDesignAppliesToShortTurnsAtASpeedThatKeepsItsSign) {
+  const double dt = 0.01, singular = 0.01;
+  EXPECT_TRUE(HoldDesignApplies({0.5 * kHoldMaxTurn / dt, 1.0}, 1.0, dt, singular));
+  EXPECT_TRUE(HoldDesignApplies({-kHoldMaxTurn / dt, 0.0}, -2.0, dt, singular));
+  EXPECT_FALSE(HoldDesignApplies({1.01 * kHoldMaxTurn / dt, 0.0}, 1.0, dt, singular));
+  EXPECT_FALSE(HoldDesignApplies({0.0, -150.0}, 1.0, dt, singular));   // through v = 0
+  EXPECT_FALSE(HoldDesignApplies({0.0, -99.5}, 1.0, dt, singular));    // ends below 0.01 m/s
+  EXPECT_TRUE(HoldDesignApplies({0.0, -98.0}, 1.0, dt, singular));
+  EXPECT_FALSE(HoldDesignApplies({0.0, 150.0}, -1.0, dt, singular));
+  EXPECT_FALSE(HoldDesignApplies({std::nan(""), 0.0}, 1.0, dt, singular));
+}
+
+// Agents far off their slots under high gains (the 300-gon of config/polygon30.yaml: gains
+// 0.8/0.7, agents up to 60 m away at 1.5 m/s) turn more than kHoldMaxTurn in one hold or
+// brake through v = 0 in the first second; there the law holds eq. 2.9 for the step. Without
+// that, the design's correction grew without bound and agent 3 went to NaN within 1.5 s.
+TEST(HoldLawTest, FarFromTheirSlotsAgentsStayFiniteAndSettle) {
+  const Scenario sc = LoadScenarioFile(test_support::ConfigPath("polygon30.yaml"), 300);
+  Simulation sim(sc);
+  bool finite = true;
+  double worst_end = 0.0;
+  const long last = sc.TickCount();
+  Simulation::TickObserver observer;
+  observer.on_agent = [&](const AgentSample& s) {
+    finite = finite && std::isfinite(s.state.x) && std::isfinite(s.state.y) &&
+             std::isfinite(s.state.v) && std::isfinite(s.control.input.omega);
+    if (sim.tick() == last) worst_end = std::max(worst_end, s.control.pos_err);
+  };
+  while (!sim.done()) sim.Tick(observer);
+  EXPECT_TRUE(finite);
+  EXPECT_LT(worst_end, 1e-6);
 }
 
 }  // namespace

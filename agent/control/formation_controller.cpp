@@ -16,6 +16,16 @@ namespace {
 // change the Table I run's pos_err by less than 5e-9 m (measured).
 constexpr int kHoldCorrections = 1;
 
+}  // namespace
+
+bool HoldDesignApplies(const UnicycleInput& held, double v, double dt, double singular_speed) {
+  const double v_end = v + held.u * dt;
+  const bool keeps_speed = v > 0.0 ? v_end >= singular_speed : v_end <= -singular_speed;
+  return std::abs(held.omega) * dt <= kHoldMaxTurn && keeps_speed;
+}
+
+namespace {
+
 void RequirePositive(double value, const char* name) {
   if (!std::isfinite(value) || value <= 0.0) {
     throw std::invalid_argument(std::string("ControllerOptions.") + name + " = " +
@@ -257,6 +267,13 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
     if (designing) {
       state.hold.designed_until = designed_until;  // read by HoldInput: entry or not
       out.input = HoldInput(state.hold, z, h, e, slot, leaders, hold);
+      if (!HoldDesignApplies(out.input, z.v, hold.dt, options_.singular_speed)) {
+        // Outside the design's regime (math.md 8.5): eq. 2.9 held for this step, and the
+        // next step enters the design again.
+        out.input.u = along;
+        out.input.omega = across / z.v;
+        state.hold.designed_until = std::numeric_limits<double>::quiet_NaN();
+      }
     } else {
       out.input.u = along;
       out.input.omega = across / z.v;

@@ -206,6 +206,20 @@ class FormationController2D {
   ControllerOptions options_;
 };
 
+/// The largest turn |omega| dt, rad, of one hold for which the law designed for the hold
+/// is used (math.md 8.5).
+constexpr double kHoldMaxTurn = 0.2;
+
+/// Whether the input the law designed for the hold chose over dt may be applied: it turns
+/// the agent by at most kHoldMaxTurn and its speed v + u dt keeps v's sign and stays at
+/// least singular_speed in magnitude over the hold. The design predicts the errors at the
+/// hold's end through the input map at its start (eq. 2.8's M); with a large turn in one
+/// hold, or the speed through the singular v = 0 within it, that prediction fails and its
+/// correction grows without bound (measured: the 300-gon of config/polygon30.yaml at
+/// dt = 0.01 s, gains 0.8/0.7, an agent starting 52 m off its slot went to NaN within
+/// 1.5 s). Elsewhere the law falls back to eq. 2.9 held for the step.
+bool HoldDesignApplies(const UnicycleInput& held, double v, double dt, double singular_speed);
+
 /// Clamps `input` to the limits at state z (see InputLimits); true when it changed it.
 bool ApplyInputLimits(const InputLimits& limits, const UnicycleState& z, UnicycleInput& input);
 

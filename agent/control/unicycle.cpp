@@ -19,8 +19,8 @@ UnicycleState StepUnicycleRk4(const UnicycleState& z, const UnicycleInput& in, d
   const double half = 0.5 * dt;
   const double c0 = LaneCos(z.theta);
   const double s0 = LaneSin(z.theta);
-  const double ch = LaneCos(in.omega * half);
-  const double sh = LaneSin(in.omega * half);
+  double sh, ch;  // sin and cos of the half-step turn
+  HalfTurnSinCos(in.omega * half, sh, ch);
   const double cm = c0 * ch - s0 * sh;  // cos(theta + omega dt/2)
   const double sm = s0 * ch + c0 * sh;
   const double c1 = cm * ch - sm * sh;  // cos(theta + omega dt)

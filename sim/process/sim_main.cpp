@@ -74,6 +74,14 @@ int Run(int argc, char** argv) {
       ->excludes(out_option);
   app.add_option("-n", agent_count, "agent count override (as the process shells take it)")
       ->check(CLI::Range(1, 1000000));
+  swarm::RunnerOptions runner;
+  auto* batch_option =
+      app.add_flag("--batch", runner.batch,
+                   "step the agents laid out for the vector unit (2D runs; the same numbers as "
+                   "the default per-agent path, faster for many agents: sim/runner/agent_batch.h)");
+  app.add_option("--threads", runner.threads, "threads of --batch (default 1)")
+      ->check(CLI::Range(1, 64))
+      ->needs(batch_option);
   if (auto exit_status = swarm::shell::ParseCommandLine(app, argc, argv)) return *exit_status;
   if (!describe && out_dir.empty()) {
     std::cerr << "swarm-sim: --out is required (or --describe)\n";
@@ -114,8 +122,14 @@ int Run(int argc, char** argv) {
     return 0;
   }
 
+  if (runner.batch) {
+    if (const std::string why = swarm::AgentBatchRefusal(scenario); !why.empty()) {
+      std::cerr << "swarm-sim: --batch: " << why << '\n';
+      return 2;
+    }
+  }
   const auto start = std::chrono::steady_clock::now();
-  swarm::Simulation sim(scenario);
+  swarm::Simulation sim(scenario, runner);
   swarm::RunRecorder recorder(out_dir, scenario);
   recorder.BeginFormation(0.0, scenario.formation);
   ProgressLine progress(!quiet && ::isatty(STDERR_FILENO) == 1, scenario.duration);

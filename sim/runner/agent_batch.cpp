@@ -8,6 +8,7 @@
 #include <stdexcept>
 
 #include "agent/control/geometry.h"
+#include "agent/control/lane_math.h"
 #include "agent/control/robust_redesign.h"
 #include "agent/control/sensor_footprint.h"
 
@@ -125,10 +126,25 @@ struct ChannelLanes {
 struct Rk4Lanes {
   V x, y, theta, v, c1, s1;
 };
+// HalfTurnSinCos (agent/control/lane_math.h), lane by lane.
+inline void HalfTurnSinCos(V x, V& sin_x, V& cos_x) {
+  const V z = x * x;
+  sin_x = x + x * z *
+                  (kSinTaylor[0] +
+                   z * (kSinTaylor[1] + z * (kSinTaylor[2] + z * (kSinTaylor[3] + z * kSinTaylor[4]))));
+  cos_x = 1.0 - 0.5 * z +
+          z * z * (kCosTaylor[0] + z * (kCosTaylor[1] + z * (kCosTaylor[2] + z * kCosTaylor[3])));
+  const M large = !(Abs(x) <= kSmallAngle);
+  if (Bits(large) != 0) {
+    sin_x = Select(large, Sin(x), sin_x);
+    cos_x = Select(large, Cos(x), cos_x);
+  }
+}
+
 inline Rk4Lanes StepRk4(V x, V y, V theta, V v, V c0, V s0, V omega, V u, double dt) {
   const double half = 0.5 * dt;
-  const V ch = Cos(omega * half);
-  const V sh = Sin(omega * half);
+  V sh, ch;
+  HalfTurnSinCos(omega * half, sh, ch);
   const V cm = c0 * ch - s0 * sh;
   const V sm = s0 * ch + c0 * sh;
   const V c1 = cm * ch - sm * sh;
@@ -292,6 +308,13 @@ int StepBlock(const BlockContext& c, ArraysT& a, std::size_t i, AgentTickReport*
     omega += dw_omega;
     u += dw_u;
     irregular |= predict(omega, u);
+    // HoldDesignApplies: outside the design's regime the per-agent law falls back to
+    // eq. 2.9 for the step.
+    const V v_end = v + u * dt;
+    const M positive = v > 0.0;
+    const M keeps_speed = (positive & (v_end >= o.singular_speed)) |
+                          (~positive & (v_end <= -o.singular_speed));
+    irregular |= ~keeps_speed | !(Abs(omega) * dt <= kHoldMaxTurn);
     predicted_plant = true;
     const Lanes2 cl = dl.Designed(chi_l.x, chi_l.y);
     const Lanes2 ct = dth.Designed(chi_t.x, chi_t.y);
