@@ -11,6 +11,7 @@ add_library(swarm_agent_control STATIC
   control/formation_controller3d.cpp
   control/polar_controller.cpp
   control/robust_redesign.cpp
+  control/robust_redesign3d.cpp
   control/input_disturbance.cpp
   control/sensor_footprint.cpp
   control/agent_core.cpp)

@@ -164,6 +164,53 @@ TEST(AgentCoreTest, PlantExecutesTheDisturbedCommand) {
   EXPECT_NE(DisturbanceAt(d, 3, 0.2).omega, 0.0);
 }
 
+// The 3D plant executes the command plus this agent's [delta_omega, delta_tau, delta_u] at
+// the step's time, stepping and braking alike; the robust term is part of the command.
+TEST(AgentCoreTest, ThreeDPlantExecutesTheDisturbedCommand) {
+  InputDisturbance d;
+  d.seed = 9;
+  d.omega = {0.03, 0.02, 0.7, 0.0, 0.02, 0.5};
+  d.tau = {-0.02, 0.03, 0.5, 1.0, 0.02, 0.1};
+  d.u = {0.1, 0.1, 0.3, 0.0, 0.05, 0.5};
+  ControllerOptions3D options;
+  options.robust = {true, 0.3, 0.0, 0.1};
+  const Unicycle3DState z0{5, -8, 2, 0.3, 0.1, 3};
+  AgentCore core = MakeAgentCore3D(4, z0, options, d);
+  SlotAssignment a;
+  a.slot_b = {4, -3, 1};
+  core.OfferSlot(a);
+  const FormationController3D reference(options);
+  const ControllerState3D state = FormationController3D::Start(a.slot_b);
+  Unicycle3DState z = z0;
+  int robust_acted = 0;
+  for (int k = 0; k < 300; ++k) {
+    const double t = 0.01 * k;
+    const AgentTickReport r = k < 250 ? core.Step(0, Leaders(), t, 0.01) : core.Brake(t, 0.01);
+    const ControlOutput3D out = reference.Compute(
+        state, z, k < 250 ? ComputeLeaderGeometry3D(Leaders()) : LeaderGeometry3D{});
+    ASSERT_EQ(r.state_3d.x, z.x) << "tick " << k;
+    ASSERT_EQ(r.state_3d.z, z.z) << "tick " << k;
+    ASSERT_EQ(r.state_3d.phi, z.phi) << "tick " << k;
+    ASSERT_EQ(r.state_3d.v, z.v) << "tick " << k;
+    ASSERT_EQ(r.control_3d.input.tau, out.input.tau) << "tick " << k;
+    ASSERT_EQ(r.control_3d.robust.u, out.robust.u) << "tick " << k;
+    if (out.robust.u != 0.0) ++robust_acted;
+    z = StepUnicycle3DRk4(z, Disturbed(out.input, DisturbanceAt3D(d, 4, t)), 0.01);
+  }
+  EXPECT_GT(robust_acted, 100) << "premise: the term is in the command";
+  EXPECT_NE(DisturbanceAt3D(d, 4, 0.2).tau, 0.0);
+  // The disturbance moved the plant: without it the state differs.
+  AgentCore clean = MakeAgentCore3D(4, z0, options);
+  clean.OfferSlot(a);
+  AgentTickReport last;
+  for (int k = 0; k < 50; ++k) last = clean.Step(0, Leaders(), 0.01 * k, 0.01);
+  AgentCore disturbed = MakeAgentCore3D(4, z0, options, d);
+  disturbed.OfferSlot(a);
+  AgentTickReport last_disturbed;
+  for (int k = 0; k < 50; ++k) last_disturbed = disturbed.Step(0, Leaders(), 0.01 * k, 0.01);
+  EXPECT_GT(std::abs(last.state_3d.phi - last_disturbed.state_3d.phi), 1e-4);
+}
+
 // With a sensor the report says whether VL1 lies in the footprint of the state before
 // the step (eq. 4.6); without one it never does.
 TEST(AgentCoreTest, DetectionIsTheSensorFootprintOfTheReportedState) {

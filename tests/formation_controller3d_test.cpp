@@ -10,6 +10,7 @@
 #include <string>
 
 #include "agent/control/geometry.h"
+#include "agent/control/robust_redesign3d.h"
 #include "agent/control/unicycle3d.h"
 
 namespace swarm {
@@ -429,6 +430,78 @@ TEST(ClosedLoopError3DTest, SolvesTheErrorEquation) {
 }
 
 // ---------------------------------------------------------------------------------------
+// The robust term (robust_redesign3d.h, math.md 5.3)
+
+// In the regular mode the law with the term is the nominal law plus du of the tick's errors
+// and input matrix, so E'' = nu + A du: the realised acceleration differs from the nominal
+// one by exactly A du. In every fallback the term is not added (the derivation needs the
+// linearization), and with it disabled the law is the nominal one bit for bit.
+LeaderGeometry3D StaticLeaders();  // below, with the singularities
+
+TEST(FormationController3DTest, RobustTermIsAddedInTheRegularModeOnly) {
+  ControllerOptions3D nominal_options;
+  nominal_options.gains.j = {0.8, 1.2, 0.5};
+  nominal_options.gains.k = {0.6, 0.3, 2.0};
+  ControllerOptions3D robust_options = nominal_options;
+  robust_options.robust = {true, 0.3, 0.2, 0.1};
+  ControllerOptions3D disabled_options = robust_options;
+  disabled_options.robust.enabled = false;
+  const FormationController3D nominal(nominal_options);
+  const FormationController3D robust(robust_options);
+  const FormationController3D disabled(disabled_options);
+  const Eigen::Vector3d slot_b(4, -6, 3);
+  const ControllerState3D state = FormationController3D::Start(slot_b);
+  std::mt19937 rng(21);
+  std::uniform_real_distribution<double> u(-1.0, 1.0);
+  int regular = 0, acted = 0;
+  for (int n = 0; n < 300; ++n) {
+    const double t = 10.0 * (u(rng) + 1.0);
+    const LeaderGeometry3D leaders = HelixGeometry(t);
+    const double scale = std::pow(10.0, 2.0 * u(rng) - 1.5);
+    const Unicycle3DState z = StateWithError(SlotReference3D(leaders, slot_b),
+                                             scale * Eigen::Vector3d(u(rng), u(rng), u(rng)),
+                                             scale * Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    const ControlOutput3D a = nominal.Compute(state, z, leaders);
+    const ControlOutput3D b = robust.Compute(state, z, leaders);
+    const ControlOutput3D c = disabled.Compute(state, z, leaders);
+    ASSERT_EQ(c.input.omega, a.input.omega);
+    ASSERT_EQ(c.input.tau, a.input.tau);
+    ASSERT_EQ(c.input.u, a.input.u);
+    ASSERT_EQ(InputVector(c.robust), Eigen::Vector3d::Zero());
+    ASSERT_EQ(a.mode, ControlMode3D::kFeedbackLinearization) << "premise: a regular state";
+    ASSERT_FALSE(b.saturated) << "premise: the soft bound does not act";
+    ++regular;
+    const RobustTerm3D term = ComputeRobustTerm3D(robust_options.gains, robust_options.robust, a.E,
+                                                  a.E_dot, Unicycle3DInputMatrix(z));
+    ASSERT_LT((InputVector(b.robust) - InputVector(term.du)).norm(), 1e-12);
+    ASSERT_LT((InputVector(b.input) - InputVector(a.input) - InputVector(term.du)).norm(), 1e-9);
+    const Eigen::Matrix3d m = MathMdInputMatrix(z);
+    ASSERT_LT(
+        (m * InputVector(b.input) - m * InputVector(a.input) - m * InputVector(term.du)).norm(),
+        1e-9);
+    if (InputVector(term.du).norm() > 1e-3) ++acted;
+  }
+  EXPECT_EQ(regular, 300);
+  EXPECT_GT(acted, 100) << "premise: the term is not negligible";
+
+  // The fallbacks: low speed, climb singular, no leaders.
+  const LeaderGeometry3D leaders = StaticLeaders();
+  for (const Unicycle3DState& z : {Unicycle3DState{30, -40, 0, 0.5, 0.2, 1e-3},
+                                   Unicycle3DState{3, 4, 5, 1.0, kPi / 2 - 1e-3, 2.0}}) {
+    const ControlOutput3D a = nominal.Compute(state, z, leaders);
+    const ControlOutput3D b = robust.Compute(state, z, leaders);
+    EXPECT_NE(b.mode, ControlMode3D::kFeedbackLinearization);
+    EXPECT_EQ(InputVector(b.robust), Eigen::Vector3d::Zero());
+    EXPECT_EQ(InputVector(b.input), InputVector(a.input));
+  }
+  const Unicycle3DState z{3, 4, 5, 1.0, 0.1, 2.0};
+  const ControlOutput3D b = robust.Compute(state, z, LeaderGeometry3D{});
+  EXPECT_EQ(b.mode, ControlMode3D::kNoLeaders);
+  EXPECT_EQ(InputVector(b.robust), Eigen::Vector3d::Zero());
+  EXPECT_EQ(InputVector(b.input), InputVector(nominal.Compute(state, z, LeaderGeometry3D{}).input));
+}
+
+// ---------------------------------------------------------------------------------------
 // Singularities
 
 LeaderGeometry3D StaticLeaders() {
@@ -726,6 +799,15 @@ TEST(FormationController3DTest, RejectsInvalidOptionsWithAMessageNamingTheKey) {
   o.limits.v_min = 3;
   o.limits.v_max = 2;
   ExpectRejected(o, b, "v_min (3.000000) must be below v_max (2.000000)");
+  o = {};
+  o.robust = {true, -0.1, 0.0, 0.1};
+  ExpectRejected(o, b, "ControllerOptions3D.robust.rho = -0.100000: must be finite and >= 0");
+  o.robust = {true, 0.3, 1.0, 0.1};
+  ExpectRejected(o, b, "ControllerOptions3D.robust.k = 1.000000: must be in [0, 1)");
+  o.robust = {true, 0.3, 0.0, 0.0};
+  ExpectRejected(o, b, "ControllerOptions3D.robust.epsilon = 0.000000: must be finite and > 0");
+  o.robust = {false, -0.1, 1.0, 0.0};  // not checked while the term is off
+  EXPECT_NO_THROW(FormationController3D{o});
   ExpectRejected(ControllerOptions3D{}, {1, std::nan(""), 0}, "slot_b");
   EXPECT_THROW(FormationController3D::Start({std::numeric_limits<double>::infinity(), 0, 0}),
                std::invalid_argument);

@@ -156,5 +156,63 @@ TEST(InputDisturbanceTest, BoundedDeterministicAndIndependentPerAgent) {
   EXPECT_NE(DisturbanceAt(d, 3, 1.49).omega, DisturbanceAt(d, 3, 1.51).omega);
 }
 
+// The 2D draws are the numbers they were before the 3D tau channel existed (printed from the
+// library as it was then): 2D runs compared with earlier recordings stay byte-identical.
+TEST(InputDisturbanceTest, TwoDDrawsAreTheNumbersTheyWereBeforeTheTauChannel) {
+  InputDisturbance d;
+  d.seed = 42;
+  d.omega = {0.03, 0.02, 0.7, 0.0, 0.02, 0.5};
+  d.u = {-0.1, 0.1, 0.3, 1.0, 0.05, 0.5};
+  struct Pinned {
+    int id;
+    double t, omega, u;
+  };
+  for (const Pinned& p : {Pinned{1, 0.0, 0x1.434cfd07ca596p-6, 0x1.61dffb59653b6p-6},
+                          Pinned{1, 13.3, 0x1.1554c79b4e6bfp-5, -0x1.4d595f14add58p-3},
+                          Pinned{5, 0.75, 0x1.6e7a391bc53c3p-5, -0x1.8a8d8971162f4p-5}}) {
+    const UnicycleInput a = DisturbanceAt(d, p.id, p.t);
+    EXPECT_EQ(a.omega, p.omega) << p.id << " at " << p.t;
+    EXPECT_EQ(a.u, p.u) << p.id << " at " << p.t;
+  }
+  EXPECT_EQ(d.NormBound(), 0x1.09d88a6b4b395p-2);
+  d.tau = {0.01, 0.0, 0.0, 0.0, 0.3, 0.5};  // a 3D channel: no 2D draw moves
+  EXPECT_EQ(DisturbanceAt(d, 1, 13.3).omega, 0x1.1554c79b4e6bfp-5);
+  EXPECT_EQ(DisturbanceAt(d, 1, 13.3).u, -0x1.4d595f14add58p-3);
+}
+
+// The 3D plant's disturbance: the omega and u parts are the 2D draws bit for bit, tau is a
+// channel of its own (bounded, seeded, independent of the others), and the norm bound
+// counts all three.
+TEST(InputDisturbanceTest, ThreeDAddsAnIndependentTauChannel) {
+  InputDisturbance d;
+  d.seed = 42;
+  d.omega = {0.03, 0.02, 0.7, 0.0, 0.02, 0.5};
+  d.u = {-0.1, 0.1, 0.3, 1.0, 0.05, 0.5};
+  d.tau = {-0.02, 0.03, 0.5, 1.0, 0.04, 0.5};
+  EXPECT_FALSE(d.Zero());
+  EXPECT_DOUBLE_EQ(d.tau.Bound(), 0.09);
+  EXPECT_NEAR(d.NormBound(), std::sqrt(0.07 * 0.07 + 0.09 * 0.09 + 0.25 * 0.25), 1e-15);
+  int tau_differs_from_omega_noise = 0;
+  const int n = 5000;
+  for (int k = 0; k < n; ++k) {
+    const double t = 0.05 * k;
+    const Unicycle3DInput a = DisturbanceAt3D(d, 2, t);
+    const UnicycleInput planar = DisturbanceAt(d, 2, t);
+    ASSERT_EQ(a.omega, planar.omega);
+    ASSERT_EQ(a.u, planar.u);
+    ASSERT_LE(std::abs(a.tau), d.tau.Bound());
+    const double tau_noise = a.tau + 0.02 - 0.03 * std::sin(0.5 * t + 1.0);
+    const double omega_noise = a.omega - 0.03 - 0.02 * std::sin(0.7 * t);
+    if (std::abs(tau_noise / 0.04 - omega_noise / 0.02) > 1e-6) ++tau_differs_from_omega_noise;
+  }
+  EXPECT_GT(tau_differs_from_omega_noise, n * 9 / 10);  // not the omega draw rescaled
+  InputDisturbance only_tau;
+  only_tau.tau.bias = 0.1;
+  EXPECT_FALSE(only_tau.Zero());
+  EXPECT_DOUBLE_EQ(only_tau.NormBound(), 0.1);
+  EXPECT_EQ(DisturbanceAt3D(only_tau, 1, 3.0).tau, 0.1);
+  EXPECT_EQ(DisturbanceAt3D(only_tau, 1, 3.0).omega, 0.0);
+}
+
 }  // namespace
 }  // namespace swarm

@@ -298,6 +298,19 @@ TEST(RunnerEquivalenceTest, RecordedFilesAreTheSame2DSurveillance) {
   ExpectSameFiles(sc);
 }
 
+// The 3D plant's disturbance on [omega, tau, u] and the 3D robust term: each agent core
+// draws its own delta as swarm-sim's does, so the rows agree bit for bit.
+TEST(RunnerEquivalenceTest, ThreeDWithADisturbanceAndTheRobustTerm) {
+  Scenario sc = Load("climbing_two_ring_robust.yaml");
+  ASSERT_EQ(sc.model, AgentModel::k3D);
+  ASSERT_FALSE(sc.disturbance.tau.Zero());
+  ASSERT_TRUE(sc.controller_3d.robust.enabled);
+  sc.duration = 3.0;
+  sc.reshapes = {{1.5, TwoRingFormation(static_cast<int>(sc.AgentCount()), 12.0, 4.0, 0.3)}};
+  ExpectSameRows(sc);
+  ExpectSameFiles(sc);
+}
+
 TEST(RunnerEquivalenceTest, RecordedFilesAreTheSame2DReshape) {
   Scenario sc = Load("table3_transformation.yaml");
   sc.duration = 3.0;
@@ -338,6 +351,30 @@ TEST(AgentFactoryTest, MakesTheCoreTheScenarioDescribes) {
   EXPECT_THROW(MakeAgentCore(sc, static_cast<int>(n) + 1), std::invalid_argument);
   const Scenario three = Load("climbing_two_ring.yaml");
   EXPECT_EQ(MakeAgentCore(three, 1).model(), AgentModel::k3D);
+  // 3D: the scenario's disturbance reaches the plant (the core made without it drifts off).
+  const Scenario disturbed = Load("climbing_two_ring_robust.yaml");
+  ASSERT_FALSE(disturbed.disturbance.Zero());
+  for (std::size_t i = 0; i < disturbed.AgentCount(); ++i) {
+    const int id = static_cast<int>(i) + 1;
+    AgentCore made = MakeAgentCore(disturbed, id);
+    AgentCore by_hand =
+        MakeAgentCore3D(id, disturbed.agents_3d[i], disturbed.controller_3d, disturbed.disturbance);
+    AgentCore undisturbed = MakeAgentCore3D(id, disturbed.agents_3d[i], disturbed.controller_3d);
+    const SlotAssignment slot =
+        AssignSlot(0, disturbed.formation.name, disturbed.formation.slots[i]);
+    for (AgentCore* core : {&made, &by_hand, &undisturbed}) core->OfferSlot(slot);
+    VirtualStructure vs(disturbed.leader, disturbed.leader_initial);
+    AgentTickReport last, last_undisturbed;
+    for (long k = 0; k < 100; ++k) {
+      const VirtualLeaders3D l = Leaders3DFromSnapshot(vs.Snapshot());
+      const double t = static_cast<double>(k) * disturbed.dt;
+      last = made.Step(0, l, t, disturbed.dt);
+      ASSERT_TRUE(SameReport(last, by_hand.Step(0, l, t, disturbed.dt)));
+      last_undisturbed = undisturbed.Step(0, l, t, disturbed.dt);
+      vs.Step(disturbed.dt);
+    }
+    EXPECT_FALSE(SameReport(last, last_undisturbed)) << "agent " << id;
+  }
   Scenario mixed = three;
   mixed.agents.push_back({});
   EXPECT_THROW(MakeAgentCore(mixed, 1), std::invalid_argument);

@@ -1147,11 +1147,87 @@ TEST(ScenarioLoader3D, TwoDOnlyKeysAreRefusedIn3d) {
                      "mini3d.yaml"),
             (Msgs{"mini3d.yaml:6:15: controller.standstill: only for model 2d (3D runs use "
                   "gains_3d)"}));
-  EXPECT_EQ(ErrorsOf(With(k3D, "formation: octahedron\n",
-                          "formation: octahedron\ndisturbance: {seed: 1}\n"),
+  EXPECT_EQ(ErrorsOf(With(k3D, "controller:\n",
+                          "controller:\n  robust: {rho: 0.3, epsilon: 1, weights: {angle: 9}}\n"),
                      "mini3d.yaml"),
-            (Msgs{"mini3d.yaml:24:14: disturbance: only for model 2d (the 3D plant has no "
-                  "disturbance model)"}));
+            (Msgs{"mini3d.yaml:6:43: controller.robust.weights: only for model 2d (the 3D axes "
+                  "share one unit, m: Q = I, docs/math.md section 5.3)"}));
+}
+
+// The 3D plant's disturbance on [omega, tau, u] and the 3D robust term (math.md 5.3): the
+// keys load into the 3D options, are checked as in 2D, and rho must bound all three
+// channels.
+TEST(ScenarioLoader3D, DisturbanceAndRobustTermLoad) {
+  const Scenario sc = ParseScenario(
+      With(k3D, "controller:\n", "controller:\n  robust: {rho: 0.5, epsilon: 0.2, k: 0.1}\n") +
+          "disturbance:\n"
+          "  seed: 4\n"
+          "  omega: {bias: 0.03}\n"
+          "  tau: {bias: -0.02, amplitude: 0.1, frequency: 0.5, phase: 1, random: 0.2, "
+          "random_period: 0.3}\n"
+          "  u: {random: 0.1}\n",
+      "mini3d.yaml");
+  const RobustOptions3D& r = sc.controller_3d.robust;
+  EXPECT_TRUE(r.enabled);
+  EXPECT_DOUBLE_EQ(r.rho, 0.5);
+  EXPECT_DOUBLE_EQ(r.epsilon, 0.2);
+  EXPECT_DOUBLE_EQ(r.k, 0.1);
+  EXPECT_FALSE(sc.controller.robust.enabled);  // the 2D options stay untouched
+  EXPECT_EQ(sc.disturbance.seed, 4u);
+  EXPECT_DOUBLE_EQ(sc.disturbance.tau.bias, -0.02);
+  EXPECT_DOUBLE_EQ(sc.disturbance.tau.phase, 1.0);
+  EXPECT_DOUBLE_EQ(sc.disturbance.tau.random_period, 0.3);
+  EXPECT_DOUBLE_EQ(sc.disturbance.tau.Bound(), 0.32);
+  EXPECT_DOUBLE_EQ(sc.disturbance.omega.bias, 0.03);
+  EXPECT_DOUBLE_EQ(sc.disturbance.u.random, 0.1);
+  const Scenario off = ParseScenario(
+      With(k3D, "controller:\n", "controller:\n  robust: {enabled: false, rho: 0, epsilon: 1}\n"),
+      "mini3d.yaml");
+  EXPECT_FALSE(off.controller_3d.robust.enabled);
+}
+
+TEST(ScenarioLoader3D, RobustAndDisturbanceValuesAreChecked) {
+  auto robust = [](const std::string& keys) {
+    return ErrorsOf(With(k3D, "controller:\n", "controller:\n  robust: " + keys + "\n"),
+                    "mini3d.yaml");
+  };
+  EXPECT_EQ(robust("{rho: -1, epsilon: 1}"),
+            (Msgs{"mini3d.yaml:6:17: controller.robust.rho = -1: must be >= 0"}));
+  EXPECT_EQ(robust("{rho: 0.3, epsilon: 1, k: 1}"),
+            (Msgs{"mini3d.yaml:6:37: controller.robust.k = 1: must be < 1 (|delta| <= rho + k "
+                  "|du| needs k in [0, 1))"}));
+  EXPECT_EQ(robust("{rho: 0.3}"),
+            (Msgs{"mini3d.yaml:6:11: controller.robust.epsilon: is required (a number)"}));
+  EXPECT_EQ(robust("{rho: 0.3, epsilon: 0}"),
+            (Msgs{"mini3d.yaml:6:31: controller.robust.epsilon = 0: must be > 0"}));
+  EXPECT_EQ(robust("{rho: 0.3, epsilon: 1, enabled: yes}"),
+            (Msgs{"mini3d.yaml:6:43: controller.robust.enabled = yes: must be true or false"}));
+  EXPECT_EQ(robust("{rho: 0.3, epsilon: 1, gain: 2}"),
+            (Msgs{"mini3d.yaml:6:34: controller.robust.gain: unknown key"}));
+  EXPECT_EQ(robust("0.3"), (Msgs{"mini3d.yaml:6:11: controller.robust: must be a mapping"}));
+  EXPECT_EQ(ErrorsOf(k3D + "disturbance: {tau: {random: -0.1}}\n", "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:24:29: disturbance.tau.random = -0.1: must be >= 0"}));
+  EXPECT_EQ(ErrorsOf(k3D + "disturbance: {tau: {bias: 0.1, random: 0.1, random_period: 0}}\n",
+                     "mini3d.yaml"),
+            (Msgs{"mini3d.yaml:24:60: disturbance.tau.random_period = 0: must be > 0"}));
+  // rho must bound |[delta_omega, delta_tau, delta_u]|: 0.3 and 0.4 give 0.5.
+  EXPECT_EQ(
+      ErrorsOf(With(k3D, "controller:\n", "controller:\n  robust: {rho: 0.49, epsilon: 1}\n") +
+                   "disturbance: {tau: {bias: 0.3}, u: {amplitude: 0.4}}\n",
+               "mini3d.yaml"),
+      (Msgs{"mini3d.yaml:6:17: controller.robust.rho = 0.49: must be >= the disturbance bound 0.5 "
+            "(|[delta_omega, delta_tau, delta_u]| <= sqrt(omega bound^2 + tau bound^2 + u "
+            "bound^2))"}));
+  EXPECT_NO_THROW(
+      ParseScenario(With(k3D, "controller:\n", "controller:\n  robust: {rho: 0.5, epsilon: 1}\n") +
+                        "disturbance: {tau: {bias: 0.3}, u: {amplitude: 0.4}}\n",
+                    "mini3d.yaml"));
+}
+
+TEST(ScenarioLoader3D, TauDisturbanceIsRefusedIn2d) {
+  EXPECT_EQ(ErrorsOf(kMini + "disturbance: {omega: {bias: 0.1}, tau: {bias: 0.1}}\n"),
+            (Msgs{"mini.yaml:22:40: disturbance.tau: only for model 3d (a 2D agent has no climb "
+                  "rate)"}));
 }
 
 TEST(ScenarioLoader3D, ThreeDKeysAreRefusedIn2d) {
@@ -1245,7 +1321,8 @@ TEST(ScenarioLoader3D, TwoRingNeedsAnEvenCount) {
 }
 
 TEST(ScenarioLoader3D, ShippedClimbingScenariosLoad) {
-  for (const char* name : {"climbing_two_ring.yaml", "climbing_octahedron_short.yaml"}) {
+  for (const char* name : {"climbing_two_ring.yaml", "climbing_octahedron_short.yaml",
+                           "climbing_two_ring_disturbed.yaml", "climbing_two_ring_robust.yaml"}) {
     const Scenario sc = LoadScenarioFile(test_support::ConfigPath(name));
     EXPECT_EQ(sc.model, AgentModel::k3D) << name;
   }

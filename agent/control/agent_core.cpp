@@ -81,11 +81,17 @@ class Dynamics2D final : public AgentDynamics {
   std::optional<SensorParams> sensor_;
 };
 
-// The 3D unicycle (eq. 2.10) under FormationController3D.
+// The 3D unicycle (eq. 2.10) under FormationController3D; the plant executes the command
+// plus this robot's disturbance [delta_omega, delta_tau, delta_u] at the step's time.
 class Dynamics3D final : public AgentDynamics {
  public:
-  Dynamics3D(const Unicycle3DState& initial, const ControllerOptions3D& options)
-      : plant_(initial), law_(options) {}
+  Dynamics3D(int id, const Unicycle3DState& initial, const ControllerOptions3D& options,
+             const InputDisturbance& disturbance)
+      : id_(id),
+        plant_(initial),
+        law_(options),
+        disturbance_(disturbance),
+        disturbed_(!disturbance.Zero()) {}
 
   AgentModel model() const override { return AgentModel::k3D; }
 
@@ -99,26 +105,33 @@ class Dynamics3D final : public AgentDynamics {
     law_state_ = FormationController3D::Start(a.slot_b);
   }
 
-  void Step(const StepLeaders& leaders, double /*t*/, double dt, AgentTickReport& report) override {
+  void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) override {
     report.state_3d = plant_;
     new (&report.control_3d)
         ControlOutput3D(law_.Compute(*law_state_, plant_, leaders.geometry_3d));
-    plant_ = StepUnicycle3DRk4(plant_, report.control_3d.input, dt);
+    plant_ = StepUnicycle3DRk4(plant_, Executed(report.control_3d.input, t), dt);
   }
 
-  void Brake(double /*t*/, double dt, AgentTickReport& report) override {
+  void Brake(double t, double dt, AgentTickReport& report) override {
     // An invalid leader geometry selects the law's no-leaders fallback (braking along the
     // velocity), which does not use the slot: before any slot, a zero one stands in.
     report.state_3d = plant_;
     report.control_3d =
         law_.Compute(law_state_.value_or(ControllerState3D{}), plant_, LeaderGeometry3D{});
-    plant_ = StepUnicycle3DRk4(plant_, report.control_3d.input, dt);
+    plant_ = StepUnicycle3DRk4(plant_, Executed(report.control_3d.input, t), dt);
   }
 
  private:
+  Unicycle3DInput Executed(const Unicycle3DInput& command, double t) const {
+    return disturbed_ ? Disturbed(command, DisturbanceAt3D(disturbance_, id_, t)) : command;
+  }
+
+  int id_;
   Unicycle3DState plant_;
   FormationController3D law_;
   std::optional<ControllerState3D> law_state_;  // from the first slot on
+  InputDisturbance disturbance_;
+  bool disturbed_;  // !disturbance_.Zero()
 };
 
 }  // namespace
@@ -182,8 +195,8 @@ AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const Controller
 }
 
 AgentCore MakeAgentCore3D(int id, const Unicycle3DState& initial,
-                          const ControllerOptions3D& options) {
-  return AgentCore(id, std::make_unique<Dynamics3D>(initial, options));
+                          const ControllerOptions3D& options, const InputDisturbance& disturbance) {
+  return AgentCore(id, std::make_unique<Dynamics3D>(id, initial, options, disturbance));
 }
 
 }  // namespace swarm

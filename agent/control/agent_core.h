@@ -139,7 +139,7 @@ class AgentCore {
 
   /// One step at run time t: evaluates the law on the current state against `leaders`
   /// with the slot of `epoch` (switching slot if the epoch changed), then advances the
-  /// plant by dt (2D: with the disturbance at t). Requires HasSlotFor(epoch), else throws
+  /// plant by dt with the disturbance at t. Requires HasSlotFor(epoch), else throws
   /// std::logic_error. The step's report goes to `report`: id, model, epoch and every
   /// field of this core's model are set, the other model's fields are left as they are
   /// (the in-process runner reuses one report for all its agents, of one model).
@@ -177,7 +177,8 @@ class AgentCore {
 };
 
 /// A 2D agent (eq. 2.5, FormationController2D). `disturbance` is what this robot's plant
-/// adds to the commands (the simulated world); with a `sensor` (surveillance runs) each
+/// adds to the commands [omega, u] (the simulated world; its tau channel is not used);
+/// with a `sensor` (surveillance runs) each
 /// step reports whether VL1, the target, lies in the sensor footprint (eq. 4.6) of the
 /// state before the step. Throws std::invalid_argument for invalid options.
 AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const ControllerOptions& options,
@@ -185,9 +186,11 @@ AgentCore MakeAgentCore2D(int id, const UnicycleState& initial, const Controller
                           const std::optional<SensorParams>& sensor = std::nullopt);
 
 /// A 3D agent (eq. 2.10, FormationController3D), the slot taken as the vector slot_b in
-/// frame B. No input disturbance and no sensor (the scenario loader refuses either for 3D
-/// runs). Throws std::invalid_argument for invalid options.
+/// frame B. `disturbance` is what this robot's plant adds to the commands
+/// [omega, tau, u] (DisturbanceAt3D). No sensor (the scenario loader refuses surveillance
+/// for 3D runs). Throws std::invalid_argument for invalid options.
 AgentCore MakeAgentCore3D(int id, const Unicycle3DState& initial,
-                          const ControllerOptions3D& options);
+                          const ControllerOptions3D& options,
+                          const InputDisturbance& disturbance = {});
 
 }  // namespace swarm

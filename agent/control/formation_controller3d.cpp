@@ -131,6 +131,18 @@ FormationController3D::FormationController3D(const ControllerOptions3D& options)
   RequirePositive(options.fallback_accel_max, "fallback_accel_max");
   RequirePositive(options.climb_recovery_gain, "climb_recovery_gain");
   RequirePositive(options.fallback_brake_gain, "fallback_brake_gain");
+  if (options.robust.enabled) {
+    const RobustOptions3D& r = options.robust;
+    if (!std::isfinite(r.rho) || r.rho < 0.0) {
+      throw std::invalid_argument("ControllerOptions3D.robust.rho = " + std::to_string(r.rho) +
+                                  ": must be finite and >= 0");
+    }
+    if (!(r.k >= 0.0 && r.k < 1.0)) {
+      throw std::invalid_argument("ControllerOptions3D.robust.k = " + std::to_string(r.k) +
+                                  ": must be in [0, 1)");
+    }
+    RequirePositive(r.epsilon, "robust.epsilon");
+  }
   RequirePositiveLimit(options.limits.omega_max, "limits.omega_max");
   RequirePositiveLimit(options.limits.tau_max, "limits.tau_max");
   RequirePositiveLimit(options.limits.u_max, "limits.u_max");
@@ -234,9 +246,20 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& s
     // exact linearization (SoftBound is the identity below half its bound).
     out.mode = ControlMode3D::kFeedbackLinearization;
     const double near = std::min(speed_margin, climb_margin);
-    out.input.u = along;
-    const double tau = pitch / z.v;
-    const double omega = yaw / (z.v * cos_phi);
+    double u = along;
+    double tau = pitch / z.v;
+    double omega = yaw / (z.v * cos_phi);
+    if (options_.robust.enabled) {
+      // Only where eq. (2.16) linearizes is chi' = H chi + Bm (du + delta) true (math.md
+      // 5.3); the soft bound below then bounds the sum near the singularities.
+      out.robust =
+          ComputeRobustTerm3D(g, options_.robust, out.E, out.E_dot, Unicycle3DInputMatrix(z.v, f))
+              .du;
+      u += out.robust.u;
+      tau += out.robust.tau;
+      omega += out.robust.omega;
+    }
+    out.input.u = u;
     out.input.tau = SoftBound(tau, rate_max * speed_margin * speed_margin);
     out.input.omega = SoftBound(omega, rate_max * near * near);
     // Reported like a limit that acted: the error then leaves the designed dynamics.

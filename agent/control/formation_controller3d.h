@@ -32,6 +32,12 @@
 // ControlMode3D with a bounded fallback, never a division by zero. Near the thresholds the
 // rates are bounded softly and the climb fallback is blended in, so that the input is
 // continuous across them (docs/math.md section 3.5).
+//
+// Robust term. With ControllerOptions3D::robust enabled, the regular mode adds the
+// Lyapunov-redesign input du of robust_redesign3d.h (eq. 3.6-3.12, docs/math.md section
+// 5.3) to [omega, tau, u] before the soft rate bound, the climb blend and the limits, which
+// then act on the sum; the other modes do not add it (there E'' = A [omega, tau, u] - r*''
+// is not linearized, so the derivation does not hold).
 
 #include <Eigen/Core>
 #include <cstdint>
@@ -39,6 +45,7 @@
 #include <optional>
 #include <string_view>
 
+#include "agent/control/robust_redesign3d.h"
 #include "agent/control/unicycle3d.h"
 
 namespace swarm {
@@ -104,6 +111,8 @@ struct InputLimits3D {
 struct ControllerOptions3D {
   FormationGains3D gains;
   InputLimits3D limits;
+  /// The Lyapunov-redesign term added to the feedback-linearizing law (eq. 3.6-3.12).
+  RobustOptions3D robust;
   /// Below this |v| (m/s) tau = a.e_ph / v and omega are ill-conditioned: low-speed
   /// fallback.
   double singular_speed = 1e-2;
@@ -148,6 +157,9 @@ struct ControlOutput3D {
   /// bound or the blend into the climb fallback did (the error then leaves eq. 2.16's
   /// designed dynamics)
   bool saturated = false;
+  /// The robust term added to the regular mode's input before the soft bound, the blend
+  /// and the limits (zero unless robust.enabled and the mode is fl).
+  Unicycle3DInput robust;
 };
 
 /// What the 3D law works from besides the leaders and the plant: the slot vector b in
@@ -163,7 +175,8 @@ struct ControllerState3D {
 class FormationController3D {
  public:
   /// Throws std::invalid_argument if a gain or option is not finite and > 0 (limits may
-  /// be infinite), singular_cos is not below 1, or v_min is not below v_max.
+  /// be infinite), singular_cos is not below 1, or v_min is not below v_max; with the
+  /// robust term enabled, unless rho is finite and >= 0, k in [0, 1) and epsilon > 0.
   explicit FormationController3D(const ControllerOptions3D& options);
 
   const ControllerOptions3D& options() const { return options_; }

@@ -35,14 +35,31 @@ double ChannelValue(const ChannelDisturbance& c, std::uint64_t seed, int agent_i
   return value;
 }
 
+// The channel numbers the draws hash (see the header): fixed, so a run's noise never
+// depends on which channels are set.
+constexpr int kOmegaChannel = 0;
+constexpr int kUChannel = 1;
+constexpr int kTauChannel = 2;
+
 }  // namespace
 
 double ChannelDisturbance::Bound() const { return std::abs(bias) + std::abs(amplitude) + random; }
 
-double InputDisturbance::NormBound() const { return std::hypot(omega.Bound(), u.Bound()); }
+double InputDisturbance::NormBound() const {
+  // Without tau the two-argument hypot, the number the 2D runs have always been checked by.
+  if (tau.Zero()) return std::hypot(omega.Bound(), u.Bound());
+  return std::hypot(omega.Bound(), tau.Bound(), u.Bound());
+}
 
 UnicycleInput DisturbanceAt(const InputDisturbance& d, int agent_id, double t) {
-  return {ChannelValue(d.omega, d.seed, agent_id, 0, t), ChannelValue(d.u, d.seed, agent_id, 1, t)};
+  return {ChannelValue(d.omega, d.seed, agent_id, kOmegaChannel, t),
+          ChannelValue(d.u, d.seed, agent_id, kUChannel, t)};
+}
+
+Unicycle3DInput DisturbanceAt3D(const InputDisturbance& d, int agent_id, double t) {
+  return {ChannelValue(d.omega, d.seed, agent_id, kOmegaChannel, t),
+          ChannelValue(d.tau, d.seed, agent_id, kTauChannel, t),
+          ChannelValue(d.u, d.seed, agent_id, kUChannel, t)};
 }
 
 }  // namespace swarm

@@ -8,15 +8,19 @@
 
 namespace swarm {
 
-Eigen::Matrix2d ChannelLyapunovMatrix(const ChannelGains& gains) {
-  const double a = gains.gamma * gains.lambda;  // g l
-  const double b = gains.gamma + gains.lambda;  // g + l
+Eigen::Matrix2d PolePairLyapunovMatrix(double g, double l) {
+  const double a = g * l;  // g l
+  const double b = g + l;  // g + l
   const double p12 = 1.0 / (2.0 * a);
   const double p22 = (1.0 + 1.0 / a) / (2.0 * b);
   const double p11 = b * p12 + a * p22;
   Eigen::Matrix2d p;
   p << p11, p12, p12, p22;
   return p;
+}
+
+Eigen::Matrix2d ChannelLyapunovMatrix(const ChannelGains& gains) {
+  return PolePairLyapunovMatrix(gains.gamma, gains.lambda);
 }
 
 RobustTerm ComputeRobustTerm(const FormationGains& gains, const RobustOptions& options,

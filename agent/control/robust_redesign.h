@@ -69,10 +69,13 @@ struct RobustTerm {
   bool in_boundary_layer = false;
 };
 
-/// P_c0 of one channel: the solution of H_c^T P + P H_c = -I for
-/// H_c = [[0, 1], [-g l, -(g + l)]], acting on (e, e'). Closed form (math.md section 1's
-/// Lyapunov function, halved): p12 = 1/(2 g l), p22 = (1 + 1/(g l))/(2 (g + l)),
-/// p11 = (g + l) p12 + g l p22.
+/// The solution P of H^T P + P H = -I for H = [[0, 1], [-g l, -(g + l)]] (poles -g, -l,
+/// both > 0), acting on (e, e'). Closed form (math.md section 1's Lyapunov function,
+/// halved): p12 = 1/(2 g l), p22 = (1 + 1/(g l))/(2 (g + l)), p11 = (g + l) p12 + g l p22.
+/// Symmetric in g and l. Shared by the 2D channels and the 3D axes (robust_redesign3d.h).
+Eigen::Matrix2d PolePairLyapunovMatrix(double g, double l);
+
+/// P_c0 of one channel: PolePairLyapunovMatrix(gamma, lambda).
 Eigen::Matrix2d ChannelLyapunovMatrix(const ChannelGains& gains);
 
 /// The redesign's input for the errors of one tick (e must carry the e_theta branch the

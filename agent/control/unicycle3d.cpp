@@ -26,11 +26,14 @@ Eigen::Vector3d Unicycle3DVelocity(const Unicycle3DState& z) {
 }
 
 Eigen::Matrix3d Unicycle3DInputMatrix(const Unicycle3DState& z) {
-  // Columns: d r''/d omega, d r''/d tau, d r''/d u (eq. 2.12 with z up).
-  const Unicycle3DFrame f = ComputeUnicycle3DFrame(z);
+  return Unicycle3DInputMatrix(z.v, ComputeUnicycle3DFrame(z));
+}
+
+Eigen::Matrix3d Unicycle3DInputMatrix(double v, const Unicycle3DFrame& f) {
+  // Columns: d r''/d omega, d r''/d tau, d r''/d u (eq. 2.12 with z up); e_ph.z = cos(phi).
   Eigen::Matrix3d a;
-  a.col(0) = z.v * std::cos(z.phi) * f.e_th;
-  a.col(1) = z.v * f.e_ph;
+  a.col(0) = v * f.e_ph.z() * f.e_th;
+  a.col(1) = v * f.e_ph;
   a.col(2) = f.e_v;
   return a;
 }

@@ -51,6 +51,9 @@ Eigen::Vector3d Unicycle3DVelocity(const Unicycle3DState& z);
 
 /// The input matrix A of eq. (2.13), math.md section 3: r'' = A [omega, tau, u]^T.
 Eigen::Matrix3d Unicycle3DInputMatrix(const Unicycle3DState& z);
+/// The same from the speed and the frame already evaluated at the state
+/// (cos(phi) = e_ph.z): [v e_ph.z e_th | v e_ph | e_v].
+Eigen::Matrix3d Unicycle3DInputMatrix(double v, const Unicycle3DFrame& f);
 
 /// Time derivative of the state, eq. (2.10).
 Unicycle3DState Unicycle3DDerivative(const Unicycle3DState& z, const Unicycle3DInput& in);

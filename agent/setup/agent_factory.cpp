@@ -16,7 +16,8 @@ AgentCore MakeAgentCore(const Scenario& scenario, int id) {
   if (scenario.model == AgentModel::k3D) {
     if (!scenario.agents.empty())
       throw std::invalid_argument("MakeAgentCore: 2D agents in a 3D run");
-    return MakeAgentCore3D(id, scenario.agents_3d[index], scenario.controller_3d);
+    return MakeAgentCore3D(id, scenario.agents_3d[index], scenario.controller_3d,
+                           scenario.disturbance);
   }
   if (!scenario.agents_3d.empty())
     throw std::invalid_argument("MakeAgentCore: 3D agents in a 2D run");

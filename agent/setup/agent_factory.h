@@ -9,8 +9,8 @@
 namespace swarm {
 
 /// The core of agent `id` (1-based) of `scenario`: its initial state, the scenario's
-/// controller options of its model, and, in 2D runs, the scenario's input disturbance and,
-/// in surveillance runs, the sensor that reports whether the target is seen. Throws
+/// controller options of its model, the scenario's input disturbance and, in surveillance
+/// runs, the sensor that reports whether the target is seen. Throws
 /// std::invalid_argument for an id outside 1..AgentCount() or a scenario that lists agents
 /// of the other model too.
 AgentCore MakeAgentCore(const Scenario& scenario, int id);

@@ -290,12 +290,61 @@ void ReadLeader(Diagnostics& diag, MapReader& root, Scenario* sc) {
   }
 }
 
+// controller.robust (eq. 3.6-3.12): {rho, epsilon, k, enabled} for both models, and for
+// the 2D channels weights: {distance, angle}. Presence turns the redesign on;
+// `enabled: false` keeps the numbers in the file while running the nominal law. The keys
+// both models share go to `o`, the 2D weights to `weights_2d` (nullptr in 3D runs, where
+// they are refused: the three axes share one unit, so Q = I, docs/math.md section 5.3).
+// False when the section is not a mapping (`o` then keeps its values).
+bool ReadRobust(Diagnostics& diag, const YAML::Node& node, RobustOptions3D* o,
+                RobustOptions* weights_2d) {
+  MapReader rr(diag, node, "controller.robust");
+  if (!rr.valid()) return false;
+  o->enabled = true;
+  if (rr.Has("enabled")) {
+    const YAML::Node e = rr.Child("enabled");
+    if (!e.IsScalar() || (e.Scalar() != "true" && e.Scalar() != "false")) {
+      diag.Report(e,
+                  "controller.robust.enabled = " + MapReader::Text(e) + ": must be true or false");
+    } else {
+      o->enabled = e.Scalar() == "true";
+    }
+  }
+  o->rho = rr.Number("rho", std::nullopt, Rule::kNonNegative);
+  o->epsilon = rr.Number("epsilon", std::nullopt, Rule::kPositive);
+  if (const YAML::Node w = rr.Child("weights")) {
+    if (!weights_2d) {
+      diag.Report(w,
+                  "controller.robust.weights: only for model 2d (the 3D axes share one unit, m: "
+                  "Q = I, docs/math.md section 5.3)");
+    } else {
+      MapReader wr(diag, w, "controller.robust.weights");
+      if (wr.valid()) {
+        weights_2d->weight_distance =
+            wr.Number("distance", weights_2d->weight_distance, Rule::kPositive);
+        weights_2d->weight_angle = wr.Number("angle", weights_2d->weight_angle, Rule::kPositive);
+      }
+    }
+  }
+  const std::size_t before = diag.count();
+  o->k = rr.Number("k", 0.0, Rule::kNonNegative);
+  if (diag.count() == before && !(o->k < 1.0)) {
+    diag.Report(rr.Child("k"), "controller.robust.k = " + MapReader::Text(rr.Child("k")) +
+                                   ": must be < 1 (|delta| <= rho + k |du| needs k in [0, 1))");
+  }
+  return true;
+}
+
+// The keys of the 2D options that both models' robust terms share.
+RobustOptions3D CommonRobustOptions(const RobustOptions& o) {
+  return {o.enabled, o.rho, o.k, o.epsilon};
+}
+
 // controller (3D): {gains_3d: {j: [3], k: [3]}, limits: {omega_max, tau_max, u_max, v_min,
-// v_max}, singular_speed, fallback_accel_max, fallback_brake_gain}. The 2D-only keys are
+// v_max}, singular_speed, fallback_accel_max, fallback_brake_gain, robust}. The 2D-only keys are
 // refused by name (they would otherwise be silently meaningless).
 void ReadController3D(Diagnostics& diag, MapReader& m, ControllerOptions3D* c) {
-  for (const char* key :
-       {"gains", "standstill", "robust", "singular_distance", "fallback_omega_max"}) {
+  for (const char* key : {"gains", "standstill", "singular_distance", "fallback_omega_max"}) {
     if (m.Has(key)) {
       diag.Report(m.Child(key), m.Key(key) + ": only for model 2d (3D runs use gains_3d)");
     }
@@ -342,6 +391,7 @@ void ReadController3D(Diagnostics& diag, MapReader& m, ControllerOptions3D* c) {
       }
     }
   }
+  if (const YAML::Node r = m.Child("robust")) ReadRobust(diag, r, &c->robust, nullptr);
 }
 
 void ReadController(Diagnostics& diag, MapReader& root, Scenario* sc) {
@@ -420,36 +470,12 @@ void ReadController(Diagnostics& diag, MapReader& root, Scenario* sc) {
     }
   }
   if (const YAML::Node r = m.Child("robust")) {
-    // Presence turns the redesign on (eq. 3.6-3.12); `enabled: false` keeps the numbers
-    // in the file while running the nominal law.
-    MapReader rr(diag, r, "controller.robust");
-    if (rr.valid()) {
-      RobustOptions& o = c->robust;
-      o.enabled = true;
-      if (rr.Has("enabled")) {
-        const YAML::Node e = rr.Child("enabled");
-        if (!e.IsScalar() || (e.Scalar() != "true" && e.Scalar() != "false")) {
-          diag.Report(
-              e, "controller.robust.enabled = " + MapReader::Text(e) + ": must be true or false");
-        } else {
-          o.enabled = e.Scalar() == "true";
-        }
-      }
-      o.rho = rr.Number("rho", std::nullopt, Rule::kNonNegative);
-      o.epsilon = rr.Number("epsilon", std::nullopt, Rule::kPositive);
-      if (const YAML::Node w = rr.Child("weights")) {
-        MapReader wr(diag, w, "controller.robust.weights");
-        if (wr.valid()) {
-          o.weight_distance = wr.Number("distance", o.weight_distance, Rule::kPositive);
-          o.weight_angle = wr.Number("angle", o.weight_angle, Rule::kPositive);
-        }
-      }
-      const std::size_t before = diag.count();
-      o.k = rr.Number("k", 0.0, Rule::kNonNegative);
-      if (diag.count() == before && !(o.k < 1.0)) {
-        diag.Report(rr.Child("k"), "controller.robust.k = " + MapReader::Text(rr.Child("k")) +
-                                       ": must be < 1 (|delta| <= rho + k |du| needs k in [0, 1))");
-      }
+    RobustOptions3D common = CommonRobustOptions(c->robust);
+    if (ReadRobust(diag, r, &common, &c->robust)) {
+      c->robust.enabled = common.enabled;
+      c->robust.rho = common.rho;
+      c->robust.k = common.k;
+      c->robust.epsilon = common.epsilon;
     }
   }
   if (const YAML::Node s = m.Child("standstill")) {
@@ -596,16 +622,12 @@ void ReadSurveillance(Diagnostics& diag, MapReader& root, std::optional<int> age
   for (const RuleViolation& v : DeriveSurveillance(request, sc)) Report(diag, root.node(), v);
 }
 
-// disturbance: {omega: CHANNEL, u: CHANNEL, seed}, CHANNEL = {bias, amplitude, frequency,
-// phase, random, random_period}; every part optional and bounded
-// (agent/control/input_disturbance.h).
+// disturbance: {omega: CHANNEL, u: CHANNEL, tau: CHANNEL (3D only), seed}, CHANNEL =
+// {bias, amplitude, frequency, phase, random, random_period}; every part optional and
+// bounded (agent/control/input_disturbance.h).
 void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
   const YAML::Node node = root.Child("disturbance");
   if (!node) return;
-  if (sc->model == AgentModel::k3D) {
-    diag.Report(node, "disturbance: only for model 2d (the 3D plant has no disturbance model)");
-    return;
-  }
   MapReader m(diag, node, "disturbance");
   if (!m.valid()) return;
   InputDisturbance& d = sc->disturbance;
@@ -618,12 +640,16 @@ void ReadDisturbance(Diagnostics& diag, MapReader& root, Scenario* sc) {
       d.seed = static_cast<std::uint64_t>(value);
     }
   }
-  for (const char* name : {"omega", "u"}) {
+  for (const std::string name : {"omega", "u", "tau"}) {
     const YAML::Node ch = m.Child(name);
     if (!ch) continue;
+    if (name == "tau" && sc->model != AgentModel::k3D) {
+      diag.Report(ch, "disturbance.tau: only for model 3d (a 2D agent has no climb rate)");
+      continue;
+    }
     MapReader r(diag, ch, m.Key(name));
     if (!r.valid()) continue;
-    ChannelDisturbance& c = std::string(name) == "omega" ? d.omega : d.u;
+    ChannelDisturbance& c = name == "omega" ? d.omega : name == "u" ? d.u : d.tau;
     c.bias = r.Number("bias", 0.0, Rule::kFinite);
     c.amplitude = r.Number("amplitude", 0.0, Rule::kFinite);
     c.frequency = r.Number("frequency", 0.0, Rule::kFinite);

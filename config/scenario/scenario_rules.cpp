@@ -10,13 +10,17 @@
 namespace swarm {
 
 std::optional<RuleViolation> CheckRobustBound(const Scenario& sc) {
-  if (!sc.controller.robust.enabled || sc.controller.robust.rho >= sc.disturbance.NormBound()) {
-    return std::nullopt;
-  }
+  const bool three_d = sc.model == AgentModel::k3D;
+  const bool enabled = three_d ? sc.controller_3d.robust.enabled : sc.controller.robust.enabled;
+  const double rho = three_d ? sc.controller_3d.robust.rho : sc.controller.robust.rho;
+  if (!enabled || rho >= sc.disturbance.NormBound()) return std::nullopt;
   return RuleViolation{"controller.robust.rho",
                        "must be >= the disturbance bound " +
                            NumberText(sc.disturbance.NormBound()) +
-                           " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u bound^2))"};
+                           (three_d ? " (|[delta_omega, delta_tau, delta_u]| <= sqrt(omega bound^2 "
+                                      "+ tau bound^2 + u bound^2))"
+                                    : " (|[delta_omega, delta_u]| <= sqrt(omega bound^2 + u "
+                                      "bound^2))")};
 }
 
 std::optional<RuleViolation> CheckGuidanceFeasible(const Scenario& sc) {

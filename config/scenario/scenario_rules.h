@@ -22,7 +22,8 @@ struct RuleViolation {
 };
 
 /// The robust redesign's guarantee (V' <= -chi^T Q chi outside the layer, eq. 3.12) holds only
-/// if rho bounds the disturbance: a smaller rho is a configuration error.
+/// if rho bounds the disturbance (the model's channels: [omega, u] in 2D, [omega, tau, u] in
+/// 3D): a smaller rho is a configuration error.
 std::optional<RuleViolation> CheckRobustBound(const Scenario& scenario);
 
 /// Guidance the agents cannot follow under their speed limit: a slot at distance d moves
