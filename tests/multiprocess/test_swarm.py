@@ -41,8 +41,9 @@ CONFIG = os.path.join(REPO, "config")
 def domain_for(offset):
     # 10..99, the multi-process range of tests/support/test_domains.h (where every test
     # domain range is listed). Offsets in use: 1..9, 11..14 (FeatureLockstepTest), 20
-    # (ViewTest), 21 (LeaderRestartTest), 23..24 (AssignmentLockstepTest), 30
-    # (CoordinatorKillTest), 31 (CoordinatorRestartTest); test_membership.py uses 40..49.
+    # (ViewTest), 21 (LeaderRestartTest), 23..24 (AssignmentLockstepTest), 25
+    # (Lockstep3DTest's disturbed run), 30 (CoordinatorKillTest), 31
+    # (CoordinatorRestartTest); test_membership.py uses 40..49.
     return 10 + (os.getpid() * 7 + offset) % 90
 
 
@@ -198,8 +199,9 @@ def shortened(test, name, old, new):
 class Lockstep3DTest(unittest.TestCase):
     """3D agents as processes: the climbing octahedron (6 agents, 15 s at dt = 0.01 s, a
     scheduled reshape to two_ring at 8 s) run by scripts/swarm in lockstep (agents get
-    --model 3d) records the same agents.csv/leaders.csv as swarm-sim, byte for byte; an
-    agent started with the wrong --model refuses to run."""
+    --model 3d) records the same agents.csv/leaders.csv as swarm-sim, byte for byte, and so
+    does the disturbed two-ring with the robust term; an agent started with the wrong
+    --model refuses to run."""
 
     SCENARIO = os.path.join(CONFIG, "climbing_octahedron_short.yaml")
 
@@ -226,6 +228,20 @@ class Lockstep3DTest(unittest.TestCase):
             self.assertTrue(os.path.isfile(os.path.join(run.run_dir, png)), png)
         with open(os.path.join(run.run_dir, "status.txt")) as f:
             self.assertIn("|E_xy| [m]", f.read())
+
+    def test_disturbed_robust_two_ring_equals_simulation(self):
+        """The disturbed climbing two-ring with the 3D robust term (math.md 5.3), 10 s at
+        dt = 0.01 s, 8 agent processes: each process draws its own [delta_omega,
+        delta_tau, delta_u] and adds the term, and the recording equals swarm-sim's."""
+        scenario = shortened(self, "climbing_two_ring_robust.yaml", "duration: 60",
+                             "duration: 10")
+        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(25))
+        try:
+            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
+                            "the run did not finish")
+        finally:
+            run.down()
+        equals_simulation(self, run, scenario)
 
     def test_wrong_model_is_refused(self):
         env = dict(os.environ, SWARM_DOMAIN=str(domain_for(6)))
