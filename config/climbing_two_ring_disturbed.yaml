@@ -10,7 +10,7 @@ duration: 60
 record_every: 5
 tolerance: 1.0e-2
 controller:
-  law: continuous   # 3D agents run eq. 2.16 held (docs/math.md section 8)
+  law: continuous   # eq. 2.16 held, as docs/math.md section 5.3 derives the bound for (the default, hold, is section 8.7)
   gains_3d: {j: [0.8, 0.8, 0.8], k: [0.6, 0.6, 0.6]}
 leader:
   position: [0, 0]

@@ -79,11 +79,13 @@ TEST(AgentCoreTest, ThreeDStepIsTheLawAndTheThreeDPlant) {
   a.slot_b = b;
   core.OfferSlot(a);
   const FormationController3D reference(ControllerOptions3D{});
-  const ControllerState3D state = FormationController3D::Start(b);
+  ControllerState3D state = FormationController3D::Start(b);
   Unicycle3DState z = z0;
   for (int k = 0; k < 100; ++k) {
-    const AgentTickReport r = core.Step(0, Leaders(), 0.0, 0.01);
-    const ControlOutput3D out = reference.Compute(state, z, ComputeLeaderGeometry3D(Leaders()));
+    const double t = 0.01 * k;  // the law designed for the hold: tick times and the hold
+    const AgentTickReport r = core.Step(0, Leaders(), t, 0.01);
+    const ControlOutput3D out =
+        reference.Compute(state, z, ComputeLeaderGeometry3D(Leaders()), {t, 0.01}, &state);
     ASSERT_EQ(r.id, 2);
     ASSERT_EQ(r.model, AgentModel::k3D);
     ASSERT_EQ(r.state_3d.z, z.z);
@@ -180,14 +182,15 @@ TEST(AgentCoreTest, ThreeDPlantExecutesTheDisturbedCommand) {
   a.slot_b = {4, -3, 1};
   core.OfferSlot(a);
   const FormationController3D reference(options);
-  const ControllerState3D state = FormationController3D::Start(a.slot_b);
+  ControllerState3D state = FormationController3D::Start(a.slot_b);
   Unicycle3DState z = z0;
   int robust_acted = 0;
   for (int k = 0; k < 300; ++k) {
     const double t = 0.01 * k;
     const AgentTickReport r = k < 250 ? core.Step(0, Leaders(), t, 0.01) : core.Brake(t, 0.01);
-    const ControlOutput3D out = reference.Compute(
-        state, z, k < 250 ? ComputeLeaderGeometry3D(Leaders()) : LeaderGeometry3D{});
+    const ControlOutput3D out =
+        k < 250 ? reference.Compute(state, z, ComputeLeaderGeometry3D(Leaders()), {t, 0.01}, &state)
+                : reference.Compute(state, z, LeaderGeometry3D{});
     ASSERT_EQ(r.state_3d.x, z.x) << "tick " << k;
     ASSERT_EQ(r.state_3d.z, z.z) << "tick " << k;
     ASSERT_EQ(r.state_3d.phi, z.phi) << "tick " << k;

@@ -4,6 +4,7 @@
 
 #include <Eigen/Dense>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <random>
 #include <stdexcept>
@@ -404,6 +405,114 @@ TEST(FormationController3DTest, HeldInputClosedLoopTracksAndConverges) {
   const double ratio = coarse.max_dev.maxCoeff() / fine.max_dev.maxCoeff();
   EXPECT_GT(ratio, 1.8);
   EXPECT_LT(ratio, 2.2);
+}
+
+// The law designed for the hold (math.md 8.7), sampled at dt and held as the simulator
+// does: the error at the ticks against ClosedLoopError3D, from the first tick on (the law
+// starts at an entry, so the designed solution starts from the measured errors).
+struct HeldTrace {
+  Eigen::Vector3d max_dev = Eigen::Vector3d::Zero();
+  double final_pos_err = 0.0;
+  bool regular = true;
+};
+
+HeldTrace TraceHelixHeldLaw(const ControllerOptions3D& options, const Eigen::Vector3d& slot_b,
+                            const Eigen::Vector3d& e0, const Eigen::Vector3d& e0_dot, double dt,
+                            double duration) {
+  const FormationController3D controller(options);
+  ControllerState3D state = FormationController3D::Start(slot_b);
+  Unicycle3DState s = StateWithError(SlotReference3D(HelixGeometry(0.0), slot_b), e0, e0_dot);
+  HeldTrace tr;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero(), first_dot = Eigen::Vector3d::Zero();
+  const long steps = std::lround(duration / dt);
+  for (long n = 0; n <= steps; ++n) {
+    const double t = static_cast<double>(n) * dt;
+    const ControlOutput3D out = controller.Compute(state, s, HelixGeometry(t), {t, dt}, &state);
+    if (out.mode != ControlMode3D::kFeedbackLinearization || out.saturated) tr.regular = false;
+    if (n == 0) {
+      first = out.E;
+      first_dot = out.E_dot;
+    }
+    const Eigen::Vector3d expected = ClosedLoopError3D(options.gains, first, first_dot, t);
+    tr.max_dev = tr.max_dev.cwiseMax((out.E - expected).cwiseAbs());
+    tr.final_pos_err = out.pos_err;
+    s = StepUnicycle3DRk4(s, out.input, dt);
+  }
+  return tr;
+}
+
+TEST(FormationController3DHoldTest, SampledErrorFollowsTheDesignedDynamicsAtTheTicks) {
+  ControllerOptions3D options;
+  options.gains.j = {0.9, 0.6, 0.5};
+  options.gains.k = {0.3, 1.1, 0.5};          // the z axis has a repeated pole
+  ASSERT_EQ(options.law, ControlLaw::kHold);  // the default
+  const Eigen::Vector3d slot_b(-5.0, 8.0, 3.0);
+  const Eigen::Vector3d e0(2.0, -1.5, 1.0), e0_dot(0.5, 0.4, -0.3);
+  const double scale = e0.cwiseAbs().maxCoeff();
+  const HeldTrace hold = TraceHelixHeldLaw(options, slot_b, e0, e0_dot, 0.01, 40.0);
+  ASSERT_TRUE(hold.regular);
+  ControllerOptions3D continuous = options;
+  continuous.law = ControlLaw::kContinuous;
+  const HeldTrace held = TraceHelixHeldLaw(continuous, slot_b, e0, e0_dot, 0.01, 40.0);
+  ASSERT_TRUE(held.regular);
+  std::printf(
+      "3D hold law at dt = 0.01 s: max |E - analytic| per axis %.3g %.3g %.3g m "
+      "(eq. 2.16 held: %.3g %.3g %.3g m)\n",
+      hold.max_dev.x(), hold.max_dev.y(), hold.max_dev.z(), held.max_dev.x(), held.max_dev.y(),
+      held.max_dev.z());
+  for (int axis = 0; axis < 3; ++axis) {
+    EXPECT_LT(hold.max_dev[axis], 1e-6 * scale) << "axis " << axis;
+    EXPECT_LT(hold.max_dev[axis], held.max_dev[axis] / 100.0) << "axis " << axis;
+  }
+}
+
+// Held over dt = 0.05 s (20 Hz, no sub-steps) the designed law still tracks the analytic
+// solution closely, orders of magnitude closer than eq. 2.16 held. (At the end both are on
+// the slot: on the helix's steady turn a held input is the exact motion.)
+TEST(FormationController3DHoldTest, AtTwentyHertzTheDesignedLawStaysOnTheDesign) {
+  const ControllerOptions3D options;
+  ControllerOptions3D continuous = options;
+  continuous.law = ControlLaw::kContinuous;
+  const Eigen::Vector3d slot_b(-5.0, 8.0, 3.0);
+  const Eigen::Vector3d e0(2.0, -1.5, 1.0), e0_dot(0.5, 0.4, -0.3);
+  const HeldTrace hold = TraceHelixHeldLaw(options, slot_b, e0, e0_dot, 0.05, 60.0);
+  const HeldTrace held = TraceHelixHeldLaw(continuous, slot_b, e0, e0_dot, 0.05, 60.0);
+  ASSERT_TRUE(hold.regular);
+  std::printf("3D at dt = 0.05 s: max |E - analytic| %.3g m (hold law), %.3g m (eq. 2.16 held)\n",
+              hold.max_dev.maxCoeff(), held.max_dev.maxCoeff());
+  EXPECT_LT(hold.max_dev.maxCoeff(), 1e-4 * e0.cwiseAbs().maxCoeff());
+  EXPECT_LT(hold.max_dev.maxCoeff(), held.max_dev.maxCoeff() / 100.0);
+  EXPECT_LT(hold.final_pos_err, 1e-6);
+}
+
+// Without a hold (dt = 0) or with law continuous the law is eq. 2.16 bit for bit, and the
+// continuous law keeps no memory of the hold.
+TEST(FormationController3DHoldTest, ContinuousLawAndNoHoldAreEquationTwoSixteen) {
+  ControllerOptions3D continuous;
+  continuous.law = ControlLaw::kContinuous;
+  const FormationController3D with_hold_law{ControllerOptions3D{}};
+  const FormationController3D without(continuous);
+  const Eigen::Vector3d slot_b(4, -6, 3);
+  const ControllerState3D start = FormationController3D::Start(slot_b);
+  const Unicycle3DState z =
+      StateWithError(SlotReference3D(HelixGeometry(1.0), slot_b), {1, 2, -1}, {0.2, 0.1, 0.3});
+  const ControlOutput3D a = with_hold_law.Compute(start, z, HelixGeometry(1.0));
+  ControllerState3D next;
+  const ControlOutput3D b = without.Compute(start, z, HelixGeometry(1.0), {1.0, 0.01}, &next);
+  const ControlOutput3D c = with_hold_law.Compute(start, z, HelixGeometry(1.0), {1.0, 0.01}, &next);
+  EXPECT_EQ(InputVector(a.input), InputVector(b.input));
+  EXPECT_NE(InputVector(a.input), InputVector(c.input));  // premise: the designed law differs
+  EXPECT_LT((InputVector(a.input) - InputVector(c.input)).norm(), 0.05);  // by O(dt)
+  EXPECT_EQ(next.hold.vl1.count, 1);  // the hold law remembers the leader sample
+  ControllerState3D after_continuous;
+  static_cast<void>(without.Compute(start, z, HelixGeometry(1.0), {1.0, 0.01}, &after_continuous));
+  EXPECT_EQ(after_continuous.hold.vl1.count, 0);
+  // A reshape keeps the leader history and makes the next step an entry.
+  const ControllerState3D reslotted = FormationController3D::Reslot(next, {1, 1, 1});
+  EXPECT_EQ(reslotted.hold.vl1.count, 1);
+  EXPECT_TRUE(std::isnan(reslotted.hold.designed_until));
+  EXPECT_EQ(reslotted.slot_b, Eigen::Vector3d(1, 1, 1));
+  EXPECT_THROW(FormationController3D::Reslot(next, {std::nan(""), 0, 0}), std::invalid_argument);
 }
 
 TEST(ClosedLoopError3DTest, SolvesTheErrorEquation) {

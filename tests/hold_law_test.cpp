@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -157,6 +158,49 @@ TEST(HoldLawTest, TableOneAtTwentyHertzIsWithinATenthOfAMillimetre) {
   Print(0.05, ControlLaw::kContinuous, continuous);
   EXPECT_LE(hold.at60, 1e-4);
   EXPECT_GT(continuous.at60, 100 * hold.at60);
+}
+
+// 3D (math.md 8.7): the climbing octahedron (config/climbing_octahedron_short.yaml: the
+// structure climbs at 0.5 + 0.2 sin(0.5 t) m/s while it turns at 0.1 rad/s) flown for 60 s
+// without its reshape, max pos_err over the agents at t = 20, 40, 60 s.
+RunErrors OctahedronRun(double dt, ControlLaw law) {
+  Scenario sc = test_support::LoadConfigScenario("climbing_octahedron_short.yaml");
+  sc.dt = dt;
+  sc.duration = 60.0;
+  sc.reshapes.clear();
+  sc.controller_3d.law = law;
+  Simulation sim(sc);
+  RunErrors r;
+  const long k20 = sc.TickOf(20), k40 = sc.TickOf(40), k60 = sc.TickOf(60);
+  double* at = nullptr;
+  Simulation::TickObserver observer;
+  observer.on_agent = [&at](const AgentSample& s) {
+    if (at) *at = std::max(*at, s.control_3d.pos_err);
+  };
+  while (!sim.done()) {
+    const long k = sim.tick();
+    at = k == k20 ? &r.at20 : k == k40 ? &r.at40 : k == k60 ? &r.at60 : nullptr;
+    sim.Tick(observer);
+  }
+  return r;
+}
+
+void Print3D(double dt, ControlLaw law, const RunErrors& r) {
+  std::printf("octahedron 3D dt %.3f law %-10s max pos_err t=20 %.3e  t=40 %.3e  t=60 %.3e m\n", dt,
+              std::string(ControlLawName(law)).c_str(), r.at20, r.at40, r.at60);
+}
+
+// The targets of the 2D Table I run for the 3D law: within 1e-6 m at dt = 0.01 s and
+// 1e-4 m at 20 Hz by t = 60 s, both far below eq. 2.16 held.
+TEST(HoldLawTest, ThreeDOctahedronMeetsTheTableOneTargets) {
+  for (const double dt : {0.01, 0.05}) {
+    const RunErrors hold = OctahedronRun(dt, ControlLaw::kHold);
+    const RunErrors continuous = OctahedronRun(dt, ControlLaw::kContinuous);
+    Print3D(dt, ControlLaw::kHold, hold);
+    Print3D(dt, ControlLaw::kContinuous, continuous);
+    EXPECT_LE(hold.at60, dt < 0.02 ? 1e-6 : 1e-4) << "dt " << dt;
+    EXPECT_GT(continuous.at60, 100 * hold.at60) << "dt " << dt;
+  }
 }
 
 // Both laws are deterministic functions of the run: the same run twice is the same to the

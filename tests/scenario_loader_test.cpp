@@ -1422,13 +1422,19 @@ TEST(ScenarioLoaderFaults, FaultsAreReadAndChecked) {
       << errors[6];
 }
 
-// 3D agents have eq. 2.16 held only (docs/math.md section 8.5).
-TEST(ScenarioLoaderRules, LawHoldIsRefusedFor3D) {
-  EXPECT_EQ(ErrorsOf(With(k3D, "controller:\n", "controller:\n  law: hold\n"), "mini3d.yaml"),
-            (Msgs{"mini3d.yaml:6:8: controller.law = hold: not available for model 3d yet (3D "
-                  "agents run eq. 2.16 held, docs/math.md section 8.5); use continuous"}));
-  EXPECT_NO_THROW(
-      ParseScenario(With(k3D, "controller:\n", "controller:\n  law: continuous\n"), "mini3d.yaml"));
+// 3D agents run the law designed for the hold by default too (docs/math.md section 8.7);
+// `continuous` keeps eq. 2.16 held.
+TEST(ScenarioLoaderRules, LawIsReadFor3D) {
+  EXPECT_EQ(ParseScenario(k3D, "mini3d.yaml").controller_3d.law, ControlLaw::kHold);
+  EXPECT_EQ(ParseScenario(With(k3D, "controller:\n", "controller:\n  law: hold\n"), "mini3d.yaml")
+                .controller_3d.law,
+            ControlLaw::kHold);
+  EXPECT_EQ(
+      ParseScenario(With(k3D, "controller:\n", "controller:\n  law: continuous\n"), "mini3d.yaml")
+          .controller_3d.law,
+      ControlLaw::kContinuous);
+  EXPECT_EQ(
+      ErrorsOf(With(k3D, "controller:\n", "controller:\n  law: held\n"), "mini3d.yaml").size(), 1u);
 }
 
 }  // namespace

@@ -102,13 +102,14 @@ class Dynamics3D final : public AgentDynamics {
   }
 
   void Track(const SlotAssignment& a) override {
-    law_state_ = FormationController3D::Start(a.slot_b);
+    law_state_ = law_state_ ? FormationController3D::Reslot(*law_state_, a.slot_b)
+                            : FormationController3D::Start(a.slot_b);
   }
 
   void Step(const StepLeaders& leaders, double t, double dt, AgentTickReport& report) override {
     report.state_3d = plant_;
-    new (&report.control_3d)
-        ControlOutput3D(law_.Compute(*law_state_, plant_, leaders.geometry_3d));
+    new (&report.control_3d) ControlOutput3D(
+        law_.Compute(*law_state_, plant_, leaders.geometry_3d, HoldInterval{t, dt}, &*law_state_));
     plant_ = StepUnicycle3DRk4(plant_, Executed(report.control_3d.input, t), dt);
   }
 

@@ -155,13 +155,6 @@ struct ControllerState {
   } hold;
 };
 
-/// The sampling of one evaluation: the run time t of the tick and the hold dt over which
-/// its input will be applied.
-struct HoldInterval {
-  double t = 0.0;
-  double dt = 0.0;
-};
-
 /// The per-agent law. Holds its options only (the parameters); the state it evolves is a
 /// ControllerState passed in and returned, so one evaluation is a function of
 /// (state, z, leaders) and any runner stepping the same inputs gets the same outputs.

@@ -10,6 +10,9 @@
 namespace swarm {
 namespace {
 
+// Corrections of the held input on its RK4 prediction (math.md 8.5, 8.7), as in 2D.
+constexpr int kHoldCorrections3D = 1;
+
 void RequirePositive(double value, const std::string& name) {
   if (!std::isfinite(value) || value <= 0.0) {
     throw std::invalid_argument("ControllerOptions3D." + name + " = " + std::to_string(value) +
@@ -157,17 +160,38 @@ FormationController3D::FormationController3D(const ControllerOptions3D& options)
 
 ControllerState3D FormationController3D::Start(const Eigen::Vector3d& slot_b) {
   RequireFiniteSlot(slot_b);
-  return ControllerState3D{slot_b};
+  ControllerState3D state;
+  state.slot_b = slot_b;
+  return state;
+}
+
+ControllerState3D FormationController3D::Reslot(const ControllerState3D& state,
+                                                const Eigen::Vector3d& slot_b) {
+  RequireFiniteSlot(slot_b);
+  ControllerState3D next = state;
+  next.slot_b = slot_b;
+  next.hold.designed_until = std::numeric_limits<double>::quiet_NaN();  // errors jump: entry
+  return next;
 }
 
 ControlOutput3D FormationController3D::Compute(const ControllerState3D& in,
                                                const Unicycle3DState& z,
                                                const LeaderGeometry3D& leaders,
+                                               const HoldInterval& hold,
                                                ControllerState3D* next) const {
-  ControlOutput3D out = ComputeUnlimited(in.slot_b, z, leaders);
-  if (next) *next = in;
+  if (next != &in) {
+    // The law evolves its state in place: in a copy of `in`, handed out afterwards.
+    ControllerState3D state = in;
+    ControlOutput3D out = Compute(state, z, leaders, hold, &state);
+    if (next) *next = state;
+    return out;
+  }
+  ControlOutput3D out = ComputeUnlimited(*next, z, leaders, hold);
   const InputLimits3D& l = options_.limits;
-  if (l.Unlimited()) return out;
+  if (l.Unlimited()) {
+    if (out.saturated) next->hold.designed_until = std::numeric_limits<double>::quiet_NaN();
+    return out;
+  }
   const Unicycle3DInput wanted = out.input;
   // As FormationController2D::Compute: the speed bounds act through u, so the state never
   // has to be clipped; if they conflict with u_max, the upper bound wins.
@@ -179,13 +203,29 @@ ControlOutput3D FormationController3D::Compute(const ControllerState3D& in,
   out.input.tau = std::clamp(out.input.tau, -l.tau_max, l.tau_max);
   out.saturated = out.saturated || out.input.u != wanted.u || out.input.omega != wanted.omega ||
                   out.input.tau != wanted.tau;
+  // A clipped (or softly bounded, or blended) input does not follow the design: the next
+  // step is an entry (math.md 8.3).
+  if (out.saturated) next->hold.designed_until = std::numeric_limits<double>::quiet_NaN();
   return out;
 }
 
-ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& slot_b,
+ControlOutput3D FormationController3D::ComputeUnlimited(ControllerState3D& state,
                                                         const Unicycle3DState& z,
-                                                        const LeaderGeometry3D& leaders) const {
+                                                        const LeaderGeometry3D& leaders,
+                                                        const HoldInterval& hold) const {
+  const Eigen::Vector3d& slot_b = state.slot_b;
   ControlOutput3D out;
+  const bool designing = options_.law == ControlLaw::kHold && hold.dt > 0.0 &&
+                         std::isfinite(hold.dt) && std::isfinite(hold.t);
+  // Whether this step continues the designed coordinates is decided by the previous one;
+  // unless the regular mode's hold law runs below, the next step is an entry.
+  const double designed_until = state.hold.designed_until;
+  state.hold.designed_until = std::numeric_limits<double>::quiet_NaN();
+  if (designing && leaders.valid) {
+    // Every sample is remembered, whatever the mode, so a hold that starts has a trend.
+    state.hold.vl1.Add(hold.t, leaders.vl1.a, hold.dt);
+    state.hold.phi_v.Add(hold.t, leaders.phi_v_ddot, hold.dt);
+  }
   if (!leaders.valid) {
     out.mode = ControlMode3D::kNoLeaders;
     out.input = BrakingInput3D(z, options_);
@@ -249,6 +289,13 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& s
     double u = along;
     double tau = pitch / z.v;
     double omega = yaw / (z.v * cos_phi);
+    if (designing) {
+      state.hold.designed_until = designed_until;  // read by HoldInput: entry or not
+      const Unicycle3DInput w = HoldInput(state.hold, z, f, out, ref, slot_b, leaders, hold);
+      u = w.u;
+      tau = w.tau;
+      omega = w.omega;
+    }
     if (options_.robust.enabled) {
       // Only where eq. (2.16) linearizes is chi' = H chi + Bm (du + delta) true (math.md
       // 5.3); the soft bound below then bounds the sum near the singularities.
@@ -278,6 +325,90 @@ ControlOutput3D FormationController3D::ComputeUnlimited(const Eigen::Vector3d& s
     out.input.u = blend * out.input.u + (1.0 - blend) * recovery.u;
   }
   return out;
+}
+
+Unicycle3DInput FormationController3D::HoldInput(
+    ControllerState3D::Hold& memory, const Unicycle3DState& z, const Unicycle3DFrame& f,
+    const ControlOutput3D& errors, const PointKinematics3D& ref, const Eigen::Vector3d& slot_b,
+    const LeaderGeometry3D& leaders, const HoldInterval& hold) const {
+  const double dt = hold.dt;
+  if (memory.design_dt != dt) {
+    for (int i = 0; i < 3; ++i) {
+      memory.axes[static_cast<std::size_t>(i)] =
+          DesignHoldChannel(options_.gains.j[i], options_.gains.k[i], dt);
+    }
+    memory.design_dt = dt;
+  }
+  // Entry unless the previous step followed the design and ended where this one starts:
+  // then the designed state starts from the measured errors (math.md 8.3).
+  const bool entry = !(std::abs(memory.designed_until - hold.t) <= 1e-6 * dt);
+  memory.designed_until = hold.t + dt;
+  const Eigen::Vector3d& e = errors.E;
+  const Eigen::Vector3d& e_dot = errors.E_dot;
+  // Per axis: the designed trajectory y-hat = S^-1 chi - d, where the design goes (Phi
+  // y-hat) and the target of the matched combination, with the deadbeat decay of d.
+  std::array<Eigen::Vector2d, 3> next_y;
+  Eigen::Vector3d target, held;
+  for (int i = 0; i < 3; ++i) {
+    const auto a = static_cast<std::size_t>(i);
+    const HoldChannelDesign& d = memory.axes[a];
+    const Eigen::Vector2d dev = entry ? Eigen::Vector2d::Zero() : memory.deviation[a];
+    const Eigen::Vector2d y =
+        entry ? Eigen::Vector2d(e[i], e_dot[i]) : Eigen::Vector2d(d.Designed(e[i], e_dot[i]) - dev);
+    next_y[a] = d.Map(y);
+    target[i] = d.Matched(next_y[a]) + d.DeviationTarget(dev);
+    // First guess: the held error acceleration of the ZOH double integrator (math.md 8.5).
+    held[i] = d.HeldAcceleration(e[i], e_dot[i], target[i]);
+  }
+  // A^-1 at t_k: the input whose r'' is `accel` (three projections, math.md 3.2).
+  const double v_cos_phi = z.v * f.e_ph.z();
+  auto input_for = [&](const Eigen::Vector3d& accel) {
+    return Unicycle3DInput{accel.dot(f.e_th) / v_cos_phi, accel.dot(f.e_ph) / z.v,
+                           accel.dot(f.e_v)};
+  };
+  Unicycle3DInput w = input_for(ref.a + held);
+
+  // The leaders at t_k + dt from their samples (math.md 8.4), and the slot's reference.
+  const PredictedPoint<Eigen::Vector3d> vl1 = PredictPoint(
+      leaders.vl1.p, leaders.vl1.v, leaders.vl1.a, memory.vl1.Trend(Eigen::Vector3d::Zero()), dt);
+  const PredictedPoint<double> phi = PredictPoint(leaders.phi_v, leaders.phi_v_dot,
+                                                  leaders.phi_v_ddot, memory.phi_v.Trend(0.0), dt);
+  LeaderGeometry3D predicted_leaders;
+  predicted_leaders.vl1 = {vl1.p, vl1.v, vl1.a};
+  predicted_leaders.phi_v = phi.p;
+  predicted_leaders.phi_v_dot = phi.v;
+  predicted_leaders.phi_v_ddot = phi.a;
+  predicted_leaders.valid = true;
+  const PointKinematics3D ref1 = SlotReference3D(predicted_leaders, slot_b);
+  // The errors at t_k + dt predicted for the held input: the agent stepped by the plant's
+  // own RK4 against the predicted reference.
+  Eigen::Vector3d e1, e1_dot;
+  auto predict = [&](const Unicycle3DInput& input) {
+    const Unicycle3DState z1 = StepUnicycle3DRk4(z, input, dt);
+    e1 = z1.Position() - ref1.p;
+    e1_dot = Unicycle3DVelocity(z1) - ref1.v;
+  };
+  // Corrections on the prediction: each axis's residual of its matched combination, an
+  // error acceleration through the double integrator's gain, mapped by A^-1 at t_k.
+  predict(w);
+  for (int n = 0; n < kHoldCorrections3D; ++n) {
+    Eigen::Vector3d residual;
+    for (int i = 0; i < 3; ++i) {
+      const HoldChannelDesign& d = memory.axes[static_cast<std::size_t>(i)];
+      residual[i] = (target[i] - d.Combination(e1[i], e1_dot[i])) / d.gain;
+    }
+    const Unicycle3DInput dw = input_for(residual);
+    w.omega += dw.omega;
+    w.tau += dw.tau;
+    w.u += dw.u;
+    predict(w);
+  }
+  // What one input per axis cannot place stays as the deviation d (math.md 8.5).
+  for (int i = 0; i < 3; ++i) {
+    const auto a = static_cast<std::size_t>(i);
+    memory.deviation[a] = memory.axes[a].Designed(e1[i], e1_dot[i]) - next_y[a];
+  }
+  return w;
 }
 
 Unicycle3DInput FormationController3D::ClimbRecoveryInput(const Unicycle3DState& z,

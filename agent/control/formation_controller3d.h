@@ -33,6 +33,13 @@
 // rates are bounded softly and the climb fallback is blended in, so that the input is
 // continuous across them (docs/math.md section 3.5).
 //
+// Sampled and held (docs/math.md section 8.7): with ControlLaw::kHold (the default) the
+// regular mode chooses the held input so that each axis's sampled error follows the exact
+// discrete-time map of E_i'' + (j_i + k_i) E_i' + j_i k_i E_i = 0 over the hold, predicting
+// the agent with the plant's own RK4 step (StepUnicycle3DRk4) and the leaders from their
+// latest samples, as the 2D law does per channel; kContinuous evaluates the formula above at
+// each tick and holds it (an O(dt) bias).
+//
 // Robust term. With ControllerOptions3D::robust enabled, the regular mode adds the
 // Lyapunov-redesign input du of robust_redesign3d.h (eq. 3.6-3.12, docs/math.md section
 // 5.3) to [omega, tau, u] before the soft rate bound, the climb blend and the limits, which
@@ -40,11 +47,13 @@
 // is not linearized, so the derivation does not hold).
 
 #include <Eigen/Core>
+#include <array>
 #include <cstdint>
 #include <limits>
 #include <optional>
 #include <string_view>
 
+#include "agent/control/hold_design.h"
 #include "agent/control/robust_redesign3d.h"
 #include "agent/control/unicycle3d.h"
 
@@ -110,6 +119,8 @@ struct InputLimits3D {
 
 struct ControllerOptions3D {
   FormationGains3D gains;
+  /// The regular mode's law: designed for the hold (math.md section 8.7) or eq. 2.16 held.
+  ControlLaw law = ControlLaw::kHold;
   InputLimits3D limits;
   /// The Lyapunov-redesign term added to the feedback-linearizing law (eq. 3.6-3.12).
   RobustOptions3D robust;
@@ -163,11 +174,27 @@ struct ControlOutput3D {
 };
 
 /// What the 3D law works from besides the leaders and the plant: the slot vector b in
-/// frame B. The law has no memory (no branch, no mode hysteresis), so the state only
-/// changes when the slot does; it is passed in like the 2D ControllerState so both laws
-/// are driven alike.
+/// frame B, and what the law designed for the hold remembers (math.md section 8.7). Eq.
+/// 2.16 itself has no memory (no branch, no mode hysteresis). Passed in and out like the
+/// 2D ControllerState so both laws are driven alike.
 struct ControllerState3D {
   Eigen::Vector3d slot_b = Eigen::Vector3d::Zero();
+  struct Hold {
+    /// VL1's and phi_v's accelerations at the latest contiguous samples (section 8.4).
+    AccelerationHistory<Eigen::Vector3d> vl1;
+    AccelerationHistory<double> phi_v;
+    /// The end t + dt of the latest step that followed the design (unsaturated, mode fl);
+    /// a step starting there continues the designed coordinates, any other is an entry.
+    /// NaN: none.
+    double designed_until = std::numeric_limits<double>::quiet_NaN();
+    /// Per axis x, y, z, the deviation d of the designed coordinates from the designed
+    /// trajectory that the latest step was predicted to leave; d decays deadbeat.
+    std::array<Eigen::Vector2d, 3> deviation{
+        {Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero(), Eigen::Vector2d::Zero()}};
+    /// The axes' designs for the hold `design_dt` (recomputed when dt changes).
+    double design_dt = 0.0;
+    std::array<HoldChannelDesign, 3> axes{};
+  } hold;
 };
 
 /// The per-agent 3D law. Holds its options only (the parameters); the slot comes in a
@@ -181,19 +208,36 @@ class FormationController3D {
 
   const ControllerOptions3D& options() const { return options_; }
 
-  /// The state of a law that tracks `slot_b` (a start or a reshape alike). Throws
-  /// std::invalid_argument if slot_b is not finite.
+  /// The state of a law that starts tracking `slot_b`. Throws std::invalid_argument if
+  /// slot_b is not finite.
   static ControllerState3D Start(const Eigen::Vector3d& slot_b);
+  /// `state` with its slot replaced (reshaping): the leaders' history carries over, the
+  /// next step is an entry of the hold law (the errors jump). Validates as Start.
+  static ControllerState3D Reslot(const ControllerState3D& state, const Eigen::Vector3d& slot_b);
 
   /// Evaluates the law for state z against the leaders of this tick, then the limits,
-  /// from the law's state `in` (made by Start). The state after the evaluation, which is
-  /// `in` itself (the law is memoryless), goes to `*next` unless that is nullptr.
+  /// from the law's state `in` (made by Start or Reslot), for an input held over `hold`
+  /// (options().law == kHold designs the regular mode's input for it; hold.dt <= 0 or
+  /// kContinuous: eq. 2.16 held). The state after the evaluation goes to `*next`, which may
+  /// be `&in`; nullptr discards it.
   ControlOutput3D Compute(const ControllerState3D& in, const Unicycle3DState& z,
-                          const LeaderGeometry3D& leaders, ControllerState3D* next = nullptr) const;
+                          const LeaderGeometry3D& leaders, const HoldInterval& hold,
+                          ControllerState3D* next) const;
+  /// The same with no hold known: eq. 2.16 evaluated at z (the continuous-time law).
+  ControlOutput3D Compute(const ControllerState3D& in, const Unicycle3DState& z,
+                          const LeaderGeometry3D& leaders,
+                          ControllerState3D* next = nullptr) const {
+    return Compute(in, z, leaders, HoldInterval{}, next);
+  }
 
  private:
-  ControlOutput3D ComputeUnlimited(const Eigen::Vector3d& slot_b, const Unicycle3DState& z,
-                                   const LeaderGeometry3D& leaders) const;
+  ControlOutput3D ComputeUnlimited(ControllerState3D& state, const Unicycle3DState& z,
+                                   const LeaderGeometry3D& leaders, const HoldInterval& hold) const;
+  /// The held input of the regular mode designed for `hold` (math.md section 8.7).
+  Unicycle3DInput HoldInput(ControllerState3D::Hold& memory, const Unicycle3DState& z,
+                            const Unicycle3DFrame& f, const ControlOutput3D& errors,
+                            const PointKinematics3D& ref, const Eigen::Vector3d& slot_b,
+                            const LeaderGeometry3D& leaders, const HoldInterval& hold) const;
   /// The climb-singular fallback's input (`along` = a.e_v).
   Unicycle3DInput ClimbRecoveryInput(const Unicycle3DState& z, double along) const;
   ControllerOptions3D options_;

@@ -39,6 +39,13 @@ namespace swarm {
 /// (today's law, for comparison). The scenario's `controller.law`.
 enum class ControlLaw : std::uint8_t { kHold = 0, kContinuous = 1 };
 
+/// The sampling of one evaluation: the run time t of the tick and the hold dt over which
+/// its input will be applied (dt <= 0: none known, the continuous-time law).
+struct HoldInterval {
+  double t = 0.0;
+  double dt = 0.0;
+};
+
 /// "hold" or "continuous".
 std::string_view ControlLawName(ControlLaw law);
 /// Inverse of ControlLawName; nullopt for an unknown name.

@@ -399,17 +399,13 @@ void ReadController(Diagnostics& diag, MapReader& root, Scenario* sc) {
   if (!node) return;  // the paper's defaults
   MapReader m(diag, node, "controller");
   if (!m.valid()) return;
-  // law: hold | continuous (docs/math.md section 8). 3D agents have eq. 2.16 held only
-  // (section 8.5): `continuous` is accepted there, `hold` refused.
+  // law: hold | continuous (docs/math.md section 8; for 3D agents section 8.7).
   if (const YAML::Node law = m.Child("law")) {
     const std::optional<ControlLaw> parsed =
         law.IsScalar() ? ControlLawFromName(law.Scalar()) : std::nullopt;
-    if (parsed && sc->model == AgentModel::k3D && *parsed == ControlLaw::kHold) {
-      diag.Report(law,
-                  "controller.law = hold: not available for model 3d yet (3D agents run "
-                  "eq. 2.16 held, docs/math.md section 8.5); use continuous");
-    } else if (parsed) {
+    if (parsed) {
       sc->controller.law = *parsed;
+      sc->controller_3d.law = *parsed;
     } else {
       diag.Report(law,
                   "controller.law = " + MapReader::Text(law) +
