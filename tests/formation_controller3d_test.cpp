@@ -480,7 +480,8 @@ TEST(FormationController3DHoldTest, AtTwentyHertzTheDesignedLawStaysOnTheDesign)
   ASSERT_TRUE(hold.regular);
   std::printf("3D at dt = 0.05 s: max |E - analytic| %.3g m (hold law), %.3g m (eq. 2.16 held)\n",
               hold.max_dev.maxCoeff(), held.max_dev.maxCoeff());
-  EXPECT_LT(hold.max_dev.maxCoeff(), 1e-4 * e0.cwiseAbs().maxCoeff());
+  // 6.1e-6 m measured; 1.9e-5 m without the correction on the prediction (math.md 8.5).
+  EXPECT_LT(hold.max_dev.maxCoeff(), 5e-6 * e0.cwiseAbs().maxCoeff());
   EXPECT_LT(hold.max_dev.maxCoeff(), held.max_dev.maxCoeff() / 100.0);
   EXPECT_LT(hold.final_pos_err, 1e-6);
 }
