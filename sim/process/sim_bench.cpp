@@ -158,7 +158,10 @@ BENCHMARK(BM_SimulationTickObserved)->Arg(6)->Arg(100)->Arg(10000)->Unit(benchma
 // /<N>/<threads>/<law: 0 hold, 1 continuous>. Side by side with BM_SimulationTick (the
 // per-agent path) in one run: items_per_second is agent-steps/s, CPU time is the calling
 // thread's only, so compare wall times ("Time") for two threads. "vector_share" is the
-// fraction of agent-steps the vector kernel took (the rest: the per-agent law).
+// fraction of agent-steps the vector kernel took (the rest: the per-agent law). No N = 1e6
+// row: BenchScenario's ring grows with N (10 km at 1e6), and the frame's turn moves those
+// slots at km/s, so most agents are outside the hold design's regime and the per-agent law
+// steps them (vector_share 0.13): a measurement of that, not of the batch.
 void BM_BatchTick(benchmark::State& state) {
   const auto n = static_cast<std::size_t>(state.range(0));
   Scenario sc = BenchScenario(n, false);
@@ -182,8 +185,6 @@ BENCHMARK(BM_BatchTick)
     ->Args({10000, 2, 0})
     ->Args({10000, 1, 1})
     ->Args({10000, 2, 1})
-    ->Args({1000000, 1, 0})
-    ->Args({1000000, 2, 0})
     ->UseRealTime()
     ->Unit(benchmark::kMicrosecond);
 
