@@ -27,7 +27,7 @@ constexpr double kTolerance = 1e-12;  // relative, floored at 1 (absolute below 
 
 // Every agent's report of every tick.
 std::vector<AgentTickReport> RunTicks(const Scenario& scenario, const RunnerOptions& options,
-                                 AgentBatch2D::LaneCounts* lanes = nullptr) {
+                                      AgentBatch2D::LaneCounts* lanes = nullptr) {
   Simulation sim(scenario, options);
   std::vector<AgentTickReport> rows;
   Simulation::TickObserver observer;
@@ -54,8 +54,8 @@ void Compare(double a, double b, const char* field, const AgentTickReport& r, Mi
   }
   if (!(diff <= m.worst)) {
     m.worst = std::isnan(diff) ? std::numeric_limits<double>::infinity() : diff;
-    m.where = std::string(field) + " of agent " + std::to_string(r.id) + " (" +
-              std::to_string(a) + " against " + std::to_string(b) + ")";
+    m.where = std::string(field) + " of agent " + std::to_string(r.id) + " (" + std::to_string(a) +
+              " against " + std::to_string(b) + ")";
   }
 }
 
@@ -101,11 +101,10 @@ Mismatch CompareRuns(const std::vector<AgentTickReport>& expected,
 // `scenario` shortened to `seconds` (its reshapes inside them kept).
 Scenario Shortened(Scenario scenario, double seconds) {
   scenario.duration = std::min(scenario.duration, seconds);
-  scenario.reshapes.erase(std::remove_if(scenario.reshapes.begin(), scenario.reshapes.end(),
-                                         [&](const FormationChange& c) {
-                                           return c.t >= scenario.duration;
-                                         }),
-                          scenario.reshapes.end());
+  scenario.reshapes.erase(
+      std::remove_if(scenario.reshapes.begin(), scenario.reshapes.end(),
+                     [&](const FormationChange& c) { return c.t >= scenario.duration; }),
+      scenario.reshapes.end());
   return scenario;
 }
 
@@ -116,9 +115,8 @@ void ExpectBatchEqualsPerAgent(const Scenario& scenario, bool expect_per_agent_l
     AgentBatch2D::LaneCounts lanes;
     const std::vector<AgentTickReport> actual = RunTicks(scenario, {true, threads}, &lanes);
     const Mismatch m = CompareRuns(expected, actual);
-    EXPECT_LE(m.worst, kTolerance) << scenario.name << " on " << threads
-                                   << " thread(s): worst at " << m.where
-                                   << "; first beyond it: " << m.first;
+    EXPECT_LE(m.worst, kTolerance) << scenario.name << " on " << threads << " thread(s): worst at "
+                                   << m.where << "; first beyond it: " << m.first;
     if (AgentBatchVectorized() && expect_vector_lanes) {
       EXPECT_GT(lanes.vector, 0u) << scenario.name;
     }

@@ -219,8 +219,8 @@ TEST(HoldLawTest, TheDesignAppliesToShortTurnsAtASpeedThatKeepsItsSign) {
   EXPECT_TRUE(HoldDesignApplies({0.5 * kHoldMaxTurn / dt, 1.0}, 1.0, dt, singular));
   EXPECT_TRUE(HoldDesignApplies({-kHoldMaxTurn / dt, 0.0}, -2.0, dt, singular));
   EXPECT_FALSE(HoldDesignApplies({1.01 * kHoldMaxTurn / dt, 0.0}, 1.0, dt, singular));
-  EXPECT_FALSE(HoldDesignApplies({0.0, -150.0}, 1.0, dt, singular));   // through v = 0
-  EXPECT_FALSE(HoldDesignApplies({0.0, -99.5}, 1.0, dt, singular));    // ends below 0.01 m/s
+  EXPECT_FALSE(HoldDesignApplies({0.0, -150.0}, 1.0, dt, singular));  // through v = 0
+  EXPECT_FALSE(HoldDesignApplies({0.0, -99.5}, 1.0, dt, singular));   // ends below 0.01 m/s
   EXPECT_TRUE(HoldDesignApplies({0.0, -98.0}, 1.0, dt, singular));
   EXPECT_FALSE(HoldDesignApplies({0.0, 150.0}, -1.0, dt, singular));
   EXPECT_FALSE(HoldDesignApplies({std::nan(""), 0.0}, 1.0, dt, singular));

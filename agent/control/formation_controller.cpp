@@ -356,7 +356,7 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
     chi_l = Eigen::Vector2d(rho2 - slot.d * slot.d, 2.0 * r1.dot(rd1));
     chi_t = Eigen::Vector2d(
         e.e_theta + WrapAngle(LaneAtan2(r1.y(), r1.x()) - phi.p - slot.alpha - e.e_theta),
-                            Cross(r1, rd1) / rho2 - phi.v);
+        Cross(r1, rd1) / rho2 - phi.v);
     return true;
   };
   // Corrections on the prediction: the residual of each matched combination mapped back

@@ -37,9 +37,8 @@ struct LaneFunctions {
 
 const LaneFunctions& Functions() {
   static const LaneFunctions functions =
-      __builtin_cpu_supports("avx2")
-          ? LaneFunctions{true, &VectorSin, &VectorCos, &VectorAtan2}
-          : LaneFunctions{false, &ScalarSin, &ScalarCos, &ScalarAtan2};
+      __builtin_cpu_supports("avx2") ? LaneFunctions{true, &VectorSin, &VectorCos, &VectorAtan2}
+                                     : LaneFunctions{false, &ScalarSin, &ScalarCos, &ScalarAtan2};
   return functions;
 }
 

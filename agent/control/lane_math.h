@@ -39,9 +39,10 @@ inline void HalfTurnSinCos(double x, double& sin_x, double& cos_x) {
     return;
   }
   const double z = x * x;
-  sin_x = x + x * z *
-                  (kSinTaylor[0] +
-                   z * (kSinTaylor[1] + z * (kSinTaylor[2] + z * (kSinTaylor[3] + z * kSinTaylor[4]))));
+  sin_x =
+      x + x * z *
+              (kSinTaylor[0] +
+               z * (kSinTaylor[1] + z * (kSinTaylor[2] + z * (kSinTaylor[3] + z * kSinTaylor[4]))));
   cos_x = 1.0 - 0.5 * z +
           z * z * (kCosTaylor[0] + z * (kCosTaylor[1] + z * (kCosTaylor[2] + z * kCosTaylor[3])));
 }

@@ -28,9 +28,20 @@ struct AgentBatch2D::Arrays {
   std::vector<double> dev_l1, dev_l2, dev_t1, dev_t2;
 
   explicit Arrays(std::size_t n)
-      : x(n), y(n), theta(n), v(n), d(n, 1.0), alpha(n), branch(n), has_branch(n), polar(n),
-        designed_until(n, std::numeric_limits<double>::quiet_NaN()), dev_l1(n), dev_l2(n),
-        dev_t1(n), dev_t2(n) {}
+      : x(n),
+        y(n),
+        theta(n),
+        v(n),
+        d(n, 1.0),
+        alpha(n),
+        branch(n),
+        has_branch(n),
+        polar(n),
+        designed_until(n, std::numeric_limits<double>::quiet_NaN()),
+        dev_l1(n),
+        dev_l2(n),
+        dev_t1(n),
+        dev_t2(n) {}
 };
 
 struct AgentBatch2D::Tick {
@@ -91,8 +102,7 @@ inline V Clamp(V x, V lo, V hi) { return x < lo ? lo : (hi < x ? hi : x); }
 // WrapAngle: remainder(a, 2 pi) to [-pi, pi] (a - n 2 pi is exact with n rounded to the
 // nearest, ties to even, as remainder's), then -pi to pi.
 inline V Wrap(V a) {
-  const V n =
-      _mm256_round_pd(a * (1.0 / kTwoPi), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
+  const V n = _mm256_round_pd(a * (1.0 / kTwoPi), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC);
   const V w = _mm256_fnmadd_pd(n, Broadcast(kTwoPi), a);
   return Select(w <= -kPi, w + kTwoPi, w);
 }
@@ -105,12 +115,21 @@ struct Lanes2 {
 struct ChannelLanes {
   V phi11, phi12, phi21, phi22, s21, s22, c1, c2, gamma1, gamma2, gain, inv_gain, kd1, kd2, dt;
   explicit ChannelLanes(const HoldChannelDesign& d)
-      : phi11(Broadcast(d.phi11)), phi12(Broadcast(d.phi12)), phi21(Broadcast(d.phi21)),
-        phi22(Broadcast(d.phi22)), s21(Broadcast(d.s21)), s22(Broadcast(d.s22)),
-        c1(Broadcast(d.c1)), c2(Broadcast(d.c2)), gamma1(Broadcast(d.gamma1)),
-        gamma2(Broadcast(d.gamma2)), gain(Broadcast(d.gain)), inv_gain(Broadcast(d.inv_gain)),
+      : phi11(Broadcast(d.phi11)),
+        phi12(Broadcast(d.phi12)),
+        phi21(Broadcast(d.phi21)),
+        phi22(Broadcast(d.phi22)),
+        s21(Broadcast(d.s21)),
+        s22(Broadcast(d.s22)),
+        c1(Broadcast(d.c1)),
+        c2(Broadcast(d.c2)),
+        gamma1(Broadcast(d.gamma1)),
+        gamma2(Broadcast(d.gamma2)),
+        gain(Broadcast(d.gain)),
+        inv_gain(Broadcast(d.inv_gain)),
         kd1(Broadcast(d.kd1)),
-        kd2(Broadcast(d.kd2)), dt(Broadcast(d.dt)) {}
+        kd2(Broadcast(d.kd2)),
+        dt(Broadcast(d.dt)) {}
   Lanes2 Designed(V e, V e_dot) const { return {e, s21 * e + s22 * e_dot}; }
   Lanes2 Map(Lanes2 y) const { return {phi11 * y.x + phi12 * y.y, phi21 * y.x + phi22 * y.y}; }
   V Matched(Lanes2 y) const { return c1 * y.x + c2 * y.y; }
@@ -129,9 +148,10 @@ struct Rk4Lanes {
 // HalfTurnSinCos (agent/control/lane_math.h), lane by lane.
 inline void HalfTurnSinCos(V x, V& sin_x, V& cos_x) {
   const V z = x * x;
-  sin_x = x + x * z *
-                  (kSinTaylor[0] +
-                   z * (kSinTaylor[1] + z * (kSinTaylor[2] + z * (kSinTaylor[3] + z * kSinTaylor[4]))));
+  sin_x =
+      x + x * z *
+              (kSinTaylor[0] +
+               z * (kSinTaylor[1] + z * (kSinTaylor[2] + z * (kSinTaylor[3] + z * kSinTaylor[4]))));
   cos_x = 1.0 - 0.5 * z +
           z * z * (kCosTaylor[0] + z * (kCosTaylor[1] + z * (kCosTaylor[2] + z * kCosTaylor[3])));
   const M large = !(Abs(x) <= kSmallAngle);
@@ -199,8 +219,8 @@ struct KernelParams {
 struct BlockContext {
   const AgentBatch2D::Tick* tick;
   const KernelParams* p;
-  const ChannelLanes* dl;   // designing only
-  const ChannelLanes* dth;  // designing only
+  const ChannelLanes* dl;               // designing only
+  const ChannelLanes* dth;              // designing only
   const InputDisturbance* disturbance;  // null: undisturbed
   const std::optional<SensorParams>* sensor;
   std::uint32_t epoch;
@@ -276,7 +296,7 @@ int StepBlock(const BlockContext& c, ArraysT& a, std::size_t i, AgentTickReport*
 
     const V inv_2rho2 = 0.5 * inv_rho2;  // = 0.5 / rho2 to the bit (a power of 2)
     const V inv_v = 1.0 / v;
-    auto input_for = [&](V f, V gg, V& w_omega, V& w_u) __attribute__((always_inline)) {
+    auto input_for = [&](V f, V gg, V & w_omega, V & w_u) __attribute__((always_inline)) {
       const V fk = f * inv_2rho2;
       const V ax = fk * rx + gg * -ry;
       const V ay = fk * ry + gg * rx;
@@ -312,8 +332,8 @@ int StepBlock(const BlockContext& c, ArraysT& a, std::size_t i, AgentTickReport*
     // eq. 2.9 for the step.
     const V v_end = v + u * dt;
     const M positive = v > 0.0;
-    const M keeps_speed = (positive & (v_end >= o.singular_speed)) |
-                          (~positive & (v_end <= -o.singular_speed));
+    const M keeps_speed =
+        (positive & (v_end >= o.singular_speed)) | (~positive & (v_end <= -o.singular_speed));
     irregular |= ~keeps_speed | !(Abs(omega) * dt <= kHoldMaxTurn);
     predicted_plant = true;
     const Lanes2 cl = dl.Designed(chi_l.x, chi_l.y);
@@ -373,8 +393,8 @@ int StepBlock(const BlockContext& c, ArraysT& a, std::size_t i, AgentTickReport*
     omega = Clamp(omega, Broadcast(-lim.omega_max), Broadcast(lim.omega_max));
     saturated = (u != wanted_u) | (omega != wanted_omega);
     // A clipped input does not follow the design: the next step is an entry.
-    designed_until = Select(saturated, Broadcast(std::numeric_limits<double>::quiet_NaN()),
-                            designed_until);
+    designed_until =
+        Select(saturated, Broadcast(std::numeric_limits<double>::quiet_NaN()), designed_until);
   }
 
   // The plant: the law's final prediction is the step under its own input, unless the
@@ -440,8 +460,8 @@ int StepBlock(const BlockContext& c, ArraysT& a, std::size_t i, AgentTickReport*
       out.pos_err = (r.state.Position() - SlotPosition(g, Slot{d[l], alpha[l]})).norm();
       out.saturated = saturated[l] != 0;
       out.robust = {du_omega[l], du_u[l]};
-      r.detected = c.sensor->has_value() &&
-                   Detects(r.state.Position(), r.state.theta, g.vl1.p, **c.sensor);
+      r.detected =
+          c.sensor->has_value() && Detects(r.state.Position(), r.state.theta, g.vl1.p, **c.sensor);
       r.id = static_cast<int>(agent) + 1;
       r.model = AgentModel::k2D;
       r.epoch = c.epoch;
@@ -537,8 +557,7 @@ void AgentBatch2D::Step(const StepLeaders& leaders, double t, double dt, bool re
   tick.dt = dt;
   tick.report = report;
   const ControllerOptions& o = law_.options();
-  tick.designing = o.law == ControlLaw::kHold && dt > 0.0 && std::isfinite(dt) &&
-                   std::isfinite(t);
+  tick.designing = o.law == ControlLaw::kHold && dt > 0.0 && std::isfinite(dt) && std::isfinite(t);
   const ControllerState::Hold before = shared_;
   tick.memory_before = &before;
   const LeaderGeometry& g = leaders.geometry;
@@ -551,10 +570,9 @@ void AgentBatch2D::Step(const StepLeaders& leaders, double t, double dt, bool re
       shared_.angle = DesignHoldChannel(o.gains.angle.gamma, o.gains.angle.lambda, dt);
       shared_.design_dt = dt;
     }
-    tick.vl1_next = PredictPoint(g.vl1.p, g.vl1.v, g.vl1.a,
-                                 shared_.vl1.Trend(Eigen::Vector2d::Zero()), dt);
-    tick.phi_next =
-        PredictPoint(g.phi_v, g.phi_v_dot, g.phi_v_ddot, shared_.phi_v.Trend(0.0), dt);
+    tick.vl1_next =
+        PredictPoint(g.vl1.p, g.vl1.v, g.vl1.a, shared_.vl1.Trend(Eigen::Vector2d::Zero()), dt);
+    tick.phi_next = PredictPoint(g.phi_v, g.phi_v_dot, g.phi_v_ddot, shared_.phi_v.Trend(0.0), dt);
   }
   if (workers_.empty()) {
     StepRange(tick, ranges_[0].first, ranges_[0].second, counts_[0]);

@@ -79,7 +79,7 @@ class Simulation {
   VirtualStructure vs_;
   std::vector<AgentCore> agents_;
   std::unique_ptr<AgentBatch2D> batch_;  // instead of agents_ with RunnerOptions::batch
-  AgentTickReport report_;  // each agent's row in turn, handed to the observer
+  AgentTickReport report_;               // each agent's row in turn, handed to the observer
   long tick_ = 0;
   int formation_index_ = -1;
   std::vector<Formation> formations_;  ///< by epoch, as assigned; the last is in force
