@@ -213,9 +213,7 @@ struct KernelParams {
   }
 };
 
-// Steps the four agents from i. Returns the lanes (bit l: agent i + l) the vector kernel
-// does not cover this step; their arrays are left as they were, for the per-agent law.
-// The others are committed, and with tick.report their reports written.
+// What StepBlock reads besides the arrays.
 struct BlockContext {
   const AgentBatch2D::Tick* tick;
   const KernelParams* p;
@@ -227,6 +225,9 @@ struct BlockContext {
   std::size_t count;
 };
 
+// Steps the four agents from i. Returns the lanes (bit l: agent i + l) the vector kernel
+// does not cover this step; their arrays are left as they were, for the per-agent law.
+// The others are committed, and with tick.report their reports written.
 template <class ArraysT>
 int StepBlock(const BlockContext& c, ArraysT& a, std::size_t i, AgentTickReport* reports) {
   const AgentBatch2D::Tick& k = *c.tick;
@@ -485,7 +486,7 @@ AgentBatch2D::AgentBatch2D(const Scenario& scenario, int threads)
   disturbed_ = !disturbance_.Zero();
   if (scenario.surveillance.enabled) sensor_ = scenario.surveillance.sensor;
   vectorized_ = AgentBatchVectorized();
-  a_ = new Arrays(padded_);
+  a_ = std::make_unique<Arrays>(padded_);
   for (std::size_t i = 0; i < padded_; ++i) {
     const UnicycleState& z = scenario.agents[std::min(i, count_ == 0 ? 0 : count_ - 1)];
     a_->x[i] = z.x;
@@ -513,7 +514,6 @@ AgentBatch2D::~AgentBatch2D() {
   }
   wake_.notify_all();
   for (std::thread& t : workers_) t.join();
-  delete a_;
 }
 
 void AgentBatch2D::Track(std::uint32_t epoch, const std::vector<Slot>& slots) {

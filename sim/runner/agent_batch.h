@@ -23,7 +23,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <exception>
-#include <functional>
+#include <memory>
 #include <mutex>
 #include <optional>
 #include <string>
@@ -100,7 +100,7 @@ class AgentBatch2D {
 
   // Per agent, by field (padded_ long, 32-byte aligned through AlignedArray).
   struct Arrays;
-  Arrays* a_ = nullptr;
+  std::unique_ptr<Arrays> a_;
   std::vector<AgentTickReport> reports_;
 
   // What every agent's law remembers alike (math.md 8.4, 8.2): the leaders' samples and
