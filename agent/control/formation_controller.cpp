@@ -137,6 +137,25 @@ FormationController2D::FormationController2D(const ControllerOptions& options) :
   }
 }
 
+void ControllerState::Hold::Remember(const LeaderGeometry& leaders, const HoldInterval& hold) {
+  vl1.Add(hold.t, leaders.vl1.a, hold.dt);
+  phi_v.Add(hold.t, leaders.phi_v_ddot, hold.dt);
+}
+
+void ControllerState::Hold::DesignFor(const FormationGains& gains, double dt) {
+  if (design_dt == dt) return;
+  distance = DesignHoldChannel(gains.distance.gamma, gains.distance.lambda, dt);
+  angle = DesignHoldChannel(gains.angle.gamma, gains.angle.lambda, dt);
+  design_dt = dt;
+}
+
+ControllerState::Hold::LeadersAfterHold ControllerState::Hold::PredictLeaders(
+    const LeaderGeometry& leaders, double dt) const {
+  return {PredictPoint(leaders.vl1.p, leaders.vl1.v, leaders.vl1.a,
+                       vl1.Trend(Eigen::Vector2d::Zero()), dt),
+          PredictPoint(leaders.phi_v, leaders.phi_v_dot, leaders.phi_v_ddot, phi_v.Trend(0.0), dt)};
+}
+
 ControllerState FormationController2D::Start(const Slot& slot) {
   RequireValidSlot(slot);
   ControllerState state;
@@ -188,17 +207,13 @@ ControlOutput FormationController2D::ComputeUnlimited(ControllerState& state,
                                                       const HoldInterval& hold) const {
   const Slot& slot = state.slot;
   ControlOutput out;
-  const bool designing = options_.law == ControlLaw::kHold && hold.dt > 0.0 &&
-                         std::isfinite(hold.dt) && std::isfinite(hold.t);
+  const bool designing = DesignsForHold(options_.law, hold);
   // Whether this step continues the designed coordinates is decided by the previous one;
   // unless the regular mode's hold law runs below, the next step is an entry.
   const double designed_until = state.hold.designed_until;
   state.hold.designed_until = std::numeric_limits<double>::quiet_NaN();
-  if (designing && leaders.valid) {
-    // Every sample is remembered, whatever the mode, so a hold that starts has a trend.
-    state.hold.vl1.Add(hold.t, leaders.vl1.a, hold.dt);
-    state.hold.phi_v.Add(hold.t, leaders.phi_v_ddot, hold.dt);
-  }
+  // Every sample is remembered, whatever the mode, so a hold that starts has a trend.
+  if (designing && leaders.valid) state.hold.Remember(leaders, hold);
   if (!leaders.valid) {
     out.mode = ControlMode::kNoLeaders;
     out.input = BrakingInput(z, options_);
@@ -296,13 +311,7 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
                                                const LeaderGeometry& leaders,
                                                const HoldInterval& hold) const {
   const double dt = hold.dt;
-  if (memory.design_dt != dt) {
-    const ChannelGains& gl = options_.gains.distance;
-    const ChannelGains& gt = options_.gains.angle;
-    memory.distance = DesignHoldChannel(gl.gamma, gl.lambda, dt);
-    memory.angle = DesignHoldChannel(gt.gamma, gt.lambda, dt);
-    memory.design_dt = dt;
-  }
+  memory.DesignFor(options_.gains, dt);
   const HoldChannelDesign& dl = memory.distance;
   const HoldChannelDesign& dth = memory.angle;
   // Entry unless the previous step followed the design and ended where this one starts:
@@ -339,10 +348,9 @@ UnicycleInput FormationController2D::HoldInput(ControllerState::Hold& memory,
   UnicycleInput w = input_for(a_l - e.D, a_t - e.DD);
 
   // The leaders at t_k + dt from their samples (math.md 8.4).
-  const PredictedPoint<Eigen::Vector2d> vl1 = PredictPoint(
-      leaders.vl1.p, leaders.vl1.v, leaders.vl1.a, memory.vl1.Trend(Eigen::Vector2d::Zero()), dt);
-  const PredictedPoint<double> phi = PredictPoint(leaders.phi_v, leaders.phi_v_dot,
-                                                  leaders.phi_v_ddot, memory.phi_v.Trend(0.0), dt);
+  const ControllerState::Hold::LeadersAfterHold next = memory.PredictLeaders(leaders, dt);
+  const PredictedPoint<Eigen::Vector2d>& vl1 = next.vl1;
+  const PredictedPoint<double>& phi = next.phi_v;
   // The errors at t_k + dt predicted for the held input w: the agent stepped by the
   // plant's own RK4, against the predicted leaders (e_theta on e's branch).
   Eigen::Vector2d chi_l, chi_t;

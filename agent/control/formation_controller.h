@@ -152,6 +152,19 @@ struct ControllerState {
     /// The channels' designs for the hold `design_dt` (recomputed when dt changes).
     double design_dt = 0.0;
     HoldChannelDesign distance, angle;
+
+    /// Remembers the leaders' sample of the hold starting at hold.t (section 8.4).
+    void Remember(const LeaderGeometry& leaders, const HoldInterval& hold);
+    /// The channels' designs for a hold of dt > 0 with `gains`, made again only when dt
+    /// changed.
+    void DesignFor(const FormationGains& gains, double dt);
+    /// VL1 and phi_v at the end of a hold of dt from the latest sample `leaders` and the
+    /// remembered trend (section 8.4).
+    struct LeadersAfterHold {
+      PredictedPoint<Eigen::Vector2d> vl1;
+      PredictedPoint<double> phi_v;
+    };
+    LeadersAfterHold PredictLeaders(const LeaderGeometry& leaders, double dt) const;
   } hold;
 };
 

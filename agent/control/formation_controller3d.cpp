@@ -215,8 +215,7 @@ ControlOutput3D FormationController3D::ComputeUnlimited(ControllerState3D& state
                                                         const HoldInterval& hold) const {
   const Eigen::Vector3d& slot_b = state.slot_b;
   ControlOutput3D out;
-  const bool designing = options_.law == ControlLaw::kHold && hold.dt > 0.0 &&
-                         std::isfinite(hold.dt) && std::isfinite(hold.t);
+  const bool designing = DesignsForHold(options_.law, hold);
   // Whether this step continues the designed coordinates is decided by the previous one;
   // unless the regular mode's hold law runs below, the next step is an entry.
   const double designed_until = state.hold.designed_until;

@@ -46,6 +46,13 @@ struct HoldInterval {
   double dt = 0.0;
 };
 
+/// Whether `law` designs this evaluation's input for `hold`: the law designed for the hold,
+/// with a finite hold of dt > 0 at a finite t (otherwise the continuous-time law is held).
+inline bool DesignsForHold(ControlLaw law, const HoldInterval& hold) {
+  return law == ControlLaw::kHold && hold.dt > 0.0 && std::isfinite(hold.dt) &&
+         std::isfinite(hold.t);
+}
+
 /// "hold" or "continuous".
 std::string_view ControlLawName(ControlLaw law);
 /// Inverse of ControlLawName; nullopt for an unknown name.

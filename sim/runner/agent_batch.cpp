@@ -557,22 +557,17 @@ void AgentBatch2D::Step(const StepLeaders& leaders, double t, double dt, bool re
   tick.dt = dt;
   tick.report = report;
   const ControllerOptions& o = law_.options();
-  tick.designing = o.law == ControlLaw::kHold && dt > 0.0 && std::isfinite(dt) && std::isfinite(t);
+  tick.designing = DesignsForHold(o.law, HoldInterval{t, dt});
   const ControllerState::Hold before = shared_;
   tick.memory_before = &before;
   const LeaderGeometry& g = leaders.geometry;
   if (tick.designing && g.valid) {
-    // FormationController2D: every sample is remembered, and the designs follow dt.
-    shared_.vl1.Add(t, g.vl1.a, dt);
-    shared_.phi_v.Add(t, g.phi_v_ddot, dt);
-    if (shared_.design_dt != dt) {
-      shared_.distance = DesignHoldChannel(o.gains.distance.gamma, o.gains.distance.lambda, dt);
-      shared_.angle = DesignHoldChannel(o.gains.angle.gamma, o.gains.angle.lambda, dt);
-      shared_.design_dt = dt;
-    }
-    tick.vl1_next =
-        PredictPoint(g.vl1.p, g.vl1.v, g.vl1.a, shared_.vl1.Trend(Eigen::Vector2d::Zero()), dt);
-    tick.phi_next = PredictPoint(g.phi_v, g.phi_v_dot, g.phi_v_ddot, shared_.phi_v.Trend(0.0), dt);
+    // What FormationController2D does with every agent's memory, once for all of them.
+    shared_.Remember(g, HoldInterval{t, dt});
+    shared_.DesignFor(o.gains, dt);
+    const ControllerState::Hold::LeadersAfterHold next = shared_.PredictLeaders(g, dt);
+    tick.vl1_next = next.vl1;
+    tick.phi_next = next.phi_v;
   }
   if (workers_.empty()) {
     StepRange(tick, ranges_[0].first, ranges_[0].second, counts_[0]);
