@@ -116,17 +116,16 @@ struct RunErrors {
   double at20 = 0, at40 = 0, at60 = 0;
 };
 
-RunErrors TableOneRun(double dt, ControlLaw law) {
-  Scenario sc = test_support::LoadConfigScenario("table1_hexagon.yaml");
-  sc.dt = dt;
-  sc.controller.law = law;
+// The max pos_err over the agents (2D or 3D) at t = 20, 40, 60 s of a run of `sc`.
+RunErrors ErrorsAtTwentyFortySixty(const Scenario& sc) {
   Simulation sim(sc);
   RunErrors r;
   const long k20 = sc.TickOf(20), k40 = sc.TickOf(40), k60 = sc.TickOf(60);
   double* at = nullptr;
   Simulation::TickObserver observer;
   observer.on_agent = [&at](const AgentSample& s) {
-    if (at) *at = std::max(*at, s.control.pos_err);
+    const double pos_err = s.model == AgentModel::k3D ? s.control_3d.pos_err : s.control.pos_err;
+    if (at) *at = std::max(*at, pos_err);
   };
   while (!sim.done()) {
     const long k = sim.tick();
@@ -136,8 +135,15 @@ RunErrors TableOneRun(double dt, ControlLaw law) {
   return r;
 }
 
-void Print(double dt, ControlLaw law, const RunErrors& r) {
-  std::printf("table1 dt %.3f law %-10s max pos_err t=20 %.3e  t=40 %.3e  t=60 %.3e m\n", dt,
+RunErrors TableOneRun(double dt, ControlLaw law) {
+  Scenario sc = test_support::LoadConfigScenario("table1_hexagon.yaml");
+  sc.dt = dt;
+  sc.controller.law = law;
+  return ErrorsAtTwentyFortySixty(sc);
+}
+
+void Print(const char* run, double dt, ControlLaw law, const RunErrors& r) {
+  std::printf("%s dt %.3f law %-10s max pos_err t=20 %.3e  t=40 %.3e  t=60 %.3e m\n", run, dt,
               std::string(ControlLawName(law)).c_str(), r.at20, r.at40, r.at60);
 }
 
@@ -146,8 +152,8 @@ void Print(double dt, ControlLaw law, const RunErrors& r) {
 TEST(HoldLawTest, TableOneAtTenMillisecondsIsWithinOneMicrometre) {
   const RunErrors hold = TableOneRun(0.01, ControlLaw::kHold);
   const RunErrors continuous = TableOneRun(0.01, ControlLaw::kContinuous);
-  Print(0.01, ControlLaw::kHold, hold);
-  Print(0.01, ControlLaw::kContinuous, continuous);
+  Print("table1", 0.01, ControlLaw::kHold, hold);
+  Print("table1", 0.01, ControlLaw::kContinuous, continuous);
   EXPECT_LE(hold.at60, 1e-6);
   EXPECT_GT(continuous.at60, 100 * hold.at60);
 }
@@ -156,8 +162,8 @@ TEST(HoldLawTest, TableOneAtTenMillisecondsIsWithinOneMicrometre) {
 TEST(HoldLawTest, TableOneAtTwentyHertzIsWithinATenthOfAMillimetre) {
   const RunErrors hold = TableOneRun(0.05, ControlLaw::kHold);
   const RunErrors continuous = TableOneRun(0.05, ControlLaw::kContinuous);
-  Print(0.05, ControlLaw::kHold, hold);
-  Print(0.05, ControlLaw::kContinuous, continuous);
+  Print("table1", 0.05, ControlLaw::kHold, hold);
+  Print("table1", 0.05, ControlLaw::kContinuous, continuous);
   EXPECT_LE(hold.at60, 1e-4);
   EXPECT_GT(continuous.at60, 100 * hold.at60);
 }
@@ -171,25 +177,7 @@ RunErrors OctahedronRun(double dt, ControlLaw law) {
   sc.duration = 60.0;
   sc.reshapes.clear();
   sc.controller_3d.law = law;
-  Simulation sim(sc);
-  RunErrors r;
-  const long k20 = sc.TickOf(20), k40 = sc.TickOf(40), k60 = sc.TickOf(60);
-  double* at = nullptr;
-  Simulation::TickObserver observer;
-  observer.on_agent = [&at](const AgentSample& s) {
-    if (at) *at = std::max(*at, s.control_3d.pos_err);
-  };
-  while (!sim.done()) {
-    const long k = sim.tick();
-    at = k == k20 ? &r.at20 : k == k40 ? &r.at40 : k == k60 ? &r.at60 : nullptr;
-    sim.Tick(observer);
-  }
-  return r;
-}
-
-void Print3D(double dt, ControlLaw law, const RunErrors& r) {
-  std::printf("octahedron 3D dt %.3f law %-10s max pos_err t=20 %.3e  t=40 %.3e  t=60 %.3e m\n", dt,
-              std::string(ControlLawName(law)).c_str(), r.at20, r.at40, r.at60);
+  return ErrorsAtTwentyFortySixty(sc);
 }
 
 // The targets of the 2D Table I run for the 3D law: within 1e-6 m at dt = 0.01 s and
@@ -198,8 +186,8 @@ TEST(HoldLawTest, ThreeDOctahedronMeetsTheTableOneTargets) {
   for (const double dt : {0.01, 0.05}) {
     const RunErrors hold = OctahedronRun(dt, ControlLaw::kHold);
     const RunErrors continuous = OctahedronRun(dt, ControlLaw::kContinuous);
-    Print3D(dt, ControlLaw::kHold, hold);
-    Print3D(dt, ControlLaw::kContinuous, continuous);
+    Print("octahedron 3D", dt, ControlLaw::kHold, hold);
+    Print("octahedron 3D", dt, ControlLaw::kContinuous, continuous);
     EXPECT_LE(hold.at60, dt < 0.02 ? 1e-6 : 1e-4) << "dt " << dt;
     EXPECT_GT(continuous.at60, 100 * hold.at60) << "dt " << dt;
   }
