@@ -225,6 +225,12 @@ Participant::Participant(uint32_t domain_id, const std::string& identity)
     : Entity(CreateParticipant(domain_id, identity), "dds_create_participant"),
       domain_id_(domain_id) {}
 
+dds_guid_t Participant::Guid() const {
+  dds_guid_t guid{};
+  Check(dds_get_guid(Handle(), &guid), "dds_get_guid");
+  return guid;
+}
+
 // ---------------------------------------------------------------------------------------
 // QoS
 
@@ -344,6 +350,39 @@ uint32_t SubscriptionMatchedCount(dds_entity_t reader) {
   Check(dds_get_subscription_matched_status(reader, &status),
         "dds_get_subscription_matched_status");
   return status.current_count;
+}
+
+bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant) {
+  // The matched set can change between the two calls: asking again with a larger buffer
+  // until it fits keeps the answer to one consistent list.
+  std::vector<dds_instance_handle_t> readers(8);
+  while (true) {
+    const dds_return_t n = dds_get_matched_subscriptions(writer, readers.data(), readers.size());
+    Check(n, "dds_get_matched_subscriptions");
+    if (static_cast<std::size_t>(n) <= readers.size()) {
+      readers.resize(static_cast<std::size_t>(n));
+      break;
+    }
+    readers.resize(static_cast<std::size_t>(n));
+  }
+  for (const dds_instance_handle_t reader : readers) {
+    // Null: the reader was unmatched since the list was taken.
+    dds_builtintopic_endpoint_t* data = dds_get_matched_subscription_data(writer, reader);
+    if (data == nullptr) continue;
+    const bool same = std::memcmp(data->participant_key.v, participant.v, sizeof participant.v) == 0;
+    dds_builtintopic_free_endpoint(data);
+    if (same) return true;
+  }
+  return false;
+}
+
+std::optional<dds_guid_t> MatchedWriterParticipant(dds_entity_t reader,
+                                                   dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(reader, publication);
+  if (data == nullptr) return std::nullopt;
+  const dds_guid_t participant = data->participant_key;
+  dds_builtintopic_free_endpoint(data);
+  return participant;
 }
 
 bool WaitForCount(uint32_t (*count_fn)(dds_entity_t), dds_entity_t entity, uint32_t count,

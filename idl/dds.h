@@ -25,6 +25,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
@@ -124,6 +125,8 @@ class Participant : public Entity {
   /// carries to every other participant (DCPSParticipant built-in topic).
   explicit Participant(uint32_t domain_id, const std::string& identity = "");
   uint32_t DomainId() const noexcept { return domain_id_; }
+  /// The participant's GUID, as discovery names it to the others (participant_key).
+  dds_guid_t Guid() const;
 
  private:
   uint32_t domain_id_;
@@ -242,6 +245,9 @@ dds_entity_t CreateDataCondition(dds_entity_t reader);
 uint32_t PublicationMatchedCount(dds_entity_t writer);
 bool WaitForAcks(dds_entity_t writer, dds_duration_t timeout);
 uint32_t SubscriptionMatchedCount(dds_entity_t reader);
+bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant);
+std::optional<dds_guid_t> MatchedWriterParticipant(dds_entity_t reader,
+                                                   dds_instance_handle_t publication);
 /// Polls `count_fn` until it returns >= count or `timeout` passes.
 bool WaitForCount(uint32_t (*count_fn)(dds_entity_t), dds_entity_t entity, uint32_t count,
                   dds_duration_t timeout);
@@ -276,6 +282,12 @@ class Writer : public Entity {
 
   /// Number of readers currently matched.
   uint32_t PublicationMatchedCount() const { return detail::PublicationMatchedCount(Handle()); }
+  /// Whether a reader of the participant with GUID `participant` is matched: data written
+  /// from now on goes to it (used to hold back what one reader must not miss until this
+  /// writer knows that reader; Reader::MatchedWriterParticipant names a participant).
+  bool HasMatchedReaderIn(const dds_guid_t& participant) const {
+    return detail::HasMatchedReaderIn(Handle(), participant);
+  }
   /// Waits until at least `count` readers are matched; false on timeout.
   bool WaitForReaders(uint32_t count, dds_duration_t timeout) const {
     return detail::WaitForCount(&detail::PublicationMatchedCount, Handle(), count, timeout);
@@ -332,6 +344,11 @@ class Reader : public Entity {
 
   /// Number of writers currently matched.
   uint32_t SubscriptionMatchedCount() const { return detail::SubscriptionMatchedCount(Handle()); }
+  /// The participant (its GUID) of the matched writer `publication` (a sample's
+  /// dds_sample_info_t::publication_handle); nullopt once that writer is no longer matched.
+  std::optional<dds_guid_t> MatchedWriterParticipant(dds_instance_handle_t publication) const {
+    return detail::MatchedWriterParticipant(Handle(), publication);
+  }
   /// Waits until at least `count` writers are matched; false on timeout.
   bool WaitForWriters(uint32_t count, dds_duration_t timeout) const {
     return detail::WaitForCount(&detail::SubscriptionMatchedCount, Handle(), count, timeout);

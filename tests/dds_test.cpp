@@ -853,6 +853,49 @@ TEST(Domain, ListenerAndParticipantCounter) {
   EXPECT_EQ(ticks, (std::vector<uint64_t>{1, 2, 3}));
 }
 
+// What the agents' start waits on (agent_main.cpp WaitForFirstSlot): the participant of
+// the writer a sample came from, and whether a writer has a matched reader in a given
+// participant (and not merely some reader).
+TEST(Matching, WritersAndReadersNameTheirPeersParticipants) {
+  const uint32_t id = TestDomain();
+  const Participant agent(id, "matching agent");
+  const Participant coordinator(id, "matching coordinator");
+  const Participant other(id, "matching other");
+  const Topic<swarm_FormationSlot> slot_at_coordinator(coordinator, TopicName("mslot"));
+  const Topic<swarm_FormationSlot> slot_at_agent(agent, TopicName("mslot"));
+  const Topic<swarm_AgentState> state_at_agent(agent, TopicName("mstate"));
+  const Topic<swarm_AgentState> state_at_coordinator(coordinator, TopicName("mstate"));
+  const Topic<swarm_AgentState> state_at_other(other, TopicName("mstate"));
+
+  Writer<swarm_AgentState> state_writer(state_at_agent, AgentStateQos(RunClock::kRealtime));
+  Reader<swarm_AgentState> other_reader(state_at_other, AgentStateQos(RunClock::kRealtime));
+  ASSERT_TRUE(state_writer.WaitForReaders(1, kTimeout));
+  EXPECT_TRUE(state_writer.HasMatchedReaderIn(other.Guid()));
+  EXPECT_FALSE(state_writer.HasMatchedReaderIn(coordinator.Guid())) << "some reader is not it";
+  EXPECT_FALSE(state_writer.HasMatchedReaderIn(agent.Guid()));
+
+  Writer<swarm_FormationSlot> slot_writer(slot_at_coordinator, SlotQos());
+  Reader<swarm_FormationSlot> slot_reader(slot_at_agent, SlotQos());
+  ASSERT_TRUE(slot_writer.WaitForReaders(1, kTimeout));
+  swarm_FormationSlot slot{};
+  slot.agent_id = 1;
+  slot_writer.Write(slot);
+  std::optional<dds_guid_t> source;
+  const dds_time_t deadline = dds_time() + kTimeout;
+  while (!source && dds_time() < deadline) {
+    slot_reader.TakeEach([&](const swarm_FormationSlot&, const dds_sample_info_t& info) {
+      source = slot_reader.MatchedWriterParticipant(info.publication_handle);
+    });
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  ASSERT_TRUE(source.has_value());
+  EXPECT_EQ(std::memcmp(source->v, coordinator.Guid().v, sizeof source->v), 0);
+
+  Reader<swarm_AgentState> recorder(state_at_coordinator, AgentStateQos(RunClock::kRealtime));
+  ASSERT_TRUE(state_writer.WaitForReaders(2, kTimeout));
+  EXPECT_TRUE(state_writer.HasMatchedReaderIn(*source));
+}
+
 TEST(WaitSet, TimesOutAndWakesOnGuard) {
   const Participant participant(TestDomain());
   GuardCondition guard(participant);

@@ -42,6 +42,8 @@ constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, lea
 constexpr std::int64_t kMaxCatchUpNs = 10'000'000'000;
 // An agent whose first leader sample is this far into the run came into a running swarm.
 constexpr std::int64_t kLateStartNs = 1'000'000'000;
+// Waiting this long to start, the agent says what for.
+constexpr std::int64_t kStartWaitNoteNs = 5'000'000'000;
 // Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
 constexpr std::size_t kMaxLatencySamples = 1 << 16;
 
@@ -97,11 +99,26 @@ class AgentProcess {
   // agent creates its reader only when it has its first slot from the coordinator, so
   // the run never starts with an agent that does not know its place. (Measured before:
   // slots a second behind the leader's first samples, the agent discovering the two hubs
-  // apart; a UAV braking meanwhile started 7 m off its slot.) False on a stop request.
+  // apart; a UAV braking meanwhile started 7 m off its slot.) Nor before this agent's
+  // AgentState writer knows the coordinator's reader (the recorder): the first report,
+  // the initial state at t = 0, goes out with the run's first step, and a writer sends
+  // only to the readers it knows when it writes. Seen once in CI: an agent whose
+  // discovery of the hubs lost a packet (repaired at the next heartbeat, 1 s) had its
+  // first leader sample 0.96 s into the run and its t = 0 row missing from the recording.
+  // False on a stop request.
   bool WaitForFirstSlot() {
-    while (!core_->HasAnySlot()) {
+    const std::int64_t since = shell::MonotonicNs();
+    bool told = false;
+    while (!core_->HasAnySlot() || !RecorderKnowsUs()) {
       if (session_.signals.StopRequested()) return false;
-      waitset_.Wait(DDS_MSECS(100));
+      if (!told && shell::MonotonicNs() - since > kStartWaitNoteNs) {
+        spdlog::info(core_->HasAnySlot()
+                         ? "have a slot; waiting for the coordinator's AgentState reader"
+                         : "waiting for a slot from the coordinator");
+        told = true;
+      }
+      // The waitset wakes on slots, not on matches: poll those more often.
+      waitset_.Wait(core_->HasAnySlot() ? DDS_MSECS(10) : DDS_MSECS(100));
       TakeSlots();
     }
     leader_reader_.emplace(leader_topic_, dds::LeaderStateQos(timing_.clock));
@@ -109,16 +126,24 @@ class AgentProcess {
     return true;
   }
 
+  // Whether the participant that wrote this agent's slots (the coordinator) has an
+  // AgentState reader this agent's writer is matched with.
+  bool RecorderKnowsUs() {
+    return slot_source_ && state_writer_.HasMatchedReaderIn(*slot_source_);
+  }
+
   void TakeSlots() {
-    slot_reader_.Take(slot_buffer_);
-    for (const auto& s : slot_buffer_) {
+    slot_reader_.TakeEach([this](const swarm_FormationSlot& s, const dds_sample_info_t& info) {
       if (auto why = wire::ValidateSlot(s, id_, scenario_.model)) {
         ++counters_.bad_slot;
         spdlog::warn("dropped slot: {}", *why);
-        continue;
+        return;
       }
       core_->OfferSlot(wire::SlotFromWire(s));
-    }
+      if (auto source = slot_reader_.MatchedWriterParticipant(info.publication_handle)) {
+        slot_source_ = source;
+      }
+    });
   }
 
   // Takes leader samples; appends valid ones to `out`. A sample of an epoch older than
@@ -474,7 +499,7 @@ class AgentProcess {
   std::int64_t participants_counted_ns_ = 0;
   std::optional<AgentCore> core_;  // made once the id is checked
   std::vector<swarm_LeaderState> leader_buffer_;
-  std::vector<swarm_FormationSlot> slot_buffer_;
+  std::optional<dds_guid_t> slot_source_;  ///< the participant of the latest slot's writer
   // Realtime loop state, shared by the listener (receive thread) and the main thread.
   struct RealtimeState {
     std::int64_t period = 0;

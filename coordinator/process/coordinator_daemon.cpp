@@ -34,6 +34,9 @@ std::int64_t AgentLossAfterNs(std::int64_t period_ns) { return 500'000'000 + 5 *
 // itself to the coordinator's fixed address, every 2 s (kSpokeSpdpIntervalS); two of those
 // and a second for the match and the first report.
 constexpr std::int64_t kRestartHearingNs = 5'000'000'000;
+// A fresh run's first slots wait at most this long for the agents' AgentState writers
+// (Run): at N = 500 the leader matched every agent 7-9 s after it started.
+constexpr std::int64_t kInitialSlotsHoldNs = 30'000'000'000;
 // The recording's counts go to the journal at most this often (they change with samples).
 constexpr std::int64_t kCountsJournalPeriodNs = 250'000'000;
 // The run's clock origin is journaled again when it moves by more than this (a resumed
@@ -233,16 +236,22 @@ void CoordinatorDaemon::StartView(int port) {
 
 int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
-  // Restarted: the slots as the lost writer held them, once the epoch it left pending is
-  // settled (the leader's next sample).
+  // A fresh run: the slots go out once this reader knows every agent's AgentState writer.
+  // An agent starts (creates its LeaderState reader, which the leader waits for) only
+  // with its slot, so the run's first reports, the initial states at t = 0, cannot come
+  // from a writer the recorder does not know yet: a reader takes samples only from the
+  // writers it has discovered (the agent, for its part, waits until its writer knows this
+  // reader). Restarted: the slots as the lost writer held them, once the epoch it left
+  // pending is settled (the leader's next sample).
   if (!resumed_) {
-    PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
+    initial_slots_since_ = start;
   } else if (!inherited_epoch_) {
     RepublishSlots();
   }
   bool leader_seen = false;
   while (!session_.signals.StopRequested() && !leader_stopped_) {
-    waitset_.Wait(DDS_MSECS(100));
+    waitset_.Wait(initial_slots_since_ ? DDS_MSECS(10) : DDS_MSECS(100));
+    PublishInitialSlots(shell::MonotonicNs(), false);
     TakeAgents();
     TakeLeader();
     if (recorder_) recorder_->Poll(shell::MonotonicNs());
@@ -660,8 +669,24 @@ void CoordinatorDaemon::RunSchedule() {
                EpochSource::kSchedule);
 }
 
+void CoordinatorDaemon::PublishInitialSlots(std::int64_t now, bool now_anyway) {
+  if (!initial_slots_since_) return;
+  const std::uint32_t heard = state_reader_.SubscriptionMatchedCount();
+  const bool held_long = now - *initial_slots_since_ >= kInitialSlotsHoldNs;
+  if (!now_anyway && !held_long && heard < static_cast<std::uint32_t>(n_)) return;
+  if (held_long && heard < static_cast<std::uint32_t>(n_)) {
+    spdlog::warn("{} of {} agents' AgentState writers known after {:.0f} s; the slots go out",
+                 heard, n_, static_cast<double>(kInitialSlotsHoldNs) * 1e-9);
+  }
+  initial_slots_since_.reset();
+  PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
+}
+
 void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
                                      const std::vector<bool>& members) {
+  // A reshape asked before the first slots went out follows them (keep-last 1 per agent:
+  // the newer epoch's slot must be the one left in the writer's history).
+  if (epoch != 0) PublishInitialSlots(shell::MonotonicNs(), true);
   if (view_) view_->Update([&](view::ViewModel& m) { m.ObserveFormation(epoch, f); });
   for (int i = 0; i < n_; ++i) {
     // A non-member keeps its last slot in the writer's history: restarted, it starts from
