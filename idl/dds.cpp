@@ -369,7 +369,8 @@ bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant) {
     // Null: the reader was unmatched since the list was taken.
     dds_builtintopic_endpoint_t* data = dds_get_matched_subscription_data(writer, reader);
     if (data == nullptr) continue;
-    const bool same = std::memcmp(data->participant_key.v, participant.v, sizeof participant.v) == 0;
+    const bool same =
+        std::memcmp(data->participant_key.v, participant.v, sizeof participant.v) == 0;
     dds_builtintopic_free_endpoint(data);
     if (same) return true;
   }

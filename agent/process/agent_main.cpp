@@ -128,9 +128,7 @@ class AgentProcess {
 
   // Whether the participant that wrote this agent's slots (the coordinator) has an
   // AgentState reader this agent's writer is matched with.
-  bool RecorderKnowsUs() {
-    return slot_source_ && state_writer_.HasMatchedReaderIn(*slot_source_);
-  }
+  bool RecorderKnowsUs() { return slot_source_ && state_writer_.HasMatchedReaderIn(*slot_source_); }
 
   void TakeSlots() {
     slot_reader_.TakeEach([this](const swarm_FormationSlot& s, const dds_sample_info_t& info) {
