@@ -298,6 +298,11 @@ Qos& Qos::LivelinessAutomatic(dds_duration_t lease) {
   return *this;
 }
 
+Qos& Qos::UserData(std::string_view data) {
+  dds_qset_userdata(qos_.get(), data.data(), data.size());
+  return *this;
+}
+
 Qos& Qos::LivelinessManualByTopic(dds_duration_t lease) {
   if (lease <= 0) {
     throw std::invalid_argument("liveliness lease = " + std::to_string(lease) + " ns: must be > 0");
@@ -352,20 +357,26 @@ uint32_t SubscriptionMatchedCount(dds_entity_t reader) {
   return status.current_count;
 }
 
-bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant) {
-  // The matched set can change between the two calls: asking again with a larger buffer
-  // until it fits keeps the answer to one consistent list.
-  std::vector<dds_instance_handle_t> readers(8);
+namespace {
+// The matched set can change between two calls: asking again with a larger buffer until
+// it fits keeps the answer to one consistent list.
+std::vector<dds_instance_handle_t> MatchedHandles(
+    dds_entity_t entity, dds_return_t (*get)(dds_entity_t, dds_instance_handle_t*, size_t),
+    const char* call) {
+  std::vector<dds_instance_handle_t> handles(8);
   while (true) {
-    const dds_return_t n = dds_get_matched_subscriptions(writer, readers.data(), readers.size());
-    Check(n, "dds_get_matched_subscriptions");
-    if (static_cast<std::size_t>(n) <= readers.size()) {
-      readers.resize(static_cast<std::size_t>(n));
-      break;
-    }
-    readers.resize(static_cast<std::size_t>(n));
+    const dds_return_t n = get(entity, handles.data(), handles.size());
+    Check(n, call);
+    const bool fits = static_cast<std::size_t>(n) <= handles.size();
+    handles.resize(static_cast<std::size_t>(n));
+    if (fits) return handles;
   }
-  for (const dds_instance_handle_t reader : readers) {
+}
+}  // namespace
+
+bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant) {
+  for (const dds_instance_handle_t reader :
+       MatchedHandles(writer, &dds_get_matched_subscriptions, "dds_get_matched_subscriptions")) {
     // Null: the reader was unmatched since the list was taken.
     dds_builtintopic_endpoint_t* data = dds_get_matched_subscription_data(writer, reader);
     if (data == nullptr) continue;
@@ -375,6 +386,25 @@ bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant) {
     if (same) return true;
   }
   return false;
+}
+
+std::vector<dds_instance_handle_t> MatchedWriters(dds_entity_t reader) {
+  return MatchedHandles(reader, &dds_get_matched_publications, "dds_get_matched_publications");
+}
+
+std::optional<std::string> MatchedWriterUserData(dds_entity_t reader,
+                                                 dds_instance_handle_t publication) {
+  dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(reader, publication);
+  if (data == nullptr) return std::nullopt;
+  std::string out;
+  void* bytes = nullptr;
+  size_t size = 0;
+  if (data->qos != nullptr && dds_qget_userdata(data->qos, &bytes, &size) && bytes != nullptr) {
+    out.assign(static_cast<const char*>(bytes), size);
+    dds_free(bytes);
+  }
+  dds_builtintopic_free_endpoint(data);
+  return out;
 }
 
 std::optional<dds_guid_t> MatchedWriterParticipant(dds_entity_t reader,

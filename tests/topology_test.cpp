@@ -1,7 +1,9 @@
 // Multi-process: the scheme's O(1)-per-agent traffic as a tested property. Agent
 // processes must read the leaders and their own slot, and never AgentState; checked from
 // outside through DDS's built-in discovery topics (who subscribes to what), with the
-// coordinator as the positive control. Also: every process exits 0 on SIGTERM.
+// coordinator as the positive control. Also: every process exits 0 on SIGTERM; and a
+// fresh run's coordinator holds each agent's first slot until it knows that agent's
+// AgentState writer (the run's first reports must reach the recording).
 
 #include <dds/dds.h>
 #include <gtest/gtest.h>
@@ -15,6 +17,9 @@
 #include <thread>
 #include <vector>
 
+#include "idl/dds.h"
+#include "idl/qos.h"
+#include "idl/topics.h"
 #include "tests/support/test_domains.h"
 #include "tests/support/test_support.h"
 
@@ -117,6 +122,51 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
     const pid_t pid = child->pid();
     EXPECT_EQ(child->Stop(), 0) << "pid " << pid << " did not exit 0 on SIGTERM";
   }
+}
+
+// The agents' start waits on their slots, so the slot is what the coordinator holds back:
+// from a coordinator with no agent anywhere, no slot comes; once an AgentState writer of
+// agent 4 exists (its user data names the agent), agent 4's slot comes, and only its.
+TEST(Startup, CoordinatorHoldsAFirstSlotUntilItKnowsTheAgentsWriter) {
+  namespace dds = swarm::dds;
+  const std::uint32_t domain =
+      swarm::test_support::kHighFirst +
+      (swarm::test_support::TopologyDomain() - swarm::test_support::kHighFirst + 1) %
+          (swarm::test_support::kHighLast - swarm::test_support::kHighFirst + 1);
+  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
+  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
+         1);
+  setenv("SWARM_DISCOVERY", "mesh", 1);  // this test's participant is no spoke of a star
+  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
+  swarm::test_support::BackgroundChild coordinator(
+      {SWARM_COORDINATOR_EXE, "run", "--scenario", scenario, "--clock", "realtime"});
+  ASSERT_TRUE(coordinator.started());
+
+  const dds::Participant participant(domain, "startup test");
+  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
+  const dds::Topic<swarm_AgentState> state_topic(participant);
+  dds::Reader<swarm_FormationSlot> slots(slot_topic, dds::SlotQos());
+  ASSERT_TRUE(slots.WaitForWriters(1, DDS_SECS(20))) << "no coordinator";
+  std::set<std::uint32_t> got;
+  const auto take_for = [&](std::chrono::milliseconds how_long) {
+    const auto until = Clock::now() + how_long;
+    while (Clock::now() < until) {
+      std::vector<swarm_FormationSlot> batch;
+      slots.Take(batch);
+      for (const auto& s : batch) got.insert(s.agent_id);
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  };
+  take_for(std::chrono::seconds(2));  // a slot written, transient-local, would be here
+  EXPECT_TRUE(got.empty()) << got.size() << " slots out before any agent's writer was known";
+
+  dds::Writer<swarm_AgentState> agent4(state_topic,
+                                       dds::AgentStateWriterQos(dds::RunClock::kRealtime, 4));
+  const auto until = Clock::now() + std::chrono::seconds(10);
+  while (got.empty() && Clock::now() < until) take_for(std::chrono::milliseconds(100));
+  take_for(std::chrono::milliseconds(500));
+  EXPECT_EQ(got, (std::set<std::uint32_t>{4}));
+  EXPECT_EQ(coordinator.Stop(), 0);
 }
 
 }  // namespace

@@ -34,9 +34,9 @@ std::int64_t AgentLossAfterNs(std::int64_t period_ns) { return 500'000'000 + 5 *
 // itself to the coordinator's fixed address, every 2 s (kSpokeSpdpIntervalS); two of those
 // and a second for the match and the first report.
 constexpr std::int64_t kRestartHearingNs = 5'000'000'000;
-// A fresh run's first slots wait at most this long for the agents' AgentState writers
+// A fresh run's first slot waits at most this long for its agent's AgentState writer
 // (Run): at N = 500 the leader matched every agent 7-9 s after it started.
-constexpr std::int64_t kInitialSlotsHoldNs = 30'000'000'000;
+constexpr std::int64_t kFirstSlotHoldNs = 30'000'000'000;
 // The recording's counts go to the journal at most this often (they change with samples).
 constexpr std::int64_t kCountsJournalPeriodNs = 250'000'000;
 // The run's clock origin is journaled again when it moves by more than this (a resumed
@@ -236,22 +236,26 @@ void CoordinatorDaemon::StartView(int port) {
 
 int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
-  // A fresh run: the slots go out once this reader knows every agent's AgentState writer.
-  // An agent starts (creates its LeaderState reader, which the leader waits for) only
-  // with its slot, so the run's first reports, the initial states at t = 0, cannot come
-  // from a writer the recorder does not know yet: a reader takes samples only from the
-  // writers it has discovered (the agent, for its part, waits until its writer knows this
-  // reader). Restarted: the slots as the lost writer held them, once the epoch it left
-  // pending is settled (the leader's next sample).
+  // A fresh run: each agent's slot goes out once this reader knows the agent's AgentState
+  // writer (its user data names the agent). An agent starts (creates its LeaderState
+  // reader, which the leader waits for) only with its slot, so the run's first reports,
+  // the initial states at t = 0, cannot come from a writer the recorder does not know yet:
+  // a reader takes samples only from the writers it has discovered (the agent, for its
+  // part, waits until its writer knows this reader). Restarted: the slots as the lost
+  // writer held them, once the epoch it left pending is settled (the leader's next sample).
   if (!resumed_) {
-    initial_slots_since_ = start;
+    first_slots_since_ = start;
+    first_slot_out_.assign(static_cast<std::size_t>(n_), false);
+    if (view_) {
+      view_->Update([&](view::ViewModel& m) { m.ObserveFormation(0, scenario_.formation); });
+    }
   } else if (!inherited_epoch_) {
     RepublishSlots();
   }
   bool leader_seen = false;
   while (!session_.signals.StopRequested() && !leader_stopped_) {
-    waitset_.Wait(initial_slots_since_ ? DDS_MSECS(10) : DDS_MSECS(100));
-    PublishInitialSlots(shell::MonotonicNs(), false);
+    waitset_.Wait(first_slots_since_ ? DDS_MSECS(10) : DDS_MSECS(100));
+    PublishFirstSlots(shell::MonotonicNs(), false);
     TakeAgents();
     TakeLeader();
     if (recorder_) recorder_->Poll(shell::MonotonicNs());
@@ -669,31 +673,55 @@ void CoordinatorDaemon::RunSchedule() {
                EpochSource::kSchedule);
 }
 
-void CoordinatorDaemon::PublishInitialSlots(std::int64_t now, bool now_anyway) {
-  if (!initial_slots_since_) return;
-  const std::uint32_t heard = state_reader_.SubscriptionMatchedCount();
-  const bool held_long = now - *initial_slots_since_ >= kInitialSlotsHoldNs;
-  if (!now_anyway && !held_long && heard < static_cast<std::uint32_t>(n_)) return;
-  if (held_long && heard < static_cast<std::uint32_t>(n_)) {
-    spdlog::warn("{} of {} agents' AgentState writers known after {:.0f} s; the slots go out",
-                 heard, n_, static_cast<double>(kInitialSlotsHoldNs) * 1e-9);
+void CoordinatorDaemon::PublishFirstSlots(std::int64_t now, bool all_now) {
+  if (!first_slots_since_) return;
+  const bool held_long = now - *first_slots_since_ >= kFirstSlotHoldNs;
+  std::vector<int> ready;
+  if (all_now || held_long) {
+    for (int i = 0; i < n_; ++i) {
+      if (!first_slot_out_[static_cast<std::size_t>(i)]) ready.push_back(i);
+    }
+    if (held_long && !ready.empty()) {
+      spdlog::warn(
+          "{} of {} agents' AgentState writers not known after {:.0f} s; their slots go "
+          "out",
+          ready.size(), n_, static_cast<double>(kFirstSlotHoldNs) * 1e-9);
+    }
+  } else if (state_reader_.SubscriptionMatchedCount() != writers_seen_.size()) {
+    for (const dds_instance_handle_t writer : state_reader_.MatchedWriters()) {
+      if (!writers_seen_.insert(writer).second) continue;
+      const std::optional<std::string> data = state_reader_.MatchedWriterUserData(writer);
+      const std::optional<std::uint32_t> id = data ? dds::AgentOfStateWriter(*data) : std::nullopt;
+      if (!id || *id < 1 || *id > static_cast<std::uint32_t>(n_)) continue;
+      if (!first_slot_out_[*id - 1]) ready.push_back(static_cast<int>(*id) - 1);
+    }
   }
-  initial_slots_since_.reset();
-  PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
+  for (const int i : ready) {
+    first_slot_out_[static_cast<std::size_t>(i)] = true;
+    if (members_by_epoch_[0][static_cast<std::size_t>(i)]) WriteSlot(i, 0, scenario_.formation);
+  }
+  if (std::all_of(first_slot_out_.begin(), first_slot_out_.end(), [](bool out) { return out; })) {
+    first_slots_since_.reset();
+    writers_seen_.clear();
+  }
+}
+
+void CoordinatorDaemon::WriteSlot(int agent_index, std::uint32_t epoch, const Formation& f) {
+  slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(agent_index + 1), epoch, f.name,
+                                      f.slots[static_cast<std::size_t>(agent_index)]));
 }
 
 void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
                                      const std::vector<bool>& members) {
-  // A reshape asked before the first slots went out follows them (keep-last 1 per agent:
+  // A reshape asked before every first slot went out follows them (keep-last 1 per agent:
   // the newer epoch's slot must be the one left in the writer's history).
-  if (epoch != 0) PublishInitialSlots(shell::MonotonicNs(), true);
+  PublishFirstSlots(shell::MonotonicNs(), true);
   if (view_) view_->Update([&](view::ViewModel& m) { m.ObserveFormation(epoch, f); });
   for (int i = 0; i < n_; ++i) {
     // A non-member keeps its last slot in the writer's history: restarted, it starts from
     // that one, is heard, and is given a slot of its own in a new epoch.
     if (!members[static_cast<std::size_t>(i)]) continue;
-    slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
-                                        f.slots[static_cast<std::size_t>(i)]));
+    WriteSlot(i, epoch, f);
   }
 }
 
@@ -724,9 +752,7 @@ void CoordinatorDaemon::RepublishSlots() {
   const std::vector<std::uint32_t> last = LastSlotEpochs(members_by_epoch_, n_);
   for (int i = 0; i < n_; ++i) {
     const std::uint32_t epoch = last[static_cast<std::size_t>(i)];
-    const Formation& f = formations_.at(epoch);
-    slot_writer_.Write(wire::SlotToWire(static_cast<std::uint32_t>(i + 1), epoch, f.name,
-                                        f.slots[static_cast<std::size_t>(i)]));
+    WriteSlot(i, epoch, formations_.at(epoch));
   }
   const std::uint32_t current = next_epoch_ - 1;
   if (view_) {

@@ -12,6 +12,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -91,9 +92,11 @@ class CoordinatorDaemon {
   void CompleteReshape(const CommandAnswer& leader_answer, bool from_leader = true);
   void RunSchedule();
   void PublishSlots(std::uint32_t epoch, const Formation& f, const std::vector<bool>& members);
-  /// A fresh run's epoch-0 slots, once this coordinator's AgentState reader knows every
-  /// agent's writer (or kInitialSlotsHoldNs after `since`, or `now_anyway`): see Run().
-  void PublishInitialSlots(std::int64_t now, bool now_anyway);
+  void WriteSlot(int agent_index, std::uint32_t epoch, const Formation& f);
+  /// A fresh run's epoch-0 slot of each agent whose AgentState writer this coordinator's
+  /// reader has matched since the last call; with `all_now` (or kFirstSlotHoldNs into the
+  /// run) those of every agent still waiting. See Run().
+  void PublishFirstSlots(std::int64_t now, bool all_now);
   // Taking over from a lost coordinator (--resume) and keeping the journal for a successor.
   void ResumeFrom(const CoordinatorJournal& journal);
   /// The recording read back and continued (RunRecorder's resume), the journal appended to.
@@ -175,8 +178,11 @@ class CoordinatorDaemon {
   // The journal, and what a coordinator restarted into the run (--resume) took over.
   std::optional<JournalWriter> journal_;
   bool resumed_ = false;
-  /// A fresh run whose epoch-0 slots are not out yet: since when they wait.
-  std::optional<std::int64_t> initial_slots_since_;
+  /// A fresh run whose epoch-0 slots are not all out yet: since when they wait, whose are
+  /// out, and the matched AgentState writers already looked at.
+  std::optional<std::int64_t> first_slots_since_;
+  std::vector<bool> first_slot_out_;
+  std::set<dds_instance_handle_t> writers_seen_;
   /// pending_ is the lost coordinator's last epoch, whose fate the leader's next sample tells.
   bool inherited_epoch_ = false;
   /// The monotonic instant of run time 0 (LeaderState.stamp_ns - t), as last journaled:
