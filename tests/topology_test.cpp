@@ -3,7 +3,9 @@
 // outside through DDS's built-in discovery topics (who subscribes to what), with the
 // coordinator as the positive control. Also: every process exits 0 on SIGTERM; and a
 // fresh run's coordinator holds each agent's first slot until it knows that agent's
-// AgentState writer (the run's first reports must reach the recording).
+// AgentState writer, and an agent subscribes to the leaders (its start) only once its
+// writer knows a reader of its slot's participant (the run's first reports must reach the
+// recording).
 
 #include <dds/dds.h>
 #include <gtest/gtest.h>
@@ -20,6 +22,7 @@
 #include "idl/dds.h"
 #include "idl/qos.h"
 #include "idl/topics.h"
+#include "idl/wire.h"
 #include "tests/support/test_domains.h"
 #include "tests/support/test_support.h"
 
@@ -167,6 +170,44 @@ TEST(Startup, CoordinatorHoldsAFirstSlotUntilItKnowsTheAgentsWriter) {
   take_for(std::chrono::milliseconds(500));
   EXPECT_EQ(got, (std::set<std::uint32_t>{4}));
   EXPECT_EQ(coordinator.Stop(), 0);
+}
+
+// The agent's half: with its slot from this test's participant but no AgentState reader
+// there, the agent does not subscribe to LeaderState (this participant's LeaderState
+// writer stays unmatched); once a reader exists, it does.
+TEST(Startup, AgentStartsOnlyOnceItsWriterKnowsTheRecorder) {
+  namespace dds = swarm::dds;
+  const std::uint32_t domain =
+      swarm::test_support::kHighFirst +
+      (swarm::test_support::TopologyDomain() - swarm::test_support::kHighFirst + 2) %
+          (swarm::test_support::kHighLast - swarm::test_support::kHighFirst + 1);
+  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
+  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
+         1);
+  setenv("SWARM_DISCOVERY", "mesh", 1);
+  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
+
+  const dds::Participant participant(domain, "startup test");
+  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
+  const dds::Topic<swarm_AgentState> state_topic(participant);
+  const dds::Topic<swarm_LeaderState> leader_topic(participant);
+  dds::Writer<swarm_FormationSlot> slot_writer(slot_topic, dds::SlotQos());
+  dds::Writer<swarm_LeaderState> leader_writer(leader_topic,
+                                               dds::LeaderStateQos(dds::RunClock::kRealtime));
+  swarm::test_support::BackgroundChild agent(
+      {SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1", "--clock", "realtime"});
+  ASSERT_TRUE(agent.started());
+  ASSERT_TRUE(slot_writer.WaitForReaders(1, DDS_SECS(20))) << "no agent";
+  slot_writer.Write(swarm::wire::SlotToWire(1, 0, "test", swarm::Slot{10.0, 0.5}));
+  ASSERT_TRUE(slot_writer.WaitForAcks(DDS_SECS(10)));
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  EXPECT_EQ(leader_writer.PublicationMatchedCount(), 0u)
+      << "the agent subscribed to the leaders before its writer knew a recorder";
+
+  dds::Reader<swarm_AgentState> recorder(state_topic,
+                                         dds::AgentStateRecorderQos(dds::RunClock::kRealtime));
+  EXPECT_TRUE(leader_writer.WaitForReaders(1, DDS_SECS(10)));
+  EXPECT_EQ(agent.Stop(), 0);
 }
 
 }  // namespace
