@@ -132,10 +132,7 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
 // agent 4 exists (its user data names the agent), agent 4's slot comes, and only its.
 TEST(Startup, CoordinatorHoldsAFirstSlotUntilItKnowsTheAgentsWriter) {
   namespace dds = swarm::dds;
-  const std::uint32_t domain =
-      swarm::test_support::kHighFirst +
-      (swarm::test_support::TopologyDomain() - swarm::test_support::kHighFirst + 1) %
-          (swarm::test_support::kHighLast - swarm::test_support::kHighFirst + 1);
+  const std::uint32_t domain = swarm::test_support::TopologyDomain(1);
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
          1);
@@ -177,10 +174,7 @@ TEST(Startup, CoordinatorHoldsAFirstSlotUntilItKnowsTheAgentsWriter) {
 // writer stays unmatched); once a reader exists, it does.
 TEST(Startup, AgentStartsOnlyOnceItsWriterKnowsTheRecorder) {
   namespace dds = swarm::dds;
-  const std::uint32_t domain =
-      swarm::test_support::kHighFirst +
-      (swarm::test_support::TopologyDomain() - swarm::test_support::kHighFirst + 2) %
-          (swarm::test_support::kHighLast - swarm::test_support::kHighFirst + 1);
+  const std::uint32_t domain = swarm::test_support::TopologyDomain(2);
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
   setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
          1);

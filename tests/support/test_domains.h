@@ -9,8 +9,8 @@
 //   100..101,    the in-process DDS tests (tests/dds_test.cpp), chosen by pid so two
 //   215..232     ctest jobs rarely share one; their topic names carry the pid, so sharing
 //                is harmless
-//   215..232     also the topology test (tests/topology_test.cpp), which runs alone
-//                (RUN_SERIAL)
+//   215..232     also the topology and start-up tests (tests/topology_test.cpp, three
+//                consecutive ids of the range), which run alone (RUN_SERIAL)
 
 #include <unistd.h>
 
@@ -28,9 +28,11 @@ inline std::uint32_t InProcessDdsDomain() {
   return k < 2 ? 100 + k : kHighFirst + (k - 2);
 }
 
-/// The topology test's domain for this process: one of 215..232.
-inline std::uint32_t TopologyDomain() {
-  return kHighFirst + static_cast<std::uint32_t>(::getpid()) % (kHighLast - kHighFirst + 1);
+/// The topology test's domain for this process: one of 215..232; `offset` > 0: the next
+/// ones in the range (wrapping), for the other tests of the same binary.
+inline std::uint32_t TopologyDomain(std::uint32_t offset = 0) {
+  return kHighFirst +
+         (static_cast<std::uint32_t>(::getpid()) + offset) % (kHighLast - kHighFirst + 1);
 }
 
 }  // namespace swarm::test_support
