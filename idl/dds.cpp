@@ -298,11 +298,6 @@ Qos& Qos::LivelinessAutomatic(dds_duration_t lease) {
   return *this;
 }
 
-Qos& Qos::UserData(std::string_view data) {
-  dds_qset_userdata(qos_.get(), data.data(), data.size());
-  return *this;
-}
-
 Qos& Qos::LivelinessManualByTopic(dds_duration_t lease) {
   if (lease <= 0) {
     throw std::invalid_argument("liveliness lease = " + std::to_string(lease) + " ns: must be > 0");
@@ -386,25 +381,6 @@ bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant) {
     if (same) return true;
   }
   return false;
-}
-
-std::vector<dds_instance_handle_t> MatchedWriters(dds_entity_t reader) {
-  return MatchedHandles(reader, &dds_get_matched_publications, "dds_get_matched_publications");
-}
-
-std::optional<std::string> MatchedWriterUserData(dds_entity_t reader,
-                                                 dds_instance_handle_t publication) {
-  dds_builtintopic_endpoint_t* data = dds_get_matched_publication_data(reader, publication);
-  if (data == nullptr) return std::nullopt;
-  std::string out;
-  void* bytes = nullptr;
-  size_t size = 0;
-  if (data->qos != nullptr && dds_qget_userdata(data->qos, &bytes, &size) && bytes != nullptr) {
-    out.assign(static_cast<const char*>(bytes), size);
-    dds_free(bytes);
-  }
-  dds_builtintopic_free_endpoint(data);
-  return out;
 }
 
 std::optional<dds_guid_t> MatchedWriterParticipant(dds_entity_t reader,

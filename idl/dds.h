@@ -161,9 +161,6 @@ class Qos {
   /// Writers only: autodispose = false makes a writer's exit show as NOT_ALIVE_NO_WRITERS
   /// rather than DISPOSED.
   Qos& AutodisposeUnregistered(bool autodispose);
-  /// Endpoint user data, carried by discovery to every matched peer (it does not affect
-  /// matching): e.g. which agent an AgentState writer is (Reader::MatchedWriterUserData).
-  Qos& UserData(std::string_view data);
 
   const dds_qos_t* Get() const noexcept { return qos_.get(); }
 
@@ -251,9 +248,6 @@ uint32_t SubscriptionMatchedCount(dds_entity_t reader);
 bool HasMatchedReaderIn(dds_entity_t writer, const dds_guid_t& participant);
 std::optional<dds_guid_t> MatchedWriterParticipant(dds_entity_t reader,
                                                    dds_instance_handle_t publication);
-std::vector<dds_instance_handle_t> MatchedWriters(dds_entity_t reader);
-std::optional<std::string> MatchedWriterUserData(dds_entity_t reader,
-                                                 dds_instance_handle_t publication);
 /// Polls `count_fn` until it returns >= count or `timeout` passes.
 bool WaitForCount(uint32_t (*count_fn)(dds_entity_t), dds_entity_t entity, uint32_t count,
                   dds_duration_t timeout);
@@ -354,15 +348,6 @@ class Reader : public Entity {
   /// dds_sample_info_t::publication_handle); nullopt once that writer is no longer matched.
   std::optional<dds_guid_t> MatchedWriterParticipant(dds_instance_handle_t publication) const {
     return detail::MatchedWriterParticipant(Handle(), publication);
-  }
-  /// The instance handles of the writers currently matched.
-  std::vector<dds_instance_handle_t> MatchedWriters() const {
-    return detail::MatchedWriters(Handle());
-  }
-  /// The user data (Qos::UserData) of the matched writer `publication`: empty if it set
-  /// none, nullopt once it is no longer matched.
-  std::optional<std::string> MatchedWriterUserData(dds_instance_handle_t publication) const {
-    return detail::MatchedWriterUserData(Handle(), publication);
   }
   /// Waits until at least `count` writers are matched; false on timeout.
   bool WaitForWriters(uint32_t count, dds_duration_t timeout) const {

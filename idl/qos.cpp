@@ -1,8 +1,5 @@
 #include "idl/qos.h"
 
-#include <charconv>
-#include <string>
-
 namespace swarm::dds {
 
 namespace {
@@ -54,27 +51,6 @@ Qos AgentStateQos(RunClock clock) {
   Qos qos = LockstepStreamQos();
   qos.LivelinessManualByTopic(kLivelinessLease);
   return qos;
-}
-
-namespace {
-constexpr std::string_view kAgentWriterPrefix = "agent ";
-}  // namespace
-
-Qos AgentStateWriterQos(RunClock clock, uint32_t agent_id) {
-  Qos qos = AgentStateQos(clock);
-  qos.UserData(std::string(kAgentWriterPrefix) + std::to_string(agent_id));
-  return qos;
-}
-
-std::optional<uint32_t> AgentOfStateWriter(std::string_view user_data) {
-  if (user_data.substr(0, kAgentWriterPrefix.size()) != kAgentWriterPrefix) return std::nullopt;
-  const std::string_view digits = user_data.substr(kAgentWriterPrefix.size());
-  uint32_t id = 0;
-  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), id);
-  if (ec != std::errc() || end != digits.data() + digits.size() || digits.empty()) {
-    return std::nullopt;
-  }
-  return id;
 }
 
 Qos AgentStateRecorderQos(RunClock clock) {

@@ -3,8 +3,6 @@
 // the two match by construction. Built on the generic Qos builder of idl/dds.h.
 
 #include <cstdint>
-#include <optional>
-#include <string_view>
 
 #include "idl/dds.h"
 #include "idl/topics.h"
@@ -68,12 +66,6 @@ Qos AgentStateQos();
 /// 0.222 % of a core and 10.0 MB RSS per agent, best effort 0.172 % and 8.9 MB (the
 /// reliable writer's acknowledgements and heartbeats wake the event thread every tick).
 Qos AgentStateQos(RunClock clock);
-/// Agent `agent_id`'s AgentState writer: AgentStateQos(clock) with user data naming the
-/// agent ("agent <id>"), so that the coordinator knows which agents' writers its reader
-/// has matched before any of them writes (it holds each agent's first slot until then).
-Qos AgentStateWriterQos(RunClock clock, uint32_t agent_id);
-/// The agent an AgentState writer's user data names; nullopt if it names none.
-std::optional<uint32_t> AgentOfStateWriter(std::string_view user_data);
 /// The coordinator's AgentState reader: AgentStateQos(clock), and in realtime a history of
 /// kRecorderDepth samples per agent rather than 1, so that a coordinator that takes a
 /// moment to come round (writing its recording) loses no agent's step: the recording is

@@ -867,8 +867,7 @@ TEST(Matching, WritersAndReadersNameTheirPeersParticipants) {
   const Topic<swarm_AgentState> state_at_coordinator(coordinator, TopicName("mstate"));
   const Topic<swarm_AgentState> state_at_other(other, TopicName("mstate"));
 
-  Writer<swarm_AgentState> state_writer(state_at_agent,
-                                        AgentStateWriterQos(RunClock::kRealtime, 3));
+  Writer<swarm_AgentState> state_writer(state_at_agent, AgentStateQos(RunClock::kRealtime));
   Reader<swarm_AgentState> other_reader(state_at_other, AgentStateQos(RunClock::kRealtime));
   ASSERT_TRUE(state_writer.WaitForReaders(1, kTimeout));
   EXPECT_TRUE(state_writer.HasMatchedReaderIn(other.Guid()));
@@ -895,31 +894,6 @@ TEST(Matching, WritersAndReadersNameTheirPeersParticipants) {
   Reader<swarm_AgentState> recorder(state_at_coordinator, AgentStateQos(RunClock::kRealtime));
   ASSERT_TRUE(state_writer.WaitForReaders(2, kTimeout));
   EXPECT_TRUE(state_writer.HasMatchedReaderIn(*source));
-
-  // The coordinator's side: which agent a matched AgentState writer is, before it writes.
-  ASSERT_TRUE(recorder.WaitForWriters(1, kTimeout));
-  const std::vector<dds_instance_handle_t> writers = recorder.MatchedWriters();
-  ASSERT_EQ(writers.size(), 1u);
-  const std::optional<std::string> data = recorder.MatchedWriterUserData(writers[0]);
-  ASSERT_TRUE(data.has_value());
-  EXPECT_EQ(*data, "agent 3");
-  EXPECT_EQ(AgentOfStateWriter(*data), std::optional<uint32_t>(3));
-  EXPECT_EQ(recorder.MatchedWriterUserData(writers[0] + 1), std::nullopt) << "not matched";
-  Writer<swarm_AgentState> plain(state_at_other, AgentStateQos(RunClock::kRealtime));
-  ASSERT_TRUE(recorder.WaitForWriters(2, kTimeout));
-  for (const dds_instance_handle_t w : recorder.MatchedWriters()) {
-    if (w != writers[0]) {
-      EXPECT_EQ(recorder.MatchedWriterUserData(w), std::string());
-    }
-  }
-}
-
-TEST(Matching, AgentOfStateWriterReadsOnlyItsOwnForm) {
-  EXPECT_EQ(AgentOfStateWriter("agent 12"), std::optional<uint32_t>(12));
-  for (const char* bad : {"", "agent ", "agent x", "agent 3 ", "agents 3", "swarm-agent 3",
-                          "agent -1", "agent 99999999999"}) {
-    EXPECT_EQ(AgentOfStateWriter(bad), std::nullopt) << bad;
-  }
 }
 
 TEST(WaitSet, TimesOutAndWakesOnGuard) {

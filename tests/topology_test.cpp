@@ -1,11 +1,11 @@
 // Multi-process: the scheme's O(1)-per-agent traffic as a tested property. Agent
 // processes must read the leaders and their own slot, and never AgentState; checked from
 // outside through DDS's built-in discovery topics (who subscribes to what), with the
-// coordinator as the positive control. Also: every process exits 0 on SIGTERM; and a
-// fresh run's coordinator holds each agent's first slot until it knows that agent's
-// AgentState writer, and an agent subscribes to the leaders (its start) only once its
-// writer knows a reader of its slot's participant (the run's first reports must reach the
-// recording).
+// coordinator as the positive control. Also: every process exits 0 on SIGTERM; and the
+// run cannot start before the recorder and every agent's AgentState writer know each
+// other (the run's first reports must reach the recording): a fresh run's coordinator
+// subscribes to the leader only once it knows every agent's writer, and an agent
+// subscribes to the leader only once its writer knows a reader of its slot's participant.
 
 #include <dds/dds.h>
 #include <gtest/gtest.h>
@@ -127,10 +127,11 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
   }
 }
 
-// The agents' start waits on their slots, so the slot is what the coordinator holds back:
-// from a coordinator with no agent anywhere, no slot comes; once an AgentState writer of
-// agent 4 exists (its user data names the agent), agent 4's slot comes, and only its.
-TEST(Startup, CoordinatorHoldsAFirstSlotUntilItKnowsTheAgentsWriter) {
+// The coordinator's half: a fresh run's coordinator subscribes to the leaders (which the
+// leader's start waits for) only once its AgentState reader knows every agent's writer:
+// with 5 of table1_hexagon's 6 this participant's LeaderState writer stays unmatched,
+// with the sixth it matches.
+TEST(Startup, CoordinatorSubscribesToTheLeaderOnceItKnowsEveryAgentsWriter) {
   namespace dds = swarm::dds;
   const std::uint32_t domain = swarm::test_support::TopologyDomain(1);
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
@@ -143,29 +144,24 @@ TEST(Startup, CoordinatorHoldsAFirstSlotUntilItKnowsTheAgentsWriter) {
   ASSERT_TRUE(coordinator.started());
 
   const dds::Participant participant(domain, "startup test");
-  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
   const dds::Topic<swarm_AgentState> state_topic(participant);
+  const dds::Topic<swarm_LeaderState> leader_topic(participant);
+  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
   dds::Reader<swarm_FormationSlot> slots(slot_topic, dds::SlotQos());
   ASSERT_TRUE(slots.WaitForWriters(1, DDS_SECS(20))) << "no coordinator";
-  std::set<std::uint32_t> got;
-  const auto take_for = [&](std::chrono::milliseconds how_long) {
-    const auto until = Clock::now() + how_long;
-    while (Clock::now() < until) {
-      std::vector<swarm_FormationSlot> batch;
-      slots.Take(batch);
-      for (const auto& s : batch) got.insert(s.agent_id);
-      std::this_thread::sleep_for(std::chrono::milliseconds(20));
-    }
-  };
-  take_for(std::chrono::seconds(2));  // a slot written, transient-local, would be here
-  EXPECT_TRUE(got.empty()) << got.size() << " slots out before any agent's writer was known";
-
-  dds::Writer<swarm_AgentState> agent4(state_topic,
-                                       dds::AgentStateWriterQos(dds::RunClock::kRealtime, 4));
-  const auto until = Clock::now() + std::chrono::seconds(10);
-  while (got.empty() && Clock::now() < until) take_for(std::chrono::milliseconds(100));
-  take_for(std::chrono::milliseconds(500));
-  EXPECT_EQ(got, (std::set<std::uint32_t>{4}));
+  dds::Writer<swarm_LeaderState> leader(leader_topic,
+                                        dds::LeaderStateQos(dds::RunClock::kRealtime));
+  std::vector<std::unique_ptr<dds::Writer<swarm_AgentState>>> agents;
+  for (int k = 0; k < 5; ++k) {
+    agents.push_back(std::make_unique<dds::Writer<swarm_AgentState>>(
+        state_topic, dds::AgentStateQos(dds::RunClock::kRealtime)));
+  }
+  std::this_thread::sleep_for(std::chrono::seconds(2));
+  EXPECT_EQ(leader.PublicationMatchedCount(), 0u)
+      << "the coordinator subscribed to the leader knowing 5 of 6 agents' writers";
+  agents.push_back(std::make_unique<dds::Writer<swarm_AgentState>>(
+      state_topic, dds::AgentStateQos(dds::RunClock::kRealtime)));
+  EXPECT_TRUE(leader.WaitForReaders(1, DDS_SECS(10)));
   EXPECT_EQ(coordinator.Stop(), 0);
 }
 

@@ -68,7 +68,7 @@ class AgentProcess {
         slot_topic_(session_.participant, dds::AgentIdFilter{id_}),
         state_topic_(session_.participant),
         slot_reader_(slot_topic_, dds::SlotQos()),
-        state_writer_(state_topic_, dds::AgentStateWriterQos(timing_.clock, id_)),
+        state_writer_(state_topic_, dds::AgentStateQos(timing_.clock)),
         waitset_(session_.participant),
         participant_counter_(session_.participant) {
     if (!model.empty() && model != AgentModelName(scenario_.model)) {

@@ -34,9 +34,9 @@ std::int64_t AgentLossAfterNs(std::int64_t period_ns) { return 500'000'000 + 5 *
 // itself to the coordinator's fixed address, every 2 s (kSpokeSpdpIntervalS); two of those
 // and a second for the match and the first report.
 constexpr std::int64_t kRestartHearingNs = 5'000'000'000;
-// A fresh run's first slot waits at most this long for its agent's AgentState writer
-// (Run): at N = 500 the leader matched every agent 7-9 s after it started.
-constexpr std::int64_t kFirstSlotHoldNs = 30'000'000'000;
+// A fresh run's coordinator waits at most this long for every agent's AgentState writer
+// before it subscribes to the leader (Run): the leader's own start timeout is 60 s.
+constexpr std::int64_t kLeaderSubscribeHoldNs = 30'000'000'000;
 // The recording's counts go to the journal at most this often (they change with samples).
 constexpr std::int64_t kCountsJournalPeriodNs = 250'000'000;
 // The run's clock origin is journaled again when it moves by more than this (a resumed
@@ -73,7 +73,6 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
       leader_topic_(session_.participant),
       slot_writer_(slot_topic_, dds::SlotQos()),
       state_reader_(state_topic_, dds::AgentStateRecorderQos(timing_.clock)),
-      leader_reader_(leader_topic_, dds::LeaderStateQos(timing_.clock)),
       server_(session_.participant),
       reshape_inbox_(session_.participant),
       guide_inbox_(session_.participant),
@@ -87,7 +86,6 @@ CoordinatorDaemon::CoordinatorDaemon(const shell::RunOptions& options, const std
       waitset_(session_.participant),
       membership_(n_, AgentLossAfterNs(timing_.period_ns)) {
   waitset_.Attach(state_reader_);
-  waitset_.Attach(leader_reader_);
   waitset_.Attach(reshape_inbox_.reader());
   waitset_.Attach(guide_inbox_.reader());
   waitset_.Attach(status_inbox_.reader());
@@ -236,26 +234,27 @@ void CoordinatorDaemon::StartView(int port) {
 
 int CoordinatorDaemon::Run() {
   const auto start = shell::MonotonicNs();
-  // A fresh run: each agent's slot goes out once this reader knows the agent's AgentState
-  // writer (its user data names the agent). An agent starts (creates its LeaderState
-  // reader, which the leader waits for) only with its slot, so the run's first reports,
-  // the initial states at t = 0, cannot come from a writer the recorder does not know yet:
-  // a reader takes samples only from the writers it has discovered (the agent, for its
-  // part, waits until its writer knows this reader). Restarted: the slots as the lost
-  // writer held them, once the epoch it left pending is settled (the leader's next sample).
+  // A fresh run: this coordinator subscribes to the leader only once its AgentState reader
+  // knows every agent's writer. The leader starts the run (tick 0) only once this reader,
+  // and every agent's, has matched its writer, so the agents' first reports, the initial
+  // states at t = 0, cannot come from a writer the recorder does not know yet: a reader
+  // takes samples only from the writers it has discovered (each agent, for its part, waits
+  // until its writer knows this reader). Holding the slots back instead (until each
+  // agent's writer was known) slowed the start of 500 agents from 18-29 s to 34-38 s:
+  // live writes of the slot topic, which every agent reads, in place of its history.
+  // Restarted: the slots as the lost writer held them, once the epoch it left pending is
+  // settled (the leader's next sample); the run is under way, the leader subscribed to.
   if (!resumed_) {
-    first_slots_since_ = start;
-    first_slot_out_.assign(static_cast<std::size_t>(n_), false);
-    if (view_) {
-      view_->Update([&](view::ViewModel& m) { m.ObserveFormation(0, scenario_.formation); });
-    }
-  } else if (!inherited_epoch_) {
-    RepublishSlots();
+    PublishSlots(0, scenario_.formation, members_by_epoch_[0]);
+    leader_wait_since_ = start;
+  } else {
+    SubscribeToLeader(start);
+    if (!inherited_epoch_) RepublishSlots();
   }
   bool leader_seen = false;
   while (!session_.signals.StopRequested() && !leader_stopped_) {
-    waitset_.Wait(first_slots_since_ ? DDS_MSECS(10) : DDS_MSECS(100));
-    PublishFirstSlots(shell::MonotonicNs(), false);
+    waitset_.Wait(leader_reader_ ? DDS_MSECS(100) : DDS_MSECS(20));
+    SubscribeToLeader(shell::MonotonicNs());
     TakeAgents();
     TakeLeader();
     if (recorder_) recorder_->Poll(shell::MonotonicNs());
@@ -271,7 +270,7 @@ int CoordinatorDaemon::Run() {
     // Lockstep: a leader that vanished without its stop sample ends the run (it cannot
     // be resumed: swarm-sim's ticks are gone). Realtime: the swarm waits for a restarted
     // leader (status: leader lost) until stopped.
-    if (timing_.Lockstep() && leader_seen && leader_reader_.SubscriptionMatchedCount() == 0) {
+    if (timing_.Lockstep() && leader_seen && leader_reader_->SubscriptionMatchedCount() == 0) {
       spdlog::warn("the leader is gone; finishing");
       break;
     }
@@ -341,7 +340,8 @@ void CoordinatorDaemon::TakeAgents() {
 }
 
 void CoordinatorDaemon::TakeLeader() {
-  leader_reader_.Take(leader_buffer_, 1024);
+  if (!leader_reader_) return;
+  leader_reader_->Take(leader_buffer_, 1024);
   for (const auto& s : leader_buffer_) {
     if (auto why = wire::ValidateLeaderState(s)) {
       ++bad_samples_;
@@ -600,11 +600,11 @@ void CoordinatorDaemon::WatchMembers(std::int64_t now) {
 }
 
 void CoordinatorDaemon::WatchLeader(std::int64_t now) {
-  if (!last_leader_ || leader_lost_ || leader_stopped_) return;
+  if (!leader_reader_ || !last_leader_ || leader_lost_ || leader_stopped_) return;
   // A lockstep leader may hold for a long time (waiting for the slowest agent or a
   // reshape's epoch): there only its writer's liveliness says it is gone.
   const bool silent = !timing_.Lockstep() && now - leader_heard_ns_ > kLeaderSilenceNs;
-  const bool gone = leader_reader_.LivelinessChanged().alive_count == 0;
+  const bool gone = leader_reader_->LivelinessChanged().alive_count == 0;
   if (!silent && !gone) return;
   leader_lost_ = true;
   braking_since_ns_ = leader_heard_ns_;
@@ -673,37 +673,21 @@ void CoordinatorDaemon::RunSchedule() {
                EpochSource::kSchedule);
 }
 
-void CoordinatorDaemon::PublishFirstSlots(std::int64_t now, bool all_now) {
-  if (!first_slots_since_) return;
-  const bool held_long = now - *first_slots_since_ >= kFirstSlotHoldNs;
-  std::vector<int> ready;
-  if (all_now || held_long) {
-    for (int i = 0; i < n_; ++i) {
-      if (!first_slot_out_[static_cast<std::size_t>(i)]) ready.push_back(i);
-    }
-    if (held_long && !ready.empty()) {
+void CoordinatorDaemon::SubscribeToLeader(std::int64_t now) {
+  if (leader_reader_) return;
+  if (leader_wait_since_) {
+    const std::uint32_t known = state_reader_.SubscriptionMatchedCount();
+    const bool waited_long = now - *leader_wait_since_ >= kLeaderSubscribeHoldNs;
+    if (known < static_cast<std::uint32_t>(n_) && !waited_long) return;
+    if (known < static_cast<std::uint32_t>(n_)) {
       spdlog::warn(
-          "{} of {} agents' AgentState writers not known after {:.0f} s; their slots go "
-          "out",
-          ready.size(), n_, static_cast<double>(kFirstSlotHoldNs) * 1e-9);
-    }
-  } else if (state_reader_.SubscriptionMatchedCount() != writers_seen_.size()) {
-    for (const dds_instance_handle_t writer : state_reader_.MatchedWriters()) {
-      if (!writers_seen_.insert(writer).second) continue;
-      const std::optional<std::string> data = state_reader_.MatchedWriterUserData(writer);
-      const std::optional<std::uint32_t> id = data ? dds::AgentOfStateWriter(*data) : std::nullopt;
-      if (!id || *id < 1 || *id > static_cast<std::uint32_t>(n_)) continue;
-      if (!first_slot_out_[*id - 1]) ready.push_back(static_cast<int>(*id) - 1);
+          "{} of {} agents' AgentState writers known after {:.0f} s; subscribing to the "
+          "leader",
+          known, n_, static_cast<double>(kLeaderSubscribeHoldNs) * 1e-9);
     }
   }
-  for (const int i : ready) {
-    first_slot_out_[static_cast<std::size_t>(i)] = true;
-    if (members_by_epoch_[0][static_cast<std::size_t>(i)]) WriteSlot(i, 0, scenario_.formation);
-  }
-  if (std::all_of(first_slot_out_.begin(), first_slot_out_.end(), [](bool out) { return out; })) {
-    first_slots_since_.reset();
-    writers_seen_.clear();
-  }
+  leader_reader_.emplace(leader_topic_, dds::LeaderStateQos(timing_.clock));
+  waitset_.Attach(*leader_reader_);
 }
 
 void CoordinatorDaemon::WriteSlot(int agent_index, std::uint32_t epoch, const Formation& f) {
@@ -713,9 +697,6 @@ void CoordinatorDaemon::WriteSlot(int agent_index, std::uint32_t epoch, const Fo
 
 void CoordinatorDaemon::PublishSlots(std::uint32_t epoch, const Formation& f,
                                      const std::vector<bool>& members) {
-  // A reshape asked before every first slot went out follows them (keep-last 1 per agent:
-  // the newer epoch's slot must be the one left in the writer's history).
-  PublishFirstSlots(shell::MonotonicNs(), true);
   if (view_) view_->Update([&](view::ViewModel& m) { m.ObserveFormation(epoch, f); });
   for (int i = 0; i < n_; ++i) {
     // A non-member keeps its last slot in the writer's history: restarted, it starts from

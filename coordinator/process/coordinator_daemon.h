@@ -12,7 +12,6 @@
 #include <map>
 #include <memory>
 #include <optional>
-#include <set>
 #include <string>
 #include <vector>
 
@@ -93,10 +92,10 @@ class CoordinatorDaemon {
   void RunSchedule();
   void PublishSlots(std::uint32_t epoch, const Formation& f, const std::vector<bool>& members);
   void WriteSlot(int agent_index, std::uint32_t epoch, const Formation& f);
-  /// A fresh run's epoch-0 slot of each agent whose AgentState writer this coordinator's
-  /// reader has matched since the last call; with `all_now` (or kFirstSlotHoldNs into the
-  /// run) those of every agent still waiting. See Run().
-  void PublishFirstSlots(std::int64_t now, bool all_now);
+  /// Creates the LeaderState reader: at once when resumed; in a fresh run once the
+  /// AgentState reader has matched every agent's writer (or kLeaderSubscribeHoldNs after
+  /// the start). See Run().
+  void SubscribeToLeader(std::int64_t now);
   // Taking over from a lost coordinator (--resume) and keeping the journal for a successor.
   void ResumeFrom(const CoordinatorJournal& journal);
   /// The recording read back and continued (RunRecorder's resume), the journal appended to.
@@ -132,7 +131,7 @@ class CoordinatorDaemon {
   dds::Topic<swarm_LeaderState> leader_topic_;
   dds::Writer<swarm_FormationSlot> slot_writer_;
   dds::Reader<swarm_AgentState> state_reader_;
-  dds::Reader<swarm_LeaderState> leader_reader_;
+  std::optional<dds::Reader<swarm_LeaderState>> leader_reader_;  ///< SubscribeToLeader
   // Serving the CLI.
   dds::RequestServer server_;
   dds::RequestInbox<swarm_ReshapeRequest> reshape_inbox_;
@@ -178,11 +177,8 @@ class CoordinatorDaemon {
   // The journal, and what a coordinator restarted into the run (--resume) took over.
   std::optional<JournalWriter> journal_;
   bool resumed_ = false;
-  /// A fresh run whose epoch-0 slots are not all out yet: since when they wait, whose are
-  /// out, and the matched AgentState writers already looked at.
-  std::optional<std::int64_t> first_slots_since_;
-  std::vector<bool> first_slot_out_;
-  std::set<dds_instance_handle_t> writers_seen_;
+  /// A fresh run: since when the LeaderState reader waits for the agents' writers.
+  std::optional<std::int64_t> leader_wait_since_;
   /// pending_ is the lost coordinator's last epoch, whose fate the leader's next sample tells.
   bool inherited_epoch_ = false;
   /// The monotonic instant of run time 0 (LeaderState.stamp_ns - t), as last journaled:
