@@ -94,7 +94,7 @@ endif()
 
 # Multi-process tests: own domain ids, bounded in time, every process stopped by PID.
 add_executable(topology_test topology_test.cpp)
-target_link_libraries(topology_test PRIVATE CycloneDDS::ddsc swarm_qos swarm_wire swarm_test_support GTest::gtest_main swarm_warnings)
+target_link_libraries(topology_test PRIVATE CycloneDDS::ddsc swarm_qos swarm_wire swarm_shell swarm_leader_structure swarm_test_support GTest::gtest_main swarm_warnings)
 target_compile_definitions(topology_test PRIVATE
   SWARM_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   SWARM_AGENT_EXE="$<TARGET_FILE:swarm-agent>"

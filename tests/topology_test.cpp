@@ -21,8 +21,10 @@
 
 #include "idl/dds.h"
 #include "idl/qos.h"
+#include "idl/shell.h"
 #include "idl/topics.h"
 #include "idl/wire.h"
+#include "leader/structure/virtual_structure.h"
 #include "tests/support/test_domains.h"
 #include "tests/support/test_support.h"
 
@@ -198,6 +200,77 @@ TEST(Startup, AgentStartsOnlyOnceItsWriterKnowsTheRecorder) {
                                          dds::AgentStateRecorderQos(dds::RunClock::kRealtime));
   EXPECT_TRUE(leader_writer.WaitForReaders(1, DDS_SECS(10)));
   EXPECT_EQ(agent.Stop(), 0);
+}
+
+// When a realtime agent's first step flies from: an agent whose LeaderState reader existed
+// when the run began flies from t = 0 however late its first leader sample comes (its
+// reader may learn of the leader's writer a discovery heartbeat late: seen in CI, 0.96 s,
+// where a first sample more than 1 s into the run used to count as joining a running
+// swarm); one started after the run began flies from its first sample. The leader is this
+// test's participant: its samples say the run began at `run_start`, the first of them
+// three seconds later.
+TEST(Startup, FirstStepFromTZeroForAnAgentInAtTheStartOnlyOnes) {
+  namespace dds = swarm::dds;
+  const std::uint32_t domain = swarm::test_support::TopologyDomain(3);
+  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
+  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
+         1);
+  setenv("SWARM_DISCOVERY", "mesh", 1);
+  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
+
+  const dds::Participant participant(domain, "startup test");
+  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
+  const dds::Topic<swarm_AgentState> state_topic(participant);
+  const dds::Topic<swarm_LeaderState> leader_topic(participant);
+  dds::Writer<swarm_FormationSlot> slot_writer(slot_topic, dds::SlotQos());
+  dds::Reader<swarm_AgentState> recorder(state_topic,
+                                         dds::AgentStateRecorderQos(dds::RunClock::kRealtime));
+  dds::Writer<swarm_LeaderState> leader(leader_topic,
+                                        dds::LeaderStateQos(dds::RunClock::kRealtime));
+  for (std::uint32_t id : {1u, 2u}) {
+    slot_writer.Write(swarm::wire::SlotToWire(id, 0, "test", swarm::Slot{10.0, 0.5}));
+  }
+  swarm::LeaderSnapshot snapshot;
+  snapshot.leaders.vl2.p = Eigen::Vector2d(10.0, 0.0);
+  const auto spawn_agent = [&](const char* id) {
+    return std::make_unique<swarm::test_support::BackgroundChild>(std::vector<std::string>{
+        SWARM_AGENT_EXE, "--scenario", scenario, "--id", id, "--clock", "realtime"});
+  };
+  // Publishes 20 Hz samples of a run that began at run_start, for `seconds`; returns the
+  // first row each agent reported, by id.
+  std::map<std::uint32_t, double> first_t;
+  std::uint64_t tick = 0;
+  const auto lead = [&](std::int64_t run_start, double seconds) {
+    const auto until = Clock::now() + std::chrono::milliseconds(static_cast<int>(seconds * 1e3));
+    while (Clock::now() < until) {
+      const std::int64_t now = swarm::shell::MonotonicNs();
+      leader.Write(swarm::wire::LeaderStateToWire(snapshot, tick++,
+                                                  static_cast<double>(now - run_start) * 1e-9, 0,
+                                                  swarm_RUN_CLOCK_REALTIME, false, now));
+      std::vector<swarm_AgentState> batch;
+      recorder.Take(batch);
+      for (const auto& s : batch) first_t.emplace(s.agent_id, s.t);
+      std::this_thread::sleep_for(std::chrono::milliseconds(50));
+    }
+  };
+
+  auto in_at_start = spawn_agent("1");
+  ASSERT_TRUE(in_at_start->started());
+  ASSERT_TRUE(leader.WaitForReaders(1, DDS_SECS(20))) << "agent 1 never subscribed";
+  const std::int64_t run_start = swarm::shell::MonotonicNs();  // after its reader existed
+  std::this_thread::sleep_for(std::chrono::seconds(3));
+  lead(run_start, 1.0);
+  ASSERT_TRUE(first_t.count(1)) << "agent 1 never reported";
+  EXPECT_NEAR(first_t[1], 0.0, 1e-6) << "agent 1's first row is not its initial state at t = 0";
+
+  auto joining = spawn_agent("2");  // into the run, 4 s after it began
+  ASSERT_TRUE(joining->started());
+  ASSERT_TRUE(leader.WaitForReaders(2, DDS_SECS(20))) << "agent 2 never subscribed";
+  lead(run_start, 1.0);
+  ASSERT_TRUE(first_t.count(2)) << "agent 2 never reported";
+  EXPECT_GT(first_t[2], 4.0) << "agent 2 came into a running swarm: from its first sample";
+  EXPECT_EQ(in_at_start->Stop(), 0);
+  EXPECT_EQ(joining->Stop(), 0);
 }
 
 }  // namespace

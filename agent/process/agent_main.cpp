@@ -40,8 +40,6 @@ constexpr std::int64_t kIdleCheckNs = 250'000'000;  // realtime main thread, lea
 // The longest gap from t = 0 a realtime agent's first step flies (kept samples: 10 s at
 // 100 Hz is 1000 of them); a later start begins that far back, from the initial state.
 constexpr std::int64_t kMaxCatchUpNs = 10'000'000'000;
-// An agent whose first leader sample is this far into the run came into a running swarm.
-constexpr std::int64_t kLateStartNs = 1'000'000'000;
 // Waiting this long to start, the agent says what for.
 constexpr std::int64_t kStartWaitNoteNs = 5'000'000'000;
 // Leader->agent latencies kept for the exit report (a ring: memory stays bounded).
@@ -122,6 +120,7 @@ class AgentProcess {
       TakeSlots();
     }
     leader_reader_.emplace(leader_topic_, dds::LeaderStateQos(timing_.clock));
+    leader_reader_since_ = shell::MonotonicNs();
     waitset_.Attach(*leader_reader_);
     return true;
   }
@@ -361,15 +360,19 @@ class AgentProcess {
       if (rt_.joining) {
         rt_.before_start.clear();  // flown from now, from where it stands
       } else {
-        // From t = 0 (the first samples may be lost: best effort), or for an agent started
-        // again into a running swarm whose slot is still in force (its first sample a
-        // second or more into the run), from the first leader sample it took.
+        // An agent whose LeaderState reader existed when the run began was one the leader's
+        // start waited for: from t = 0, however late its first sample came (the first
+        // samples may be lost, best effort, and its reader may learn of the leader's writer
+        // a discovery heartbeat, 1 s, after the leader learnt of it: seen in CI, 0.96 s,
+        // where this rule used to be "a first sample more than 1 s into the run joined a
+        // running swarm"). One whose reader came later (started again into a running
+        // swarm, its slot still in force) flies from the first leader sample it took.
         const std::int64_t run_start =
             latest->stamp_ns - static_cast<std::int64_t>(std::llround(latest->t * 1e9));
         const std::int64_t first_seen =
             rt_.before_start.empty() ? run_start : rt_.before_start.front().stamp_ns;
-        rt_.last_step =
-            std::min(t_now, first_seen - run_start > kLateStartNs ? first_seen : run_start);
+        const bool at_the_start = leader_reader_since_ <= run_start;
+        rt_.last_step = std::min(t_now, at_the_start ? run_start : first_seen);
         catch_up.swap(rt_.before_start);
       }
     }
@@ -489,6 +492,7 @@ class AgentProcess {
   dds::Topic<swarm_AgentState> state_topic_;
   // Created once the first slot is here (WaitForFirstSlot).
   std::optional<dds::Reader<swarm_LeaderState>> leader_reader_;
+  std::int64_t leader_reader_since_ = 0;  ///< when it was created (CLOCK_MONOTONIC ns)
   dds::Reader<swarm_FormationSlot> slot_reader_;
   dds::Writer<swarm_AgentState> state_writer_;
   dds::WaitSet waitset_;

@@ -9,7 +9,7 @@
 //   100..101,    the in-process DDS tests (tests/dds_test.cpp), chosen by pid so two
 //   215..232     ctest jobs rarely share one; their topic names carry the pid, so sharing
 //                is harmless
-//   215..232     also the topology and start-up tests (tests/topology_test.cpp, three
+//   215..232     also the topology and start-up tests (tests/topology_test.cpp, four
 //                consecutive ids of the range), which run alone (RUN_SERIAL)
 
 #include <unistd.h>
