@@ -36,6 +36,33 @@ std::string Guid(const dds_guid_t& g) {
   return std::string(reinterpret_cast<const char*>(g.v), 16);
 }
 
+namespace dds = swarm::dds;
+
+// What the start-up tests share: a mesh domain of their own (this test's participant is
+// no spoke of a star) and a participant with the three topics, standing in for the
+// processes a test leaves out.
+struct StandIn {
+  explicit StandIn(std::uint32_t domain_offset)
+      : domain(Use(swarm::test_support::TopologyDomain(domain_offset))),
+        participant(domain, "startup test"),
+        slots(participant),
+        states(participant),
+        leaders(participant) {}
+  static std::uint32_t Use(std::uint32_t domain) {
+    setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
+    setenv("CYCLONEDDS_URI",
+           ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(), 1);
+    setenv("SWARM_DISCOVERY", "mesh", 1);
+    return domain;
+  }
+  const std::uint32_t domain;
+  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
+  const dds::Participant participant;
+  const dds::Topic<swarm_FormationSlot> slots;
+  const dds::Topic<swarm_AgentState> states;
+  const dds::Topic<swarm_LeaderState> leaders;
+};
+
 TEST(Topology, AgentsNeverSubscribeToAgentState) {
   const auto domain = static_cast<int>(swarm::test_support::TopologyDomain());
   setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
@@ -134,35 +161,23 @@ TEST(Topology, AgentsNeverSubscribeToAgentState) {
 // with 5 of table1_hexagon's 6 this participant's LeaderState writer stays unmatched,
 // with the sixth it matches.
 TEST(Startup, CoordinatorSubscribesToTheLeaderOnceItKnowsEveryAgentsWriter) {
-  namespace dds = swarm::dds;
-  const std::uint32_t domain = swarm::test_support::TopologyDomain(1);
-  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
-  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
-         1);
-  setenv("SWARM_DISCOVERY", "mesh", 1);  // this test's participant is no spoke of a star
-  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
+  StandIn in(1);
   swarm::test_support::BackgroundChild coordinator(
-      {SWARM_COORDINATOR_EXE, "run", "--scenario", scenario, "--clock", "realtime"});
+      {SWARM_COORDINATOR_EXE, "run", "--scenario", in.scenario, "--clock", "realtime"});
   ASSERT_TRUE(coordinator.started());
-
-  const dds::Participant participant(domain, "startup test");
-  const dds::Topic<swarm_AgentState> state_topic(participant);
-  const dds::Topic<swarm_LeaderState> leader_topic(participant);
-  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
-  dds::Reader<swarm_FormationSlot> slots(slot_topic, dds::SlotQos());
+  dds::Reader<swarm_FormationSlot> slots(in.slots, dds::SlotQos());
   ASSERT_TRUE(slots.WaitForWriters(1, DDS_SECS(20))) << "no coordinator";
-  dds::Writer<swarm_LeaderState> leader(leader_topic,
-                                        dds::LeaderStateQos(dds::RunClock::kRealtime));
+  dds::Writer<swarm_LeaderState> leader(in.leaders, dds::LeaderStateQos(dds::RunClock::kRealtime));
   std::vector<std::unique_ptr<dds::Writer<swarm_AgentState>>> agents;
   for (int k = 0; k < 5; ++k) {
     agents.push_back(std::make_unique<dds::Writer<swarm_AgentState>>(
-        state_topic, dds::AgentStateQos(dds::RunClock::kRealtime)));
+        in.states, dds::AgentStateQos(dds::RunClock::kRealtime)));
   }
   std::this_thread::sleep_for(std::chrono::seconds(2));
   EXPECT_EQ(leader.PublicationMatchedCount(), 0u)
       << "the coordinator subscribed to the leader knowing 5 of 6 agents' writers";
   agents.push_back(std::make_unique<dds::Writer<swarm_AgentState>>(
-      state_topic, dds::AgentStateQos(dds::RunClock::kRealtime)));
+      in.states, dds::AgentStateQos(dds::RunClock::kRealtime)));
   EXPECT_TRUE(leader.WaitForReaders(1, DDS_SECS(10)));
   EXPECT_EQ(coordinator.Stop(), 0);
 }
@@ -171,23 +186,12 @@ TEST(Startup, CoordinatorSubscribesToTheLeaderOnceItKnowsEveryAgentsWriter) {
 // there, the agent does not subscribe to LeaderState (this participant's LeaderState
 // writer stays unmatched); once a reader exists, it does.
 TEST(Startup, AgentStartsOnlyOnceItsWriterKnowsTheRecorder) {
-  namespace dds = swarm::dds;
-  const std::uint32_t domain = swarm::test_support::TopologyDomain(2);
-  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
-  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
-         1);
-  setenv("SWARM_DISCOVERY", "mesh", 1);
-  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
-
-  const dds::Participant participant(domain, "startup test");
-  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
-  const dds::Topic<swarm_AgentState> state_topic(participant);
-  const dds::Topic<swarm_LeaderState> leader_topic(participant);
-  dds::Writer<swarm_FormationSlot> slot_writer(slot_topic, dds::SlotQos());
-  dds::Writer<swarm_LeaderState> leader_writer(leader_topic,
+  StandIn in(2);
+  dds::Writer<swarm_FormationSlot> slot_writer(in.slots, dds::SlotQos());
+  dds::Writer<swarm_LeaderState> leader_writer(in.leaders,
                                                dds::LeaderStateQos(dds::RunClock::kRealtime));
   swarm::test_support::BackgroundChild agent(
-      {SWARM_AGENT_EXE, "--scenario", scenario, "--id", "1", "--clock", "realtime"});
+      {SWARM_AGENT_EXE, "--scenario", in.scenario, "--id", "1", "--clock", "realtime"});
   ASSERT_TRUE(agent.started());
   ASSERT_TRUE(slot_writer.WaitForReaders(1, DDS_SECS(20))) << "no agent";
   slot_writer.Write(swarm::wire::SlotToWire(1, 0, "test", swarm::Slot{10.0, 0.5}));
@@ -196,7 +200,7 @@ TEST(Startup, AgentStartsOnlyOnceItsWriterKnowsTheRecorder) {
   EXPECT_EQ(leader_writer.PublicationMatchedCount(), 0u)
       << "the agent subscribed to the leaders before its writer knew a recorder";
 
-  dds::Reader<swarm_AgentState> recorder(state_topic,
+  dds::Reader<swarm_AgentState> recorder(in.states,
                                          dds::AgentStateRecorderQos(dds::RunClock::kRealtime));
   EXPECT_TRUE(leader_writer.WaitForReaders(1, DDS_SECS(10)));
   EXPECT_EQ(agent.Stop(), 0);
@@ -210,23 +214,11 @@ TEST(Startup, AgentStartsOnlyOnceItsWriterKnowsTheRecorder) {
 // test's participant: its samples say the run began at `run_start`, the first of them
 // three seconds later.
 TEST(Startup, FirstStepFromTZeroForAnAgentInAtTheStartOnlyOnes) {
-  namespace dds = swarm::dds;
-  const std::uint32_t domain = swarm::test_support::TopologyDomain(3);
-  setenv("SWARM_DOMAIN", std::to_string(domain).c_str(), 1);
-  setenv("CYCLONEDDS_URI", ("file://" + swarm::test_support::ConfigPath("cyclonedds.xml")).c_str(),
-         1);
-  setenv("SWARM_DISCOVERY", "mesh", 1);
-  const std::string scenario = swarm::test_support::ConfigPath("table1_hexagon.yaml");
-
-  const dds::Participant participant(domain, "startup test");
-  const dds::Topic<swarm_FormationSlot> slot_topic(participant);
-  const dds::Topic<swarm_AgentState> state_topic(participant);
-  const dds::Topic<swarm_LeaderState> leader_topic(participant);
-  dds::Writer<swarm_FormationSlot> slot_writer(slot_topic, dds::SlotQos());
-  dds::Reader<swarm_AgentState> recorder(state_topic,
+  StandIn in(3);
+  dds::Writer<swarm_FormationSlot> slot_writer(in.slots, dds::SlotQos());
+  dds::Reader<swarm_AgentState> recorder(in.states,
                                          dds::AgentStateRecorderQos(dds::RunClock::kRealtime));
-  dds::Writer<swarm_LeaderState> leader(leader_topic,
-                                        dds::LeaderStateQos(dds::RunClock::kRealtime));
+  dds::Writer<swarm_LeaderState> leader(in.leaders, dds::LeaderStateQos(dds::RunClock::kRealtime));
   for (std::uint32_t id : {1u, 2u}) {
     slot_writer.Write(swarm::wire::SlotToWire(id, 0, "test", swarm::Slot{10.0, 0.5}));
   }
@@ -234,7 +226,7 @@ TEST(Startup, FirstStepFromTZeroForAnAgentInAtTheStartOnlyOnes) {
   snapshot.leaders.vl2.p = Eigen::Vector2d(10.0, 0.0);
   const auto spawn_agent = [&](const char* id) {
     return std::make_unique<swarm::test_support::BackgroundChild>(std::vector<std::string>{
-        SWARM_AGENT_EXE, "--scenario", scenario, "--id", id, "--clock", "realtime"});
+        SWARM_AGENT_EXE, "--scenario", in.scenario, "--id", id, "--clock", "realtime"});
   };
   // Publishes 20 Hz samples of a run that began at run_start, for `seconds`; returns the
   // first row each agent reported, by id.
