@@ -100,9 +100,9 @@ class AgentProcess {
   // apart; a UAV braking meanwhile started 7 m off its slot.) Nor before this agent's
   // AgentState writer knows the coordinator's reader (the recorder): the first report,
   // the initial state at t = 0, goes out with the run's first step, and a writer sends
-  // only to the readers it knows when it writes. Seen once in CI: an agent whose
-  // discovery of the hubs lost a packet (repaired at the next heartbeat, 1 s) had its
-  // first leader sample 0.96 s into the run and its t = 0 row missing from the recording.
+  // only to the readers it knows when it writes. Seen once in CI: an agent's t = 0 row
+  // missing from the recording and its first leader sample 0.96 s into the run (most
+  // likely a discovery packet lost, repaired at the next heartbeat, 1 s).
   // False on a stop request.
   bool WaitForFirstSlot() {
     const std::int64_t since = shell::MonotonicNs();
