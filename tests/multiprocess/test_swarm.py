@@ -175,6 +175,18 @@ def compare_recordings(test, run_dir, sim_dir):
 
 
 
+def run_to_end(test, scenario, args, domain, timeout):
+    """Starts the run, waits (up to `timeout` s) for its coordinator to finish, stops
+    whatever is left, and returns the Run."""
+    run = Run(test, scenario, args, domain)
+    try:
+        test.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], timeout),
+                        "the run did not finish")
+    finally:
+        run.down()
+    return run
+
+
 def equals_simulation(test, run, scenario):
     """Runs swarm-sim on the scenario and checks the process run's recording equals it."""
     sim_dir = os.path.join(run.dir, "sim")
@@ -206,12 +218,7 @@ class Lockstep3DTest(unittest.TestCase):
     SCENARIO = os.path.join(CONFIG, "climbing_octahedron_short.yaml")
 
     def test_climbing_octahedron_equals_simulation(self):
-        run = Run(self, self.SCENARIO, ["--clock", "lockstep"], domain_for(5))
-        try:
-            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
-                            "the run did not finish")
-        finally:
-            run.down()
+        run = run_to_end(self, self.SCENARIO, ["--clock", "lockstep"], domain_for(5), 90)
         with open(os.path.join(run.run_dir, "agent-1.log")) as f:
             log = f.read()
         self.assertIn("0 bad slots", log)
@@ -235,12 +242,7 @@ class Lockstep3DTest(unittest.TestCase):
         delta_tau, delta_u] and adds the term, and the recording equals swarm-sim's."""
         scenario = shortened(self, "climbing_two_ring_robust.yaml", "duration: 60",
                              "duration: 10")
-        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(25))
-        try:
-            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
-                            "the run did not finish")
-        finally:
-            run.down()
+        run = run_to_end(self, scenario, ["--clock", "lockstep"], domain_for(25), 90)
         equals_simulation(self, run, scenario)
 
     def test_wrong_model_is_refused(self):
@@ -280,12 +282,7 @@ class AssignmentLockstepTest(unittest.TestCase):
 
     def test_scheduled_reshape_equals_simulation(self):
         scenario = self.min_travel_scenario()
-        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(23))
-        try:
-            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 90),
-                            "the run did not finish")
-        finally:
-            run.down()
+        run = run_to_end(self, scenario, ["--clock", "lockstep"], domain_for(23), 90)
         equals_simulation(self, run, scenario)
         self.check_assigned(run)
 
@@ -339,12 +336,7 @@ class SurveillanceTest(unittest.TestCase):
 
     def test_fig16_naive_count_leaves_gaps(self):
         scenario = os.path.join(CONFIG, "surveillance_fig16_naive.yaml")
-        run = Run(self, scenario, ["--clock", "lockstep"], domain_for(8))
-        try:
-            self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
-                            "the run did not finish")
-        finally:
-            run.down()
+        run = run_to_end(self, scenario, ["--clock", "lockstep"], domain_for(8), 120)
         sv = self.load_summary(run)
         self.assertEqual(sv["agents"], 4)
         self.assertLess(sv["coverage"], 0.9)
@@ -409,12 +401,7 @@ class FeatureLockstepTest(unittest.TestCase):
         for k, (name, old, new) in enumerate(self.CASES):
             with self.subTest(scenario=name):
                 scenario = shortened(self, name, old, new)
-                run = Run(self, scenario, ["--clock", "lockstep"], domain_for(11 + k))
-                try:
-                    self.assertTrue(run.wait_exit(run.info["pids"]["coordinator"], 120),
-                                    "the run did not finish")
-                finally:
-                    run.down()
+                run = run_to_end(self, scenario, ["--clock", "lockstep"], domain_for(11 + k), 120)
                 equals_simulation(self, run, scenario)
 
 
